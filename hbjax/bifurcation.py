@@ -120,26 +120,33 @@ def _segment_point(problem: Problem, y_a, d, s, options: NewtonOptions):
     return res.y, res.status == NewtonStatus.CONVERGED
 
 
-def _test_value(problem, y, y_a, d, code, hill_basis, sorting, tol):
+def _test_value(problem, y, y_a, d, code: int, hill_basis, sorting, tol):
     """(sign, log|φ|) of test function ``code`` (0: branch point, 1: period doubling, 2: NS) at y.
 
     Root finding uses ``sign·exp(log|φ| − ref)`` with a fixed reference: linear in the distance to a
     simple root (a power such as |φ|^{1/m} would make regula falsi crawl) and free of overflow.
+    ``code`` is static: under vmap a traced choice would run both the LU and the eigensolver.
     """
     from .stability import _floquet_point
 
-    def bp(_):
+    if code == 0:
         return _bp_test(problem, y, y_a[:-1], d)
+    mu = _floquet_point(problem, y, hill_basis, sorting, tol).multipliers
+    if code == 1:
+        return _log_product(1.0 + mu)
+    iu, ju = _np.triu_indices(mu.shape[0], 1)
+    return _log_product(mu[iu] * mu[ju] - 1.0) if len(iu) else (jnp.asarray(1.0), jnp.asarray(0.0))
 
-    def pd_ns(_):
-        mu = _floquet_point(problem, y, hill_basis, sorting, tol).multipliers
-        m = mu.shape[0]
-        iu, ju = _np.triu_indices(m, 1)
-        pd = _log_product(1.0 + mu)
-        ns = _log_product(mu[iu] * mu[ju] - 1.0) if len(iu) else (jnp.asarray(1.0), jnp.asarray(0.0))
-        return jnp.where(code == 1, pd[0], ns[0]), jnp.where(code == 1, pd[1], ns[1])
 
-    return jax.lax.cond(code == 0, bp, pd_ns, None)
+def _after(x, *deps):
+    """``x``, made to wait for ``deps``.
+
+    jaxlib 0.10.2 can deadlock when two batched LAPACK calls (LU, eig, SVD) of one program run at
+    the same time: each splits its batch over XLA's CPU thread pool and waits for it, and the pool
+    wedges (futex waits, no CPU; seen here in 9 runs of 9 of the Neimark-Sacker test). Chaining the
+    independent calls keeps one in flight at a time.
+    """
+    return jax.lax.optimization_barrier((x, deps))[0]
 
 
 def _locate_on_segment(problem, y_a, y_b, code, active, hill_basis, sorting, tol, options):
@@ -157,6 +164,7 @@ def _locate_on_segment(problem, y_a, y_b, code, active, hill_basis, sorting, tol
         return sign, logabs, y, ok
 
     sa, la, _, ok_a = raw(0.0)
+    d = _after(d, sa, la)
     sb, lb, _, ok_b = raw(1.0)
     ref = 0.5 * (la + lb)
     ref = jnp.where(jnp.isfinite(ref), ref, 0.0)
@@ -193,14 +201,15 @@ def _locate_on_segment(problem, y_a, y_b, code, active, hill_basis, sorting, tol
     s = jnp.where(jnp.abs(fa) < jnp.abs(fb), a, b)
     y, ok2 = _segment_point(problem, y_a, d, s, options)
     mu = _floquet_point(problem, y, hill_basis, sorting, tol).multipliers
+    y = _after(y, mu)
     V, sv = _null_vectors(problem, y, y[:-1])
     return y, s, ok & ok2 & bracket, it, mu, V, sv
 
 
-@partial(jax.jit, static_argnames=("hill_basis", "sorting", "options"))
-def _locate_batch(problem, Ya, Yb, codes, active, hill_basis, sorting, tol, options):
-    return jax.vmap(lambda ya, yb, c, m: _locate_on_segment(problem, ya, yb, c, m, hill_basis, sorting, tol, options))(
-        Ya, Yb, codes, active)
+@partial(jax.jit, static_argnames=("code", "hill_basis", "sorting", "options"))
+def _locate_batch(problem, Ya, Yb, active, code, hill_basis, sorting, tol, options):
+    return jax.vmap(lambda ya, yb, m: _locate_on_segment(problem, ya, yb, code, m, hill_basis, sorting, tol, options))(
+        Ya, Yb, active)
 
 
 def _null_vectors(problem: Problem, y, ref):
@@ -212,6 +221,26 @@ def _null_vectors(problem: Problem, y, ref):
 
 
 _null_vectors_jit = jax.jit(_null_vectors)
+
+
+def _locate_brackets(problem: Problem, Y, brackets, hill_basis, sorting, tol, options):
+    """Locate every ``(code, i)`` bracket on the step ``Y[i] → Y[i+1]``: one vmapped call per code.
+
+    Batches are padded to a multiple of 8 so that a new count rarely recompiles. Returns the
+    outputs of :func:`_locate_on_segment` stacked in the order of ``brackets``.
+    """
+    out = [None] * len(brackets)
+    for code in sorted({c for c, _ in brackets}):
+        members = [j for j, (c, _) in enumerate(brackets) if c == code]
+        pad = 8 * ((len(members) + 7) // 8)
+        idx = _np.array([brackets[j][1] for j in members] + [0] * (pad - len(members)))
+        active = _np.arange(pad) < len(members)
+        res = _locate_batch(problem, jnp.asarray(Y[idx]), jnp.asarray(Y[idx + 1]), jnp.asarray(active), code,
+                            hill_basis, sorting, tol, options)
+        res = [_np.asarray(v) for v in res]
+        for k, j in enumerate(members):
+            out[j] = [v[k] for v in res]
+    return [_np.stack(v) for v in zip(*out)]
 
 
 def _omega_param(problem: Problem, y):
@@ -269,13 +298,8 @@ def locate_events(branch, *, harmonics=None, sorting: str = "weight", tol: float
                                                  y=e.y, converged=e.converged, data=data)))
     events += [(e.index, 0.5, e) for e in branch.events if e.kind not in _KIND_CODES and e.kind != "fold"]
     if brackets:
-        pad = 8 * ((len(brackets) + 7) // 8)
-        idx = _np.array([i for _, i in brackets] + [0] * (pad - len(brackets)))
-        codes = _np.array([c for c, _ in brackets] + [0] * (pad - len(brackets)))
-        active = _np.arange(pad) < len(brackets)
-        out = _locate_batch(problem, jnp.asarray(Y[idx]), jnp.asarray(Y[idx + 1]), jnp.asarray(codes),
-                            jnp.asarray(active), hill_basis, sorting, float(tol), options)
-        ys, ss, oks, its, mus, Vs, svs = (_np.asarray(v) for v in out)
+        ys, ss, oks, its, mus, Vs, svs = _locate_brackets(problem, Y, brackets, hill_basis, sorting, float(tol),
+                                                         options)
         for j, (code, i) in enumerate(brackets):
             kind, y, m, ok = names[code], ys[j], mus[j], bool(oks[j])
             data = {"multipliers": m, "s": float(ss[j]), "iterations": int(its[j])}

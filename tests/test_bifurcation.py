@@ -55,6 +55,39 @@ def test_period_doubling_of_the_mathieu_duffing_oscillator_at_the_mathieu_tongue
     np.testing.assert_array_equal(branch.stable, ~inside)
 
 
+def test_neimark_sacker_at_a_combination_resonance_matches_monodromy():
+    # Two modes (ω1 = 1, ω2 = 1.5) coupled by a stiffness modulated at ω: the sum-type combination
+    # resonance ω ≈ ω1 + ω2 (Nayfeh & Mook, *Nonlinear Oscillations*, 1979, §5.7) destabilises the
+    # trivial orbit through a complex pair of multipliers leaving the unit circle (μ1 ≈ e^{iω1T} meets
+    # μ̄2): a Neimark–Sacker crossing. Reference: the same crossing located by brentq on max|μ| − 1 of
+    # the RK4 monodromy matrix of the time-domain equations (independent of the Hill matrix).
+    from scipy.optimize import brentq
+
+    zeta, eps = 0.01, 0.3
+    model = hb.Model(M=np.eye(2), C=2 * zeta * np.diag([1.0, 1.5]), K=np.diag([1.0, 2.25]), force=[0.0, 0.0],
+                     autonomous=False, elements=[ParametricSpring([1.0, 1.0], eps)])
+    branch = st.stability(hb.frf(model, omega=(2.2, 2.8), harmonics=8))
+    ns = [e for e in branch.events if e.kind == "neimark_sacker"]
+    assert len(ns) == 2 and all(e.converged for e in ns)
+    assert not any(e.kind == "period_doubling" for e in branch.events)
+    basis = branch.basis
+
+    def g(w):
+        sol = hb.Solution(X=jnp.zeros(basis.n_coef), omega=w, status=0, iterations=0, residual_norm=0.0,
+                          model=model, basis=basis)
+        return float(np.max(np.abs(np.asarray(mono.monodromy(sol, n_steps=2000).multipliers)))) - 1
+
+    for e in ns:
+        ref = brentq(g, e.omega - 0.01, e.omega + 0.01, xtol=1e-13)
+        assert abs(e.omega - ref) < 1e-8 * ref
+        m = e.data["multipliers"]
+        crit = m[np.argmin(np.abs(np.abs(m) - 1))]
+        assert abs(abs(crit) - 1) < 1e-7 and abs(crit.imag) > 0.1  # a complex pair on the unit circle
+        assert 0 < e.data["angle"] < np.pi
+    inside = (branch.omega > ns[0].omega) & (branch.omega < ns[1].omega)
+    assert np.all(branch.info["n_unstable"][inside] == 2) and np.all(branch.stable[~inside])
+
+
 # -- pitchfork in a symmetric two-DOF system, and branch switching -----------------------------------
 ZETA, KC, GAMMA, F = 0.02, 0.1, 1.0, 0.05
 
