@@ -264,7 +264,7 @@ def locate_events(branch, *, harmonics=None, sorting: str = "weight", tol: float
     kept as the continuation located them, with their multipliers added. Returns a new
     :class:`hbjax.Branch` (events ordered along the branch).
     """
-    from .stability import DEFAULT_TOL, _floquet_points, full_basis
+    from .stability import DEFAULT_TOL, floquet_rows, full_basis
 
     if branch.multipliers is None:
         raise ValueError("locate_events: run hb.stability(branch) first (branch.multipliers is None)")
@@ -288,14 +288,12 @@ def locate_events(branch, *, harmonics=None, sorting: str = "weight", tol: float
 
     events, rejected = [], []
     folds = [e for e in branch.events if e.kind == "fold"]
-    if folds:  # multipliers at the folds, reusing the compiled branch pass (same shapes)
-        Yf = Y.copy()
-        Yf[: len(folds)] = _np.stack([_np.asarray(e.y) for e in folds])[: len(Y)]
-        mf = _np.asarray(_floquet_points(problem, jnp.asarray(Yf), hill_basis, sorting, float(tol)).multipliers)
-        for j, e in enumerate(folds):
-            data = {**e.data, "multipliers": mf[j]} if j < len(Y) else dict(e.data)
+    if folds:
+        mf = floquet_rows(problem, _np.stack([_np.asarray(e.y) for e in folds]), hill_basis, sorting,
+                          float(tol)).multipliers
+        for e, m in zip(folds, mf):
             events.append((e.index, 0.5, _Event(kind=e.kind, index=e.index, omega=e.omega, param=e.param, X=e.X,
-                                                 y=e.y, converged=e.converged, data=data)))
+                                                 y=e.y, converged=e.converged, data={**e.data, "multipliers": m})))
     events += [(e.index, 0.5, e) for e in branch.events if e.kind not in _KIND_CODES and e.kind != "fold"]
     if brackets:
         ys, ss, oks, its, mus, Vs, svs = _locate_brackets(problem, Y, brackets, hill_basis, sorting, float(tol),

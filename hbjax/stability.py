@@ -278,13 +278,34 @@ def _floquet_points(problem: Problem, Y, hill_basis, sorting, tol):
     return jax.vmap(lambda y: _floquet_point(problem, y, hill_basis, sorting, tol))(Y)
 
 
+def bucket_size(n: int) -> int:
+    """Rows a batch of ``n`` is padded to: a power of two up to 32, then a multiple of 32.
+
+    Compiled batched passes are keyed on their shapes; padding to a few bucket sizes lets branches
+    of different lengths share one executable, at most doubling the work of short batches.
+    """
+    if n <= 32:
+        return max(4, 1 << max(0, n - 1).bit_length())
+    return 32 * -(-n // 32)
+
+
+def floquet_rows(problem: Problem, Y, hill_basis, sorting: str, tol: float) -> Floquet:
+    """Floquet results (NumPy) for the rows ``Y`` (n, nz+1) of ``problem``: one vmapped pass, padded
+    to :func:`bucket_size` rows so that a new row count rarely recompiles."""
+    Y = np.asarray(Y)
+    n = len(Y)
+    Yp = np.concatenate([Y, np.repeat(Y[-1:], bucket_size(n) - n, axis=0)])
+    out = _floquet_points(problem, jnp.asarray(Yp), hill_basis, sorting, float(tol))
+    return jax.tree_util.tree_map(lambda v: np.asarray(v)[:n], out)
+
+
 def branch_floquet(branch, *, harmonics: int | None = None, sorting: str = "weight",
                    tol: float = DEFAULT_TOL) -> Floquet:
     """Floquet results at every point of a branch: one compiled, vmapped pass (batched Floquet)."""
     _check(sorting, tol)
     problem = branch.problem
     hb = full_basis(problem.basis, problem.model, harmonics)
-    return jax.tree_util.tree_map(np.asarray, _floquet_points(problem, jnp.asarray(branch.y), hb, sorting, float(tol)))
+    return floquet_rows(problem, branch.y, hb, sorting, tol)
 
 
 def stability(branch, *, harmonics: int | None = None, sorting: str = "weight", tol: float = DEFAULT_TOL,

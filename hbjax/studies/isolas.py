@@ -521,24 +521,15 @@ def trace_isolas(
                                  events=_reindex(bwd, fwd))
         stable, sb = None, branch
         if stability:
-            # padded to a fixed length (last point repeated) so the Hill pass compiles once for all branches
-            n_pts = len(branch.y)
-            L = max(2 * max_points, n_pts)
-            padded = branch.replace(**{k: _pad_rows(getattr(branch, k), L)
-                                       for k in ("y", "tangent", "iterations", "det_sign")})
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", RuntimeWarning)
                 # event location (branch points) only where switching needs it: it is the expensive part
-                sb = _stability(padded, locate=False)
-                if switch and any(e.kind == "branch_point" for e in padded.events):
+                sb = _stability(branch, locate=False)
+                if switch and any(e.kind == "branch_point" for e in branch.events):
                     try:
                         sb = locate_events(sb)
                     except Exception as err:  # keep the stability, report the failure
                         say(f"  (branch points not located: {err})")
-            sb = sb.replace(y=branch.y, tangent=branch.tangent, iterations=branch.iterations,
-                            det_sign=branch.det_sign, stable=np.asarray(sb.stable)[:n_pts],
-                            multipliers=np.asarray(sb.multipliers)[:n_pts],
-                            events=tuple(e for e in sb.events if e.index < n_pts - 1))
             stable = np.asarray(sb.stable)
         statuses = sorted({p.status.name.lower() for p in parts})
         closed = any(p.status.name == "CLOSED" for p in parts)
@@ -635,11 +626,6 @@ def trace_isolas(
                 switch_queue += [(entry.id, sb2, e) for e in sb2.events if e.kind == "branch_point" and e.converged]
     save()
     return cat
-
-
-def _pad_rows(a, L):
-    a = np.asarray(a)
-    return np.concatenate([a, np.repeat(a[-1:], L - len(a), axis=0)]) if len(a) < L else a
 
 
 def _pad(items, size):
