@@ -1,18 +1,10 @@
 """Writes notebooks/coulomb_oscillator.ipynb (thesis chapter 7) with nbformat. Run: python notebooks/make_coulomb_oscillator.py"""
 
-from pathlib import Path
 
-import nbformat as nbf
+from _nbgen import Notebook
 
-cells = []
-
-
-def md(s):
-    cells.append(nbf.v4.new_markdown_cell(s.strip()))
-
-
-def code(s):
-    cells.append(nbf.v4.new_code_cell(s.strip()))
+nb = Notebook()
+md, code = nb.md, nb.code
 
 
 md(r"""
@@ -398,9 +390,4 @@ weaker in-phase reduction (66 % rather than 75–80 %) at η = 0.9. Eqs 7.39–7
 7.31, 7.33 (asserted above); the in-phase amplitude reduction is a purely dynamic effect.
 """)
 
-nb = nbf.v4.new_notebook()
-nb["cells"] = cells
-nb["metadata"]["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-path = Path(__file__).resolve().parent / "coulomb_oscillator.ipynb"
-nbf.write(nb, path)
-print("wrote", path)
+nb.write("coulomb_oscillator.ipynb")

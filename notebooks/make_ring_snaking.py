@@ -3,19 +3,10 @@
 Run: .venv/bin/python notebooks/make_ring_snaking.py  (then execute it with nbclient / jupyter).
 """
 
-from pathlib import Path
+from _nbgen import Notebook
 
-import nbformat as nbf
-
-cells = []
-
-
-def md(s):
-    cells.append(nbf.v4.new_markdown_cell(s.strip()))
-
-
-def code(s):
-    cells.append(nbf.v4.new_code_cell(s.strip()))
+nb = Notebook()
+md, code = nb.md, nb.code
 
 
 md(r"""
@@ -228,9 +219,4 @@ for b in show:
 print(f"notebook time {time.perf_counter() - T0:.1f} s")
 """)
 
-nb = nbf.v4.new_notebook()
-nb["cells"] = cells
-nb["metadata"]["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-path = Path(__file__).with_name("ring_snaking.ipynb")
-nbf.write(nb, path)
-print("wrote", path)
+nb.write("ring_snaking.ipynb")

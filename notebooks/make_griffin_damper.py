@@ -1,10 +1,8 @@
-"""Writes notebooks/griffin_damper.ipynb (run: .venv/bin/python notebooks/_build_griffin_damper.py)."""
-import nbformat as nbf
-from pathlib import Path
+"""Writes notebooks/griffin_damper.ipynb (run: .venv/bin/python notebooks/make_griffin_damper.py)."""
+from _nbgen import Notebook
 
-cells = []
-md = lambda s: cells.append(nbf.v4.new_markdown_cell(s))
-code = lambda s: cells.append(nbf.v4.new_code_cell(s))
+nb = Notebook()
+md, code = nb.md, nb.code
 
 md("""# Griffin friction damper with a varying normal load (thesis chapter 8)
 
@@ -166,5 +164,4 @@ harmonics, which is a plausible source of the smaller ratios. Newmark (state mac
 (H = 9) agree on |v1| to 0.03 % at β = 5 (Fig 8.8 cell).
 """)
 
-nb = nbf.v4.new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}})
-nbf.write(nb, Path(__file__).with_name("griffin_damper.ipynb"))
+nb.write("griffin_damper.ipynb")

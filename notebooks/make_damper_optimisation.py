@@ -1,16 +1,13 @@
-"""Write notebooks/damper_optimisation.ipynb (run: .venv/bin/python notebooks/_build_damper_optimisation.py).
+"""Write notebooks/damper_optimisation.ipynb (run: .venv/bin/python notebooks/make_damper_optimisation.py).
 
 Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (small sweeps); figures go to
 $HBJAX_NOTEBOOK_OUT (default out/notebooks).
 """
 
-from pathlib import Path
+from _nbgen import Notebook
 
-import nbformat as nbf
-
-cells = []
-md = lambda s: cells.append(nbf.v4.new_markdown_cell(s))
-code = lambda s: cells.append(nbf.v4.new_code_cell(s))
+nb = Notebook()
+md, code = nb.md, nb.code
 
 md(r"""# Differentiable damper design: FRF peaks, implicit gradients, optax
 
@@ -138,9 +135,4 @@ assert nominal_at_rob >= r_opt.value * (1 - 1e-9)       # nominally worse ...
 assert r_rob.value <= worst_at_opt * (1 + 1e-9)         # ... but better in the worst case
 print(f"total {time.perf_counter() - T0:.1f} s")""")
 
-nb = nbf.v4.new_notebook()
-nb["cells"] = cells
-nb["metadata"]["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-path = Path(__file__).resolve().parent / "damper_optimisation.ipynb"
-nbf.write(nb, path)
-print("wrote", path)
+nb.write("damper_optimisation.ipynb")
