@@ -22,6 +22,31 @@ def add_model_params(parser, constructor) -> list[str]:
     return names
 
 
+def model_parsers(sub, command: str, help: str, names, run):
+    """``hbjax COMMAND MODEL [--PARAM VALUE ...]``: one subparser per constructor of ``hbjax.models``.
+
+    Each model's parser gets the constructor's numeric parameters as options and ``run`` as its
+    action; returns the parsers, for the options the command adds.
+    """
+    from .. import models
+
+    msub = sub.add_parser(command, help=help).add_subparsers(dest="model", required=True)
+    parsers = []
+    for name in names:
+        constructor = getattr(models, name, None)
+        if constructor is None:
+            continue
+        mp = msub.add_parser(name, help=(constructor.__doc__ or "").strip().splitlines()[0])
+        mp.set_defaults(param_names=add_model_params(mp, constructor), constructor=constructor, run=run)
+        parsers.append(mp)
+    return parsers
+
+
+def command_group(sub, command: str, help: str):
+    """``hbjax COMMAND ACTION ...``: the subparsers of a command made of several actions."""
+    return sub.add_parser(command, help=help).add_subparsers(dest=f"{command}_command", required=True)
+
+
 def out_dir(path) -> Path:
     d = Path(path)
     d.mkdir(parents=True, exist_ok=True)

@@ -11,8 +11,9 @@ import time
 
 
 def register(sub) -> None:
-    p = sub.add_parser("coulomb", help="Coulomb frictional oscillator studies (thesis chapter 7)")
-    cs = p.add_subparsers(dest="coulomb_command", required=True)
+    from .common import command_group
+
+    cs = command_group(sub, "coulomb", "Coulomb frictional oscillator studies (thesis chapter 7)")
     m = cs.add_parser("stops-map", help="stops per cycle over a (beta, omega) grid (Fig 7.5)")
     m.add_argument("--out", default="out/coulomb", help="output folder (default out/coulomb)")
     m.add_argument("--n-beta", type=int, default=50, help="grid points in beta (default 50)")

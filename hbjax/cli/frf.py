@@ -9,17 +9,9 @@ FRF_MODELS = ("duffing", "griffin")
 
 
 def register(sub) -> None:
-    from .. import models
-    from .common import add_model_params
+    from .common import model_parsers
 
-    p = sub.add_parser("frf", help="forced response curve of a model (CSV, NPZ, PNG)")
-    msub = p.add_subparsers(dest="model", required=True)
-    for name in FRF_MODELS:
-        constructor = getattr(models, name, None)
-        if constructor is None:
-            continue
-        mp = msub.add_parser(name, help=(constructor.__doc__ or "").strip().splitlines()[0])
-        mp.set_defaults(param_names=add_model_params(mp, constructor), constructor=constructor, run=run)
+    for mp in model_parsers(sub, "frf", "forced response curve of a model (CSV, NPZ, PNG)", FRF_MODELS, run):
         mp.add_argument("--harmonics", type=int, default=5, help="harmonics 0..H (default 5)")
         mp.add_argument("--omega-min", type=float, default=0.5)
         mp.add_argument("--omega-max", type=float, default=2.0)
@@ -36,7 +28,7 @@ def run(args) -> int:
     model = args.constructor(**{k: getattr(args, k) for k in args.param_names})
     t0 = time.perf_counter()
     branch = compute_frf(model, omega=(args.omega_min, args.omega_max), harmonics=args.harmonics,
-                              max_points=args.max_points)
+                         max_points=args.max_points)
     branch = _with_stability(branch)
     seconds = time.perf_counter() - t0
     d = out_dir(args.out)

@@ -17,17 +17,10 @@ OPT_MODELS = ("griffin",)
 
 
 def register(sub) -> None:
-    from .. import models
-    from .common import add_model_params
+    from .common import model_parsers
 
-    p = sub.add_parser("optimise", help="minimise an FRF peak over model parameters (optax L-BFGS)")
-    msub = p.add_subparsers(dest="model", required=True)
-    for name in OPT_MODELS:
-        constructor = getattr(models, name, None)
-        if constructor is None:
-            continue
-        mp = msub.add_parser(name, help=(constructor.__doc__ or "").strip().splitlines()[0])
-        mp.set_defaults(param_names=add_model_params(mp, constructor), constructor=constructor, run=run)
+    for mp in model_parsers(sub, "optimise", "minimise an FRF peak over model parameters (optax L-BFGS)", OPT_MODELS,
+                            run):
         mp.add_argument("--params", nargs="+", default=["beta"], help="parameters to optimise (default beta)")
         mp.add_argument("--bounds", nargs="+", default=[], metavar="NAME:LO:HI",
                         help="bounds, e.g. beta:0.3:5 eta:0:0.95")

@@ -12,8 +12,9 @@ import sys
 
 
 def register(sub) -> None:
-    p = sub.add_parser("ring", help="the self-excited ring of chapter 9")
-    rsub = p.add_subparsers(dest="ring_command", required=True)
+    from .common import command_group
+
+    rsub = command_group(sub, "ring", "the self-excited ring of chapter 9")
     q = rsub.add_parser("isolas", help="trace isolas and connecting branches (Fig. 9.5); resumable catalogue")
     q.add_argument("--out", default="out/ring", help="output folder (default out/ring)")
     q.add_argument("--n", type=int, default=12, help="number of masses (default 12)")
