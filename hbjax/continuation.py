@@ -44,13 +44,21 @@ from .solve import NewtonOptions, NewtonStatus, Solution, linear_guess, newton
 
 @dataclass(frozen=True)
 class ContinuationOptions:
-    """Shape-fixing and iteration limits (static: changing them recompiles)."""
+    """Shape-fixing and iteration limits (static: changing them recompiles).
+
+    ``batching`` says how a batch of branches runs, always as one compiled program: ``"vmap"``
+    advances all lanes together (what an accelerator wants); ``"map"`` runs the lanes one after
+    another (``lax.map``), so each lane stops when it is done and every ``lax.cond`` really skips
+    work. On a CPU, vmap gains nothing (every lane waits for the longest, both sides of every cond
+    run) and compiles ~2× longer, so ``"auto"`` (default) picks ``"map"`` on CPU, ``"vmap"`` elsewhere.
+    """
 
     max_points: int = 500
     max_events: int = 16
     max_corrector: int = 10
     n_opt: int = 4
     newton: NewtonOptions = NewtonOptions()
+    batching: str = "auto"
 
     def __post_init__(self):
         for name in ("max_points", "max_events", "max_corrector", "n_opt"):
@@ -59,6 +67,14 @@ class ContinuationOptions:
                 raise ValueError(f"{name}: must be an integer >= 1, got {v!r}")
         if self.max_points < 2:
             raise ValueError(f"max_points: must be >= 2, got {self.max_points}")
+        if self.batching not in ("auto", "vmap", "map"):
+            raise ValueError(f"batching: must be 'auto', 'vmap' or 'map', got {self.batching!r}")
+
+    def batch_mode(self) -> str:
+        """``"vmap"`` or ``"map"``: :attr:`batching` with ``"auto"`` resolved for the default backend."""
+        if self.batching != "auto":
+            return self.batching
+        return "map" if jax.default_backend() == "cpu" else "vmap"
 
 
 class StepSettings(Pytree):
@@ -271,6 +287,11 @@ def _trace_batch(problems, z0s, lam0s, directions, steps, options):
     return jax.vmap(trace, in_axes=(0, 0, 0, 0, None, None))(problems, z0s, lam0s, directions, steps, options)
 
 
+@partial(jax.jit, static_argnames=("options",))
+def _trace_map(problems, z0s, lam0s, directions, steps, options):
+    return jax.lax.map(lambda a: trace(*a, steps, options), (problems, z0s, lam0s, directions))
+
+
 # one branch alone runs unbatched: its lax.cond branches then really skip work (under vmap they become selects)
 _trace_single = jax.jit(trace, static_argnames=("options",))
 
@@ -286,7 +307,8 @@ def unstack(tree, n):
 
 def run(problems: list[Problem], z0s, lam0s, directions, steps: StepSettings, options: ContinuationOptions,
         *, warn: bool = True) -> list[Branch]:
-    """Trace a batch of branches in one compiled, vmapped call; returns one :class:`Branch` each."""
+    """Trace a batch of branches in one compiled call (vmapped or mapped, see
+    :class:`ContinuationOptions`); returns one :class:`Branch` each."""
     structures = {jax.tree_util.tree_structure(p) for p in problems}
     if len(structures) != 1:
         raise ValueError("a batch must share one structure: same model constructor, harmonics and element types")
@@ -295,8 +317,9 @@ def run(problems: list[Problem], z0s, lam0s, directions, steps: StepSettings, op
                             jnp.asarray(directions[0], dtype=float), steps, options)
         out = jax.tree_util.tree_map(lambda v: np.asarray(v)[None], out)
     else:
-        out = _trace_batch(stack(problems), jnp.stack(z0s), jnp.asarray(lam0s, dtype=float),
-                           jnp.asarray(directions, dtype=float), steps, options)
+        batched = _trace_batch if options.batch_mode() == "vmap" else _trace_map
+        out = batched(stack(problems), jnp.stack(z0s), jnp.asarray(lam0s, dtype=float),
+                      jnp.asarray(directions, dtype=float), steps, options)
         out = jax.tree_util.tree_map(np.asarray, out)
     branches = []
     for b, problem in enumerate(problems):

@@ -57,7 +57,7 @@ class NewtonOptions:
 
 class NewtonResult(Pytree):
     """``y``, ``status`` (:class:`NewtonStatus`), ``iterations``, ``residual_norm`` (‖R‖∞ at y) and
-    ``jacobian`` (the last one evaluated, at the previous iterate: within ``xtol`` of y once converged)."""
+    ``jacobian`` (at ``y``)."""
 
     _data = ("y", "status", "iterations", "residual_norm", "jacobian")
 
@@ -65,58 +65,56 @@ class NewtonResult(Pytree):
 def newton(fun: Callable, y0, options: NewtonOptions = NewtonOptions()) -> NewtonResult:
     """Solve ``fun(y) = 0`` (square) by damped Newton in one ``lax.while_loop``; jit/vmap friendly.
 
-    Always takes at least one step, so the returned Jacobian is defined.
+    Each loop iteration evaluates the residual and its Jacobian together at one trial point
+    ``y + α Δ`` (one forward-mode pass: the primal comes with the tangents). A trial that passes the
+    Armijo test on ‖R‖₂ (or the 10th halving, or any trial without line search) is accepted and the
+    next step ``J Δ = −R`` is solved there; otherwise α is halved. So the residual appears once in
+    the compiled loop, which keeps the compile time of large elements (exact friction) down.
+    Takes at least one Newton step; the returned Jacobian is the one at the returned ``y``.
     """
-    jac = jax.jacfwd(fun)
+
+    def with_value(v):
+        r = fun(v)
+        return r, r
+
+    value_and_jac = jax.jacfwd(with_value, has_aux=True)
 
     def norm2(r):
         return jnp.sqrt(jnp.sum(r * r))
 
-    def damped_step(y, dy, r0):
-        """(alpha, y_new, r_new): full step, halved while the Armijo condition on ‖R‖₂ fails."""
-        r1 = fun(y + dy)
-        if not options.line_search:
-            return 1.0, y + dy, r1
-        f0 = norm2(r0)
-
-        def cond(s):
-            alpha, r, k = s
-            fa = norm2(r)
-            return (k < 10) & ~(jnp.isfinite(fa) & (fa <= (1.0 - 1e-4 * alpha) * f0))
-
-        def body(s):
-            alpha, _, k = s
-            return 0.5 * alpha, fun(y + 0.5 * alpha * dy), k + 1
-
-        alpha, r, _ = jax.lax.while_loop(cond, body, (1.0, r1, 0))
-        return alpha, y + alpha * dy, r
-
     def body(state):
-        y, r, it, status, J = state
-        J = jac(y)
-        dy = jnp.linalg.solve(J, -r)
-        singular = ~jnp.all(jnp.isfinite(dy))
-        dy = jnp.where(singular, 0.0, dy)
-        alpha, y_new, r_new = damped_step(y, dy, r)
-        nonfinite = ~jnp.all(jnp.isfinite(r_new))
-        small_step = jnp.max(jnp.abs(alpha * dy)) <= options.xtol * (1.0 + jnp.max(jnp.abs(y_new)))
-        small_res = jnp.max(jnp.abs(r_new)) <= options.ftol
-        it = it + 1
+        y, r, J, dy, alpha, halvings, it, _ = state
+        first = it < 0  # the evaluation at y0 is not a step
+        y_t = y + alpha * dy
+        J_t, r_t = value_and_jac(y_t)
+        f_t = norm2(r_t)
+        finite = jnp.isfinite(f_t)
+        armijo = finite & (first | (f_t <= (1.0 - 1e-4 * alpha) * norm2(r)))
+        accept = armijo | (halvings >= 10) | (not options.line_search) | first
+        take = accept & finite
+        y, r, J = jnp.where(take, y_t, y), jnp.where(take, r_t, r), jnp.where(take, J_t, J)
+        step = jnp.max(jnp.abs(alpha * dy))
+        it = jnp.where(accept, it + 1, it)
+        dy_new = jnp.linalg.solve(J, -r)
+        singular = ~jnp.all(jnp.isfinite(dy_new))
+        small = (step <= options.xtol * (1.0 + jnp.max(jnp.abs(y)))) | (jnp.max(jnp.abs(r)) <= options.ftol)
         status = jnp.select(
-            [singular, nonfinite, small_step | small_res, it >= options.max_iter],
-            [NewtonStatus.SINGULAR, NewtonStatus.NON_FINITE, NewtonStatus.CONVERGED, NewtonStatus.MAX_ITERATIONS],
+            [accept & ~finite, take & (it >= 1) & small, take & singular, accept & (it >= options.max_iter)],
+            [NewtonStatus.NON_FINITE, NewtonStatus.CONVERGED, NewtonStatus.SINGULAR, NewtonStatus.MAX_ITERATIONS],
             -1,
         )
-        keep = singular | nonfinite
-        return jnp.where(keep, y, y_new), jnp.where(keep, r, r_new), it, status, J
+        dy = jnp.where(accept, jnp.where(singular, 0.0, dy_new), dy)
+        alpha = jnp.where(accept, 1.0, 0.5 * alpha)
+        halvings = jnp.where(accept, 0, halvings + 1)
+        return y, r, J, dy, alpha, halvings, it, status
 
     y0 = jnp.asarray(y0, dtype=float)
-    r0 = fun(y0)
-    bad = ~jnp.all(jnp.isfinite(r0))
-    J0 = jnp.zeros((r0.shape[0], y0.shape[0]), dtype=r0.dtype)
-    init = (y0, r0, 0, jnp.where(bad, NewtonStatus.NON_FINITE, -1), J0)
-    y, r, it, status, J = jax.lax.while_loop(lambda s: s[3] < 0, body, init)
-    return NewtonResult(y=y, status=status, iterations=it, residual_norm=jnp.max(jnp.abs(r)), jacobian=J)
+    r_shape = jax.eval_shape(fun, y0).shape
+    init = (y0, jnp.full(r_shape, jnp.inf), jnp.zeros(r_shape + y0.shape), jnp.zeros_like(y0), jnp.asarray(1.0),
+            jnp.asarray(0), jnp.asarray(-1), jnp.asarray(-1))
+    y, r, J, _, _, _, it, status = jax.lax.while_loop(lambda s: s[7] < 0, body, init)
+    return NewtonResult(y=y, status=status, iterations=jnp.maximum(it, 0), residual_norm=jnp.max(jnp.abs(r)),
+                        jacobian=J)
 
 
 @partial(jax.custom_jvp, nondiff_argnums=(0,))
