@@ -73,6 +73,7 @@ never over/underflows. Roots are found by the Illinois variant of regula falsi i
 """
 
 import numpy as _np  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
 from functools import partial  # noqa: E402
 
 from . import _validate  # noqa: E402
@@ -353,12 +354,32 @@ def switch_branch(branch, event, *, side: float = 1.0, h: float | None = None, b
 
     ``side = ±1`` picks the half of the new branch (the two halves of a pitchfork are images
     under the broken symmetry). The returned :class:`hbjax.Branch` has ``info["switched_from"]``
-    (the event) and ``info["switch_point"]`` (the corrected first point).
+    (the event) and ``info["switch_point"]`` (the corrected first point). Several switches at
+    once: :func:`switch_starts` then :func:`trace_switches` (one batched continuation).
     """
-    import importlib
+    start = switch_start(branch, event, side=side, h=h, bounds=bounds, options=options)
+    return trace_switches([start], ds=ds, ds_min=ds_min, ds_max=ds_max, max_points=max_points,
+                          max_events=max_events, options=options)[0]
 
-    _cont = importlib.import_module("hbjax.continuation")
 
+@dataclass(frozen=True)
+class SwitchStart:
+    """The corrected first point ``y1`` of a crossing branch, ready to be continued."""
+
+    problem: Problem
+    event: _Event
+    y1: _np.ndarray
+    tangent: _np.ndarray
+    direction: float
+    bounds: tuple
+
+
+def switch_start(branch, event, *, side: float = 1.0, h: float | None = None, bounds=None,
+                 options=None) -> SwitchStart:
+    """Steps 1–2 of :func:`switch_branch`: the crossing branch's tangent and its corrected first point.
+
+    Raises ``ValueError`` for bad input and ``RuntimeError`` when the corrector fails or falls back
+    onto the original branch."""
     if event.kind != "branch_point":
         raise ValueError(f"event: switch_branch needs a 'branch_point' event, got {event.kind!r}")
     if not event.converged:
@@ -391,12 +412,30 @@ def switch_branch(branch, event, *, side: float = 1.0, h: float | None = None, b
     direction = 1.0 if dlam > 0 else -1.0
     if abs(dlam) < 1e-14:
         direction = 1.0 if t2[-1] * side >= 0 else -1.0
+    return SwitchStart(problem=problem, event=event, y1=y1, tangent=t2, direction=direction, bounds=(lo, hi))
+
+
+def trace_switches(starts, *, ds=None, ds_min=None, ds_max=None, max_points: int = 500, max_events: int = 16,
+                   options=None, warn: bool = True) -> list:
+    """Step 3 of :func:`switch_branch` for several :class:`SwitchStart` at once: one batched continuation.
+
+    The starts must share one problem structure and one ``bounds`` (step sizes are set from it)."""
+    import importlib
+
+    _cont = importlib.import_module("hbjax.continuation")
+    if len({s.bounds for s in starts}) != 1:
+        raise ValueError("starts: a batch of switches must share its bounds")
+    lo, hi = starts[0].bounds
     opts = options or _cont.ContinuationOptions(max_points=max_points, max_events=max_events)
     steps = _cont.step_settings(hi - lo, (lo, hi), ds=ds, ds_min=ds_min, ds_max=ds_max)
-    new = _cont.run([problem], [jnp.asarray(y1[:-1])], [float(y1[-1])], [direction], steps, opts)[0]
-    info = dict(new.info)
-    info.update(switched_from=event, switch_point=y1, switch_tangent=t2)
-    return new.replace(info=info)
+    branches = _cont.run([s.problem for s in starts], [jnp.asarray(s.y1[:-1]) for s in starts],
+                         [float(s.y1[-1]) for s in starts], [s.direction for s in starts], steps, opts, warn=warn)
+    out = []
+    for s, new in zip(starts, branches):
+        info = dict(new.info)
+        info.update(switched_from=s.event, switch_point=s.y1, switch_tangent=s.tangent)
+        out.append(new.replace(info=info))
+    return out
 
 
 @partial(jax.jit, static_argnames=("options",))

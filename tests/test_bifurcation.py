@@ -164,6 +164,25 @@ def test_switch_branch_follows_the_asymmetric_branch_verified_by_time_integratio
     assert np.abs(Xf[:, 0] + Xf[:, 1]).max() > 0.1  # asymmetric
 
 
+def test_batched_switches_equal_single_switches_and_the_halves_are_mirror_images(pitchfork):
+    # both halves (side ±1) at both branch points continued in one batched call (what the isola tracer
+    # does) give the same branches as one switch_branch call each; the two halves at a pitchfork are
+    # images of each other under the broken symmetry (x1, x2) -> (-x2, -x1)
+    _, branch = pitchfork
+    bps = [e for e in branch.events if e.kind == "branch_point"]
+    cases = [(e, side) for e in bps for side in (1.0, -1.0)]
+    batched = bif.trace_switches([bif.switch_start(branch, e, side=side) for e, side in cases])
+    for (e, side), nb in zip(cases, batched):
+        single = bif.switch_branch(branch, e, side=side)
+        assert len(single) == len(nb)
+        np.testing.assert_allclose(nb.y, single.y, atol=1e-10)
+    basis = branch.basis
+    a = np.asarray(basis.as_matrix(jnp.asarray(batched[0].X[3])))
+    b = np.asarray(basis.as_matrix(jnp.asarray(batched[1].X[3])))
+    # to the accuracy of the located branch point (~1e-7 along the second kernel direction)
+    np.testing.assert_allclose(a[:, ::-1], -b, atol=1e-6)
+
+
 # -- fold curve of the Duffing oscillator vs the single-harmonic closed form -------------------------
 def test_fold_curve_reproduces_the_single_harmonic_duffing_cusp():
     zeta, gamma, force = 0.05, 0.5, 0.1

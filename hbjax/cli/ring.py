@@ -22,6 +22,8 @@ def register(sub) -> None:
     q.add_argument("--harmonics", default="1", help="odd harmonic set, e.g. 1 or 1,3 (default 1)")
     q.add_argument("--small", action="store_true", help="few seeds, short settling (CI size)")
     q.add_argument("--switch", action="store_true", help="switch onto branches at located branch points")
+    q.add_argument("--max-switches", type=int, default=64,
+                   help="branch switches at most, each side of a branch point counting one (default 64)")
     q.add_argument("--max-points", type=int, default=800, help="points per direction and branch (default 800)")
     q.add_argument("--batch", type=int, default=16, help="branches per vmapped call (default 16)")
     q.add_argument("--json", action="store_true", help="print the JSON summary on stdout")
@@ -41,7 +43,7 @@ def run(args) -> int:
         raise ValueError(f"--n: the ring needs at least 2 masses, got {args.n}")
     log = (lambda line: print(line, file=sys.stderr, flush=True)) if args.json else (lambda line: print(line, flush=True))
     res = ring_snaking(n=args.n, xi1=args.xi1, harmonics=hs, out=args.out, small=args.small, switch=args.switch,
-                       max_points=args.max_points, batch=args.batch, progress=log)
+                       max_switches=args.max_switches, max_points=args.max_points, batch=args.batch, progress=log)
     cat = res.pop("catalogue")
     res.pop("ti")
     summary = json.loads((Path(args.out) / "summary.json").read_text())

@@ -10,7 +10,8 @@ r"""Scripted tracing of isolas and connecting branches of cyclic chains (chapter
    branch (modulo symmetry) is skipped;
 3. **stability** (Hill's method, :func:`hbjax.stability.stability`) and located branch points;
    with ``switch=True`` the crossing branch at every located branch point is followed
-   (:func:`hbjax.bifurcation.switch_branch`, both sides) and treated like a new branch;
+   (:func:`hbjax.bifurcation.switch_start`, both sides; the new branches traced ``batch`` at a time by
+   :func:`hbjax.bifurcation.trace_switches`) and treated like a new branch;
 4. **deduplicate modulo the symmetry group** of the ring: the dihedral group D_n of rotations and
    reflections of the n masses, the time shift (S¹, acting on harmonic h by the angle hφ) and the
    sign flip x → −x (the forces are odd). Two branches are the same when every sampled point of
@@ -436,7 +437,7 @@ def trace_isolas(
 
     **Returns:** a :class:`Catalogue`.
     """
-    from ..bifurcation import locate_events, switch_branch
+    from ..bifurcation import locate_events, switch_start, trace_switches
     from ..continuation import continuation
     from ..stability import stability as _stability
 
@@ -599,23 +600,36 @@ def trace_isolas(
                 switch_queue += [(entry.id, sb, e) for e in sb.events if e.kind == "branch_point" and e.converged]
         save()
 
-    # 3. branch switching at located branch points
+    # 3. branch switching at located branch points: `batch` switches per batched continuation
     n_sw = 0
     while switch and switch_queue and n_sw < max_switches:
-        bid, sb, ev = switch_queue.pop(0)
-        for side in (1.0, -1.0):
-            if n_sw >= max_switches:
-                break
-            n_sw += 1
-            try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", RuntimeWarning)
-                    nb = switch_branch(sb, ev, side=side, bounds=(lo, hi), ds=ds, ds_max=ds_max,
-                                       max_points=max_points, max_events=32)
-            except (RuntimeError, ValueError) as err:
-                say(f"  switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f}) failed: {err}")
-                continue
-            # skip a new branch whose first points lie on a catalogued branch
+        starts = []
+        while switch_queue and len(starts) < batch and n_sw < max_switches:
+            bid, sb, ev = switch_queue.pop(0)
+            for side in (1.0, -1.0):
+                if n_sw >= max_switches:
+                    break
+                n_sw += 1
+                where = f"switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f})"
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore", RuntimeWarning)
+                        st = switch_start(sb, ev, side=side, bounds=(lo, hi))
+                except (RuntimeError, ValueError) as err:
+                    say(f"  {where} failed: {err}")
+                    continue
+                # the crossing branch may be catalogued already (e.g. traced through its other branch point)
+                if lies_on_any(st.y1[None, :-2], st.y1[-1:]) is not None:
+                    say(f"  {where}: known branch")
+                    continue
+                starts.append((bid, ev, side, st))
+        if not starts:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            traced = trace_switches(_pad([st for *_, st in starts], batch), ds=ds, ds_max=ds_max,
+                                    max_points=max_points, max_events=32, warn=False)
+        for (bid, ev, side, _), nb in zip(starts, traced):
             y = np.asarray(nb.y)
             probe = y[min(3, len(y) - 1)]
             if lies_on_any(probe[None, :-2], probe[-1:]) is not None:
@@ -670,7 +684,7 @@ def block_patterns(n: int, kinds=("alternating", "in_phase", "pairs", "travellin
 
 def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, small: bool = False,
                  t_settle: float | None = None, n_random: int | None = None, kinds=None, switch: bool = False,
-                 max_points: int = 800, batch: int = 16, progress=print) -> dict:
+                 max_switches: int = 64, max_points: int = 800, batch: int = 16, progress=print) -> dict:
     """Chapter 9 pipeline: time-integration seeds at ξ1, anti-continuum seeds, isola tracing, TI check.
 
     1. time integration (:func:`hbjax.timeint.smooth.steady_state`, harmonics (1, 3, 5) for the guess)
@@ -714,7 +728,7 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
     seeds = ti_seeds + ac
     t1 = time.perf_counter()
     cat = trace_isolas(model, seeds, harmonics=harmonics, out=None if out is None else Path(out) / "catalogue",
-                       switch=switch, max_points=max_points, batch=batch, progress=say)
+                       switch=switch, max_switches=max_switches, max_points=max_points, batch=batch, progress=say)
     t_trace = time.perf_counter() - t1
     basis = cat.basis
     checks = []
