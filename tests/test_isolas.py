@@ -1,6 +1,7 @@
 """trace_isolas on a 3-mass ring: closed isolas, symmetric duplicates removed (vs an independent orbit count),
 catalogue resume after an interruption, and time-integration states on stable segments of traced branches."""
 
+import importlib
 import itertools
 import warnings
 
@@ -8,10 +9,11 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax.studies.isolas import (Catalogue, _on_branch, anticontinuum_seeds, canonical_pattern, symmetry_images,
-                                  trace_isolas)
+from hbjax.studies.isolas import (Catalogue, _on_branch, anticontinuum_seeds, canonical_pattern,
+                                  hb_stable_states_by_ti, symmetry_images, trace_isolas)
 from hbjax.timeint import smooth
 
+st = importlib.import_module("hbjax.stability")  # (hb.stability is the function)
 N = 3
 KW = dict(bounds=(-0.4, 0.6), ds=0.005, ds_max=0.02, max_points=400, batch=8, switch=False)
 PATTERNS = ["".join(p) for p in itertools.product("0+-", repeat=N) if set(p) != {"0"}]
@@ -106,3 +108,34 @@ def test_resume_after_interruption(traced, tmp_path):
     assert sorted(resumed.seeds_done) == sorted(cat.seeds_done)
     reloaded = Catalogue.load(tmp_path)
     assert reloaded.summary()["branches_unique"] == cat.summary()["branches_unique"]
+
+
+def test_hb_stable_states_by_time_integration_and_hill_at_three_harmonics(traced):
+    # the reverse check of the chapter-9 pipeline: time integration (Dopri8) from every state that the
+    # one-harmonic Hill analysis calls stable at xi1 = 0.1. Independent reference for the classification:
+    # the monodromy matrix of the time integration. One harmonic misses the slow phase dynamics between
+    # neighbouring masses (their multipliers sit at 1 ± 0.03), so the state is polished with harmonics
+    # (1, 3) and Hill's method there must agree with the monodromy wherever the latter is clear-cut.
+    model, seeds, cat, out, lines = traced
+    recs = hb_stable_states_by_ti(model, cat, 0.1, t_settle=600.0)
+    assert len(recs) >= 2
+    single = [r for r in recs if r["n_vibrating"] == 1]
+    assert single and all(r["confirmed"] for r in single)  # the one-mass state: periodic, stable, same energy
+    m = model.with_params(xi1=0.1)
+    fine = hb.make_basis(m, (1, 3))
+    checked = 0
+    for r in recs:
+        if r["ti_status"] != "periodic":
+            continue
+        assert r["energy_error"] < 0.1  # one-harmonic truncation (measured ~7 %)
+        if abs(r["ti_mu_max"] - 1) < 2e-3:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            sol = hb.solve(m, omega=r["omega"], harmonics=(1, 3), guess=st.embed(cat.basis, fine, np.array(r["X"])))
+        assert int(sol.status) == 0
+        mu = float(np.max(np.abs(hb.floquet(sol).multipliers)))
+        assert (mu < 1) == (r["ti_mu_max"] < 1), (r, mu)
+        assert abs(mu - r["ti_mu_max"]) < 0.02  # (1, 3) truncation: measured 6e-3 on the amplitude mode
+        checked += 1
+    assert checked >= 1

@@ -709,13 +709,7 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
     t_settle = (600.0 if small else 2000.0) if t_settle is None else t_settle
     ss = smooth.steady_state(model, x0, harmonics=(1, 3, 5), t_settle=t_settle)
     periodic = np.flatnonzero(ss.periodic)
-    mu_max = np.full(len(x0), np.nan)
-    if len(periodic):
-        for i in periodic:  # one state per call (same shapes: one compilation), over its own period
-            Mi = np.asarray(smooth.monodromy(model, ss.y[i:i + 1, :n], ss.y[i:i + 1, n:], period=float(ss.period[i]))[0])
-            ev = np.linalg.eigvals(Mi)
-            k = np.argmin(np.abs(ev - 1.0))  # the trivial multiplier of the autonomous orbit
-            mu_max[i] = np.abs(np.delete(ev, k)).max()
+    mu_max = _ti_mu_max(model, ss)
     ti_stable = np.isfinite(mu_max) & (mu_max < 1 + 1e-3)
     t_ti = time.perf_counter() - t0
     say(f"time integration: {len(x0)} initial conditions, {len(periodic)} periodic, {int(ti_stable.sum())} stable "
@@ -749,6 +743,10 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
                        U_max_hb=float(u_max(basis, x)))
         checks.append(rec)
     stable_checks = [c for c in checks if c["ti_stable"] and "on_branch" in c]
+    t2 = time.perf_counter()
+    reverse = hb_stable_states_by_ti(model, cat, xi1, t_settle=t_settle)
+    say(f"HB-stable states at {cat.param} = {xi1}: {len(reverse)} (one per branch and pattern); time integration "
+        f"from each stays on it for {sum(r['confirmed'] for r in reverse)}, {time.perf_counter() - t2:.1f} s")
     summary = {
         "n": n, "xi1": xi1, "harmonics": list(harmonics), "small": small,
         "ti": {"initial_conditions": len(x0), "periodic": int(len(periodic)), "stable": int(ti_stable.sum()),
@@ -761,6 +759,9 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
         "ti_stable_on_branch": sum(1 for c in stable_checks if c["on_branch"] is not None),
         "ti_stable_on_stable_point": sum(1 for c in stable_checks if c["on_branch"] and c["on_branch"]["stable_hb"]),
         "ti_stable_checked": len(stable_checks), "ti_checks": checks,
+        "hb_stable_states": len(reverse), "hb_stable_confirmed_by_ti": sum(r["confirmed"] for r in reverse),
+        "hb_stable_vibrating_masses": sorted({r["n_vibrating"] for r in reverse}),
+        "hb_stable_checks": reverse,
         "seconds": time.perf_counter() - t0,
     }
     if out is not None:
@@ -772,3 +773,80 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
     summary["ti"]["labels"] = labels
     summary["ti"]["mu_max"] = mu_max
     return summary
+
+
+def _ti_mu_max(model, ss):
+    """Largest non-trivial |Floquet multiplier| of each periodic steady state (monodromy over its
+    own period; the trivial multiplier 1 of the autonomous orbit removed); NaN where not periodic."""
+    from ..timeint import smooth
+
+    n = model.n_dof
+    mu_max = np.full(len(ss.period), np.nan)
+    for i in np.flatnonzero(ss.periodic):  # one state per call (same shapes: one compilation)
+        Mi = np.asarray(smooth.monodromy(model, ss.y[i:i + 1, :n], ss.y[i:i + 1, n:], period=float(ss.period[i]))[0])
+        ev = np.linalg.eigvals(Mi)
+        k = np.argmin(np.abs(ev - 1.0))
+        mu_max[i] = np.abs(np.delete(ev, k)).max()
+    return mu_max
+
+
+def hb_stable_states_by_ti(model, cat, value: float, *, t_settle: float = 2000.0, energy_tol: float = 0.1,
+                           limit: int = 48) -> list[dict]:
+    """The reverse of the time-integration check: every HB state that Hill's method calls stable at
+    ``param = value`` (one per catalogued branch and localisation pattern, at most ``limit``) is
+    polished by Newton there and integrated in time from its own initial state.
+
+    *Confirmed* when the integration settles on a periodic orbit whose monodromy is stable, with the
+    same number of vibrating masses and the energy per vibrating mass within ``energy_tol`` (relative)
+    of HB's (one harmonic: ½(a_i² + b_i²)). Returns one record per state (with the polished ``X``, ``omega``).
+
+    With one harmonic, Hill's method misses the slow phase dynamics between neighbouring vibrating
+    masses (their multipliers sit within ~0.03 of 1), so some one-harmonic "stable" states fail this
+    check; harmonics (1, 3) classify them as the monodromy does.
+    """
+    from ..monodromy import initial_state
+    from ..timeint import smooth
+
+    basis = cat.basis
+    param = cat.param
+    m = model.with_params(**{param: value})
+    picks, seen = [], set()
+    for b in cat.branches:
+        if b.stable is None or b.duplicate_of is not None:
+            continue
+        lam = b.param
+        for i in range(len(lam) - 1):
+            if (lam[i] - value) * (lam[i + 1] - value) > 0 or not (b.stable[i] and b.stable[i + 1]):
+                continue
+            w = 0.0 if lam[i + 1] == lam[i] else (value - lam[i]) / (lam[i + 1] - lam[i])
+            y = (1 - w) * b.y[i] + w * b.y[i + 1]
+            pat = canonical_pattern(localisation_pattern(basis, y[:-2]))
+            if (b.id, pat) not in seen and len(picks) < limit:
+                seen.add((b.id, pat))
+                picks.append((b.id, pat, y))
+    records, sols = [], []
+    for bid, pat, y in picks:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            sol = solve(m, omega=float(y[-2]), harmonics=basis.harmonics, guess=y[:-2])
+        if int(sol.status) == NewtonStatus.CONVERGED:
+            records.append({"branch": int(bid), "pattern": pat, "n_vibrating": len(pat) - pat.count("0"),
+                            "omega": float(sol.omega), "X": np.asarray(sol.X).tolist()})
+            sols.append(sol)
+    if not sols:
+        return records
+    n = m.n_dof
+    u0 = np.stack([np.asarray(initial_state(basis, s.X, float(s.omega))) for s in sols])
+    ss = smooth.steady_state(m, u0[:, :n], u0[:, n:], harmonics=(1, 3, 5), t_settle=t_settle)
+    mu = _ti_mu_max(m, ss)
+    for r, s, k in zip(records, sols, range(len(sols))):
+        r_hb = np.hypot(*np.asarray(s.X).reshape(2, n)) if basis.harmonics == (1,) else None
+        amp = np.asarray(ss.amplitude[k])
+        vib = amp > 0.1 * amp.max()
+        err = None if r_hb is None else float(np.max(np.abs(r_hb[vib] ** 2 - amp[vib] ** 2) / amp[vib] ** 2))
+        periodic = bool(ss.periodic[k])
+        r.update(ti_status=smooth.SteadyStatus(int(ss.status[k])).name.lower(), ti_mu_max=None if not np.isfinite(mu[k])
+                 else float(mu[k]), ti_n_vibrating=int(vib.sum()), energy_error=err)
+        r["confirmed"] = bool(periodic and np.isfinite(mu[k]) and mu[k] < 1 + 1e-3 and int(vib.sum()) == r["n_vibrating"]
+                              and (err is None or err < energy_tol))
+    return records
