@@ -279,14 +279,12 @@ def _floquet_points(problem: Problem, Y, hill_basis, sorting, tol):
 
 
 def bucket_size(n: int) -> int:
-    """Rows a batch of ``n`` is padded to: a power of two up to 32, then a multiple of 32.
+    """Rows a batch of ``n`` is padded to: the next power of two (at least 8).
 
-    Compiled batched passes are keyed on their shapes; padding to a few bucket sizes lets branches
-    of different lengths share one executable, at most doubling the work of short batches.
+    Compiled batched passes are keyed on their shapes; powers of two let branches of any length
+    share a handful of executables (about 8 for a whole isola catalogue), at most doubling the work.
     """
-    if n <= 32:
-        return max(4, 1 << max(0, n - 1).bit_length())
-    return 32 * -(-n // 32)
+    return max(8, 1 << max(0, n - 1).bit_length())
 
 
 def floquet_rows(problem: Problem, Y, hill_basis, sorting: str, tol: float) -> Floquet:
