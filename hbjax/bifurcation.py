@@ -84,19 +84,20 @@ _KIND_CODES = {"branch_point": 0, "period_doubling": 1, "neimark_sacker": 2}
 
 
 def _scaled(phi, m):
-    return jnp.sign(phi) * jnp.abs(phi) ** (1.0 / m)
+    return _np.sign(phi) * _np.abs(phi) ** (1.0 / m)
 
 
 def multiplier_test_functions(mu):
-    """``(φ_PD, φ_NS)`` of a set of Floquet multipliers (last axis), scaled as described above."""
-    mu = jnp.asarray(mu)
+    """``(φ_PD, φ_NS)`` of a set of Floquet multipliers (last axis), scaled as described above (NumPy:
+    it runs once per branch on host arrays)."""
+    mu = _np.asarray(mu)
     m = mu.shape[-1]
-    pd = jnp.real(jnp.prod(1.0 + mu, axis=-1))
+    pd = _np.real(_np.prod(1.0 + mu, axis=-1))
     iu, ju = _np.triu_indices(m, 1)
     if len(iu) == 0:
-        ns = jnp.ones(mu.shape[:-1])
+        ns = _np.ones(mu.shape[:-1])
     else:
-        ns = jnp.real(jnp.prod(mu[..., iu] * mu[..., ju] - 1.0, axis=-1))
+        ns = _np.real(_np.prod(mu[..., iu] * mu[..., ju] - 1.0, axis=-1))
     return _scaled(pd, m), _scaled(ns, max(len(iu), 1))
 
 
@@ -252,7 +253,7 @@ def _omega_param(problem: Problem, y):
 
 
 def locate_events(branch, *, harmonics=None, sorting: str = "weight", tol: float | None = None,
-                  options: NewtonOptions = NewtonOptions()):
+                  options: NewtonOptions = NewtonOptions(), kinds=("branch_point", "period_doubling", "neimark_sacker")):
     """Locate branch points, Neimark–Sacker and period-doubling points of a branch with stability.
 
     Needs ``branch.multipliers`` (from :func:`hbjax.stability`). Branch-point brackets come from
@@ -262,8 +263,9 @@ def locate_events(branch, *, harmonics=None, sorting: str = "weight", tol: float
     ``multipliers`` at the event, ``s`` (position in the step, 0..1), ``iterations``; NS adds
     ``angle`` (arg μ of the critical pair; the torus frequency ratio is angle/2π); branch points
     add ``null_vectors`` (two right singular vectors of J_y) and ``singular_values``. Folds are
-    kept as the continuation located them, with their multipliers added. Returns a new
-    :class:`hbjax.Branch` (events ordered along the branch).
+    kept as the continuation located them, with their multipliers added. ``kinds`` limits the
+    located kinds (e.g. ``("branch_point",)`` for branch switching: each kind is its own compiled
+    search). Returns a new :class:`hbjax.Branch` (events ordered along the branch).
     """
     from .stability import DEFAULT_TOL, floquet_rows, full_basis
 
@@ -274,8 +276,11 @@ def locate_events(branch, *, harmonics=None, sorting: str = "weight", tol: float
     hill_basis = full_basis(problem.basis, problem.model, harmonics)
     Y = _np.asarray(branch.y)
     mu = _np.asarray(branch.multipliers)
-    pd, ns = (_np.asarray(v) for v in multiplier_test_functions(mu))
+    pd, ns = multiplier_test_functions(mu)
 
+    unknown = set(kinds) - set(_KIND_CODES)
+    if unknown:
+        raise ValueError(f"kinds: unknown event kinds {sorted(unknown)}; choose from {sorted(_KIND_CODES)}")
     brackets = [(0, e.index) for e in branch.events if e.kind == "branch_point"]
     # values below `floor` are round-off, not a sign: e.g. φ_NS ≡ 0 for a conservative system
     # (μ_i μ_j = 1 identically), which has no Neimark–Sacker crossing however its sign flickers
@@ -286,6 +291,7 @@ def locate_events(branch, *, harmonics=None, sorting: str = "weight", tol: float
         if _np.sign(ns[i]) * _np.sign(ns[i + 1]) < 0 and min(abs(ns[i]), abs(ns[i + 1])) > floor:
             brackets.append((2, i))
     names = {0: "branch_point", 1: "period_doubling", 2: "neimark_sacker"}
+    brackets = [(c, i) for c, i in brackets if names[c] in kinds]
 
     events, rejected = [], []
     folds = [e for e in branch.events if e.kind == "fold"]
@@ -295,7 +301,8 @@ def locate_events(branch, *, harmonics=None, sorting: str = "weight", tol: float
         for e, m in zip(folds, mf):
             events.append((e.index, 0.5, _Event(kind=e.kind, index=e.index, omega=e.omega, param=e.param, X=e.X,
                                                  y=e.y, converged=e.converged, data={**e.data, "multipliers": m})))
-    events += [(e.index, 0.5, e) for e in branch.events if e.kind not in _KIND_CODES and e.kind != "fold"]
+    # events of kinds not located here stay as the continuation reported them (bracketed)
+    events += [(e.index, 0.5, e) for e in branch.events if e.kind not in kinds and e.kind != "fold"]
     if brackets:
         ys, ss, oks, its, mus, Vs, svs = _locate_brackets(problem, Y, brackets, hill_basis, sorting, float(tol),
                                                          options)

@@ -528,7 +528,7 @@ def trace_isolas(
                 sb = _stability(branch, locate=False)
                 if switch and any(e.kind == "branch_point" for e in branch.events):
                     try:
-                        sb = locate_events(sb)
+                        sb = locate_events(sb, kinds=("branch_point",))
                     except Exception as err:  # keep the stability, report the failure
                         say(f"  (branch points not located: {err})")
             stable = np.asarray(sb.stable)
