@@ -26,6 +26,7 @@ of problems (stacked models) and start points.
 
 from __future__ import annotations
 
+import os
 import warnings
 from dataclasses import dataclass
 from functools import partial
@@ -71,9 +72,15 @@ class ContinuationOptions:
             raise ValueError(f"batching: must be 'auto', 'vmap' or 'map', got {self.batching!r}")
 
     def batch_mode(self) -> str:
-        """``"vmap"`` or ``"map"``: :attr:`batching` with ``"auto"`` resolved for the default backend."""
+        """``"vmap"`` or ``"map"``: :attr:`batching`, with ``"auto"`` resolved by ``$HBJAX_BATCHING``
+        (``vmap``/``map``) if set, else for the default backend."""
         if self.batching != "auto":
             return self.batching
+        env = os.environ.get("HBJAX_BATCHING", "")
+        if env:
+            if env not in ("vmap", "map"):
+                raise ValueError(f"HBJAX_BATCHING: must be 'vmap' or 'map', got {env!r}")
+            return env
         return "map" if jax.default_backend() == "cpu" else "vmap"
 
 
