@@ -797,8 +797,8 @@ def hb_stable_states_by_ti(model, cat, value: float, *, t_settle: float = 2000.0
     polished by Newton there and integrated in time from its own initial state.
 
     *Confirmed* when the integration settles on a periodic orbit whose monodromy is stable, with the
-    same number of vibrating masses and the energy per vibrating mass within ``energy_tol`` (relative)
-    of HB's (one harmonic: ½(a_i² + b_i²)). Returns one record per state (with the polished ``X``, ``omega``).
+    same number of vibrating masses and the energy per vibrating mass, ½ max_t x_i², within
+    ``energy_tol`` (relative) of HB's (one harmonic: ½(a_i² + b_i²)). Returns one record per state (with the polished ``X``, ``omega``).
 
     With one harmonic, Hill's method misses the slow phase dynamics between neighbouring vibrating
     masses (their multipliers sit within ~0.03 of 1), so some one-harmonic "stable" states fail this
@@ -839,14 +839,15 @@ def hb_stable_states_by_ti(model, cat, value: float, *, t_settle: float = 2000.0
     u0 = np.stack([np.asarray(initial_state(basis, s.X, float(s.omega))) for s in sols])
     ss = smooth.steady_state(m, u0[:, :n], u0[:, n:], harmonics=(1, 3, 5), t_settle=t_settle)
     mu = _ti_mu_max(m, ss)
+    th = np.linspace(0, 2 * np.pi, 256, endpoint=False)
     for r, s, k in zip(records, sols, range(len(sols))):
-        r_hb = np.hypot(*np.asarray(s.X).reshape(2, n)) if basis.harmonics == (1,) else None
+        r_hb = np.abs(basis.synthesis(th) @ np.asarray(basis.as_matrix(s.X))).max(axis=0)  # max_t |x_i|
         amp = np.asarray(ss.amplitude[k])
         vib = amp > 0.1 * amp.max()
-        err = None if r_hb is None else float(np.max(np.abs(r_hb[vib] ** 2 - amp[vib] ** 2) / amp[vib] ** 2))
+        err = float(np.max(np.abs(r_hb[vib] ** 2 - amp[vib] ** 2) / amp[vib] ** 2))
         periodic = bool(ss.periodic[k])
         r.update(ti_status=smooth.SteadyStatus(int(ss.status[k])).name.lower(), ti_mu_max=None if not np.isfinite(mu[k])
                  else float(mu[k]), ti_n_vibrating=int(vib.sum()), energy_error=err)
         r["confirmed"] = bool(periodic and np.isfinite(mu[k]) and mu[k] < 1 + 1e-3 and int(vib.sum()) == r["n_vibrating"]
-                              and (err is None or err < energy_tol))
+                              and err < energy_tol)
     return records
