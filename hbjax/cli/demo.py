@@ -23,6 +23,6 @@ def run(args) -> int:
     print("demo: Griffin damper, k_d/k = 1.5, η = 0.9, δ = 90°, ζ = 0.1, H = %d (thesis Fig 8.3)" % args.harmonics)
     for beta, (w, a) in zip(res.values, res.peaks):
         print(f"  β = {beta:<4g} peak |v1| = {a:.4f} at Ω_f = {w:.4f}")
-    print(f"demo: {len(res.values)} FRFs in one vmapped call, {seconds:.1f} s; "
+    print(f"demo: {len(res.values)} FRFs in one compiled call, {seconds:.1f} s; "
           f"plot {d / 'griffin_fig83.png'}, data {d / 'griffin_fig83.csv'}")
     return 0 if res.ok else 1

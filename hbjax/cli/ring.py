@@ -25,7 +25,7 @@ def register(sub) -> None:
     q.add_argument("--max-switches", type=int, default=64,
                    help="branch switches at most, each side of a branch point counting one (default 64)")
     q.add_argument("--max-points", type=int, default=800, help="points per direction and branch (default 800)")
-    q.add_argument("--batch", type=int, default=16, help="branches per vmapped call (default 16)")
+    q.add_argument("--batch", type=int, default=16, help="branches per compiled batch call (default 16)")
     q.add_argument("--json", action="store_true", help="print the JSON summary on stdout")
     q.set_defaults(run=run)
 
