@@ -145,7 +145,7 @@ def _after(x, *deps):
 
     jaxlib 0.10.2 can deadlock when two batched LAPACK calls (LU, eig, SVD) of one program run at
     the same time: each splits its batch over XLA's CPU thread pool and waits for it, and the pool
-    wedges (futex waits, no CPU; seen here in 9 runs of 9 of the Neimark-Sacker test). Chaining the
+    wedges (futex waits, no CPU; seen here in 9 runs of 10 of the Neimark-Sacker test). Chaining the
     independent calls keeps one in flight at a time.
     """
     return jax.lax.optimization_barrier((x, deps))[0]
