@@ -83,7 +83,12 @@ def test_neimark_sacker_at_a_combination_resonance_matches_monodromy():
         m = e.data["multipliers"]
         crit = m[np.argmin(np.abs(np.abs(m) - 1))]
         assert abs(abs(crit) - 1) < 1e-7 and abs(crit.imag) > 0.1  # a complex pair on the unit circle
-        assert 0 < e.data["angle"] < np.pi
+        # the torus angle arg μ of the critical pair equals that of the RK4 monodromy at the reference point
+        sol = hb.Solution(X=jnp.zeros(basis.n_coef), omega=ref, status=0, iterations=0, residual_norm=0.0,
+                          model=model, basis=basis)
+        mu_ref = np.asarray(mono.monodromy(sol, n_steps=2000).multipliers)
+        angle_ref = abs(np.angle(mu_ref[np.argmin(np.abs(np.abs(mu_ref) - 1))]))
+        assert abs(e.data["angle"] - angle_ref) < 1e-6
     inside = (branch.omega > ns[0].omega) & (branch.omega < ns[1].omega)
     assert np.all(branch.info["n_unstable"][inside] == 2) and np.all(branch.stable[~inside])
 
@@ -174,8 +179,10 @@ def test_batched_switches_equal_single_switches_and_the_halves_are_mirror_images
     batched = bif.trace_switches([bif.switch_start(branch, e, side=side) for e, side in cases])
     for (e, side), nb in zip(cases, batched):
         single = bif.switch_branch(branch, e, side=side)
-        assert len(single) == len(nb)
         np.testing.assert_allclose(nb.y, single.y, atol=1e-10)
+        # and it is the asymmetric branch: far off the antiphase subspace x1 = -x2
+        Xm = np.asarray(nb.basis.as_matrix(jnp.asarray(nb.X)))
+        assert np.abs(Xm[:, :, 0] + Xm[:, :, 1]).max() > 0.5
     basis = branch.basis
     a = np.asarray(basis.as_matrix(jnp.asarray(batched[0].X[3])))
     b = np.asarray(basis.as_matrix(jnp.asarray(batched[1].X[3])))
