@@ -45,7 +45,7 @@ def run(cfg: dict) -> dict:
         t0 = time.perf_counter()
         p = subprocess.run([sys.executable, "-c", _CHILD, json.dumps(cfg)], capture_output=True, text=True,
                            cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT),
-                                                       "HBJAX_BATCHING": cfg["batching"].replace("auto", "")})
+                                                       "HBJAX_BATCHING": "" if cfg["batching"] == "auto" else cfg["batching"]})
         if p.returncode != 0:
             raise RuntimeError(f"benchmark child failed:\n{p.stderr[-4000:]}")
         out = json.loads(p.stdout.strip().splitlines()[-1])

@@ -70,3 +70,11 @@ def branch_summary(branch, seconds: float, dof: int = 0) -> dict:
 def emit_json(obj) -> None:
     json.dump(obj, sys.stdout)
     sys.stdout.write("\n")
+
+
+def report(args, summary: dict, line: str) -> None:
+    """A command's result on stdout: ``summary`` as one JSON line with ``--json``, else ``line``."""
+    if args.json:
+        emit_json(summary)
+    else:
+        print(line)

@@ -23,7 +23,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from .. import io, plot
     from ..continuation import frf as compute_frf
-    from .common import branch_summary, emit_json, out_dir
+    from .common import branch_summary, out_dir, report
 
     model = args.constructor(**{k: getattr(args, k) for k in args.param_names})
     t0 = time.perf_counter()
@@ -36,11 +36,9 @@ def run(args) -> int:
     fig = plot.frf(branch)
     fig.savefig(d / "frf.png", dpi=130, bbox_inches="tight")
     summary = branch_summary(branch, seconds)
-    if args.json:
-        emit_json(summary)
-    else:
-        print(f"{args.model}: {summary['points']} points in {seconds:.2f} s, peak {summary['peak']['amplitude']:.6g} "
-              f"at ω = {summary['peak']['omega']:.6g}; wrote {d}/branch.csv, branch.npz, frf.png")
+    report(args, summary, f"{args.model}: {summary['points']} points in {seconds:.2f} s, peak "
+                          f"{summary['peak']['amplitude']:.6g} at ω = {summary['peak']['omega']:.6g}; "
+                          f"wrote {d}/branch.csv, branch.npz, frf.png")
     return 0 if branch.ok else 1
 
 

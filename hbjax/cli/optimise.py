@@ -53,7 +53,7 @@ def run(args) -> int:
     from ..continuation import frf
     from ..studies.optimise import optimise
     from ..studies.peak import peak
-    from .common import emit_json, out_dir
+    from .common import out_dir, report
 
     model = args.constructor(**{k: getattr(args, k) for k in args.param_names})
     params = tuple(p.replace("-", "_") for p in args.params)
@@ -93,9 +93,7 @@ def run(args) -> int:
     fig2.savefig(d / "frf.png", dpi=130, bbox_inches="tight")
     v0 = float(peak(model, omega=omega, harmonics=args.harmonics, measure=args.measure, branch=start).amplitude)
     summary = {**res.summary(), "start_value": v0, "seconds": round(seconds, 3)}
-    if args.json:
-        emit_json(summary)
-    else:
-        print(f"{args.model}: peak {v0:.6g} -> {res.value:.6g} at {res.params} ({res.n_evaluations} peak solves, "
-              f"{res.frf_evaluations} continuations, {seconds:.1f} s); wrote {d}/history.csv, convergence.png, frf.png")
+    report(args, summary, f"{args.model}: peak {v0:.6g} -> {res.value:.6g} at {res.params} ({res.n_evaluations} peak "
+                          f"solves, {res.frf_evaluations} continuations, {seconds:.1f} s); wrote {d}/history.csv, "
+                          "convergence.png, frf.png")
     return 0 if res.converged else 1
