@@ -1,8 +1,9 @@
 """hbjax: differentiable harmonic balance and numerical continuation in JAX (float64 throughout).
 
-The public names are the ones listed here. ``hb.studies``, ``hb.timeint`` and the monodromy
-functions are imported on first use (they pull in diffrax), which keeps ``import hbjax`` and
-the CLI's start-up short.
+This file is the list of public names; the implementation lives in private modules (``_solve``,
+``_continuation``, ...) that may move. ``hb.studies``, ``hb.timeint`` and the monodromy functions
+are imported on first use (they pull in diffrax), which keeps ``import hbjax`` and the CLI's
+start-up short.
 """
 
 import importlib
@@ -10,21 +11,44 @@ import importlib
 from . import _config  # noqa: F401  (enables float64 before anything else touches JAX)
 from . import elements as elements
 from . import models as models
-from .fourier import HarmonicBasis as HarmonicBasis, harmonic_set as harmonic_set
+from ._results import RESULTS as RESULTS, HBError as HBError
+from .fourier import HarmonicBasis as HarmonicBasis, harmonic_set as harmonic_set, embed as embed
 from .model import Model as Model
-from .residual import Problem as Problem, hb_residual as hb_residual, make_basis as make_basis
-from .solve import NewtonOptions as NewtonOptions, NewtonStatus as NewtonStatus, Solution as Solution
-from .solve import solve as solve
-from .branch import Branch as Branch, BranchStatus as BranchStatus, Event as Event
-from .continuation import ContinuationOptions as ContinuationOptions
-from .continuation import continuation as continuation, frf as frf
-from .stability import Floquet as Floquet, floquet as floquet, stability as stability
-from .bifurcation import switch_branch as switch_branch, locate_events as locate_events
-from .codim2 import fold_curve as fold_curve, FoldCurve as FoldCurve
+from ._residual import hb_residual as hb_residual, make_basis as make_basis
+from ._problem import AbstractProblem as AbstractProblem, ForcedFRF as ForcedFRF
+from ._problem import ForcedInParam as ForcedInParam, Autonomous as Autonomous
+from ._newton import Newton as Newton
+from ._solve import Solution as Solution, solve as solve
+from ._branch import Branch as Branch, Event as Event
+from ._events import AbstractEvent as AbstractEvent, Fold as Fold, BranchPoint as BranchPoint
+from ._events import PeriodDoubling as PeriodDoubling, NeimarkSacker as NeimarkSacker
+from ._events import AmplitudePeak as AmplitudePeak
+from ._palc import PALC as PALC
+from ._continuation import ContinuationOptions as ContinuationOptions, continue_branch as continue_branch
+from ._continuation import continuation as continuation, frf as frf
+from ._stability import Floquet as Floquet, Hill as Hill, floquet as floquet
+from ._bifurcation import stability as stability, locate_events as locate_events
+from ._bifurcation import switch_branch as switch_branch
+from ._codim2 import fold_curve as fold_curve, FoldCurve as FoldCurve
 from . import io as io
 from . import plot as plot
 
-__version__ = "0.1.0"
+#: former names of :class:`RESULTS` and :class:`Newton`, kept for existing code
+NewtonStatus = BranchStatus = RESULTS
+NewtonOptions = Newton
+
+__version__ = "0.2.0.dev0"
+
+__all__ = [
+    "RESULTS", "HBError", "NewtonStatus", "BranchStatus",
+    "HarmonicBasis", "harmonic_set", "embed", "Model", "hb_residual", "make_basis",
+    "AbstractProblem", "ForcedFRF", "ForcedInParam", "Autonomous",
+    "Newton", "NewtonOptions", "Solution", "solve",
+    "Branch", "Event", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker", "AmplitudePeak",
+    "PALC", "ContinuationOptions", "continue_branch", "continuation", "frf",
+    "Floquet", "Hill", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
+    "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy",
+]
 
 _LAZY = {
     "studies": ("hbjax.studies", None),

@@ -24,7 +24,7 @@ from functools import cached_property
 import jax.numpy as jnp
 import numpy as np
 
-__all__ = ["HarmonicBasis", "harmonic_set", "alias_free_samples", "max_abs"]
+__all__ = ["HarmonicBasis", "harmonic_set", "alias_free_samples", "max_abs", "embed"]
 
 
 def harmonic_set(H: int, *, odd: bool = False, constant: bool = True) -> tuple[int, ...]:
@@ -210,3 +210,18 @@ def max_abs(basis: HarmonicBasis, coeffs, *, n_fine: int | None = None, newton_s
         step = (e @ d1) / jnp.where(jnp.abs(e @ d2) > 0, e @ d2, 1.0)
         th = th - jnp.clip(step, -np.pi / n_fine, np.pi / n_fine)
     return jnp.maximum(jnp.abs(basis.synthesis(th) @ coeffs), jnp.max(jnp.abs(x)))
+
+
+def embed(basis: HarmonicBasis, target: HarmonicBasis, X):
+    """Coefficients X on ``basis`` placed on the rows of ``target`` (a superset of its harmonics, same DOFs);
+    the other rows are zero."""
+    if basis == target:
+        return X
+    rows = []
+    for h in basis.harmonics:
+        rows.append(target.cos_row(h))
+        if h > 0:
+            rows.append(target.sin_row(h))
+    Xm = basis.as_matrix(X)
+    out = jnp.zeros((target.n_rows, target.n_dof), dtype=Xm.dtype).at[np.array(rows)].set(Xm)
+    return target.as_vector(out)

@@ -8,13 +8,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .branch import Branch
+from ._branch import Branch
 
 
 def branch_metadata(branch: Branch) -> dict:
     p = branch.problem
     return {
-        "kind": p.kind,
+        "kind": type(p).__name__,
         "param": p.param,
         "harmonics": list(p.basis.harmonics),
         "n_dof": p.basis.n_dof,

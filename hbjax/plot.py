@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .branch import Branch, amplitudes
+from ._branch import Branch, amplitudes
 
 _EVENT_MARKERS = {"fold": ("o", "k"), "branch_point": ("s", "tab:red"), "neimark_sacker": ("D", "tab:purple"),
                   "period_doubling": ("^", "tab:orange")}

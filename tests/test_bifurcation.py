@@ -9,12 +9,12 @@ from scipy.optimize import brentq
 from scipy.special import mathieu_a, mathieu_b
 
 import hbjax as hb
-from hbjax import bifurcation as bif
-from hbjax import codim2
+from hbjax import _bifurcation as bif
+from hbjax import _codim2 as codim2
 from hbjax.elements.base import RelativeElement, direction
 from hbjax.timeint import smooth
 
-st = importlib.import_module("hbjax.stability")  # (hb.stability is the function)
+from hbjax import _stability as st
 mono = importlib.import_module("hbjax.monodromy")
 
 
@@ -40,7 +40,7 @@ def test_period_doubling_of_the_mathieu_duffing_oscillator_at_the_mathieu_tongue
     eps = 0.4
     model = hb.Model(M=1.0, C=0.0, K=1.0, force=0.0, autonomous=False,
                      elements=[ParametricSpring([1.0], eps), hb.elements.cubic_spring([1.0], 0.3)])
-    branch = st.stability(hb.frf(model, omega=(1.6, 2.6), harmonics=6))
+    branch = hb.stability(hb.frf(model, omega=(1.6, 2.6), harmonics=6))
     pds = [e for e in branch.events if e.kind == "period_doubling"]
     assert len(pds) == 2 and all(e.converged for e in pds)
     assert not any(e.kind == "neimark_sacker" for e in branch.events)  # conservative: μ1 μ2 ≡ 1
@@ -66,7 +66,7 @@ def test_neimark_sacker_at_a_combination_resonance_matches_monodromy():
     zeta, eps = 0.01, 0.3
     model = hb.Model(M=np.eye(2), C=2 * zeta * np.diag([1.0, 1.5]), K=np.diag([1.0, 2.25]), force=[0.0, 0.0],
                      autonomous=False, elements=[ParametricSpring([1.0, 1.0], eps)])
-    branch = st.stability(hb.frf(model, omega=(2.2, 2.8), harmonics=8))
+    branch = hb.stability(hb.frf(model, omega=(2.2, 2.8), harmonics=8))
     ns = [e for e in branch.events if e.kind == "neimark_sacker"]
     assert len(ns) == 2 and all(e.converged for e in ns)
     assert not any(e.kind == "period_doubling" for e in branch.events)
@@ -110,7 +110,7 @@ def _two_dof():
 @pytest.fixture(scope="module")
 def pitchfork():
     model = _two_dof()
-    branch = st.stability(hb.frf(model, omega=(0.95, 1.45), harmonics=5))
+    branch = hb.stability(hb.frf(model, omega=(0.95, 1.45), harmonics=5))
     return model, branch
 
 
@@ -158,9 +158,9 @@ def test_switch_branch_follows_the_asymmetric_branch_verified_by_time_integratio
     i = len(new) // 3
     w = float(new.omega[i])
     fine = hb.make_basis(model, 11)
-    sol = hb.solve(model, omega=w, harmonics=11, guess=st.embed(new.basis, fine, jnp.asarray(new.X[i])))
+    sol = hb.solve(model, omega=w, harmonics=11, guess=hb.embed(new.basis, fine, jnp.asarray(new.X[i])))
     assert int(sol.status) == 0
-    assert np.max(np.abs(np.asarray(st.embed(new.basis, fine, jnp.asarray(new.X[i]))) - np.asarray(sol.X))) < 1e-4
+    assert np.max(np.abs(np.asarray(hb.embed(new.basis, fine, jnp.asarray(new.X[i]))) - np.asarray(sol.X))) < 1e-4
     u0 = np.asarray(mono.initial_state(fine, sol.X, w))
     end, ok = smooth.flow(model, u0[:2], u0[2:], (0.0, 2 * np.pi / w), omega=w)
     assert bool(ok[0])

@@ -6,7 +6,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
 import hbjax as hb
-from hbjax.continuation import _trace_single
+from hbjax._continuation import _chunk_one
 from hbjax.models.duffing import single_harmonic_omega
 
 CASES = [dict(zeta=0.05, gamma=0.5, force=0.1), dict(zeta=0.02, gamma=1.0, force=0.05)]
@@ -103,9 +103,9 @@ def test_batch_equals_one_by_one():
 def test_second_call_does_not_recompile():
     m1 = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1)
     hb.frf(m1, omega=(0.5, 2.0), harmonics=2)
-    before = _trace_single._cache_size()
+    before = _chunk_one._cache_size()
     b = hb.frf(hb.models.duffing(zeta=0.07, gamma=0.4, force=0.12), omega=(0.6, 1.9), harmonics=2, ds=0.01)
-    assert _trace_single._cache_size() == before
+    assert _chunk_one._cache_size() == before
     assert b.ok
 
 

@@ -13,7 +13,7 @@ from hbjax.studies.isolas import (Catalogue, _on_branch, anticontinuum_seeds, ca
                                   hb_stable_states_by_ti, symmetry_images, trace_isolas)
 from hbjax.timeint import smooth
 
-st = importlib.import_module("hbjax.stability")  # (hb.stability is the function)
+from hbjax import _stability as st
 N = 3
 KW = dict(bounds=(-0.4, 0.6), ds=0.005, ds_max=0.02, max_points=400, batch=8, switch=False)
 PATTERNS = ["".join(p) for p in itertools.product("0+-", repeat=N) if set(p) != {"0"}]
@@ -132,7 +132,7 @@ def test_hb_stable_states_by_time_integration_and_hill_at_three_harmonics(traced
             continue
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            sol = hb.solve(m, omega=r["omega"], harmonics=(1, 3), guess=st.embed(cat.basis, fine, np.array(r["X"])))
+            sol = hb.solve(m, omega=r["omega"], harmonics=(1, 3), guess=hb.embed(cat.basis, fine, np.array(r["X"])))
         assert int(sol.status) == 0
         mu = float(np.max(np.abs(hb.floquet(sol).multipliers)))
         assert (mu < 1) == (r["ti_mu_max"] < 1), (r, mu)

@@ -9,7 +9,7 @@ import pytest
 import hbjax as hb
 from hbjax.models.ring import (linear_frequencies, linear_modes, one_harmonic_residual, single_oscillator_amplitude,
                                single_oscillator_fold)
-from hbjax.stability import stability
+from hbjax import stability
 from hbjax.studies.isolas import symmetric_distance, symmetry_images
 from hbjax.timeint import smooth
 

@@ -7,7 +7,7 @@ import pytest
 
 import hbjax as hb
 
-st = importlib.import_module("hbjax.stability")  # (hb.stability is the function)
+from hbjax import _stability as st
 mono = importlib.import_module("hbjax.monodromy")
 
 ZETA, GAMMA, FORCE = 0.05, 0.5, 0.1
@@ -23,7 +23,7 @@ def duffing_branch():
     model = hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=FORCE)
     branch = hb.frf(model, omega=(0.8, 1.5), harmonics=9)
     assert branch.ok
-    return st.stability(branch)
+    return hb.stability(branch)
 
 
 @pytest.mark.parametrize("omega", [0.6, 0.999, 1.0, 1.7])
@@ -33,7 +33,7 @@ def test_linear_damped_multipliers_equal_exp_lambda_T(omega, sorting):
     zeta = 0.05
     model = hb.Model(M=1.0, C=2 * zeta, K=1.0, force=0.1)
     sol = hb.solve(model, omega=omega, harmonics=4)
-    f = st.floquet(sol, sorting=sorting)
+    f = hb.floquet(sol, sorting=sorting)
     lam = np.array([-zeta + 1j * np.sqrt(1 - zeta**2), -zeta - 1j * np.sqrt(1 - zeta**2)])
     expected = np.exp(lam * 2 * np.pi / omega)
     got = np.asarray(f.multipliers)
@@ -125,7 +125,7 @@ def test_autonomous_rayleigh_trivial_exponent_removed_and_liouville():
     guess[basis.cos_row(1)] = 2.0
     sol = hb.solve(model, omega=1.0, harmonics=9, guess=guess)
     assert int(sol.status) == 0
-    f = st.floquet(sol)
+    f = hb.floquet(sol)
     assert np.asarray(f.multipliers).shape == (1,)  # 2n - 1: the trivial multiplier is removed
     # Liouville: μ_trivial · μ = exp(∮ tr A dt), tr A = ε(1 - ẋ²); μ_trivial = 1
     t = np.linspace(0, 2 * np.pi / float(sol.omega), 4096, endpoint=False)
@@ -144,8 +144,8 @@ def test_hill_with_more_harmonics_than_the_solution_and_odd_sets():
     model = hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=FORCE)
     sol_odd = hb.solve(model, omega=0.9, harmonics=(1, 3, 5, 7))
     sol_full = hb.solve(model, omega=0.9, harmonics=7)
-    a = np.sort_complex(np.asarray(st.floquet(sol_odd).multipliers))
-    b = np.sort_complex(np.asarray(st.floquet(sol_full, harmonics=12).multipliers))
+    a = np.sort_complex(np.asarray(hb.floquet(sol_odd).multipliers))
+    b = np.sort_complex(np.asarray(hb.floquet(sol_full, harmonics=12).multipliers))
     assert np.max(np.abs(a - b)) < 1e-8
 
 
@@ -153,9 +153,9 @@ def test_invalid_arguments_raise():
     model = hb.Model(M=1.0, C=0.1, K=1.0, force=0.1)
     sol = hb.solve(model, omega=1.0, harmonics=2)
     with pytest.raises(ValueError, match="sorting"):
-        st.floquet(sol, sorting="largest")
+        hb.floquet(sol, sorting="largest")
     with pytest.raises(ValueError, match="tol"):
-        st.floquet(sol, tol=-1.0)
+        hb.floquet(sol, tol=-1.0)
     with pytest.raises(ValueError, match="method"):
         mono.monodromy(sol, method="euler")
 

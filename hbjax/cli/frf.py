@@ -22,7 +22,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from .. import io, plot
-    from ..continuation import frf as compute_frf
+    from .._continuation import frf as compute_frf
     from .common import branch_summary, out_dir, report
 
     model = args.constructor(**{k: getattr(args, k) for k in args.param_names})
@@ -44,6 +44,6 @@ def run(args) -> int:
 
 def _with_stability(branch):
     """Floquet stability (Hill's method) at every point, and the stability events located."""
-    from ..stability import stability
+    from .._bifurcation import stability
 
     return stability(branch)

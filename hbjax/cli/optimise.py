@@ -50,7 +50,7 @@ def run(args) -> int:
     import numpy as np
 
     from .. import plot
-    from ..continuation import frf
+    from .._continuation import frf
     from ..studies.optimise import optimise
     from ..studies.peak import peak
     from .common import out_dir, report

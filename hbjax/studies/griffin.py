@@ -1,9 +1,7 @@
 r"""Chapter 8 studies: the Griffin damper with varying normal load (FRF families, peak-vs-β curves).
 
-All FRFs are pseudo-arclength continuations (:mod:`hbjax.continuation`), traced as vmapped batches
-(one compiled call per family). Start points come from :func:`hbjax.solve` (damped Newton with a
-line search) at ``omega[0]``, because the friction force makes the undamped Newton of a
-continuation start from the linear guess unreliable.
+All FRFs are pseudo-arclength continuations (:func:`hbjax.frf`), traced as batches
+(one compiled call per family), from the linear response at ``omega[0]``.
 
 Amplitudes are in units of Q1/k: ``measure="h1"`` is the first-harmonic amplitude
 :math:`\sqrt{c_1^2 + s_1^2}` of the mass (the thesis's :math:`\tilde v = |v_1^*|/v_{QSTC}`, from a
@@ -18,37 +16,28 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import jax
 import numpy as np
 
-from ..continuation import ContinuationOptions, run, step_settings
+from .._continuation import frf
 from ..models.griffin import griffin
-from ..residual import Problem
-from ..solve import solve
 
 __all__ = ["frf_family", "peak_of", "peak_curve", "fig83_family", "FamilyResult", "THESIS_FIG83_BETAS"]
 
 THESIS_FIG83_BETAS = (0.2, 0.6, 1.5, 2.5, 4.0)
 
 
-def frf_family(models, omega=(0.2, 2.5), harmonics=5, *, max_points=400, ds_max=None, warn=True, batch=None):
-    """FRFs of a list of models sharing one structure, as one vmapped continuation call.
+def frf_family(models, omega=(0.2, 2.5), harmonics=5, *, max_points=None, ds_max=None, warn=True, batch=None):
+    """FRFs of a list of models sharing one structure, as one batched continuation (:func:`hbjax.frf`).
 
     ``batch``: pad the batch to this size (repeats of the last model) so that families of
-    different sizes reuse one compiled program. Returns a list of :class:`hbjax.branch.Branch`.
+    different sizes reuse one compiled program. Returns a list of :class:`hbjax.Branch`.
     """
     models = list(models)
     n_real = len(models)
     if batch is not None and batch > n_real:
         models = models + [models[-1]] * (batch - n_real)
-    a, b = float(omega[0]), float(omega[1])
-    sols = [solve(m, a, harmonics) for m in models]
-    problems = [Problem(m, s.basis, "omega", a) for m, s in zip(models, sols)]
-    z0s = [np.asarray(s.X) for s in sols]
-    span = b - a
-    steps = step_settings(span, (a, b), ds=span / 100, ds_max=ds_max or span / 25)
-    opts = ContinuationOptions(max_points=max_points)
-    return run(problems, z0s, [a] * len(models), [1.0] * len(models), steps, opts, warn=warn)[:n_real]
+    return frf(models, omega=(float(omega[0]), float(omega[1])), harmonics=harmonics, ds_max=ds_max,
+               max_points=max_points, warn=warn)[:n_real]
 
 
 def peak_of(branch, measure="h1", dof=0):
@@ -80,7 +69,7 @@ class FamilyResult:
     ok: bool
 
 
-def family(param, values, *, omega=(0.2, 2.5), harmonics=5, measure="h1", max_points=400, batch=None, **fixed):
+def family(param, values, *, omega=(0.2, 2.5), harmonics=5, measure="h1", max_points=None, batch=None, **fixed):
     """FRFs of ``hb.models.griffin(**fixed, param=value)`` for each value (vmapped batches of ``batch``)."""
     models = [griffin(**{**fixed, param: float(v)}) for v in values]
     t0 = time.perf_counter()
@@ -96,7 +85,7 @@ def family(param, values, *, omega=(0.2, 2.5), harmonics=5, measure="h1", max_po
 
 
 def peak_curve(betas, *, eta=0.0, delta=0.0, kd_over_k=1.5, zeta=0.1, harmonics=5, omega=(0.2, 2.6),
-               measure="h1", max_points=400, batch=None):
+               measure="h1", max_points=None, batch=None):
     """Peak amplitude of the FRF against β (thesis Fig 8.7): vmapped batches over β. The upper
     frequency bound is raised to 1.6·√(1 + k_d/k) so that the stuck resonance is inside."""
     omega = (omega[0], max(omega[1], 1.6 * np.sqrt(1 + kd_over_k)))
@@ -149,4 +138,3 @@ def small() -> bool:
     return bool(os.environ.get("HBJAX_SMALL"))
 
 
-del jax

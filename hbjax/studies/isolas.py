@@ -8,10 +8,10 @@ r"""Scripted tracing of isolas and connecting branches of cyclic chains (chapter
    together in one vmapped compiled call, :func:`hbjax.continuation` with a list of starts) until
    the branch closes on itself, leaves ``bounds`` or fails; a seed that already lies on a traced
    branch (modulo symmetry) is skipped;
-3. **stability** (Hill's method, :func:`hbjax.stability.stability`) and located branch points;
+3. **stability** (Hill's method, :func:`hbjax.stability`) and located branch points;
    with ``switch=True`` the crossing branch at every located branch point is followed
-   (:func:`hbjax.bifurcation.switch_start`, both sides; the new branches traced ``batch`` at a time by
-   :func:`hbjax.bifurcation.trace_switches`) and treated like a new branch;
+   (:func:`hbjax._bifurcation.switch_start`, both sides; the new branches traced ``batch`` at a time by
+   :func:`hbjax._bifurcation.trace_switches`) and treated like a new branch;
 4. **deduplicate modulo the symmetry group** of the ring: the dihedral group D_n of rotations and
    reflections of the n masses, the time shift (S¹, acting on harmonic h by the angle hφ) and the
    sign flip x → −x (the forces are odd). Two branches are the same when every sampled point of
@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import json
 import time
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -51,8 +50,9 @@ import numpy as np
 from .. import _validate
 from ..fourier import HarmonicBasis
 from ..model import Model
-from ..residual import make_basis
-from ..solve import NewtonStatus, Solution, solve
+from .._residual import make_basis
+from .._results import RESULTS
+from .._solve import Solution, solve
 
 __all__ = ["trace_isolas", "ring_snaking", "block_patterns", "anticontinuum_seeds", "kicked_initial_conditions", "Catalogue", "CatalogueBranch", "symmetry_images", "symmetric_distance",
            "localisation_pattern", "canonical_pattern", "u_max"]
@@ -397,9 +397,8 @@ def _as_solutions(model, seeds, basis):
             out.append(None)
         else:
             X, om = s
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                out.append(solve(model, omega=float(om), harmonics=basis.harmonics, guess=np.asarray(X, dtype=float)))
+            out.append(solve(model, omega=float(om), harmonics=basis.harmonics, guess=np.asarray(X, dtype=float),
+                             warn=False))
     return out
 
 
@@ -437,9 +436,8 @@ def trace_isolas(
 
     **Returns:** a :class:`Catalogue`.
     """
-    from ..bifurcation import locate_events, switch_start, trace_switches
-    from ..continuation import continuation
-    from ..stability import stability as _stability
+    from .._bifurcation import locate_events, stability as _stability, switch_start, trace_switches
+    from .._continuation import continuation
 
     if not isinstance(model, Model) or not model.autonomous:
         raise ValueError("model: trace_isolas needs an autonomous hb.Model (e.g. hb.models.ring)")
@@ -522,15 +520,10 @@ def trace_isolas(
                                  events=_reindex(bwd, fwd))
         stable, sb = None, branch
         if stability:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                # event location (branch points) only where switching needs it: it is the expensive part
-                sb = _stability(branch, locate=False)
-                if switch and any(e.kind == "branch_point" for e in branch.events):
-                    try:
-                        sb = locate_events(sb, kinds=("branch_point",))
-                    except Exception as err:  # keep the stability, report the failure
-                        say(f"  (branch points not located: {err})")
+            # event location (branch points) only where switching needs it: it is the expensive part
+            sb = _stability(branch, locate=False)
+            if switch and any(e.kind == "branch_point" for e in branch.events):
+                sb = locate_events(sb, kinds=("branch_point",))
             stable = np.asarray(sb.stable)
         statuses = sorted({p.status.name.lower() for p in parts})
         closed = any(p.status.name == "CLOSED" for p in parts)
@@ -544,7 +537,7 @@ def trace_isolas(
     for i, s in enumerate(sols):
         if i in cat.seeds_done or i in cat.seeds_skipped:
             continue
-        if s is None or int(s.status) != NewtonStatus.CONVERGED:
+        if s is None or int(s.status) != RESULTS.CONVERGED:
             cat.seeds_skipped[i] = "did not converge"
             continue
         if float(u_max(basis, np.asarray(s.X))) < rest_tol:
@@ -577,16 +570,14 @@ def trace_isolas(
         if not group:
             continue
         starts = [sols[i] for i in group]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            # padded to `batch` starts: every round reuses one compiled, vmapped executable
-            fwd = continuation(model, param, _pad(starts, batch), direction=1.0, **cont_kw)
-            need = [k for k, b in enumerate(fwd[: len(group)]) if b.status.name != "CLOSED"]
-            bwd = {}
-            if need:
-                back = [starts[k] for k in need]
-                res = continuation(model, param, _pad(back, batch), direction=-1.0, **cont_kw)
-                bwd = {k: r for k, r in zip(need, res)}
+        # padded to `batch` starts: every round reuses one compiled, vmapped executable
+        fwd = continuation(model, param, _pad(starts, batch), direction=1.0, warn=False, **cont_kw)
+        need = [k for k, b in enumerate(fwd[: len(group)]) if b.status.name != "CLOSED"]
+        bwd = {}
+        if need:
+            back = [starts[k] for k in need]
+            res = continuation(model, param, _pad(back, batch), direction=-1.0, warn=False, **cont_kw)
+            bwd = {k: r for k, r in zip(need, res)}
         for k, i in enumerate(group):
             parts = [fwd[k]] + ([bwd[k]] if k in bwd else [])
             # a seed lying on a branch traced earlier in this same batch
@@ -612,9 +603,7 @@ def trace_isolas(
                 n_sw += 1
                 where = f"switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f})"
                 try:
-                    with warnings.catch_warnings():
-                        warnings.simplefilter("ignore", RuntimeWarning)
-                        st = switch_start(sb, ev, side=side, bounds=(lo, hi))
+                    st = switch_start(sb, ev, side=side, bounds=(lo, hi))
                 except (RuntimeError, ValueError) as err:
                     say(f"  {where} failed: {err}")
                     continue
@@ -625,10 +614,8 @@ def trace_isolas(
                 starts.append((bid, ev, side, st))
         if not starts:
             continue
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            traced = trace_switches(_pad([st for *_, st in starts], batch), ds=ds, ds_max=ds_max,
-                                    max_points=max_points, max_events=32, warn=False)
+        traced = trace_switches(_pad([st for *_, st in starts], batch), ds=ds, ds_max=ds_max,
+                                max_points=max_points, max_events=32, warn=False)
         for (bid, ev, side, _), nb in zip(starts, traced):
             y = np.asarray(nb.y)
             probe = y[min(3, len(y) - 1)]
@@ -715,7 +702,7 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
     say(f"time integration: {len(x0)} initial conditions, {len(periodic)} periodic, {int(ti_stable.sum())} stable "
         f"(monodromy), {t_ti:.1f} s")
     polished = smooth.to_solutions(model, ss, harmonics=harmonics)
-    ti_seeds = [s for s in polished if s is not None and int(s.status) == NewtonStatus.CONVERGED]
+    ti_seeds = [s for s in polished if s is not None and int(s.status) == RESULTS.CONVERGED]
     kinds = ((("alternating", "travelling") if small else ("alternating", "in_phase", "pairs", "travelling", "quadrature"))
              if kinds is None else kinds)
     ac = anticontinuum_seeds(model, block_patterns(n, kinds), harmonics)
@@ -730,7 +717,7 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
         s = polished[i]
         rec = {"label": labels[i], "status": smooth.SteadyStatus(int(ss.status[i])).name.lower(),
                "mu_max": None if not np.isfinite(mu_max[i]) else float(mu_max[i]), "ti_stable": bool(ti_stable[i])}
-        if ti_stable[i] and s is not None and int(s.status) == NewtonStatus.CONVERGED:
+        if ti_stable[i] and s is not None and int(s.status) == RESULTS.CONVERGED:
             x = np.asarray(s.X)
             hit = None
             for b in cat.branches:
@@ -826,10 +813,8 @@ def hb_stable_states_by_ti(model, cat, value: float, *, t_settle: float = 2000.0
                 picks.append((b.id, pat, y))
     records, sols = [], []
     for bid, pat, y in picks:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            sol = solve(m, omega=float(y[-2]), harmonics=basis.harmonics, guess=y[:-2])
-        if int(sol.status) == NewtonStatus.CONVERGED:
+        sol = solve(m, omega=float(y[-2]), harmonics=basis.harmonics, guess=y[:-2], warn=False)
+        if int(sol.status) == RESULTS.CONVERGED:
             records.append({"branch": int(bid), "pattern": pat, "n_vibrating": len(pat) - pat.count("0"),
                             "omega": float(sol.omega), "X": np.asarray(sol.X).tolist()})
             sols.append(sol)

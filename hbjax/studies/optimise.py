@@ -43,7 +43,8 @@ import optax
 
 from .. import _validate
 from ..model import Model
-from ..solve import NewtonOptions, NewtonStatus
+from .._newton import Newton as NewtonOptions
+from .._results import RESULTS as NewtonStatus
 from .peak import Peak, PeakSeed, peak, track
 
 __all__ = ["optimise", "OptimiseResult", "smooth_max", "LOG_PARAMS"]

@@ -16,7 +16,7 @@ r"""FRF peak tracking: the largest value of an amplitude measure over a forced r
 ``∇A·t_X`` is ``dA/ds`` along the branch up to a positive factor, so the system needs no
 parametrisation by ω: it stays regular next to a fold (where ``t_ω = 0``), as on a hardening
 Duffing branch whose peak lies just before its fold (cf. the minimally augmented fold system of
-:mod:`hbjax.bifurcation`; Govaerts 2000, §4; Krack & Gross 2019, §4.5 on peak tracking / "extremum
+:mod:`hbjax._codim2`; Govaerts 2000, §4; Krack & Gross 2019, §4.5 on peak tracking / "extremum
 continuation"). Newton on ``F`` converges quadratically from a seed on the continued branch.
 
 **Derivatives.** The peak value ``P(p) = A(X*(p))`` has, by the implicit function theorem applied to
@@ -25,7 +25,7 @@ peak, the tangent component of δy drops out (envelope theorem), so only *first*
 enter: ``dP/dp = -λᵀ R_p`` with ``[J; bᵀ]ᵀ [λ; ·] = [∇A; 0]``. This is the ``custom_jvp`` of
 :func:`peak_value` (reverse mode by transposition). The peak's location ``(X*, ω*)`` is differentiated
 by the full IFT on ``F`` (second derivatives of ``R`` by autodiff) through
-:func:`hbjax.solve.implicit_root`. Neither the continuation nor Newton's iterations are differentiated.
+:func:`hbjax._newton.implicit_root`. Neither the continuation nor Newton's iterations are differentiated.
 
 Usage::
 
@@ -50,8 +50,10 @@ from .. import _validate
 from .._pytree import Pytree, is_concrete
 from ..fourier import HarmonicBasis, max_abs
 from ..model import Model
-from ..residual import Problem, hb_residual, make_basis
-from ..solve import NewtonOptions, NewtonStatus, implicit_root, newton
+from .._newton import Newton, implicit_root, newton
+from .._problem import ForcedFRF
+from .._residual import hb_residual, make_basis
+from .._results import RESULTS
 
 __all__ = ["MEASURES", "measure_function", "peak", "peak_value", "track", "Peak", "PeakSeed", "peak_function"]
 
@@ -163,19 +165,15 @@ class Tracked(Pytree):
 
     ``amplitude`` (k,) peak values (differentiable, envelope theorem); ``omega`` (k,) and ``X`` (k, n_coef)
     peak locations (differentiable, full IFT); ``y`` (k, n_coef+1) the converged points and ``b`` (k, n+1)
-    the unit tangents there (to re-seed the next call); ``status`` (k,) :class:`hbjax.NewtonStatus`;
+    the unit tangents there (to re-seed the next call); ``status`` (k,) :class:`hbjax.RESULTS`;
     ``curvature`` (k,) ``d²A/ds²`` sign check (negative at a maximum); ``iterations`` (k,).
     """
 
     _data = ("amplitude", "omega", "X", "y", "b", "status", "iterations", "second")
 
 
-class _NewtonOut(Pytree):
-    _data = ("y", "status", "iterations")
-
-
-def _newton_extended(model, basis, static, y0, b, options: NewtonOptions) -> _NewtonOut:
-    """Newton on F(y) = [R; ∇A·t_X] in one ``lax.while_loop``.
+def _newton_extended(model, basis, static, y0, b, options: Newton):
+    """Newton (:func:`hbjax._newton.newton`) on F(y) = [R; ∇A·t_X].
 
     The rows of R use the exact Jacobian (forward mode); the last row's gradient is a central difference
     (step 1e-6·(1+‖y‖∞)) of g = ∇A·t_X, which avoids nesting forward mode twice through the nonlinear
@@ -192,33 +190,19 @@ def _newton_extended(model, basis, static, y0, b, options: NewtonOptions) -> _Ne
         g = jnp.dot(jax.grad(A)(y[:-1]), t[:-1])
         return _R(model, basis, y), Jb[:-1], g
 
-    def cond(state):
-        return state[2] < 0
-
-    def body(state):
-        y, it, status = state
+    def value_and_jac(y):
         h = 1e-6 * (1.0 + jnp.max(jnp.abs(y)))
         E = h * jnp.eye(y.shape[0])
         # one vmapped evaluation (a single copy of the element's Jacobian code): centre, +h e_j, -h e_j
         Rs, JRs, gs = jax.vmap(parts)(jnp.concatenate([y[None], y + E, y - E]))
         n1 = y.shape[0]
-        R, JR, g = Rs[0], JRs[0], gs[0]
         dg = (gs[1:1 + n1] - gs[1 + n1:]) / (2.0 * h)
-        F = jnp.concatenate([R, g[None]])
-        dy = jnp.linalg.solve(jnp.vstack([JR, dg[None]]), -F)
-        bad = ~jnp.all(jnp.isfinite(dy))
-        y_new = jnp.where(bad, y, y + dy)
-        it = it + 1
-        small = jnp.max(jnp.abs(dy)) <= options.xtol * (1.0 + jnp.max(jnp.abs(y_new)))
-        status = jnp.select([bad, small | (jnp.max(jnp.abs(F)) <= options.ftol), it >= options.max_iter],
-                            [NewtonStatus.SINGULAR, NewtonStatus.CONVERGED, NewtonStatus.MAX_ITERATIONS], -1)
-        return y_new, it, status
+        return jnp.concatenate([Rs[0], gs[0][None]]), jnp.vstack([JRs[0], dg[None]])
 
-    y, it, status = jax.lax.while_loop(cond, body, (y0, 0, jnp.asarray(-1)))
-    return _NewtonOut(y=y, status=status, iterations=it)
+    return newton(None, y0, options, value_and_jac=value_and_jac)
 
 
-def _track_one(model: Model, y0, b0, static: _Static, options: NewtonOptions, locate: bool = True):
+def _track_one(model: Model, y0, b0, static: _Static, options: Newton, locate: bool = True):
     basis, dof, measure = static
     y0 = jax.lax.stop_gradient(y0)
     b0 = jax.lax.stop_gradient(b0)
@@ -241,13 +225,13 @@ def _track_one(model: Model, y0, b0, static: _Static, options: NewtonOptions, lo
     ts, gs = jax.vmap(tg)(jnp.stack([y_star, y_star + h * b0, y_star - h * b0]))
     t = ts[0] / jnp.linalg.norm(ts[0])
     second = (gs[1] - gs[2]) / (2 * h)
-    status = jnp.where(jnp.isfinite(P), res.status, NewtonStatus.NON_FINITE)
+    status = jnp.where(jnp.isfinite(P), res.status, RESULTS.NON_FINITE)
     return Tracked(amplitude=P, omega=y_diff[-1], X=y_diff[:-1], y=y_star, b=t, status=status,
                    iterations=res.iterations, second=second)
 
 
 def track(model: Model, seed: PeakSeed, basis: HarmonicBasis, dof: int = 0, measure: str = "max",
-          options: NewtonOptions = NewtonOptions(), locate: bool = True) -> Tracked:
+          options: Newton = Newton(), locate: bool = True) -> Tracked:
     """Compiled core: Newton on the extended system from each seed (``seed.y``: (k, n+1)) + IFT.
 
     Pure JAX: call it inside ``jit``/``grad``/``vmap`` (a batch of designs is ``jax.vmap`` over stacked
@@ -263,7 +247,7 @@ _track_jit = jax.jit(track, static_argnames=("basis", "dof", "measure", "options
 
 
 def peak_value(model: Model, seed: PeakSeed, basis: HarmonicBasis, dof: int = 0, measure: str = "max",
-               options: NewtonOptions = NewtonOptions()):
+               options: Newton = Newton()):
     """Largest tracked peak value (differentiable scalar; pure JAX)."""
     return jnp.max(track(model, seed, basis, dof, measure, options).amplitude)
 
@@ -276,7 +260,7 @@ class Peak(Pytree):
 
     - ``amplitude``, ``omega``, ``X``: the largest peak (differentiable w.r.t. the model's parameters);
     - ``peaks``: :class:`Tracked` of all local peaks found (sorted by decreasing amplitude), ``n_peaks``;
-    - ``status``: :class:`hbjax.NewtonStatus` of the selected peak; ``seed``: a :class:`PeakSeed` of all
+    - ``status``: :class:`hbjax.RESULTS` of the selected peak; ``seed``: a :class:`PeakSeed` of all
       peaks, to warm-start :func:`peak` (``seed=pk``) or :func:`peak_function`;
     - ``branch``: the continued branch used for seeding (None when seeded); ``basis``, ``dof``, ``measure``;
     - ``frf_evaluations``: continuations run to produce this result (0 or 1).
@@ -291,7 +275,7 @@ class Peak(Pytree):
 
     @property
     def converged(self):
-        return self.status == NewtonStatus.CONVERGED
+        return self.status == RESULTS.CONVERGED
 
     def summary(self) -> dict:
         return {"omega": float(self.omega), "amplitude": float(self.amplitude),
@@ -326,7 +310,7 @@ def peak(
     seed: "Peak | PeakSeed | None" = None,
     branch=None,
     n_time: int | None = None,
-    options: NewtonOptions = NewtonOptions(),
+    options: Newton = Newton(),
     max_peaks: int = 8,
     locate: bool = True,
     **frf_kwargs,
@@ -365,24 +349,20 @@ def peak(
                 "seed: inside jit/vmap the peak cannot be seeded by a continuation; call hb.studies.peak once "
                 "outside and pass seed=<that Peak> (or use hb.studies.peak_function)")
         branches = [branch] if branch is not None else []
-        # the seed branch only has to bracket the peaks: allow long steps (amplitudes of O(10) make the
-        # default ds_max = span/20 in the weighted arclength far too short for lightly damped systems)
-        frf_kwargs = {"ds_max": 0.5, "max_points": 1000, **frf_kwargs}
         if branch is None:
-            from ..continuation import frf
+            from .._continuation import frf
 
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)
-                branch = frf(primal, omega=(a, b), harmonics=basis.harmonics, n_time=basis.n_time, **frf_kwargs)
-                n_frf = 1
-                branches = [branch]
-                if not branch.ok and frf_kwargs.get("start", "min") == "min":
-                    # the branch stopped early (e.g. a non-smooth stick/slip transition of a friction element):
-                    # trace the rest from the other end, and seed from both pieces
-                    back = frf(primal, omega=(a, b), harmonics=basis.harmonics, n_time=basis.n_time,
-                               **{**frf_kwargs, "start": "max"})
-                    n_frf = 2
-                    branches.append(back)
+            branch = frf(primal, omega=(a, b), harmonics=basis.harmonics, n_time=basis.n_time, warn=False,
+                         **frf_kwargs)
+            n_frf = 1
+            branches = [branch]
+            if not branch.ok and frf_kwargs.get("start", "min") == "min":
+                # the branch stopped early (e.g. a non-smooth stick/slip transition of a friction element):
+                # trace the rest from the other end, and seed from both pieces
+                back = frf(primal, omega=(a, b), harmonics=basis.harmonics, n_time=basis.n_time, warn=False,
+                           **{**frf_kwargs, "start": "max"})
+                n_frf = 2
+                branches.append(back)
         seed_obj = _seed_from_branches(branches, dof, measure, max_peaks)
     else:
         seed_obj = seed.seed if isinstance(seed, Peak) else seed
@@ -395,20 +375,20 @@ def peak(
         out = _dedupe_sort(out)
     elif not is_concrete(out.amplitude) and seed is None and out.amplitude.shape[0] > 1:
         pass  # traced (eager grad): keep all; the selection below is differentiable
-    i = jnp.argmax(jnp.where(out.status == NewtonStatus.CONVERGED, out.amplitude, -jnp.inf))
-    i = jnp.where(jnp.any(out.status == NewtonStatus.CONVERGED), i, 0)
+    i = jnp.argmax(jnp.where(out.status == RESULTS.CONVERGED, out.amplitude, -jnp.inf))
+    i = jnp.where(jnp.any(out.status == RESULTS.CONVERGED), i, 0)
     result = Peak(amplitude=out.amplitude[i], omega=out.omega[i], X=out.X[i], status=out.status[i], peaks=out,
                   seed=PeakSeed(y=out.y, b=out.b), model=model, basis=basis, dof=dof, measure=measure,
                   branch=branch if seed is None else None, frf_evaluations=n_frf)
-    if is_concrete(result.status) and int(result.status) != NewtonStatus.CONVERGED:
-        warnings.warn(f"hb.studies.peak: extended-system Newton: {NewtonStatus(int(result.status)).message}",
+    if is_concrete(result.status) and int(result.status) != RESULTS.CONVERGED:
+        warnings.warn(f"hb.studies.peak: extended-system Newton: {RESULTS(int(result.status)).message}",
                       RuntimeWarning, stacklevel=2)
     return result
 
 
 def seed_from_branch(branch, dof: int = 0, measure: str = "max", *, max_peaks: int = 8) -> PeakSeed:
     """Seeds at the interior local maxima of the measure along a continued branch (arclength order)."""
-    if branch.problem.param != "omega" or branch.problem.kind != "forced":
+    if not isinstance(branch.problem, ForcedFRF):
         raise ValueError("branch: peak tracking needs a forced-response branch continued in omega (hb.frf)")
     A = _branch_measure(branch.basis, dof, measure, branch.X)
     idx = local_maxima(A)
@@ -441,7 +421,7 @@ def _seed_from_branches(branches, dof, measure, max_peaks) -> PeakSeed:
 
 def _dedupe_sort(out: Tracked) -> Tracked:
     amp = np.asarray(out.amplitude)
-    ok = np.asarray(out.status) == NewtonStatus.CONVERGED
+    ok = np.asarray(out.status) == RESULTS.CONVERGED
     order = np.argsort(np.where(ok, -amp, np.inf), kind="stable")
     keep = []
     Y = np.asarray(out.y)
@@ -471,7 +451,7 @@ class PeakFunction:
     dof: int
     measure: str
     seed: PeakSeed
-    options: NewtonOptions = NewtonOptions()
+    options: Newton = Newton()
     frf_kwargs: dict | None = None
     frf_evaluations: int = 0
 

@@ -307,8 +307,8 @@ def to_solutions(model: Model, steady: SteadyState, *, harmonics=None, only_peri
     """
     import warnings
 
-    from ..residual import make_basis
-    from ..solve import solve
+    from .._residual import make_basis
+    from .._solve import solve
 
     if not model.autonomous:
         raise ValueError("to_solutions: the model must be autonomous (its frequency is an unknown)")

@@ -9,9 +9,9 @@ system* (Moore & Spence 1980; Govaerts 2000, §4.1) in the unknowns ``(X, φ, ω
 the HB residual, and the Jacobian of the whole system (second derivatives of R) comes from
 autodiff of that JVP. ``φ_ref`` is the null vector at the previous point of the curve, so the
 normalisation stays regular however far φ turns. The curve is followed by the same compiled
-pseudo-arclength loop as branches (:mod:`hbjax.continuation`), in p; its own folds in p are
+pseudo-arclength loop as branches (:func:`hbjax.continue_branch`), in p; its own folds in p are
 **cusps** of the FRF family (where the two folds of the response curve merge and the bistable
-interval closes), located by the minimally augmented system of :mod:`hbjax.bifurcation`.
+interval closes), located in the loop like any fold (:class:`hbjax.events.Fold`).
 
 Example: the Duffing bistability boundary in (force, ω), whose single-harmonic closed form is in
 ``tests/test_bifurcation.py``.
@@ -19,8 +19,6 @@ Example: the Duffing bistability boundary in (force, ω), whose single-harmonic 
 
 from __future__ import annotations
 
-import importlib
-import warnings
 from dataclasses import dataclass, field
 
 import jax
@@ -28,16 +26,18 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import _validate
-from ._pytree import Pytree
-from .branch import BranchStatus
+from ._continuation import continue_branch, resolve
+from ._events import Fold
+from ._problem import AbstractProblem, ForcedFRF
+from ._residual import hb_residual
+from ._results import RESULTS
 from .fourier import HarmonicBasis
 from .model import Model
-from .residual import hb_residual
 
 __all__ = ["FoldProblem", "FoldCurve", "fold_curve"]
 
 
-class FoldProblem(Pytree):
+class FoldProblem(AbstractProblem):
     """Extended fold system as a continuation problem: unknowns ``z = [X, φ, ω]``, λ = ``param``."""
 
     _data = ("model",)
@@ -51,19 +51,23 @@ class FoldProblem(Pytree):
         return 2 * self.basis.n_coef + 1
 
     @property
-    def kind(self) -> str:
-        return "fold_curve"
+    def scale_groups(self) -> np.ndarray:
+        N = self.basis.n_coef
+        return np.concatenate([np.zeros(N), np.ones(N), [2]]).astype(np.int32)
 
-    def split(self, z):
+    def omega_of(self, y):
+        return y[..., 2 * self.basis.n_coef]
+
+    def parts(self, z):
         N = self.basis.n_coef
         return z[:N], z[N:2 * N], z[2 * N]
 
     def residual(self, z, lam, ref):
-        X, phi, omega = self.split(z)
+        X, phi, omega = self.parts(z)
         model = self.model.with_params(**{self.param: lam})
         f = lambda v: hb_residual(model, self.basis, v, omega)  # noqa: E731
         R, Jphi = jax.jvp(f, (X,), (phi,))
-        _, phi_ref, _ = self.split(ref)
+        _, phi_ref, _ = self.parts(ref)
         return jnp.concatenate([R, Jphi, (jnp.dot(phi_ref, phi) - 1.0)[None]])
 
 
@@ -71,11 +75,11 @@ class FoldProblem(Pytree):
 class FoldCurve:
     """A fold curve: per point ``omega``, ``param``, ``X`` (n_points, n_coef), ``phi`` (null vectors);
     ``cusps``: located folds of the curve in ``param`` (list of dicts with omega, param, X);
-    ``status`` (:class:`hbjax.BranchStatus`)."""
+    ``status`` (:class:`hbjax.RESULTS`)."""
 
     problem: FoldProblem
     y: np.ndarray
-    status: BranchStatus
+    status: RESULTS
     cusps: tuple = ()
     info: dict = field(default_factory=dict)
 
@@ -100,17 +104,18 @@ class FoldCurve:
         return np.asarray(self.problem.basis.harmonic_amplitude(self.X, dof, h))
 
 
-def fold_curve(branch, event, param: str, bounds, *, direction: float = 1.0, ds=None, ds_min=None, ds_max=None,
-               max_points: int = 300, max_events: int = 8) -> FoldCurve:
+def fold_curve(branch, event, param: str, bounds, *, direction: float = 1.0, palc=None, ds=None, ds_min=None,
+               ds_max=None, max_points: int | None = None, max_events: int | None = None, throw: bool = False,
+               **kwargs) -> FoldCurve:
     """Continue the fold ``event`` of a forced FRF ``branch`` in a second parameter ``param``.
 
     The start is the located fold (``event.X``, ``event.omega`` at the branch's value of ``param``)
     with φ the null vector of J_X there. ``bounds`` limit ``param``; ``direction`` ±1 picks the
-    initial sense. Returns a :class:`FoldCurve`; cusps met on the way are located.
+    initial sense; step keywords as in :func:`hbjax.frf`. Returns a :class:`FoldCurve`; cusps met on
+    the way are located.
     """
-    cont = importlib.import_module("hbjax.continuation")
     problem = branch.problem
-    if problem.kind != "forced" or problem.param != "omega":
+    if not isinstance(problem, ForcedFRF):
         raise ValueError("fold_curve: needs a forced response branch continued in omega (hb.frf)")
     if event.kind != "fold":
         raise ValueError(f"event: expected a 'fold' event, got {event.kind!r}")
@@ -121,8 +126,6 @@ def fold_curve(branch, event, param: str, bounds, *, direction: float = 1.0, ds=
     p0 = float(model.params[param])
     if not lo <= p0 <= hi:
         raise ValueError(f"bounds: the start value {param} = {p0} lies outside {bounds}")
-    if direction not in (1, -1, 1.0, -1.0):
-        raise ValueError(f"direction: must be +1 or -1, got {direction}")
     basis = problem.basis
     X0 = jnp.asarray(event.X, dtype=float)
     w0 = float(event.omega)
@@ -130,21 +133,11 @@ def fold_curve(branch, event, param: str, bounds, *, direction: float = 1.0, ds=
     _, _, Vt = np.linalg.svd(np.asarray(J))
     phi0 = Vt[-1] / np.linalg.norm(Vt[-1])
     fp = FoldProblem(model, basis, param)
-    z0 = jnp.concatenate([X0, jnp.asarray(phi0), jnp.atleast_1d(w0)])
-    opts = cont.ContinuationOptions(max_points=max_points, max_events=max_events)
-    steps = cont.step_settings(hi - lo, (lo, hi), ds=ds, ds_min=ds_min, ds_max=ds_max)
-    out = cont._trace_single(fp, z0, jnp.asarray(p0), jnp.asarray(float(direction)), steps, opts)
-    out = jax.tree_util.tree_map(np.asarray, out)
-    n = int(out["n_points"])
-    cusps = []
-    for j in range(min(int(out["n_events"]), max_events)):
-        if int(out["ev_kind"][j]) == 1:  # a fold of the fold curve in param: a cusp
-            y = out["ev_y"][j]
-            N = basis.n_coef
-            cusps.append({"omega": float(y[2 * N]), "param": float(y[-1]), "X": y[:N], "index": int(out["ev_index"][j]),
-                          "converged": bool(out["ev_converged"][j])})
-    status = BranchStatus(int(out["status"]))
-    if not status.ok:
-        warnings.warn(f"fold_curve: {status.message}", RuntimeWarning, stacklevel=2)
-    return FoldCurve(problem=fp, y=out["Y"][:n], status=status, cusps=tuple(cusps),
-                     info={"tangent": out["T"][:n]})
+    y0 = np.concatenate([np.asarray(X0), phi0, [w0, p0]])
+    palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, max_points=max_points, max_events=max_events)
+    curve = continue_branch(fp, y0, (lo, hi), direction=direction, palc=palc, events=(Fold(),), throw=throw,
+                            where="fold_curve", **loop, **kwargs)
+    N = basis.n_coef
+    cusps = tuple({"omega": float(e.y[2 * N]), "param": float(e.y[-1]), "X": e.y[:N], "index": e.index,
+                   "converged": e.converged} for e in curve.events if e.kind == "fold")
+    return FoldCurve(problem=fp, y=curve.y, status=curve.status, cusps=cusps, info={"tangent": curve.tangent})

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -11,45 +10,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from .fourier import HarmonicBasis, max_abs
-from .residual import Problem
-
-
-class BranchStatus(enum.IntEnum):
-    """How a branch ended."""
-
-    RUNNING = -1
-    REACHED_BOUND = 0
-    MAX_POINTS = 1
-    CLOSED = 2
-    STEP_COLLAPSED = 3
-    START_FAILED = 4
-
-    @property
-    def ok(self) -> bool:
-        return self in (BranchStatus.REACHED_BOUND, BranchStatus.MAX_POINTS, BranchStatus.CLOSED)
-
-    @property
-    def message(self) -> str:
-        return {
-            -1: "running",
-            0: "reached the parameter bound",
-            1: "stopped at max_points: raise max_points or ds_max to go further",
-            2: "closed: the branch returned to its start (an isola or a loop)",
-            3: "step size collapsed below ds_min: the corrector kept failing (singular point, or a jump "
-               "in the solution); try a smaller ds_max, more harmonics, or another start",
-            4: "the start point did not converge: give a better guess or check the parameters",
-        }[int(self)]
-
-
-class EventKind(enum.IntEnum):
-    FOLD = 1
-    BRANCH_POINT = 2
-    NEIMARK_SACKER = 3
-    PERIOD_DOUBLING = 4
-
-    @property
-    def label(self) -> str:
-        return self.name.lower()
+from ._problem import AbstractProblem
+from ._results import RESULTS
 
 
 @dataclass(frozen=True)
@@ -75,14 +37,14 @@ class Event:
 class Branch:
     """A continued branch: per point ``X`` (n_points, n_coef), ``omega``, ``param`` (λ); ``tangent``,
     ``iterations`` and ``det_sign`` (sign of det [J; tᵀ], flips at simple branch points);
-    ``status`` (:class:`BranchStatus`), ``events``; ``stable``/``multipliers`` once stability ran."""
+    ``status`` (:class:`hbjax.RESULTS`), ``events``; ``stable``/``multipliers`` once stability ran."""
 
-    problem: Problem
+    problem: AbstractProblem
     y: np.ndarray
     tangent: np.ndarray
     iterations: np.ndarray
     det_sign: np.ndarray
-    status: BranchStatus
+    status: RESULTS
     events: tuple[Event, ...] = ()
     stable: np.ndarray | None = None
     multipliers: np.ndarray | None = None
@@ -110,11 +72,7 @@ class Branch:
 
     @property
     def omega(self) -> np.ndarray:
-        if self.problem.kind == "autonomous":
-            return self.y[:, -2]
-        if self.problem.param == "omega":
-            return self.param
-        return np.full(self.n_points, float(self.problem.omega))
+        return np.asarray(self.problem.omega_of(self.y))
 
     @property
     def param_name(self) -> str:

@@ -13,9 +13,8 @@ which is, harmonic by harmonic, ``[[K-(hω)²M, hωC], [-hωC, K-(hω)²M]] @ [c
 over all DOFs), which fixes the time shift without pinning any DOF, so it stays regular for
 localised states where some masses are at rest (cf. Doedel's AUTO; Krack & Gross 2019, §4.4).
 
-A :class:`Problem` bundles a model, a basis and the name of the continuation parameter ``λ``
-(``"omega"`` or one of ``model.params``); ``problem.residual(z, lam, ref)`` is what Newton and
-the continuation solve.
+The problem types of :mod:`hbjax._problem` bundle a model, a basis and the continuation parameter
+``λ`` around these functions.
 """
 
 from __future__ import annotations
@@ -23,7 +22,6 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 
-from ._pytree import Pytree
 from .fourier import HarmonicBasis, alias_free_samples, as_harmonic_set
 from .model import Model
 
@@ -79,51 +77,3 @@ def make_basis(model: Model, harmonics, n_time: int | None = None) -> HarmonicBa
             f"use n_time >= {alias_free_samples(hs, max(model.degree, 1))}"
         )
     return HarmonicBasis(hs, model.n_dof, int(n_time))
-
-
-class Problem(Pytree):
-    """An HB problem ``R(z, λ) = 0`` for Newton and continuation.
-
-    - ``kind``: ``"forced"`` (z = X) or ``"autonomous"`` (z = [X, ω], plus the phase condition).
-    - ``param``: name of λ: ``"omega"`` (forced FRF), a key of ``model.params``, or None (λ unused).
-    - ``omega``: the fixed frequency of a forced problem continued in another parameter.
-    """
-
-    _data = ("model", "omega")
-    _static = ("basis", "param", "kind")
-
-    def __init__(self, model: Model, basis: HarmonicBasis, param: str | None = "omega", omega=1.0):
-        kind = "autonomous" if model.autonomous else "forced"
-        if param not in (None, "omega") and param not in model.params:
-            raise ValueError(
-                f"param: {param!r} is not a parameter of this model; choose 'omega' or one of {sorted(model.params)}"
-            )
-        if kind == "autonomous" and param == "omega":
-            raise ValueError("param: an autonomous model has ω as an unknown; continue in one of its parameters")
-        self._set(model=model, omega=jnp.asarray(omega, dtype=float), basis=basis, param=param, kind=kind)
-
-    @property
-    def n_unknowns(self) -> int:
-        return self.basis.n_coef + (1 if self.kind == "autonomous" else 0)
-
-    def model_at(self, lam) -> Model:
-        if self.param in (None, "omega"):
-            return self.model
-        return self.model.with_params(**{self.param: lam})
-
-    def split(self, z, lam):
-        """(X, ω, model) of unknowns z at parameter λ."""
-        if self.kind == "autonomous":
-            return z[:-1], z[-1], self.model_at(lam)
-        omega = lam if self.param == "omega" else self.omega
-        return z, omega, self.model_at(lam)
-
-    def residual(self, z, lam, ref):
-        X, omega, model = self.split(z, lam)
-        R = hb_residual(model, self.basis, X, omega)
-        if self.kind == "autonomous":
-            R = jnp.concatenate([R, phase_condition(self.basis, X, ref[:-1])[None]])
-        return R
-
-    def param_value(self):
-        return self.model.params[self.param] if self.param not in (None, "omega") else self.omega

@@ -73,6 +73,7 @@ Hill-based stability analysis of periodic solutions through Koopman analysis*, N
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import partial
 
 import jax
@@ -82,12 +83,37 @@ import numpy as np
 from ._pytree import Pytree
 from .fourier import HarmonicBasis
 from .model import Model
-from .residual import Problem, default_n_time, hb_residual, nonlinear_force
+from ._problem import AbstractProblem
+from ._residual import default_n_time, hb_residual, nonlinear_force
+from .fourier import embed
 
-__all__ = ["Floquet", "hill_matrices", "hill_eigen", "hill_floquet", "floquet", "stability", "SORTINGS"]
+__all__ = ["Floquet", "Hill", "hill_matrices", "hill_eigen", "hill_floquet", "floquet", "floquet_points",
+           "floquet_rows", "branch_floquet", "bucket_size", "SORTINGS"]
 
 SORTINGS = ("weight", "imag")
 DEFAULT_TOL = 1e-6
+
+
+@dataclass(frozen=True)
+class Hill:
+    """Hill's method (the module notes): ``harmonics`` the largest harmonic of the Hill basis (None: the
+    solution's), ``sorting`` ``"weight"`` (spectral centroid, default) or ``"imag"``, ``tol`` the margin of
+    the stability test ``|μ| > 1 + tol``. Hashable: it is a static argument of the compiled passes."""
+
+    harmonics: int | None = None
+    sorting: str = "weight"
+    tol: float = DEFAULT_TOL
+
+    def __post_init__(self):
+        if self.sorting not in SORTINGS:
+            raise ValueError(f"sorting: must be one of {SORTINGS}, got {self.sorting!r}")
+        if not (isinstance(self.tol, (int, float)) and np.isfinite(self.tol) and self.tol >= 0):
+            raise ValueError(f"tol: must be a finite number >= 0, got {self.tol!r}")
+        if self.harmonics is not None and (int(self.harmonics) != self.harmonics or self.harmonics < 1):
+            raise ValueError(f"harmonics: must be an integer >= 1, got {self.harmonics!r}")
+
+    def basis_for(self, basis: HarmonicBasis, model: Model) -> HarmonicBasis:
+        return full_basis(basis, model, self.harmonics)
 
 
 class Floquet(Pytree):
@@ -110,20 +136,6 @@ def full_basis(basis: HarmonicBasis, model: Model, harmonics: int | None = None)
     hs = tuple(range(0, H + 1))
     n_time = max(basis.n_time, default_n_time(model, hs))
     return HarmonicBasis(hs, basis.n_dof, int(n_time))
-
-
-def embed(basis: HarmonicBasis, target: HarmonicBasis, X):
-    """Coefficients X on ``basis`` placed on the rows of ``target`` (a superset); other rows zero."""
-    if basis == target:
-        return X
-    rows = []
-    for h in basis.harmonics:
-        rows.append(target.cos_row(h))
-        if h > 0:
-            rows.append(target.sin_row(h))
-    Xm = basis.as_matrix(X)
-    out = jnp.zeros((target.n_rows, target.n_dof), dtype=Xm.dtype).at[np.array(rows)].set(Xm)
-    return target.as_vector(out)
 
 
 def hill_matrices(model: Model, basis: HarmonicBasis, X, omega):
@@ -244,38 +256,43 @@ def _floquet_one(model, X, omega, basis, hill_basis, autonomous, sorting, tol):
     return hill_floquet(model, hill_basis, Xf, omega, autonomous=autonomous, sorting=sorting, tol=tol)
 
 
-def _check(sorting, tol):
-    if sorting not in SORTINGS:
-        raise ValueError(f"sorting: must be one of {SORTINGS}, got {sorting!r}")
-    if not (np.isfinite(tol) and tol >= 0):
-        raise ValueError(f"tol: must be a finite number >= 0, got {tol!r}")
+def _method(method, harmonics, sorting, tol) -> Hill:
+    """The :class:`Hill` object from ``method`` or the former keyword arguments (not both)."""
+    if method is None:
+        return Hill(harmonics=harmonics, sorting=sorting or "weight", tol=DEFAULT_TOL if tol is None else tol)
+    if not isinstance(method, Hill):
+        raise ValueError(f"method: expected hb.Hill(...), got {method!r}")
+    if any(v is not None for v in (harmonics, sorting, tol)):
+        raise ValueError("method: give either method=hb.Hill(...) or harmonics/sorting/tol, not both")
+    return method
 
 
-def floquet(solution, *, harmonics: int | None = None, sorting: str = "weight", tol: float = DEFAULT_TOL) -> Floquet:
+def floquet(solution, *, method: Hill | None = None, harmonics: int | None = None, sorting: str | None = None,
+            tol: float | None = None) -> Floquet:
     """Hill's-method Floquet analysis of one :class:`hbjax.Solution` (forced or autonomous).
 
-    ``harmonics``: largest harmonic of the Hill basis (default: the solution's; a larger value
-    refines the exponents; the solution is zero-padded). Returns :class:`Floquet`.
+    ``method``: :class:`Hill` (or its fields ``harmonics``, ``sorting``, ``tol`` as keywords). A Hill basis
+    larger than the solution's refines the exponents (the solution is zero-padded). Returns :class:`Floquet`.
     """
-    _check(sorting, tol)
-    if harmonics is not None and (int(harmonics) != harmonics or harmonics < 1):
-        raise ValueError(f"harmonics: must be an integer >= 1, got {harmonics!r}")
+    hill = _method(method, harmonics, sorting, tol)
     model, basis = solution.model, solution.basis
-    hb = full_basis(basis, model, harmonics)
+    hb = hill.basis_for(basis, model)
     return _floquet_one(model, jnp.asarray(solution.X), jnp.asarray(solution.omega, dtype=float), basis, hb,
-                        bool(model.autonomous), sorting, float(tol))
+                        bool(model.autonomous), hill.sorting, float(hill.tol))
 
 
-def _floquet_point(problem: Problem, y, hill_basis, sorting, tol):
+def floquet_point(problem: AbstractProblem, y, hill: Hill, hill_basis: HarmonicBasis) -> Floquet:
+    """Floquet result of the point ``y = [z, λ]`` of ``problem`` on the Hill basis (pure JAX)."""
     X, omega, model = problem.split(y[:-1], y[-1])
     Xf = embed(problem.basis, hill_basis, X)
-    return hill_floquet(model, hill_basis, Xf, omega, autonomous=problem.kind == "autonomous",
-                        sorting=sorting, tol=tol)
+    return hill_floquet(model, hill_basis, Xf, omega, autonomous=problem.autonomous, sorting=hill.sorting,
+                        tol=hill.tol)
 
 
-@partial(jax.jit, static_argnames=("hill_basis", "sorting"))
-def _floquet_points(problem: Problem, Y, hill_basis, sorting, tol):
-    return jax.vmap(lambda y: _floquet_point(problem, y, hill_basis, sorting, tol))(Y)
+@partial(jax.jit, static_argnames=("hill", "hill_basis"))
+def floquet_points(problem: AbstractProblem, Y, hill: Hill, hill_basis: HarmonicBasis) -> Floquet:
+    """:func:`floquet_point` at every row of ``Y`` (one vmapped, compiled pass)."""
+    return jax.vmap(lambda y: floquet_point(problem, y, hill, hill_basis))(Y)
 
 
 def bucket_size(n: int) -> int:
@@ -287,43 +304,17 @@ def bucket_size(n: int) -> int:
     return max(8, 1 << max(0, n - 1).bit_length())
 
 
-def floquet_rows(problem: Problem, Y, hill_basis, sorting: str, tol: float) -> Floquet:
+def floquet_rows(problem: AbstractProblem, Y, hill: Hill = Hill()) -> Floquet:
     """Floquet results (NumPy) for the rows ``Y`` (n, nz+1) of ``problem``: one vmapped pass, padded
     to :func:`bucket_size` rows so that a new row count rarely recompiles."""
     Y = np.asarray(Y)
     n = len(Y)
     Yp = np.concatenate([Y, np.repeat(Y[-1:], bucket_size(n) - n, axis=0)])
-    out = _floquet_points(problem, jnp.asarray(Yp), hill_basis, sorting, float(tol))
+    out = floquet_points(problem, jnp.asarray(Yp), hill, hill.basis_for(problem.basis, problem.model))
     return jax.tree_util.tree_map(lambda v: np.asarray(v)[:n], out)
 
 
-def branch_floquet(branch, *, harmonics: int | None = None, sorting: str = "weight",
-                   tol: float = DEFAULT_TOL) -> Floquet:
+def branch_floquet(branch, *, method: Hill | None = None, harmonics: int | None = None, sorting: str | None = None,
+                   tol: float | None = None) -> Floquet:
     """Floquet results at every point of a branch: one compiled, vmapped pass (batched Floquet)."""
-    _check(sorting, tol)
-    problem = branch.problem
-    hb = full_basis(problem.basis, problem.model, harmonics)
-    return floquet_rows(problem, branch.y, hb, sorting, tol)
-
-
-def stability(branch, *, harmonics: int | None = None, sorting: str = "weight", tol: float = DEFAULT_TOL,
-              locate: bool = True):
-    """Stability along a branch and its stability events, as a new :class:`hbjax.Branch`.
-
-    Fills ``stable`` (bool per point) and ``multipliers`` (n_points, m); ``info`` gains
-    ``n_unstable``, ``exponents`` and ``floquet_tol``. With ``locate`` (default) the events are
-    completed by :func:`hbjax.bifurcation.locate_events`: branch points (sign change of
-    ``det [J; tᵀ]``) are located, and Neimark–Sacker and period-doubling points (sign changes of
-    the test functions on the multipliers) are added, each located by bisection on the
-    arclength of the bracketing step. Events are ordered by their position along the branch.
-    """
-    fl = branch_floquet(branch, harmonics=harmonics, sorting=sorting, tol=tol)
-    info = dict(branch.info)
-    info.update(n_unstable=np.asarray(fl.n_unstable), exponents=np.asarray(fl.exponents), floquet_tol=float(tol),
-                floquet_sorting=sorting, floquet_harmonics=harmonics)
-    out = branch.replace(stable=np.asarray(fl.stable), multipliers=np.asarray(fl.multipliers), info=info)
-    if locate:
-        from .bifurcation import locate_events
-
-        out = locate_events(out, harmonics=harmonics, sorting=sorting, tol=tol)
-    return out
+    return floquet_rows(branch.problem, branch.y, _method(method, harmonics, sorting, tol))

@@ -1,0 +1,328 @@
+r"""Stability along a branch, the events that need Floquet multipliers, and branch switching.
+
+:func:`stability` runs Hill's method at every point (:mod:`hbjax._stability`, one batched pass) and
+then :func:`locate_events`: the events whose test functions need multipliers (period doubling,
+Neimark–Sacker, :mod:`hbjax._events`) are bracketed by sign changes between consecutive points and
+located by the same Illinois solver as the in-loop events (:mod:`hbjax._bracket`), on the corrected
+points ``y(σ)`` of the step's secant ``d``, each solved on the hyperplane ``dᵀ(y − y_a − σd) = 0``.
+Every evaluation is a Newton correction plus a Hill eigendecomposition; all brackets of one kind are
+located in one compiled, vmapped call. Folds and branch points, located during the continuation,
+get their multipliers; branch points also the two right singular vectors of ``J_y`` (the kernel
+plane that :func:`switch_branch` needs).
+
+Branch switching at a simple branch point (Keller 1977): the kernel of the ``nz × (nz+1)`` Jacobian
+is two-dimensional there, spanned by the tangent ``t1`` of the branch we came along and that of the
+crossing branch; the latter is the unit vector of that plane orthogonal to ``t1``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import _bracket, _validate
+from ._branch import Branch, Event
+from ._continuation import continue_branch, resolve
+from ._events import AbstractEvent, NeimarkSacker, PeriodDoubling, PointInfo
+from ._newton import Newton, newton
+from ._palc import PALC
+from ._problem import AbstractProblem
+from ._results import RESULTS, HBError
+from ._stability import Hill, _method, floquet_point, floquet_rows
+
+__all__ = ["stability", "locate_events", "switch_branch", "switch_start", "trace_switches", "SwitchStart",
+           "branch_switch_tangent", "FLOQUET_EVENTS"]
+
+FLOQUET_EVENTS = {"period_doubling": PeriodDoubling(), "neimark_sacker": NeimarkSacker()}
+_FLOOR = 1e-9  # |φ|^(1/m) below this is round-off, not a sign (e.g. φ_NS ≡ 0 for a conservative system)
+
+
+def _after(x, *deps):
+    """``x``, made to wait for ``deps``.
+
+    jaxlib 0.10.2 can deadlock when two batched LAPACK calls (LU, eig, SVD) of one program run at
+    the same time: each splits its batch over XLA's CPU thread pool and waits for it, and the pool
+    wedges (futex waits, no CPU). Chaining the independent calls keeps one in flight at a time.
+    """
+    return jax.lax.optimization_barrier((x, deps))[0]
+
+
+def segment_point(problem: AbstractProblem, y_a, d, sigma, solver: Newton):
+    """The point of the branch on the hyperplane ``dᵀ(y − y_a − σd) = 0`` (Newton from ``y_a + σd``)."""
+    target = y_a + sigma * d
+    ref = y_a[:-1]
+    res = newton(lambda v: jnp.concatenate([problem.residual(v[:-1], v[-1], ref), jnp.dot(d, v - target)[None]]),
+                 target, solver)
+    return res.y, res.status == RESULTS.CONVERGED
+
+
+def _locate_on_segment(problem, event: AbstractEvent, y_a, y_b, active, hill: Hill, hill_basis, solver: Newton):
+    """Illinois root of ``event``'s test function on the step [y_a, y_b]: ``(y, σ, converged, iterations, μ)``."""
+    d = y_b - y_a
+
+    def raw(sigma):
+        y, ok = segment_point(problem, y_a, d, sigma, solver)
+        mu = floquet_point(problem, _after(y, ok), hill, hill_basis).multipliers
+        sign, log = event.value(problem, PointInfo(y=y, tangent=d, bp_sign=0.0, bp_log=0.0, multipliers=mu))
+        return sign, log, y, ok, mu
+
+    sa, la, _, ok_a, _ = raw(0.0)
+    d = _after(d, sa, la)
+    sb, lb, _, ok_b, _ = raw(1.0)
+    ref = jnp.where(jnp.isfinite(0.5 * (la + lb)), 0.5 * (la + lb), 0.0)
+
+    def value(sigma):
+        sign, log, y, ok, mu = raw(sigma)
+        return sign * jnp.exp(jnp.clip(log - ref, -700.0, 700.0)), (y, ok, mu)
+
+    bracket = (sa * sb < 0) & active & ok_a & ok_b
+    fa = jnp.where(bracket, sa * jnp.exp(la - ref), -1.0)
+    fb = jnp.where(bracket, sb * jnp.exp(lb - ref), 1.0)
+    sigma, _, (y, ok, mu), brk = _bracket.find_root(value, 0.0, fa, 1.0, fb, xtol=1e-12, max_iter=60)
+    return y, sigma, bracket & ok, brk.it, mu
+
+
+@partial(jax.jit, static_argnames=("event", "hill", "hill_basis", "solver"))
+def _locate_batch(problem, event, Ya, Yb, active, hill, hill_basis, solver):
+    return jax.vmap(lambda ya, yb, m: _locate_on_segment(problem, event, ya, yb, m, hill, hill_basis, solver))(
+        Ya, Yb, active)
+
+
+def _null_vectors(problem: AbstractProblem, y, ref):
+    """Right singular vectors of J_y for the two smallest singular values, and those values."""
+    J = jax.jacfwd(lambda v: problem.residual(v[:-1], v[-1], ref))(y)
+    _, s, Vt = jnp.linalg.svd(J, full_matrices=True)
+    s_full = jnp.concatenate([s, jnp.zeros(1)])  # nz values; the (nz+1)-th is exactly 0
+    return Vt[-2:], s_full[-2:]
+
+
+_null_vectors_jit = jax.jit(_null_vectors)
+
+
+@partial(jax.jit, static_argnames=("event",))
+def _values_at(problem, event, Y, mu):
+    return jax.vmap(lambda y, m: event.value(problem, PointInfo(y=y, tangent=y, bp_sign=0.0, bp_log=0.0,
+                                                               multipliers=m)))(Y, mu)
+
+
+def _pad(idx, n_pad):
+    return np.concatenate([idx, np.zeros(n_pad - len(idx), dtype=int)])
+
+
+def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None, sorting: str | None = None,
+                  tol: float | None = None, newton: Newton = Newton(), options: Newton | None = None,
+                  kinds=("branch_point", "period_doubling", "neimark_sacker")) -> Branch:
+    """Locate the Floquet events of a branch with stability and complete the continuation's events.
+
+    Needs ``branch.multipliers`` (from :func:`stability`). Period-doubling and Neimark–Sacker points
+    (``kinds``) are located as the module notes say and reported as :class:`hbjax.Event` with ``data``:
+    ``multipliers`` at the event, ``s`` (position in the step, 0..1), ``iterations``; NS adds ``angle``
+    (arg μ of the critical pair; the torus frequency ratio is angle/2π); a real pair with μ_a μ_b = 1
+    (a neutral saddle) is listed in ``info["neutral_saddles"]`` instead. Folds and branch points from the
+    continuation gain their ``multipliers``; branch points (``"branch_point"`` in ``kinds``) also
+    ``null_vectors`` and ``singular_values``. Returns a new :class:`hbjax.Branch`, events ordered along it.
+    """
+    if branch.multipliers is None:
+        raise ValueError("locate_events: run hb.stability(branch) first (branch.multipliers is None)")
+    unknown = set(kinds) - {"branch_point", *FLOQUET_EVENTS}
+    if unknown:
+        raise ValueError(f"kinds: unknown event kinds {sorted(unknown)}; choose from "
+                         f"{sorted({'branch_point', *FLOQUET_EVENTS})}")
+    solver = options or newton
+    hill = _method(method, harmonics, sorting, tol) if (method or harmonics or sorting or tol is not None) \
+        else branch.info.get("floquet_method", Hill())
+    problem = branch.problem
+    hill_basis = hill.basis_for(problem.basis, problem.model)
+    Y = np.asarray(branch.y)
+    mu = np.asarray(branch.multipliers)
+
+    ordered = []
+    located = [e for e in branch.events if e.kind in ("fold", "branch_point")]
+    if located:
+        m_at = floquet_rows(problem, np.stack([np.asarray(e.y) for e in located]), hill).multipliers
+        bps = [e for e in located if e.kind == "branch_point"]
+        nv = {}
+        if bps and "branch_point" in kinds:
+            for e in bps:
+                V, sv = _null_vectors_jit(problem, jnp.asarray(e.y), jnp.asarray(e.y[:-1]))
+                nv[id(e)] = dict(null_vectors=np.asarray(V), singular_values=np.asarray(sv))
+        for e, m in zip(located, m_at):
+            ordered.append((e.index, 0.5, _with(e, multipliers=m, **nv.get(id(e), {}))))
+    ordered += [(e.index, 0.5, e) for e in branch.events if e.kind not in ("fold", "branch_point")
+                and e.kind not in kinds]
+    rejected = []
+    for kind in [k for k in FLOQUET_EVENTS if k in kinds]:
+        event = FLOQUET_EVENTS[kind]
+        sign, log = (np.asarray(v) for v in _values_at(problem, event, jnp.asarray(Y), jnp.asarray(mu)))
+        m_factors = event.n_factors(mu.shape[-1])
+        big = np.exp(log / m_factors) > _FLOOR
+        idx = np.flatnonzero((sign[:-1] * sign[1:] < 0) & big[:-1] & big[1:])
+        if idx.size == 0:
+            continue
+        n_pad = 8 * ((len(idx) + 7) // 8)
+        active = np.arange(n_pad) < len(idx)
+        ys, ss, oks, its, mus = (np.asarray(v) for v in _locate_batch(
+            problem, event, jnp.asarray(Y[_pad(idx, n_pad)]), jnp.asarray(Y[_pad(idx, n_pad) + 1]),
+            jnp.asarray(active), hill, hill_basis, solver))
+        for j, i in enumerate(idx):
+            info = PointInfo(y=ys[j], tangent=None, bp_sign=None, bp_log=None, multipliers=mus[j])
+            keep, extra = event.check(info)
+            if not keep:
+                rejected.append({"index": int(i), "y": ys[j], "multipliers": mus[j]})
+                continue
+            ok = bool(oks[j]) and extra.pop("converged", True)
+            data = {"multipliers": mus[j], "s": float(ss[j]), "iterations": int(its[j]), **extra}
+            ordered.append((int(i), float(ss[j]), Event(kind=kind, index=int(i), omega=float(problem.omega_of(ys[j])),
+                                                         param=float(ys[j][-1]), X=problem.X_of(ys[j]), y=ys[j],
+                                                         converged=ok, data=data)))
+    ordered.sort(key=lambda t: (t[0], t[1]))
+    info = dict(branch.info)
+    info["neutral_saddles"] = rejected
+    return branch.replace(events=tuple(ev for _, _, ev in ordered), info=info)
+
+
+def _with(e: Event, **data) -> Event:
+    return Event(kind=e.kind, index=e.index, omega=e.omega, param=e.param, X=e.X, y=e.y, converged=e.converged,
+                 data={**e.data, **data})
+
+
+def stability(branch: Branch, *, method: Hill | None = None, harmonics: int | None = None, sorting: str | None = None,
+              tol: float | None = None, locate: bool = True, newton: Newton = Newton()) -> Branch:
+    """Stability along a branch and its stability events, as a new :class:`hbjax.Branch`.
+
+    Fills ``stable`` (bool per point) and ``multipliers`` (n_points, m) by Hill's method (``method``:
+    :class:`hbjax.Hill`, or its fields as keywords); ``info`` gains ``n_unstable``, ``exponents``,
+    ``floquet_tol`` and ``floquet_method``. With ``locate`` (default) :func:`locate_events` follows.
+    """
+    hill = _method(method, harmonics, sorting, tol)
+    fl = floquet_rows(branch.problem, branch.y, hill)
+    info = dict(branch.info)
+    info.update(n_unstable=np.asarray(fl.n_unstable), exponents=np.asarray(fl.exponents), floquet_tol=float(hill.tol),
+                floquet_sorting=hill.sorting, floquet_harmonics=hill.harmonics, floquet_method=hill)
+    out = branch.replace(stable=np.asarray(fl.stable), multipliers=np.asarray(fl.multipliers), info=info)
+    return locate_events(out, method=hill, newton=newton) if locate else out
+
+
+# -- branch switching -------------------------------------------------------------------------------
+def branch_switch_tangent(problem: AbstractProblem, y, t1):
+    """Unit tangent of the second branch at a simple branch point ``y`` (the module notes).
+
+    The kernel is approximated by the right singular vectors of the two smallest singular values; the
+    returned ``t2`` is the unit vector of that plane orthogonal to ``t1`` (for a symmetry-breaking
+    pitchfork, exactly the symmetry-breaking direction)."""
+    V, _ = _null_vectors_jit(problem, jnp.asarray(y), jnp.asarray(y[:-1]))
+    V = np.asarray(V)
+    t1 = np.asarray(t1) / np.linalg.norm(t1)
+    a = V @ t1
+    t2 = V.T @ np.array([-a[1], a[0]])
+    t2 = t2 - (t2 @ t1) * t1
+    return t2 / np.linalg.norm(t2)
+
+
+@dataclass(frozen=True)
+class SwitchStart:
+    """The corrected first point ``y1`` of a crossing branch, ready to be continued."""
+
+    problem: AbstractProblem
+    event: Event
+    y1: np.ndarray
+    tangent: np.ndarray
+    direction: float
+    bounds: tuple
+
+
+@partial(jax.jit, static_argnames=("solver",))
+def _switch_correct(problem, target, t2, ref, solver):
+    return newton(lambda v: jnp.concatenate([problem.residual(v[:-1], v[-1], ref), jnp.dot(t2, v - target)[None]]),
+                  target, solver)
+
+
+def switch_start(branch: Branch, event: Event, *, side: float = 1.0, h: float | None = None, bounds=None,
+                 newton: Newton = Newton(), options=None) -> SwitchStart:
+    """Steps 1–2 of :func:`switch_branch`: the crossing branch's tangent and its corrected first point.
+
+    Raises ``ValueError`` for bad input and :class:`hbjax.HBError` when the corrector fails or falls back
+    onto the original branch."""
+    if event.kind != "branch_point":
+        raise ValueError(f"event: switch_branch needs a 'branch_point' event, got {event.kind!r}")
+    if not event.converged:
+        raise ValueError("event: the branch point was not located (converged is False); trace the branch again "
+                         "with smaller steps")
+    if side not in (1, -1, 1.0, -1.0):
+        raise ValueError(f"side: must be +1 or -1, got {side}")
+    solver = getattr(options, "newton", None) or newton
+    problem = branch.problem
+    y_star = np.asarray(event.y, dtype=float)
+    t1 = np.asarray(branch.tangent[event.index], dtype=float)
+    t2 = branch_switch_tangent(problem, y_star, t1)
+    h = 0.02 * max(1.0, float(np.linalg.norm(y_star))) if h is None else float(h)
+    if not (h > 0 and np.isfinite(h)):
+        raise ValueError(f"h: must be a finite number > 0, got {h}")
+    target = y_star + float(side) * h * t2
+    res = _switch_correct(problem, jnp.asarray(target), jnp.asarray(t2), jnp.asarray(y_star[:-1]), solver)
+    status = RESULTS(int(res.status))
+    if status != RESULTS.CONVERGED:
+        raise HBError(f"switch_branch: the corrector on the new branch failed ({status.message}); try a smaller h",
+                      status)
+    y1 = np.asarray(res.y)
+    off = abs(float(t2 @ (y1 - y_star)))
+    along = abs(float(t1 @ (y1 - y_star) / np.linalg.norm(t1)))
+    if off < 0.5 * along:
+        raise HBError("switch_branch: the corrector fell back onto the original branch; try a smaller h",
+                      RESULTS.START_FAILED)
+    lam = branch.param
+    lo, hi = (float(np.min(lam)), float(np.max(lam))) if bounds is None else _validate.interval("bounds", bounds)
+    if not lo <= y1[-1] <= hi:
+        raise ValueError(f"bounds: the first point of the new branch (λ = {y1[-1]}) lies outside {(lo, hi)}")
+    dlam = y1[-1] - y_star[-1]
+    direction = 1.0 if dlam > 0 else -1.0
+    if abs(dlam) < 1e-14:
+        direction = 1.0 if t2[-1] * side >= 0 else -1.0
+    return SwitchStart(problem=problem, event=event, y1=y1, tangent=t2, direction=direction, bounds=(lo, hi))
+
+
+def trace_switches(starts: list[SwitchStart], *, palc: PALC | None = None, ds=None, ds_min=None, ds_max=None,
+                   weights=None, max_points: int | None = None, max_events: int | None = None, newton=None,
+                   options=None, batching: str = "auto", throw: bool = False, warn: bool = True,
+                   **kwargs) -> list[Branch]:
+    """Step 3 of :func:`switch_branch` for several :class:`SwitchStart` at once: one batched continuation.
+
+    The starts must share one problem structure and one ``bounds``. Step keywords as in :func:`hbjax.frf`;
+    others go to :func:`hbjax.continue_branch`. ``warn=False`` leaves failed branches to the caller."""
+    if len({s.bounds for s in starts}) != 1:
+        raise ValueError("starts: a batch of switches must share its bounds")
+    palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, options=options,
+                         max_points=max_points, max_events=max_events, newton=newton, batching=batching)
+    branches = continue_branch([s.problem for s in starts], [s.y1 for s in starts], starts[0].bounds,
+                               direction=[s.direction for s in starts], palc=palc, throw=throw,
+                               warn=warn, where="switch_branch", **loop, **kwargs)
+    out = []
+    for s, new in zip(starts, branches):
+        info = dict(new.info)
+        info.update(switched_from=s.event, switch_point=s.y1, switch_tangent=s.tangent)
+        out.append(new.replace(info=info))
+    return out
+
+
+def switch_branch(branch: Branch, event: Event, *, side: float = 1.0, h: float | None = None, bounds=None,
+                  newton: Newton = Newton(), throw: bool = False, **kwargs) -> Branch:
+    """Follow the second branch through a located branch point: ``hb.switch_branch(branch, event)``.
+
+    1. the tangent ``t2`` of the crossing branch from the kernel of the bordered Jacobian
+       (:func:`branch_switch_tangent`);
+    2. predictor ``y* + side·h·t2`` and Newton on ``[R(y); t2ᵀ(y − y* − side·h·t2)] = 0``
+       (``h`` defaults to 2 % of ``max(1, ‖y*‖)``), checked to lie off the original branch;
+    3. continuation of the new branch from that point, away from the branch point, within ``bounds``
+       (default: the parent branch's λ range).
+
+    ``side = ±1`` picks the half of the new branch (the two halves of a pitchfork are images under the
+    broken symmetry). The returned :class:`hbjax.Branch` has ``info["switched_from"]`` (the event) and
+    ``info["switch_point"]`` (the corrected first point). Several switches at once: :func:`switch_start`
+    then :func:`trace_switches` (one batched continuation).
+    """
+    start = switch_start(branch, event, side=side, h=h, bounds=bounds, newton=newton)
+    return trace_switches([start], throw=throw, newton=newton, **kwargs)[0]

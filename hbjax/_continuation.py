@@ -1,0 +1,430 @@
+r"""Branches of any length: the Python driver of the compiled PALC chunks, and ``hb.frf``/``hb.continuation``.
+
+:func:`continue_branch` traces one branch of any :mod:`problem <hbjax._problem>` (or a batch of
+them with one structure) by calling the compiled chunk of :mod:`hbjax._palc` until every branch has
+reached a bound, closed or failed. Each call resumes from the loop state of the last with the same
+executable, so a long branch costs no recompilation; ``progress=True`` shows a bar (points, current
+λ) and ``save_to=DIR`` writes every finished chunk to ``DIR/chunk_XXXXX.npz`` as it comes, so an
+interrupted long branch keeps what it computed. A batch runs as one compiled call per chunk, vmapped
+on accelerators and ``lax.map``-ped over the lanes on a CPU (where vmap gains nothing: every lane
+would wait for the longest, and both sides of every select run), see ``batching``.
+
+A failed lane warns once with its index, its parameters and its status (``throw=True`` raises
+:class:`hbjax.HBError` instead, after the whole batch has run); ``Branch.status`` says how each ended.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import _validate
+from ._branch import Branch, Event
+from ._events import DEFAULT_EVENTS, AbstractEvent
+from ._newton import Newton
+from ._palc import PALC, LoopConfig, initial_state, make_settings, run_chunk
+from ._problem import AbstractProblem, problem_for
+from ._residual import make_basis
+from ._results import RESULTS, HBError, report
+from ._solve import Solution, linear_guess
+from .model import Model
+
+__all__ = ["ContinuationOptions", "continue_branch", "frf", "continuation", "stack", "batch_mode", "resolve"]
+
+
+@dataclass(frozen=True)
+class ContinuationOptions:
+    """Former options object (kept for existing callers): limits and batching of the continuation.
+
+    ``max_points`` (None: no cap), ``max_events`` (event slots per chunk), ``max_corrector``, ``n_opt``,
+    ``newton`` (:class:`hbjax.Newton`), ``batching`` (see :func:`batch_mode`). New code passes
+    :class:`hbjax.PALC` and keywords to the entry points instead.
+    """
+
+    max_points: int | None = None
+    max_events: int = 8
+    max_corrector: int = 10
+    n_opt: int = 3
+    newton: Newton = Newton()
+    batching: str = "auto"
+
+    def __post_init__(self):
+        for name in ("max_events", "max_corrector", "n_opt"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name}: must be an integer >= 1, got {v!r}")
+        _check_max_points(self.max_points)
+        batch_mode(self.batching)
+
+
+def _check_max_points(max_points):
+    if max_points is not None and (not isinstance(max_points, (int, np.integer)) or max_points < 2):
+        raise ValueError(f"max_points: must be None (no cap) or an integer >= 2, got {max_points!r}")
+
+
+def batch_mode(batching: str = "auto") -> str:
+    """``"vmap"`` or ``"map"``: ``batching``, with ``"auto"`` resolved by ``$HBJAX_BATCHING`` if set, else
+    ``"map"`` on a CPU and ``"vmap"`` on accelerators."""
+    if batching not in ("auto", "vmap", "map"):
+        raise ValueError(f"batching: must be 'auto', 'vmap' or 'map', got {batching!r}")
+    if batching != "auto":
+        return batching
+    env = os.environ.get("HBJAX_BATCHING", "")
+    if env:
+        if env not in ("vmap", "map"):
+            raise ValueError(f"HBJAX_BATCHING: must be 'vmap' or 'map', got {env!r}")
+        return env
+    return "map" if jax.default_backend() == "cpu" else "vmap"
+
+
+def stack(trees):
+    """Stack pytrees with equal structure along a new leading axis (a batch of models or problems)."""
+    return jax.tree_util.tree_map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]), *trees)
+
+
+# -- the compiled pieces -------------------------------------------------------------------------------
+def _start_state(problem, y_init, direction, ds, fixed_scale, n_events: int):
+    groups = jnp.asarray(problem.scale_groups)
+    n_groups = int(np.max(problem.scale_groups)) + 1
+    if fixed_scale is None:
+        scale0 = jnp.maximum(jax.ops.segment_max(jnp.abs(y_init[:-1]), groups, num_segments=n_groups), 1e-12)
+    else:
+        scale0 = jnp.full(n_groups, fixed_scale, dtype=float)
+    return initial_state(y_init, direction, ds, scale0, n_events)
+
+
+_init_one = jax.jit(_start_state, static_argnames=("n_events",))
+
+
+@partial(jax.jit, static_argnames=("n_events",))
+def _init_many(problems, y_inits, directions, ds, fixed_scale, n_events: int):
+    one = partial(_start_state, n_events=n_events)
+    return jax.vmap(one, in_axes=(0, 0, 0, None, None))(problems, y_inits, directions, ds, fixed_scale)
+
+
+_chunk_one = jax.jit(run_chunk, static_argnames=("config",))
+
+
+@partial(jax.jit, static_argnames=("config",))
+def _chunk_vmap(problems, states, st, config):
+    return jax.vmap(run_chunk, in_axes=(0, 0, None, None))(problems, states, st, config)
+
+
+@partial(jax.jit, static_argnames=("config",))
+def _chunk_map(problems, states, st, config):
+    return jax.lax.map(lambda a: run_chunk(a[0], a[1], st, config), (problems, states))
+
+
+# -- the driver ---------------------------------------------------------------------------------------
+def continue_branch(
+    problem: AbstractProblem | list[AbstractProblem],
+    y_start,
+    bounds: tuple[float, float],
+    *,
+    direction=1.0,
+    palc: PALC | None = None,
+    events: tuple[AbstractEvent, ...] = DEFAULT_EVENTS,
+    max_points: int | None = None,
+    chunk: int = 128,
+    max_events: int = 8,
+    newton: Newton = Newton(),
+    batching: str = "auto",
+    progress: bool = False,
+    save_to=None,
+    throw: bool = False,
+    warn: bool = True,
+    where: str = "continuation",
+) -> Branch | list[Branch]:
+    """Trace the branch of ``problem`` through ``y_start = [z, λ]`` within λ ∈ ``bounds``.
+
+    ``direction`` ±1 (or one per lane) picks the initial sense of λ. A list of problems (one structure:
+    same model constructor, harmonics and element types) with a list of starts is one batch and gives a
+    list of :class:`hbjax.Branch`. ``events``: the in-loop events (:mod:`hbjax._events`) to locate.
+    See the module notes for ``progress``, ``save_to``, ``throw``; ``chunk`` is the number of points per
+    compiled call (shape-fixing: a new value compiles again). ``warn=False`` does not warn
+    for failed branches (internal callers that read ``Branch.status`` themselves).
+    """
+    batched = isinstance(problem, (list, tuple))
+    problems = list(problem) if batched else [problem]
+    starts = [np.asarray(y, dtype=float) for y in (y_start if batched else [y_start])]
+    if not problems or len(starts) != len(problems):
+        raise ValueError(f"y_start: need one start per problem, got {len(starts)} for {len(problems)}")
+    if len({jax.tree_util.tree_structure(p) for p in problems}) != 1:
+        raise ValueError("problem: a batch must share one structure: same model constructor, harmonics and element types")
+    n1 = problems[0].n_unknowns + 1
+    for y in starts:
+        if y.shape != (n1,):
+            raise ValueError(f"y_start: expected [z, λ] of length {n1}, got shape {y.shape}")
+    lo, hi = _validate.interval("bounds", bounds)
+    for y in starts:
+        if not lo <= y[-1] <= hi:
+            raise ValueError(f"bounds: the start value λ = {y[-1]} lies outside {(lo, hi)}")
+    dirs = np.broadcast_to(np.asarray(direction, dtype=float), (len(problems),))
+    if not np.all(np.isin(dirs, (-1.0, 1.0))):
+        raise ValueError(f"direction: must be +1 or -1, got {direction}")
+    palc = palc or PALC()
+    _check_max_points(max_points)
+    if not (isinstance(chunk, (int, np.integer)) and chunk >= 2):
+        raise ValueError(f"chunk: must be an integer >= 2, got {chunk!r}")
+    events = tuple(events)
+    for ev in events:
+        if not isinstance(ev, AbstractEvent) or ev.needs_floquet:
+            raise ValueError(f"events: {ev!r} is not an in-loop event (Floquet events are located by hb.locate_events)")
+    if max_events < max(len(events), 1):
+        raise ValueError(f"max_events: must be >= the number of events ({len(events)}), got {max_events}")
+    config = LoopConfig(chunk=int(chunk), max_events=int(max_events), max_corrector=palc.max_corrector,
+                        newton=newton, events=events, fixed_scale=palc.scale != "auto")
+    settings = make_settings(palc, (lo, hi), max_points)
+    fixed = None if palc.scale == "auto" else float(palc.scale)
+    mode = "one" if len(problems) == 1 else batch_mode(batching)
+
+    if mode == "one":
+        P = problems[0]
+        state = _init_one(P, jnp.asarray(starts[0]), jnp.asarray(dirs[0]), palc.ds, fixed, n_events=len(events))
+    else:
+        P = stack(problems)
+        state = _init_many(P, jnp.asarray(np.stack(starts)), jnp.asarray(dirs), palc.ds, fixed, n_events=len(events))
+    chunk_fn = {"one": _chunk_one, "vmap": _chunk_vmap, "map": _chunk_map}[mode]
+
+    n_lanes = len(problems)
+    pieces = [[] for _ in range(n_lanes)]
+    found = [[] for _ in range(n_lanes)]
+    bar = _progress_bar(progress, where)
+    out_dir = Path(save_to) if save_to is not None else None
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    n_chunks = 0
+    while True:
+        state, rows = chunk_fn(P, state, settings, config)
+        rows = jax.tree_util.tree_map(np.asarray, rows)
+        status = np.atleast_1d(np.asarray(state.status))
+        if mode == "one":
+            rows = {k: v[None] for k, v in rows.items()}
+        for b in range(n_lanes):
+            n, ne = int(rows["n"][b]), int(rows["n_ev"][b])
+            pieces[b].append({k: rows[k][b][:n] for k in ("Y", "T", "iters", "det")})
+            found[b].extend((int(rows["ev_event"][b][j]), int(rows["ev_index"][b][j]), rows["ev_y"][b][j],
+                             bool(rows["ev_ok"][b][j])) for j in range(ne))
+        if out_dir is not None:
+            np.savez(out_dir / f"chunk_{n_chunks:05d}.npz", status=status,
+                     **{f"{k}_{b}": np.concatenate([p[k] for p in pieces[b][-1:]]) for b in range(n_lanes)
+                        for k in ("Y", "T")})
+        n_chunks += 1
+        if bar is not None:
+            last = [p[-1]["Y"][-1, -1] for p in pieces if len(p[-1]["Y"])]
+            bar.update(int(np.sum(rows["n"])))
+            if last:
+                bar.set_postfix_str(f"λ = {last[-1]:.6g}, running {int(np.sum(status == RESULTS.RUNNING))}/{n_lanes}")
+        if not np.any(status == RESULTS.RUNNING):
+            break
+    if bar is not None:
+        bar.close()
+
+    branches = [_to_branch(problems[b], pieces[b], found[b], status[b], config, n_chunks) for b in range(n_lanes)]
+    if warn or throw:
+        _report_lanes(branches, problems, where, throw, batched)
+    return branches if batched else branches[0]
+
+
+def _progress_bar(progress, where):
+    if not progress:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(desc=where, unit="pt")
+
+
+def _to_branch(problem, pieces, found, status, config: LoopConfig, n_chunks: int) -> Branch:
+    cat = {k: np.concatenate([p[k] for p in pieces]) for k in ("Y", "T", "iters", "det")}
+    evs = []
+    for j, index, y, ok in found:
+        kind = config.events[j].kind
+        evs.append(Event(kind=kind, index=index, omega=float(problem.omega_of(y)), param=float(y[-1]),
+                         X=problem.X_of(y), y=y, converged=ok))
+    evs.sort(key=lambda e: e.index)
+    return Branch(problem=problem, y=cat["Y"], tangent=cat["T"], iterations=cat["iters"], det_sign=cat["det"],
+                  status=RESULTS(int(status)), events=tuple(evs), info={"chunks": n_chunks})
+
+
+def _lane_label(problem, b, batched):
+    params = getattr(problem.model, "params", {}) or {}
+    shown = ", ".join(f"{k}={float(np.asarray(v)):.6g}" for k, v in params.items() if np.ndim(v) == 0)
+    return (f"lane {b}" if batched else "") + (f" ({shown})" if shown else "")
+
+
+def _report_lanes(branches, problems, where, throw, batched):
+    failed = [(b, br) for b, br in enumerate(branches) if not br.ok]
+    if not failed:
+        return
+    details = [f"{_lane_label(problems[b], b, batched).strip()}: {br.status.message} at λ = "
+               f"{(br.param[-1] if br.n_points else float('nan')):.6g} after {br.n_points} points"
+               for b, br in failed]
+    if throw:
+        raise HBError(f"{where}: {len(failed)} of {len(branches)} branches failed: " + "; ".join(details),
+                      failed[0][1].status)
+    for (_, br), text in zip(failed, details):
+        report(br.status, where, throw=False, detail=text, stacklevel=4)
+
+
+# -- public facades -----------------------------------------------------------------------------------
+def resolve(palc=None, *, ds=None, ds_min=None, ds_max=None, weights=None, options=None, max_points=None,
+            max_events=None, newton=None, batching="auto") -> tuple[PALC, dict]:
+    """``(palc, loop keywords)`` from the entry points' arguments: a :class:`hbjax.PALC`, or its step fields
+    given loosely (not both); ``options`` (:class:`ContinuationOptions`, the former object) fills what the
+    keywords leave open and may not contradict them."""
+    if palc is not None and any(v is not None for v in (ds, ds_min, ds_max, weights)):
+        raise ValueError("palc: give either palc=hb.PALC(...) or the keywords ds/ds_min/ds_max/weights, not both")
+    if palc is None:
+        base = PALC()
+        kw = {k: v for k, v in dict(ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights).items() if v is not None}
+        if options is not None:
+            kw.update(max_corrector=options.max_corrector, n_opt=options.n_opt)
+        if "ds" in kw:
+            kw.setdefault("ds_max", max(base.ds_max, kw["ds"]))
+            kw.setdefault("ds_min", min(base.ds_min, kw["ds"]))
+        elif "ds_max" in kw:
+            kw["ds"] = min(base.ds, kw["ds_max"])
+        palc = PALC(**{**base.__dict__, **kw})
+    if options is not None:
+        if max_points is not None and options.max_points is not None and max_points != options.max_points:
+            raise ValueError("max_points: given both as a keyword and in options, with different values")
+        max_points = max_points if max_points is not None else options.max_points
+        newton = newton or options.newton
+        batching = options.batching if batching == "auto" else batching
+        max_events = max_events or options.max_events
+    return palc, dict(max_points=max_points, max_events=max_events or 8, newton=newton or Newton(), batching=batching)
+
+
+def frf(
+    model: Model | list[Model],
+    omega: tuple[float, float] = (0.5, 2.0),
+    harmonics=5,
+    *,
+    n_time: int | None = None,
+    start="min",
+    direction: float | None = None,
+    palc: PALC | None = None,
+    ds: float | None = None,
+    ds_min: float | None = None,
+    ds_max: float | None = None,
+    weights=None,
+    events: tuple[AbstractEvent, ...] = DEFAULT_EVENTS,
+    max_points: int | None = None,
+    max_events: int | None = None,
+    chunk: int = 128,
+    newton: Newton | None = None,
+    options: ContinuationOptions | None = None,
+    batching: str = "auto",
+    progress: bool = False,
+    save_to=None,
+    throw: bool = False,
+    warn: bool = True,
+) -> Branch | list[Branch]:
+    """Forced response curve over ``omega = (ω_min, ω_max)`` by pseudo-arclength continuation.
+
+    Starts from the linear response at ``ω_min`` (``start="min"``) or ``ω_max`` (``"max"``), or from a
+    :class:`hbjax.Solution` (or one per model) of ``hb.solve`` inside the range (``direction`` ±1, default +1),
+    and follows the branch through folds to a bound. A list of models (same constructor and element
+    types, different parameter values) is one batch and gives a list of branches. Steps are in the
+    scaled arclength of :class:`hbjax.PALC` (``ds``, ``ds_min``, ``ds_max``, ``weights`` are its fields,
+    given directly). No point cap unless ``max_points``. Folds and branch points are located
+    (``events``); ``progress``, ``save_to``, ``throw``, ``warn`` as in :func:`continue_branch`.
+    """
+    a, b = _validate.interval("omega", omega)
+    if a <= 0:
+        raise ValueError(f"omega: frequencies must be > 0, got {omega}")
+    models = list(model) if isinstance(model, (list, tuple)) else [model]
+    if not models:
+        raise ValueError("model: the batch of models is empty")
+    for m in models:
+        if not isinstance(m, Model):
+            raise ValueError(f"model: expected hb.Model, got {type(m).__name__}")
+        if m.autonomous:
+            raise ValueError("model: hb.frf needs a forced model; use hb.continuation for autonomous ones")
+    palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, options=options,
+                         max_points=max_points, max_events=max_events, newton=newton, batching=batching)
+    if isinstance(start, str):
+        if start not in ("min", "max"):
+            raise ValueError(f"start: must be 'min', 'max' or a hb.Solution, got {start!r}")
+        basis = make_basis(models[0], harmonics, n_time)
+        w0 = a if start == "min" else b
+        y0s = [np.append(np.asarray(linear_guess(m, basis, w0)), w0) for m in models]
+        dirs = 1.0 if start == "min" else -1.0
+        if direction is not None:
+            raise ValueError("direction: only with start=<hb.Solution>; 'min'/'max' fix the direction")
+    else:
+        sols = list(start) if isinstance(start, (list, tuple)) else [start] * len(models)
+        if len(sols) != len(models) or not all(isinstance(s, Solution) for s in sols):
+            raise ValueError("start: expected 'min', 'max', a hb.Solution or one hb.Solution per model")
+        basis = sols[0].basis
+        y0s = [np.append(np.asarray(s.X), float(s.omega)) for s in sols]
+        dirs = 1.0 if direction is None else direction
+    problems = [problem_for(m, basis, "omega") for m in models]
+    branches = continue_branch(problems, y0s, (a, b), direction=dirs, palc=palc, events=events, chunk=chunk,
+                               progress=progress, save_to=save_to, throw=throw, warn=warn,
+                               where="continuation (hb.frf)",
+                               **loop)
+    return branches if isinstance(model, (list, tuple)) else branches[0]
+
+
+def continuation(
+    model: Model,
+    param: str,
+    start: Solution | list[Solution],
+    bounds: tuple[float, float],
+    *,
+    direction: float = 1.0,
+    palc: PALC | None = None,
+    ds: float | None = None,
+    ds_min: float | None = None,
+    ds_max: float | None = None,
+    weights=None,
+    events: tuple[AbstractEvent, ...] = DEFAULT_EVENTS,
+    max_points: int | None = None,
+    max_events: int | None = None,
+    chunk: int = 128,
+    newton: Newton | None = None,
+    options: ContinuationOptions | None = None,
+    batching: str = "auto",
+    progress: bool = False,
+    save_to=None,
+    throw: bool = False,
+    warn: bool = True,
+) -> Branch | list[Branch]:
+    """Continue a solution (or a batch of them) in ``param``, a name in ``model.params``.
+
+    ``start`` is a :class:`hbjax.Solution` (from :func:`hbjax.solve`) of ``model``; for a forced
+    model the frequency stays at ``start.omega``; for an autonomous model ω is an unknown.
+    ``direction`` ±1 chooses increasing or decreasing ``param`` at the start. Other keywords as in
+    :func:`frf`.
+    """
+    lo, hi = _validate.interval("bounds", bounds)
+    if param not in model.params:
+        raise ValueError(f"param: {param!r} is not a parameter of this model; choose one of {sorted(model.params)}")
+    starts = list(start) if isinstance(start, (list, tuple)) else [start]
+    if not starts:
+        raise ValueError("start: the batch of start solutions is empty")
+    lam0 = float(model.params[param])
+    if not lo <= lam0 <= hi:
+        raise ValueError(f"bounds: the start value {param} = {lam0} lies outside {bounds}")
+    palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, options=options,
+                         max_points=max_points, max_events=max_events, newton=newton, batching=batching)
+    problems, y0s = [], []
+    for s in starts:
+        if not isinstance(s, Solution):
+            raise ValueError(f"start: expected hb.Solution, got {type(s).__name__}")
+        problems.append(problem_for(s.model, s.basis, param, s.omega))
+        z0 = np.asarray(s.X)
+        if model.autonomous:
+            z0 = np.append(z0, float(s.omega))
+        y0s.append(np.append(z0, float(s.model.params[param])))
+    branches = continue_branch(problems, y0s, (lo, hi), direction=direction, palc=palc, events=events,
+                               chunk=chunk, progress=progress, save_to=save_to, throw=throw, warn=warn,
+                               where="continuation", **loop)
+    return branches if isinstance(start, (list, tuple)) else branches[0]

@@ -1,0 +1,138 @@
+r"""The one Newton solver of hbjax (``lax.while_loop``, jit/vmap friendly) and implicit differentiation.
+
+Newton on a square system ``F(y) = 0``: ``J Δ = −F`` with the Jacobian from forward-mode autodiff
+(or a user ``value_and_jac``), a backtracking line search on ``‖F‖₂`` (Armijo, halving up to 10
+times), and the convergence test on the *predicted* step: when ``‖Δ/s‖∞ ≤ xtol`` at ``y`` (``s`` the
+scale of the unknowns), ``y + Δ`` is returned without another evaluation (quadratic convergence makes
+it accurate to far below ``xtol``), or when ``‖F‖∞ ≤ ftol``. The LU factors of the Jacobian at the last
+evaluated point come back with the result, so a caller can reuse them (the continuation gets its
+tangent and its branch-point test from them, for free).
+
+Implicit differentiation: at a root, ``F(y*(p), p) = 0`` gives ``dy*/dp = −F_y⁻¹ F_p``; the converged
+value is passed through a ``custom_jvp`` whose tangent is that solve, so ``jax.grad`` and ``jax.jvp``
+never differentiate the iterations (Blondel et al., *Efficient and Modular Implicit Differentiation*,
+NeurIPS 2022).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import partial
+from typing import Callable
+
+import jax
+import jax.numpy as jnp
+
+from ._pytree import Pytree
+from ._results import RESULTS
+
+__all__ = ["Newton", "NewtonResult", "newton", "implicit_root"]
+
+
+@dataclass(frozen=True)
+class Newton:
+    """Tolerances and limits of Newton's method (hashable: static under jit).
+
+    - ``xtol``: converged when the predicted step is ``≤ xtol`` in scaled units (relative to the
+      unknowns' scale; the default scale is ``1 + ‖y‖∞``);
+    - ``ftol``: or when ``‖F‖∞ ≤ ftol`` (absolute, in the residual's units);
+    - ``max_iter``: Jacobian evaluations at most; ``line_search``: Armijo backtracking on ‖F‖₂.
+    """
+
+    xtol: float = 1e-11
+    ftol: float = 1e-12
+    max_iter: int = 30
+    line_search: bool = True
+
+    def __post_init__(self):
+        for name in ("xtol", "ftol"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and v >= 0):
+                raise ValueError(f"{name}: must be a number >= 0, got {v!r}")
+        if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
+            raise ValueError(f"max_iter: must be an integer >= 1, got {self.max_iter!r}")
+
+
+class NewtonResult(Pytree):
+    """``y``; ``status`` (:class:`hbjax.RESULTS`); ``iterations`` (Jacobian evaluations);
+    ``residual_norm`` (‖F‖∞ at the last evaluated point); ``jacobian`` and its LU factors ``lu``,
+    ``pivots`` at the last evaluated point (one predicted step before ``y`` when the step test ended it)."""
+
+    _data = ("y", "status", "iterations", "residual_norm", "jacobian", "lu", "pivots")
+
+
+def _norm2(r):
+    return jnp.sqrt(jnp.sum(r * r))
+
+
+def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
+           value_and_jac: Callable | None = None) -> NewtonResult:
+    """Solve ``fun(y) = 0`` (square) from ``y0`` by damped Newton in one ``lax.while_loop``.
+
+    ``scale``: positive scale of the unknowns (scalar or vector) for the step test (default
+    ``1 + ‖y0‖∞``). ``value_and_jac(y) -> (F, J)`` replaces forward-mode autodiff of ``fun``.
+    Each loop iteration evaluates the residual and its Jacobian together at one trial point ``y + αΔ``
+    (the primal comes with the forward-mode tangents), so the residual appears once in the compiled
+    loop: that keeps the compile time of large elements (exact friction) down.
+    """
+    y0 = jnp.asarray(y0, dtype=float)
+    if value_and_jac is None:
+        def with_value(u):
+            r = fun(u)
+            return r, r
+
+        def value_and_jac(v):
+            J, r = jax.jacfwd(with_value, has_aux=True)(v)
+            return r, J
+    s = (1.0 + jnp.max(jnp.abs(y0))) if scale is None else jnp.asarray(scale, dtype=float)
+    n = y0.shape[0]
+
+    def body(state):
+        y, r, J, lu, piv, dy, alpha, halvings, it, _ = state
+        first = it == 0
+        y_t = y + alpha * dy
+        r_t, J_t = value_and_jac(y_t)
+        f_t = _norm2(r_t)
+        finite = jnp.isfinite(f_t)
+        armijo = finite & (f_t <= (1.0 - 1e-4 * alpha) * _norm2(r))
+        accept = armijo | (halvings >= 10) | (not solver.line_search) | first
+        take = accept & finite
+        y, r, J = jnp.where(take, y_t, y), jnp.where(take, r_t, r), jnp.where(take, J_t, J)
+        lu, piv = jax.scipy.linalg.lu_factor(J)
+        it = jnp.where(accept, it + 1, it)
+        dy_new = jax.scipy.linalg.lu_solve((lu, piv), -r)
+        singular = ~jnp.all(jnp.isfinite(dy_new))
+        small = (jnp.max(jnp.abs(dy_new) / s) <= solver.xtol) | (jnp.max(jnp.abs(r)) <= solver.ftol)
+        status = jnp.select(
+            [accept & ~finite, take & singular, take & small, accept & (it >= solver.max_iter)],
+            [RESULTS.NON_FINITE, RESULTS.SINGULAR, RESULTS.CONVERGED, RESULTS.MAX_ITERATIONS],
+            RESULTS.RUNNING,
+        )
+        # the predicted step that passed the test is taken without another evaluation
+        y = jnp.where(status == RESULTS.CONVERGED, y + jnp.where(singular, 0.0, dy_new), y)
+        dy = jnp.where(accept, jnp.where(singular, 0.0, dy_new), dy)
+        alpha = jnp.where(accept, 1.0, 0.5 * alpha)
+        halvings = jnp.where(accept, 0, halvings + 1)
+        return y, r, J, lu, piv, dy, alpha, halvings, it, status
+
+    init = (y0, jnp.full(n, jnp.inf), jnp.zeros((n, n)), jnp.zeros((n, n)), jnp.zeros(n, dtype=jnp.int32),
+            jnp.zeros_like(y0), jnp.asarray(1.0), jnp.asarray(0), jnp.asarray(0), jnp.asarray(RESULTS.RUNNING))
+    y, r, J, lu, piv, _, _, _, it, status = jax.lax.while_loop(lambda c: c[-1] == RESULTS.RUNNING, body, init)
+    return NewtonResult(y=y, status=status, iterations=it, residual_norm=jnp.max(jnp.abs(r)), jacobian=J,
+                        lu=lu, pivots=piv)
+
+
+@partial(jax.custom_jvp, nondiff_argnums=(0,))
+def implicit_root(residual: Callable, y_star, args):
+    """Return ``y_star`` (a root of ``residual(y, args)``) with derivatives from the implicit function theorem."""
+    return y_star
+
+
+@implicit_root.defjvp
+def _implicit_root_jvp(residual, primals, tangents):
+    y_star, args = primals
+    _, args_dot = tangents
+    y_star = jax.lax.stop_gradient(y_star)
+    J = jax.jacfwd(residual)(y_star, args)
+    _, r_dot = jax.jvp(lambda a: residual(y_star, a), (args,), (args_dot,))
+    return y_star, -jnp.linalg.solve(J, r_dot)

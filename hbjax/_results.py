@@ -1,0 +1,80 @@
+"""One status enumeration for every compiled solver of hbjax, with a message per member.
+
+Compiled code reports how it ended as an integer code of :class:`RESULTS` (never an exception,
+never a silent NaN). The Python layer turns a failure into a warning, or into an
+:class:`HBError` with ``throw=True`` (cf. optimistix's ``RESULTS`` and its ``throw`` argument).
+``hb.NewtonStatus`` and ``hb.BranchStatus`` are this enumeration under its former names.
+"""
+
+from __future__ import annotations
+
+import enum
+import warnings
+
+__all__ = ["RESULTS", "HBError", "report"]
+
+
+class RESULTS(enum.IntEnum):
+    """How a solve or a branch ended. ``.ok`` says whether the result is usable, ``.message`` why not."""
+
+    # Newton (hb.solve, every corrector)
+    CONVERGED = 0
+    MAX_ITERATIONS = 1
+    SINGULAR = 2
+    NON_FINITE = 3
+    # continuation (hb.frf, hb.continuation, ...)
+    RUNNING = 10
+    REACHED_BOUND = 11
+    MAX_POINTS = 12
+    CLOSED = 13
+    STEP_COLLAPSED = 14
+    START_FAILED = 15
+
+    @property
+    def ok(self) -> bool:
+        return self in _OK
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+    @property
+    def message(self) -> str:
+        return _MESSAGES[self]
+
+
+_OK = frozenset({RESULTS.CONVERGED, RESULTS.REACHED_BOUND, RESULTS.MAX_POINTS, RESULTS.CLOSED})
+
+_MESSAGES = {
+    RESULTS.CONVERGED: "converged",
+    RESULTS.MAX_ITERATIONS: "Newton reached its iteration limit: give a better initial guess or raise max_iter",
+    RESULTS.SINGULAR: "singular Jacobian: the point may be a fold or branch point; use continuation instead",
+    RESULTS.NON_FINITE: "non-finite residual: the guess or the parameters produce inf/NaN forces",
+    RESULTS.RUNNING: "running",
+    RESULTS.REACHED_BOUND: "reached the parameter bound",
+    RESULTS.MAX_POINTS: "stopped at the max_points you gave: raise it (or leave it None) to go further",
+    RESULTS.CLOSED: "closed: the branch returned to its start (an isola or a loop)",
+    RESULTS.STEP_COLLAPSED: (
+        "step size collapsed below ds_min: the corrector kept failing (a singular point, or a jump in the "
+        "solution); try a smaller ds_max, more harmonics, or another start"),
+    RESULTS.START_FAILED: "the start point did not converge: give a better guess or check the parameters",
+}
+
+
+class HBError(RuntimeError):
+    """A solver of hbjax failed and the caller asked for ``throw=True``; ``.result`` is the :class:`RESULTS`."""
+
+    def __init__(self, message: str, result: RESULTS):
+        super().__init__(message)
+        self.result = result
+
+
+def report(result, where: str, *, throw: bool, detail: str = "", stacklevel: int = 3) -> None:
+    """Warn (or raise :class:`HBError` with ``throw``) when ``result`` is not ``ok``."""
+    result = RESULTS(int(result))
+    if result.ok:
+        return
+    text = f"{where}: {result.message}" + (f" ({detail})" if detail else "")
+    if throw:
+        raise HBError(text, result)
+    warnings.warn(text, RuntimeWarning, stacklevel=stacklevel)
