@@ -103,6 +103,32 @@ def _null_vectors(problem: AbstractProblem, y, ref):
 _null_vectors_jit = jax.jit(_null_vectors)
 
 
+@partial(jax.jit, static_argnames=("solver",))
+def _refine_branch_point(problem: AbstractProblem, y0, solver: Newton):
+    """Newton on the regular branch-point system (Moore 1980; Govaerts 2000, §7.1) from a bracketed point:
+
+    ``R(y) + μψ = 0,  J_y(y)ᵀψ = 0,  ψᵀψ = 1``  in ``(y, μ, ψ)``, ``μ = 0`` at a simple branch point.
+
+    Next to a branch point the hyperplane corrections of the bracketing solver are ill-conditioned (both
+    branches cross the hyperplane), so its point is accurate to ~1e-6 only; this system is regular there.
+    Returns the refined ``y``, whether Newton converged, and ``μ``.
+    """
+    ref = y0[:-1]
+    R = lambda y: problem.residual(y[:-1], y[-1], ref)  # noqa: E731
+    J0 = jax.jacfwd(R)(y0)
+    U, _, _ = jnp.linalg.svd(J0)
+    psi0 = U[:, -1]
+    n1, nz = y0.shape[0], psi0.shape[0]
+
+    def G(u):
+        y, mu, psi = u[:n1], u[n1], u[n1 + 1:]
+        r, vjp = jax.vjp(R, y)
+        return jnp.concatenate([r + mu * psi, vjp(psi)[0], (jnp.dot(psi, psi) - 1.0)[None]])
+
+    res = newton(G, jnp.concatenate([y0, jnp.zeros(1), psi0]), solver)
+    return res.y[:n1], res.status == RESULTS.CONVERGED, res.y[n1]
+
+
 @partial(jax.jit, static_argnames=("event",))
 def _values_at(problem, event, Y, mu):
     return jax.vmap(lambda y, m: event.value(problem, PointInfo(y=y, tangent=y, bp_sign=0.0, bp_log=0.0,
@@ -148,10 +174,19 @@ def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None,
         nv = {}
         if bps and "branch_point" in kinds:
             for e in bps:
-                V, sv = _null_vectors_jit(problem, jnp.asarray(e.y), jnp.asarray(e.y[:-1]))
-                nv[id(e)] = dict(null_vectors=np.asarray(V), singular_values=np.asarray(sv))
+                y_bp, ok_bp, mu_bp = _refine_branch_point(problem, jnp.asarray(e.y), solver)
+                y_bp = np.asarray(y_bp) if bool(ok_bp) else np.asarray(e.y)
+                V, sv = _null_vectors_jit(problem, jnp.asarray(y_bp), jnp.asarray(y_bp[:-1]))
+                nv[id(e)] = dict(y=y_bp, null_vectors=np.asarray(V), singular_values=np.asarray(sv),
+                                 refined=bool(ok_bp))
         for e, m in zip(located, m_at):
-            ordered.append((e.index, 0.5, _with(e, multipliers=m, **nv.get(id(e), {}))))
+            extra = dict(nv.get(id(e), {}))
+            y_new = extra.pop("y", None)
+            if y_new is not None:
+                e = Event(kind=e.kind, index=e.index, omega=float(problem.omega_of(y_new)), param=float(y_new[-1]),
+                          X=problem.X_of(y_new), y=y_new, converged=e.converged or extra["refined"], data=e.data)
+                m = floquet_rows(problem, y_new[None], hill).multipliers[0]
+            ordered.append((e.index, 0.5, _with(e, multipliers=m, **extra)))
     ordered += [(e.index, 0.5, e) for e in branch.events if e.kind not in ("fold", "branch_point")
                 and e.kind not in kinds]
     rejected = []

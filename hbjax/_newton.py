@@ -66,11 +66,12 @@ def _norm2(r):
 
 
 def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
-           value_and_jac: Callable | None = None) -> NewtonResult:
+           value_and_jac: Callable | None = None, max_iter=None) -> NewtonResult:
     """Solve ``fun(y) = 0`` (square) from ``y0`` by damped Newton in one ``lax.while_loop``.
 
     ``scale``: positive scale of the unknowns (scalar or vector) for the step test (default
     ``1 + ‖y0‖∞``). ``value_and_jac(y) -> (F, J)`` replaces forward-mode autodiff of ``fun``.
+    ``max_iter`` (may be traced) overrides ``solver.max_iter``.
     Each loop iteration evaluates the residual and its Jacobian together at one trial point ``y + αΔ``
     (the primal comes with the forward-mode tangents), so the residual appears once in the compiled
     loop: that keeps the compile time of large elements (exact friction) down.
@@ -85,6 +86,7 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
             J, r = jax.jacfwd(with_value, has_aux=True)(v)
             return r, J
     s = (1.0 + jnp.max(jnp.abs(y0))) if scale is None else jnp.asarray(scale, dtype=float)
+    limit = solver.max_iter if max_iter is None else max_iter
     n = y0.shape[0]
 
     def body(state):
@@ -104,7 +106,7 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         singular = ~jnp.all(jnp.isfinite(dy_new))
         small = (jnp.max(jnp.abs(dy_new) / s) <= solver.xtol) | (jnp.max(jnp.abs(r)) <= solver.ftol)
         status = jnp.select(
-            [accept & ~finite, take & singular, take & small, accept & (it >= solver.max_iter)],
+            [accept & ~finite, take & singular, take & small, accept & (it >= limit)],
             [RESULTS.NON_FINITE, RESULTS.SINGULAR, RESULTS.CONVERGED, RESULTS.MAX_ITERATIONS],
             RESULTS.RUNNING,
         )

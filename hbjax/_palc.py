@@ -135,7 +135,7 @@ class LoopState(Pytree):
 
     _data = ("y", "t", "ds", "status", "mode", "k", "scale", "y0", "t0", "target", "ev_sign", "ev_log",
              "seg_a", "seg_t", "seg_b", "seg_sign", "seg_log", "seg_index", "pending", "loc_j", "loc_ref",
-             "brk", "then_status")
+             "brk", "loc_y", "loc_ok", "then_status")
 
 
 def initial_state(y_init, direction, ds, scale0, n_events: int) -> LoopState:
@@ -150,7 +150,8 @@ def initial_state(y_init, direction, ds, scale0, n_events: int) -> LoopState:
         mode=jnp.asarray(START), k=jnp.asarray(0), scale=scale0, y0=y_init, t0=direction * e, target=y_init,
         ev_sign=ev, ev_log=ev, seg_a=zero, seg_t=zero, seg_b=zero, seg_sign=ev, seg_log=ev,
         seg_index=jnp.asarray(0), pending=jnp.zeros(n_events, dtype=bool), loc_j=jnp.asarray(0),
-        loc_ref=jnp.asarray(0.0), brk=_bracket.start(0.0, -1.0, 1.0, 1.0), then_status=jnp.asarray(RESULTS.RUNNING))
+        loc_ref=jnp.asarray(0.0), brk=_bracket.start(0.0, -1.0, 1.0, 1.0), loc_y=zero, loc_ok=jnp.asarray(False),
+        then_status=jnp.asarray(RESULTS.RUNNING))
 
 
 def _wnorm(v, W):
@@ -182,7 +183,7 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
     groups = np.asarray(problem.scale_groups)
     single_group = n_groups == 1
     e_lam = jnp.zeros(n1).at[-1].set(1.0)
-    solver = Newton(config.newton.xtol, config.newton.ftol, config.max_corrector, config.newton.line_search)
+    solver = config.newton
     directions = jnp.asarray([ev.direction for ev in events] or [0], dtype=float)
 
     def values(info):
@@ -224,6 +225,7 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
             seg_sign=jnp.where(any_change, s.ev_sign, s.seg_sign), seg_log=jnp.where(any_change, s.ev_log, s.seg_log),
             seg_index=jnp.where(any_change, s.k - 1, s.seg_index), pending=changed,
             loc_j=jnp.where(any_change, j0, s.loc_j), loc_ref=jnp.where(any_change, ref0, s.loc_ref),
+            loc_ok=jnp.where(any_change, False, s.loc_ok),
             brk=jax.tree_util.tree_map(lambda a, b: jnp.where(any_change, a, b),
                                        bracket_for(j0, ref0, s.ev_sign, s.ev_log, vs, vl), s.brk))
 
@@ -252,7 +254,8 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
         t_ref = jnp.where(locate, s.seg_t, t)
 
         res = newton(lambda v: jnp.concatenate([problem.residual(v[:-1], v[-1], ref), jnp.dot(c, v - target)[None]]),
-                     target, solver, scale=jax.lax.rsqrt(W))
+                     target, solver, scale=jax.lax.rsqrt(W),
+                     max_iter=jnp.where(locate, solver.max_iter, config.max_corrector))
         y_new = res.y
         t_raw = jax.scipy.linalg.lu_solve((res.lu, res.pivots), e_lam)
         orient = jnp.where(jnp.sum(W * t_raw * t_ref) < 0, -1.0, 1.0)
@@ -289,7 +292,7 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
             factor = jnp.minimum(st.n_opt / jnp.maximum(res.iterations, 1), st.target_angle / jnp.maximum(angle, 1e-12))
             ds = jnp.sign(s.ds) * jnp.clip(jnp.abs(s.ds) * jnp.clip(factor, 0.5, 2.0), st.ds_min, st.ds_max)
             dist, seg = _distance_to_segment(s.y0, s.y, y_new, W)
-            closed = (s.k >= 4) & (dist < 0.5 * seg) & (jnp.sum(W * t_new * s.t0) > 0.5)
+            closed = (s.k >= 4) & (dist < 0.5 * seg) & (jnp.sum(W * t_new * s.t0) > 0.5 * _wnorm(s.t0, W))
             end = jnp.select([closed, s.k + 1 >= st.max_points], [RESULTS.CLOSED, RESULTS.MAX_POINTS], RESULTS.RUNNING)
             stepped = accept(s, y_new, t_new, vs, vl, end).replace(ds=ds)
             store = good & ~over
@@ -301,23 +304,28 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
             return jnp.where(ok, ravel(done), ravel(halve(s))), ok, False
 
         def after_locate(s):
+            # a corrector that ends far from its start on the secant has slid onto another branch (next to a
+            # branch point both cross the hyperplane): that evaluation is a failure, the last good one stands
+            good = ok & (_wnorm(y_new - target, W) <= 0.25 * _wnorm(d, W))
             j = s.loc_j
             g = normalised(vs[j], vl[j], s.loc_ref)
-            brk = _bracket.update(s.brk, sigma, g)
+            brk = jax.tree_util.tree_map(lambda a, b: jnp.where(good, a, b), _bracket.update(s.brk, sigma, g), s.brk)
             small = vl[j] - jnp.maximum(s.seg_log[j], s.ev_log[j]) < jnp.log(1e-11)
-            finish = (~ok) | small | (_bracket.width(brk) < 1e-13) | (brk.it >= 40)
+            finish = (~good) | small | (_bracket.width(brk) < 1e-10) | (brk.it >= 40)
+            s = s.replace(loc_y=jnp.where(good, y_new, s.loc_y), loc_ok=s.loc_ok | good)
             pending = s.pending.at[j].set(s.pending[j] & ~finish)
             more = jnp.any(pending)
             j_next = jnp.argmax(pending)
             ref_next = 0.5 * (s.seg_log[j_next] + s.ev_log[j_next])
             next_brk = bracket_for(j_next, ref_next, s.seg_sign, s.seg_log, s.ev_sign, s.ev_log)
             going = s.replace(brk=brk)
-            nxt = s.replace(pending=pending, loc_j=j_next, loc_ref=ref_next, brk=next_brk)
+            nxt = s.replace(pending=pending, loc_j=j_next, loc_ref=ref_next, brk=next_brk, loc_ok=False)
             resume = s.replace(pending=pending, mode=STEP, status=s.then_status)
             return (jnp.select([finish & more, finish], [ravel(nxt), ravel(resume)], ravel(going)), jnp.asarray(False),
                     finish)
 
         v2, store, record = jax.lax.switch(s.mode, [after_start, after_step, after_bound, after_locate], s)
+        v2_state = unravel(v2)
 
         # -- the chunk's rows (row C and event slot E are scratch) ------------------------------------
         Y, T, iters, dets = bufs
@@ -326,8 +334,8 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
                 dets.at[row].set(info.bp_sign))
         ev_y, ev_event, ev_index, ev_ok = evs
         slot = jnp.where(record, n_ev, E)
-        evs = (ev_y.at[slot].set(jnp.where(ok, y_new, target)), ev_event.at[slot].set(s.loc_j),
-               ev_index.at[slot].set(s.seg_index), ev_ok.at[slot].set(ok))
+        evs = (ev_y.at[slot].set(jnp.where(v2_state.loc_ok, v2_state.loc_y, target)), ev_event.at[slot].set(s.loc_j),
+               ev_index.at[slot].set(s.seg_index), ev_ok.at[slot].set(v2_state.loc_ok))
         return v2, bufs, evs, rows + store.astype(int), n_ev + record.astype(int), guard + 1
 
     def cond(carry):
