@@ -1,7 +1,7 @@
 r"""Chapter 8 studies: the Griffin damper with varying normal load (FRF families, peak-vs-β curves).
 
 All FRFs are pseudo-arclength continuations (:func:`hbjax.frf`), traced as batches
-(one compiled call per family), from the linear response at ``omega[0]``.
+(one compiled call per family).
 
 Amplitudes are in units of Q1/k: ``measure="h1"`` is the first-harmonic amplitude
 :math:`\sqrt{c_1^2 + s_1^2}` of the mass (the thesis's :math:`\tilde v = |v_1^*|/v_{QSTC}`, from a
@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .._continuation import frf
+from .._solve import solve
 from ..models.griffin import griffin
 
 __all__ = ["frf_family", "peak_of", "peak_curve", "fig83_family", "FamilyResult", "THESIS_FIG83_BETAS"]
@@ -27,7 +28,9 @@ THESIS_FIG83_BETAS = (0.2, 0.6, 1.5, 2.5, 4.0)
 
 
 def frf_family(models, omega=(0.2, 2.5), harmonics=5, *, max_points=None, ds_max=None, warn=True, batch=None):
-    """FRFs of a list of models sharing one structure, as one batched continuation (:func:`hbjax.frf`).
+    """FRFs of a list of models sharing one structure, as one batched continuation (:func:`hbjax.frf`)
+    from the converged solutions at ``omega[0]`` (:func:`hbjax.solve`), so every point of the branch,
+    the first included, is a continuation step.
 
     ``batch``: pad the batch to this size (repeats of the last model) so that families of
     different sizes reuse one compiled program. Returns a list of :class:`hbjax.Branch`.
@@ -36,8 +39,10 @@ def frf_family(models, omega=(0.2, 2.5), harmonics=5, *, max_points=None, ds_max
     n_real = len(models)
     if batch is not None and batch > n_real:
         models = models + [models[-1]] * (batch - n_real)
-    return frf(models, omega=(float(omega[0]), float(omega[1])), harmonics=harmonics, ds_max=ds_max,
-               max_points=max_points, warn=warn)[:n_real]
+    a, b = float(omega[0]), float(omega[1])
+    starts = [solve(m, a, harmonics) for m in models]
+    return frf(models, omega=(a, b), harmonics=harmonics, start=starts, ds_max=ds_max, max_points=max_points,
+               warn=warn)[:n_real]
 
 
 def peak_of(branch, measure="h1", dof=0):
