@@ -3,8 +3,9 @@ r"""The one Newton solver of hbjax (``lax.while_loop``, jit/vmap friendly) and i
 Newton on a square system ``F(y) = 0``: ``J Δ = −F`` with the Jacobian from forward-mode autodiff
 (or a user ``value_and_jac``), a backtracking line search on ``‖F‖₂`` (Armijo, halving up to 10
 times), and the convergence test on the *predicted* step: when ``‖Δ/s‖∞ ≤ xtol`` at ``y`` (``s`` the
-scale of the unknowns), ``y + Δ`` is returned without another evaluation (quadratic convergence makes
-it accurate to far below ``xtol``), or when ``‖F‖∞ ≤ ftol``. The LU factors of the Jacobian at the last
+scale of the unknowns), or when the contraction ``θ = ‖Δ‖/‖Δ_prev‖ < ½`` gives the error estimate
+``θ‖Δ/s‖∞ ≤ xtol`` of ``y + Δ`` (Deuflhard 2004, §2.1), ``y + Δ`` is returned without another
+evaluation; or when ``‖F‖∞ ≤ ftol``. The LU factors of the Jacobian at the last
 evaluated point come back with the result, so a caller can reuse them (the continuation gets its
 tangent and its branch-point test from them, for free).
 
@@ -92,6 +93,7 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
     def body(state):
         y, r, J, lu, piv, dy, alpha, halvings, it, _ = state
         first = it == 0
+        taken = jnp.where(first, 0.0, jnp.max(jnp.abs(alpha * dy) / s))  # θ is undefined at the first evaluation
         y_t = y + alpha * dy
         r_t, J_t = value_and_jac(y_t)
         f_t = _norm2(r_t)
@@ -104,7 +106,12 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         it = jnp.where(accept, it + 1, it)
         dy_new = jax.scipy.linalg.lu_solve((lu, piv), -r)
         singular = ~jnp.all(jnp.isfinite(dy_new))
-        small = (jnp.max(jnp.abs(dy_new) / s) <= solver.xtol) | (jnp.max(jnp.abs(r)) <= solver.ftol)
+        step = jnp.max(jnp.abs(dy_new) / s)
+        # error of y + Δ ≈ θ‖Δ‖ with the contraction θ = ‖Δ‖/‖Δ_prev‖ (Deuflhard, Newton Methods for
+        # Nonlinear Problems, 2004, §2.1): once Newton contracts, a step above xtol may already be enough
+        theta = step / jnp.maximum(taken, 1e-300)
+        small = (step <= solver.xtol) | ((theta < 0.5) & (theta * step <= solver.xtol)) | \
+            (jnp.max(jnp.abs(r)) <= solver.ftol)
         status = jnp.select(
             [accept & ~finite, take & singular, take & small, accept & (it >= limit)],
             [RESULTS.NON_FINITE, RESULTS.SINGULAR, RESULTS.CONVERGED, RESULTS.MAX_ITERATIONS],

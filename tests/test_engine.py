@@ -1,0 +1,96 @@
+"""The continuation engine on real parameters: chunks, scaled steps, lane reports, events not jumped."""
+
+import warnings
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import hbjax as hb
+from hbjax._continuation import _chunk_one
+from hbjax.timeint.newmark import newmark_steady
+
+
+def test_a_branch_longer_than_one_chunk_equals_one_buffer_and_compiles_once():
+    model = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1)
+    big = hb.frf(model, omega=(0.5, 2.0), harmonics=3, chunk=512)
+    assert big.info["chunks"] == 1 and big.ok
+    small = hb.frf(model, omega=(0.5, 2.0), harmonics=3, chunk=8)
+    n_compiled = _chunk_one._cache_size()
+    assert small.info["chunks"] >= big.n_points // 8
+    assert small.n_points == big.n_points and small.status == big.status
+    np.testing.assert_allclose(small.y, big.y, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(small.tangent, big.tangent, rtol=0, atol=1e-12)
+    assert [(e.kind, e.index) for e in small.events] == [(e.kind, e.index) for e in big.events]
+    np.testing.assert_allclose([e.y for e in small.events], [e.y for e in big.events], atol=1e-12)
+    # new parameters, same structure and chunk size: every chunk reuses the one executable
+    other = hb.frf(hb.models.duffing(zeta=0.03, gamma=0.8, force=0.12), omega=(0.5, 2.0), harmonics=3, chunk=8)
+    assert other.info["chunks"] > 2 and other.ok
+    assert _chunk_one._cache_size() == n_compiled
+
+
+def test_chunks_stream_to_disk_and_progress(tmp_path):
+    model = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1)
+    b = hb.frf(model, omega=(0.5, 2.0), harmonics=3, chunk=16, save_to=tmp_path / "run", progress=True)
+    files = sorted((tmp_path / "run").glob("chunk_*.npz"))
+    assert len(files) == b.info["chunks"]
+    rows = np.concatenate([np.load(f)["Y_0"] for f in files])
+    np.testing.assert_array_equal(rows, b.y)
+
+
+def test_max_points_is_honoured():
+    """A cap the user gives stops the branch there (an ``ok`` status: the user asked for it)."""
+    model = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1)
+    b = hb.frf(model, omega=(0.5, 2.0), harmonics=3, max_points=20, chunk=8, throw=True)
+    assert b.n_points == 20 and b.status == hb.RESULTS.MAX_POINTS and b.ok
+    full = hb.frf(model, omega=(0.5, 2.0), harmonics=3)
+    np.testing.assert_allclose(b.y, full.y[:20], atol=1e-12)
+
+
+def _root_spring(u, v, p):
+    """A softening spring defined only for |u| < 1 (NaN beyond): its FRF fails where the response exceeds 1."""
+    return p * u * jnp.sqrt(1.0 - u * u)
+
+
+def test_a_batch_warns_once_per_failing_lane_with_its_parameters():
+    def model(force):
+        return hb.Model(M=1.0, C=0.1, K=1.0, force=force, elements=[hb.elements.custom([1.0], _root_spring, 0.05)])
+
+    models = [model(0.05), model(3.0)]  # lane 1: the linear response at ω = 0.5 already exceeds |u| = 1
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        branches = hb.frf(models, omega=(0.5, 2.0), harmonics=3)
+    assert [b.status for b in branches] == [hb.RESULTS.REACHED_BOUND, hb.RESULTS.START_FAILED]
+    texts = [str(w.message) for w in got if issubclass(w.category, RuntimeWarning)]
+    assert len(texts) == 1 and "lane 1" in texts[0] and "start point did not converge" in texts[0]
+    assert np.all(np.isfinite(branches[0].y))
+    with pytest.raises(hb.HBError, match="1 of 2 branches failed"):
+        hb.frf(models, omega=(0.5, 2.0), harmonics=3, throw=True)
+
+
+def test_larger_steps_do_not_jump_two_close_folds():
+    """Near the cusp of the Duffing bistability the two folds lie 5e-4 apart in ω; the default steps
+    locate both, at the values of a branch traced with 20× smaller steps."""
+    model = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.075)
+    ref = hb.frf(model, omega=(0.5, 2.0), harmonics=3, ds_max=0.005)
+    b = hb.frf(model, omega=(0.5, 2.0), harmonics=3)
+    f_ref = sorted(e.omega for e in ref.folds())
+    f = sorted(e.omega for e in b.folds())
+    assert len(f_ref) == 2 and f_ref[1] - f_ref[0] < 1e-3
+    assert len(f) == 2 and b.n_points < ref.n_points / 5
+    np.testing.assert_allclose(f, f_ref, atol=1e-8)
+
+
+def test_jenkins_damper_in_few_points_with_the_newmark_peak():
+    """k_d/k = 1, ζ = 0.01, β = 0.4, H = 7, Ω 0.7 → 1.8: the reference MATLAB toolbox (NLvib) needs 121
+    points for this FRF; the default continuation at most 180. Its largest point is the steady state of a
+    Newmark integration at that frequency to 1e-4."""
+    model = hb.models.griffin(kd_over_k=1.0, zeta=0.01, beta=0.4, eta=0.0, delta=0.0)
+    b = hb.frf(model, omega=(0.7, 1.8), harmonics=7)
+    assert b.status == hb.RESULTS.REACHED_BOUND and b.n_points <= 180
+    amp = b.amplitude(0)
+    k = int(np.argmax(amp))
+    assert 24.0 < amp[k] < 26.0
+    r = newmark_steady(model, float(b.omega[k]), steps_per_period=2048, max_periods=3000, min_periods=400, tol=1e-8)
+    assert bool(r.steady)
+    assert abs(float(r.max_displacement(0)) / amp[k] - 1) < 1e-4
