@@ -30,7 +30,7 @@ import matplotlib.pyplot as plt
 import hbjax as hb
 from hbjax.models.ring import (single_oscillator_fold, single_oscillator_amplitude, linear_frequencies,
                                linear_modes)
-from hbjax.stability import stability
+from hbjax import stability
 from hbjax.timeint import smooth
 from hbjax.studies.isolas import (trace_isolas, anticontinuum_seeds, Catalogue, localisation_pattern,
                                   canonical_pattern, u_max, _on_branch)
