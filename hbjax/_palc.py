@@ -21,7 +21,10 @@ amplitude (cf. the ``Dscale`` of NLvib, Krack & Gross 2019, §4.4, where the use
 iterations and the tangent turned by less than ``max_angle``; then
 ``Δs ← clip(Δs · clip(min(n_opt/iterations, target_angle/angle), ½, 2), Δs_min, Δs_max)``: long steps
 where the branch is straight and Newton is easy, short ones where it turns. A rejected step halves
-``Δs``; below ``Δs_min`` the branch stops with ``STEP_COLLAPSED``.
+``Δs``; below ``Δs_min`` the branch stops with ``STEP_COLLAPSED``. After three failures in a row the
+next attempts are natural-parameter steps (the constraint ``λ = λ_k ± Δs·(λ-range)``, no angle test,
+the tangent oriented along the step): they pass a *corner* of the branch, where the tangent jumps and
+the arclength hyperplane no longer meets the branch ahead, as where a friction contact starts to slip.
 
 **Events** (:mod:`hbjax._events`) without Floquet multipliers are evaluated at every point; where one
 changes sign between two points it is located in the loop by the Illinois solver (:mod:`hbjax._bracket`)
@@ -135,7 +138,7 @@ class LoopState(Pytree):
 
     _data = ("y", "t", "ds", "status", "mode", "k", "scale", "y0", "t0", "target", "ev_sign", "ev_log",
              "seg_a", "seg_t", "seg_b", "seg_sign", "seg_log", "seg_index", "pending", "loc_j", "loc_ref",
-             "brk", "loc_y", "loc_ok", "then_status")
+             "brk", "loc_y", "loc_ok", "then_status", "fails", "reach")
 
 
 def initial_state(y_init, direction, ds, scale0, n_events: int) -> LoopState:
@@ -151,7 +154,7 @@ def initial_state(y_init, direction, ds, scale0, n_events: int) -> LoopState:
         ev_sign=ev, ev_log=ev, seg_a=zero, seg_t=zero, seg_b=zero, seg_sign=ev, seg_log=ev,
         seg_index=jnp.asarray(0), pending=jnp.zeros(n_events, dtype=bool), loc_j=jnp.asarray(0),
         loc_ref=jnp.asarray(0.0), brk=_bracket.start(0.0, -1.0, 1.0, 1.0), loc_y=zero, loc_ok=jnp.asarray(False),
-        then_status=jnp.asarray(RESULTS.RUNNING))
+        then_status=jnp.asarray(RESULTS.RUNNING), fails=jnp.asarray(0), reach=jnp.asarray(0.0))
 
 
 def _wnorm(v, W):
@@ -248,14 +251,18 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
         locate = s.mode == LOCATE
         d = s.seg_b - s.seg_a
         sigma = _bracket.point(s.brk)
-        c = jnp.select([s.mode == STEP, locate], [W * t, d], e_lam)
-        target = jnp.select([s.mode == STEP, locate], [s.y + s.ds * t, s.seg_a + sigma * d], s.target)
+        natural = (s.mode == STEP) & (s.fails >= 3)
+        arc = (s.mode == STEP) & ~natural
+        natural_step = e_lam * (jnp.where(t[-1] < 0, -1.0, 1.0) * jnp.abs(s.ds) * st.lam_scale / st.w_p)
+        c = jnp.select([arc, locate], [W * t, d], e_lam)
+        target = jnp.select([arc, natural, locate], [s.y + s.ds * t, s.y + natural_step, s.seg_a + sigma * d],
+                            s.target)
         ref = jnp.where(locate, s.seg_a, s.y)[:-1]
-        t_ref = jnp.where(locate, s.seg_t, t)
+        t_ref = jnp.select([locate, natural], [s.seg_t, natural_step], t)
 
         res = newton(lambda v: jnp.concatenate([problem.residual(v[:-1], v[-1], ref), jnp.dot(c, v - target)[None]]),
                      target, solver, scale=jax.lax.rsqrt(W),
-                     max_iter=jnp.where(locate, solver.max_iter, config.max_corrector))
+                     max_iter=jnp.where(locate | (s.mode == START), solver.max_iter, config.max_corrector))
         y_new = res.y
         t_raw = jax.scipy.linalg.lu_solve((res.lu, res.pivots), e_lam)
         orient = jnp.where(jnp.sum(W * t_raw * t_ref) < 0, -1.0, 1.0)
@@ -283,7 +290,7 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
 
         def after_step(s):
             angle = jnp.arccos(jnp.clip(jnp.sum(W * t_new * s.t), -1.0, 1.0))
-            good = ok & ((angle <= st.max_angle) | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
+            good = ok & ((angle <= st.max_angle) | natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
             lam = y_new[-1]
             over = (lam > st.lam_max) | (lam < st.lam_min)
             bound = jnp.where(lam > st.lam_max, st.lam_max, st.lam_min)
@@ -292,11 +299,16 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
             factor = jnp.minimum(st.n_opt / jnp.maximum(res.iterations, 1), st.target_angle / jnp.maximum(angle, 1e-12))
             ds = jnp.sign(s.ds) * jnp.clip(jnp.abs(s.ds) * jnp.clip(factor, 0.5, 2.0), st.ds_min, st.ds_max)
             dist, seg = _distance_to_segment(s.y0, s.y, y_new, W)
-            closed = (s.k >= 4) & (dist < 0.5 * seg) & (jnp.sum(W * t_new * s.t0) > 0.5 * _wnorm(s.t0, W))
+            # closure: back within half a step of the start, heading the same way, after having been away from it
+            reach = jnp.maximum(s.reach, _wnorm(y_new - s.y0, W))
+            closed = (s.k >= 4) & (dist < 0.5 * seg) & (jnp.sum(W * t_new * s.t0) > 0.5 * _wnorm(s.t0, W)) & \
+                (reach > 4.0 * seg)
             end = jnp.select([closed, s.k + 1 >= st.max_points], [RESULTS.CLOSED, RESULTS.MAX_POINTS], RESULTS.RUNNING)
-            stepped = accept(s, y_new, t_new, vs, vl, end).replace(ds=ds)
+            stepped = accept(s, y_new, t_new, vs, vl, end).replace(ds=jnp.where(natural, s.ds, ds), fails=0,
+                                                                   reach=reach)
             store = good & ~over
-            return (jnp.select([store, good & over], [ravel(stepped), ravel(to_bound)], ravel(halve(s))), store,
+            retry = halve(s).replace(fails=s.fails + 1)
+            return (jnp.select([store, good & over], [ravel(stepped), ravel(to_bound)], ravel(retry)), store,
                     False)
 
         def after_bound(s):

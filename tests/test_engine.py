@@ -94,3 +94,40 @@ def test_jenkins_damper_in_few_points_with_the_newmark_peak():
     r = newmark_steady(model, float(b.omega[k]), steps_per_period=2048, max_periods=3000, min_periods=400, tol=1e-8)
     assert bool(r.steady)
     assert abs(float(r.max_displacement(0)) / amp[k] - 1) < 1e-4
+
+
+def _random_models(kind, n, seed=0):
+    """Fixed-seed parameter sets over the ranges of real friction dampers (issue 11) and of Duffing oscillators."""
+    rng = np.random.default_rng(seed)
+
+    def log_uniform(a, b):
+        return np.exp(rng.uniform(np.log(a), np.log(b), n))
+
+    if kind == "griffin":
+        zeta, beta, kd = log_uniform(0.002, 0.1), log_uniform(0.1, 10.0), log_uniform(0.2, 5.0)
+        eta, delta = rng.uniform(0.0, 0.9, n), rng.uniform(0.0, 2 * np.pi, n)
+        return [hb.models.griffin(kd_over_k=kd[i], zeta=zeta[i], beta=beta[i], eta=eta[i], delta=delta[i])
+                for i in range(n)]
+    zeta, gamma, force = log_uniform(0.002, 0.1), log_uniform(0.01, 2.0), log_uniform(0.01, 1.0)
+    return [hb.models.duffing(zeta=zeta[i], gamma=gamma[i], force=force[i]) for i in range(n)]
+
+
+@pytest.mark.parametrize("kind", ["duffing", "griffin"])
+def test_random_realistic_parameters_reach_their_bounds_with_defaults(kind):
+    """100 fixed-seed parameter sets each (H = 5, Ω 0.2 → 3, one batched call, default settings): every FRF
+    reaches its bound, every point is finite, and the largest point is a converged solution: hb.solve
+    restarted there gives the same amplitude to 1e-6."""
+    models = _random_models(kind, 100)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # no lane may fail
+        branches = hb.frf(models, omega=(0.2, 3.0), harmonics=5)
+    assert all(b.status == hb.RESULTS.REACHED_BOUND for b in branches)
+    worst = 0.0
+    for m, b in zip(models, branches):
+        assert np.all(np.isfinite(b.y)) and abs(b.omega[-1] - 3.0) < 1e-12
+        amp = b.amplitude(0)
+        k = int(np.argmax(amp))
+        sol = hb.solve(m, float(b.omega[k]), harmonics=5, guess=b.X[k])
+        assert sol.converged
+        worst = max(worst, abs(float(sol.amplitude(0)) / amp[k] - 1))
+    assert worst < 1e-6
