@@ -188,11 +188,9 @@ def test_plots_stable_solid_unstable_dashed(duffing_branch, tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
-    from hbjax import plot_stability
-
     fig = hb.plot.frf(duffing_branch, dof=0)
     styles = {line.get_linestyle() for ax in fig.axes for line in ax.get_lines()}
     assert "-" in styles and "--" in styles
-    ax = plot_stability.multipliers(duffing_branch)
+    ax = hb.plot.multipliers(duffing_branch)
     ax.figure.savefig(tmp_path / "mu.png")
     assert (tmp_path / "mu.png").stat().st_size > 1000

@@ -1,10 +1,13 @@
-"""Shared CLI pieces: model parameters as options, output folders, the JSON summary."""
+"""Shared CLI pieces: model parameters as options, output folders, the JSON summary, ``--timings``."""
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import json
+import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -53,15 +56,25 @@ def out_dir(path) -> Path:
     return d
 
 
+def add_output_options(parser, default_out: str) -> None:
+    """``--out DIR``, ``--json`` and ``--timings``: the options every subcommand shares."""
+    parser.add_argument("--out", default=default_out, help=f"output folder (default {default_out})")
+    parser.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    parser.add_argument("--timings", action="store_true",
+                        help="print where the time went (start-up, compiled-program loads, compute, files) on stderr")
+
+
 def branch_summary(branch, seconds: float, dof: int = 0) -> dict:
+    from .._branch import amplitudes
+
     amp = branch.amplitude(dof)
     k = int(np.argmax(amp))
-    from ..plot import _event_amplitude
-
+    folds = branch.folds()
+    fold_amp = amplitudes(branch.basis, np.array([e.X for e in folds]), dof) if folds else []
     return {
         "points": int(branch.n_points),
         "peak": {"omega": float(branch.omega[k]), "amplitude": float(amp[k])},
-        "folds": [{"omega": e.omega, "amplitude": _event_amplitude(branch, e, dof, "amplitude")} for e in branch.folds()],
+        "folds": [{"omega": e.omega, "amplitude": float(a)} for e, a in zip(folds, fold_amp)],
         "status": "ok" if branch.ok else branch.status.name.lower(),
         "seconds": round(seconds, 4),
     }
@@ -78,3 +91,54 @@ def report(args, summary: dict, line: str) -> None:
         emit_json(summary)
     else:
         print(line)
+
+
+class Timings:
+    """Wall time per phase of one command (``with timings.phase("frf"): ...``), printed by ``--timings``.
+
+    The first row is the process's start-up (interpreter, ``import jax``/``hbjax``, argument parsing),
+    read from the kernel's process start time where available; compiled-program loads and compiles
+    come from :data:`hbjax._aot.STATS`.
+    """
+
+    def __init__(self):
+        self.t0 = time.perf_counter()
+        self.startup = _process_age()
+        self.phases: list[tuple[str, float]] = []
+
+    @contextlib.contextmanager
+    def phase(self, name: str):
+        t = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.phases.append((name, time.perf_counter() - t))
+
+    def report(self, file=None) -> None:
+        from .. import _aot
+
+        file = file or sys.stderr
+        rows = [("start-up (python, import jax/hbjax, parse)", self.startup)] if self.startup is not None else []
+        rows += self.phases
+        total = (self.startup or 0.0) + time.perf_counter() - self.t0
+        print("timings (wall seconds):", file=file)
+        for name, sec in rows:
+            print(f"  {name:<44s} {sec:8.3f}", file=file)
+        print(f"  {'total':<44s} {total:8.3f}", file=file)
+        st = _aot.STATS
+        if st:
+            print(f"  compiled programs: {int(st.get('hits', 0))} loaded from {_aot.store_dir()} in "
+                  f"{st.get('load_s', 0.0):.3f} s, {int(st.get('misses', 0))} compiled in {st.get('compile_s', 0.0):.3f} s, "
+                  f"run {st.get('run_s', 0.0):.3f} s", file=file)
+
+
+def _process_age() -> float | None:
+    """Seconds since this process started (Linux /proc), or None elsewhere."""
+    try:
+        with open(f"/proc/{os.getpid()}/stat") as fh:
+            start_ticks = float(fh.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as fh:
+            uptime = float(fh.read().split()[0])
+        return max(uptime - start_ticks / os.sysconf("SC_CLK_TCK"), 0.0)
+    except (OSError, ValueError, IndexError):
+        return None

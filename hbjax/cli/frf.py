@@ -1,49 +1,59 @@
-"""``hbjax frf MODEL [--PARAM VALUE ...] --harmonics H --omega-min A --omega-max B [--out DIR] [--json]``."""
+"""``hbjax frf MODEL [--PARAM VALUE ...] --harmonics H --omega-min A --omega-max B [--stability] [--out DIR]
+[--json] [--timings]``.
+
+Writes ``DIR/branch.csv``, ``branch.npz``, ``branch.json`` and ``frf.png``. Floquet stability (and the
+stability events) only with ``--stability``: without it the CSV's ``stable`` column is empty and the
+figure draws the whole branch solid. The compiled programs are kept across runs (:mod:`hbjax._aot`).
+"""
 
 from __future__ import annotations
-
-import time
 
 #: forced models with an FRF subcommand (constructors in hbjax.models)
 FRF_MODELS = ("duffing", "griffin")
 
 
 def register(sub) -> None:
-    from .common import model_parsers
+    from .common import add_output_options, model_parsers
 
     for mp in model_parsers(sub, "frf", "forced response curve of a model (CSV, NPZ, PNG)", FRF_MODELS, run):
         mp.add_argument("--harmonics", type=int, default=5, help="harmonics 0..H (default 5)")
         mp.add_argument("--omega-min", type=float, default=0.5)
         mp.add_argument("--omega-max", type=float, default=2.0)
         mp.add_argument("--max-points", type=int, default=500)
-        mp.add_argument("--out", default="out/frf", help="output folder (default out/frf)")
-        mp.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+        mp.add_argument("--stability", action="store_true",
+                        help="Floquet stability at every point (Hill) and the stability events")
+        add_output_options(mp, "out/frf")
 
 
 def run(args) -> int:
-    from .. import io, plot
-    from .._continuation import frf as compute_frf
-    from .common import branch_summary, out_dir, report
+    import time
 
+    from .. import _aot, io, stability
+    from .. import frf as compute_frf
+    from .common import Timings, branch_summary, out_dir, report
+
+    tm = Timings()
     model = args.constructor(**{k: getattr(args, k) for k in args.param_names})
     t0 = time.perf_counter()
-    branch = compute_frf(model, omega=(args.omega_min, args.omega_max), harmonics=args.harmonics,
-                         max_points=args.max_points)
-    branch = _with_stability(branch)
-    seconds = time.perf_counter() - t0
-    d = out_dir(args.out)
-    io.save_branch(branch, d)
-    fig = plot.frf(branch)
-    fig.savefig(d / "frf.png", dpi=130, bbox_inches="tight")
-    summary = branch_summary(branch, seconds)
+    with _aot.persisted():
+        with tm.phase("continuation (hb.frf)"):
+            branch = compute_frf(model, omega=(args.omega_min, args.omega_max), harmonics=args.harmonics,
+                                 max_points=args.max_points)
+        if args.stability:
+            with tm.phase("stability (hb.stability)"):
+                branch = stability(branch)
+        seconds = time.perf_counter() - t0
+        d = out_dir(args.out)
+        with tm.phase("branch.csv, .npz, .json"):
+            io.save_branch(branch, d)
+            summary = branch_summary(branch, seconds)
+    with tm.phase("frf.png (hb.plot.frf)"):
+        from .. import plot
+
+        plot.frf(branch).savefig(d / "frf.png", dpi=130, bbox_inches="tight")
     report(args, summary, f"{args.model}: {summary['points']} points in {seconds:.2f} s, peak "
                           f"{summary['peak']['amplitude']:.6g} at ω = {summary['peak']['omega']:.6g}; "
                           f"wrote {d}/branch.csv, branch.npz, frf.png")
+    if args.timings:
+        tm.report()
     return 0 if branch.ok else 1
-
-
-def _with_stability(branch):
-    """Floquet stability (Hill's method) at every point, and the stability events located."""
-    from .._bifurcation import stability
-
-    return stability(branch)

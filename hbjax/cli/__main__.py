@@ -1,0 +1,5 @@
+"""``python -m hbjax.cli``: the ``hbjax`` command."""
+
+from . import main
+
+raise SystemExit(main())
