@@ -56,7 +56,10 @@ def run_stops_map(args) -> int:
     np.savetxt(d / "stops_map.csv", cols, delimiter=",", comments="",
                header="beta,omega,stops,max_displacement,max_velocity,dissipation,status",
                fmt=["%.6g", "%.6g", "%d", "%.10g", "%.10g", "%.10g", "%d"])
-    _plot(beta, omega, sm.stops, d / "stops_map.png", args)
+    from .. import plot
+
+    plot.stops_map(beta, omega, sm.stops, title=f"Coulomb oscillator, eta={args.eta:g}, delta={args.delta:g} deg").savefig(
+        d / "stops_map.png", dpi=120, bbox_inches="tight")
     if args.json:
         emit_json({
             "simulations": int(B.size), "seconds": round(seconds, 3),
@@ -68,21 +71,3 @@ def run_stops_map(args) -> int:
         })
     return 0
 
-
-def _plot(beta, omega, stops, path, args) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    levels = np.arange(-0.5, max(int(stops.max()), 1) + 1.5, 1.0)
-    cs = ax.pcolormesh(omega, beta, stops, shading="nearest", cmap="gray", vmin=levels[0], vmax=levels[-1])
-    fig.colorbar(cs, ax=ax, label="stops per cycle")
-    ax.set_xlabel(r"$\Omega = \omega/\omega_n$")
-    ax.set_ylabel(r"$\beta = fN_0/Q_1$")
-    ax.set_title(f"Coulomb oscillator, eta={args.eta:g}, delta={args.delta:g} deg")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)

@@ -17,7 +17,7 @@ OPT_MODELS = ("griffin",)
 
 
 def register(sub) -> None:
-    from .common import model_parsers
+    from .common import add_output_options, model_parsers
 
     for mp in model_parsers(sub, "optimise", "minimise an FRF peak over model parameters (optax L-BFGS)", OPT_MODELS,
                             run):
@@ -31,8 +31,7 @@ def register(sub) -> None:
         mp.add_argument("--max-steps", type=int, default=40)
         mp.add_argument("--robust-rel", type=float, default=None,
                         help="robust design: worst case over beta·(1 ± REL) (5 scenarios)")
-        mp.add_argument("--out", default="out/optimise", help="output folder (default out/optimise)")
-        mp.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+        add_output_options(mp, "out/optimise")
 
 
 def _parse_bounds(items):
@@ -47,14 +46,13 @@ def _parse_bounds(items):
 
 
 def run(args) -> int:
-    import numpy as np
-
-    from .. import plot
-    from .._continuation import frf
+    from .. import _aot
+    from .. import frf
     from ..studies.optimise import optimise
     from ..studies.peak import peak
-    from .common import out_dir, report
+    from .common import Timings, out_dir, report
 
+    tm = Timings()
     model = args.constructor(**{k: getattr(args, k) for k in args.param_names})
     params = tuple(p.replace("-", "_") for p in args.params)
     bounds = _parse_bounds(args.bounds)
@@ -63,37 +61,34 @@ def run(args) -> int:
     robust = None if args.robust_rel is None else {"param": "beta", "rel": args.robust_rel, "n": 5, "kind": "worst"}
     omega = (args.omega_min, args.omega_max)
     t0 = time.perf_counter()
-    res = optimise(model, params=params, bounds=bounds, omega=omega, harmonics=args.harmonics, measure=args.measure,
-                   max_steps=args.max_steps, robust=robust)
-    seconds = time.perf_counter() - t0
+    with _aot.persisted():
+        with tm.phase("optimise (hb.studies.optimise)"):
+            res = optimise(model, params=params, bounds=bounds, omega=omega, harmonics=args.harmonics,
+                           measure=args.measure, max_steps=args.max_steps, robust=robust)
+        seconds = time.perf_counter() - t0
+        with tm.phase("start and optimum FRFs, start peak"):
+            start = frf(model, omega=omega, harmonics=args.harmonics)
+            best = frf(model.with_params(**res.params), omega=omega, harmonics=args.harmonics)
+            v0 = float(peak(model, omega=omega, harmonics=args.harmonics, measure=args.measure,
+                            branch=start).amplitude)
     d = out_dir(args.out)
     h = res.history
-    cols = ["iteration", "value", "grad_norm", "n_evaluations", "tau", *res.names]
-    with open(d / "history.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(cols)
-        for i in range(len(h["iteration"])):
-            w.writerow([h[c][i] for c in cols])
+    with tm.phase("history.csv"):
+        cols = ["iteration", "value", "grad_norm", "n_evaluations", "tau", *res.names]
+        with open(d / "history.csv", "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(cols)
+            for i in range(len(h["iteration"])):
+                w.writerow([h[c][i] for c in cols])
+    with tm.phase("convergence.png, frf.png (hb.plot)"):
+        from .. import plot
 
-    plt = plot._pyplot()
-    fig, ax = plt.subplots(1, 2, figsize=(9, 3.4))
-    ax[0].plot(h["iteration"], h["value"], "o-")
-    ax[0].set_xlabel("iteration")
-    ax[0].set_ylabel(f"peak ({args.measure})")
-    ax[1].semilogy(h["iteration"], np.maximum(h["grad_norm"], 1e-16), "o-")
-    ax[1].set_xlabel("iteration")
-    ax[1].set_ylabel("|gradient| (scaled variables)")
-    fig.tight_layout()
-    fig.savefig(d / "convergence.png", dpi=130)
-
-    start = frf(model, omega=omega, harmonics=args.harmonics)
-    best_model = model.with_params(**res.params)
-    best = frf(best_model, omega=omega, harmonics=args.harmonics)
-    fig2 = plot.frf([start, best], labels=["start", "optimum"])
-    fig2.savefig(d / "frf.png", dpi=130, bbox_inches="tight")
-    v0 = float(peak(model, omega=omega, harmonics=args.harmonics, measure=args.measure, branch=start).amplitude)
+        plot.convergence(h, measure=f"peak ({args.measure})").savefig(d / "convergence.png", dpi=130)
+        plot.frf([start, best], labels=["start", "optimum"]).savefig(d / "frf.png", dpi=130, bbox_inches="tight")
     summary = {**res.summary(), "start_value": v0, "seconds": round(seconds, 3)}
     report(args, summary, f"{args.model}: peak {v0:.6g} -> {res.value:.6g} at {res.params} ({res.n_evaluations} peak "
                           f"solves, {res.frf_evaluations} continuations, {seconds:.1f} s); wrote {d}/history.csv, "
                           "convergence.png, frf.png")
+    if args.timings:
+        tm.report()
     return 0 if res.converged else 1

@@ -12,11 +12,10 @@ import sys
 
 
 def register(sub) -> None:
-    from .common import command_group
+    from .common import add_output_options, command_group
 
     rsub = command_group(sub, "ring", "the self-excited ring of chapter 9")
     q = rsub.add_parser("isolas", help="trace isolas and connecting branches (Fig. 9.5); resumable catalogue")
-    q.add_argument("--out", default="out/ring", help="output folder (default out/ring)")
     q.add_argument("--n", type=int, default=12, help="number of masses (default 12)")
     q.add_argument("--xi1", type=float, default=0.1, help="xi1 of the seeds (default 0.1)")
     q.add_argument("--harmonics", default="1", help="odd harmonic set, e.g. 1 or 1,3 (default 1)")
@@ -26,15 +25,18 @@ def register(sub) -> None:
                    help="branch switches at most, each side of a branch point counting one (default 64)")
     q.add_argument("--max-points", type=int, default=800, help="points per direction and branch (default 800)")
     q.add_argument("--batch", type=int, default=16, help="branches per compiled batch call (default 16)")
-    q.add_argument("--json", action="store_true", help="print the JSON summary on stdout")
+    add_output_options(q, "out/ring")
     q.set_defaults(run=run)
 
 
 def run(args) -> int:
     from pathlib import Path
 
+    from .. import _aot
     from ..studies.isolas import ring_snaking
+    from .common import Timings
 
+    tm = Timings()
     try:
         hs = tuple(int(h) for h in str(args.harmonics).split(","))
     except ValueError:
@@ -42,12 +44,18 @@ def run(args) -> int:
     if args.n < 2:
         raise ValueError(f"--n: the ring needs at least 2 masses, got {args.n}")
     log = (lambda line: print(line, file=sys.stderr, flush=True)) if args.json else (lambda line: print(line, flush=True))
-    res = ring_snaking(n=args.n, xi1=args.xi1, harmonics=hs, out=args.out, small=args.small, switch=args.switch,
-                       max_switches=args.max_switches, max_points=args.max_points, batch=args.batch, progress=log)
+    with _aot.persisted(), tm.phase("ring_snaking (seeds, isolas, stability, TI check)"):
+        res = ring_snaking(n=args.n, xi1=args.xi1, harmonics=hs, out=args.out, small=args.small,
+                           switch=args.switch, max_switches=args.max_switches, max_points=args.max_points,
+                           batch=args.batch, progress=log)
     cat = res.pop("catalogue")
     res.pop("ti")
     summary = json.loads((Path(args.out) / "summary.json").read_text())
-    _figure(cat, Path(args.out) / "snaking.png", args.xi1)
+    with tm.phase("snaking.png (hb.plot.catalogue)"):
+        from .. import plot
+
+        plot.catalogue(cat, at=args.xi1, title="ring: symmetry-unique branches, stable solid, unstable dashed").savefig(
+            Path(args.out) / "snaking.png", dpi=130, bbox_inches="tight")
     if args.json:
         print(json.dumps({k: v for k, v in summary.items() if k != "ti_checks"}))
     else:
@@ -56,27 +64,7 @@ def run(args) -> int:
               f"({summary['points_per_second']:.0f} points/s); TI-stable states on a branch: "
               f"{summary['ti_stable_on_branch']}/{summary['ti_stable_checked']}, on a stable point: "
               f"{summary['ti_stable_on_stable_point']}; wrote {args.out}")
+    if args.timings:
+        tm.report()
     return 0
 
-
-def _figure(cat, path, xi1):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 5))
-    for b in cat.unique:
-        st = b.stable if b.stable is not None else None
-        ax.plot(b.param, b.U_max, color="0.6", lw=0.8)
-        if st is not None:
-            ax.plot(b.param, b.U_max * 1.0 + 0 * st, lw=0)  # keep the limits
-            y = b.U_max.copy()
-            y[~st] = float("nan")
-            ax.plot(b.param, y, color="C0", lw=1.4)
-    ax.axvline(xi1, color="C3", lw=0.6, ls=":")
-    ax.set_xlabel(r"$\xi_1$")
-    ax.set_ylabel(r"$\tilde U_{max}$")
-    ax.set_title("ring: branches (grey), stable parts (blue)")
-    fig.savefig(path, dpi=130, bbox_inches="tight")
-    plt.close(fig)

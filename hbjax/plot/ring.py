@@ -88,8 +88,6 @@ def stable_states_at(cat, value: float, tol: float | None = None):
             continue
         p = b.param
         cross = np.nonzero((p[:-1] - value) * (p[1:] - value) <= 0)[0]
-        for i in cross:
-            j = i if abs(p[i] - value) <= abs(p[i + 1] - value) else i + 1
-            if b.stable[j] and abs(p[j] - value) <= tol:
-                out.append((b, int(j)))
+        nearest = sorted({int(i if abs(p[i] - value) <= abs(p[i + 1] - value) else i + 1) for i in cross})
+        out += [(b, j) for j in nearest if b.stable[j] and abs(p[j] - value) <= tol]
     return out

@@ -115,21 +115,13 @@ def fig83_family(out=None, *, betas=THESIS_FIG83_BETAS, harmonics=5, omega=(0.2,
                 for w, a1, am in zip(br.omega, br.harmonic_amplitude(0, 1), br.amplitude(0)):
                     wr.writerow([f"{beta:.6g}", f"{w:.8g}", f"{a1:.8g}", f"{am:.8g}"])
         if plot:
-            import matplotlib
+            from .. import plot as hbplot
 
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
-
-            fig, ax = plt.subplots(figsize=(6, 4))
-            for beta, br in zip(res.values, res.branches):
-                ax.plot(br.omega, br.harmonic_amplitude(0, 1), label=f"β = {beta:g}")
-            ax.set_xlabel(r"$\Omega_f = \omega/\sqrt{k/m}$")
-            ax.set_ylabel(r"$\tilde v = |v_1|k/Q_1$")
-            ax.set_title(f"Griffin damper, k_d/k = {kd_over_k:g}, η = {eta:g}, δ = {np.degrees(delta):.0f}°, "
-                         f"ζ = {zeta:g}, H = {harmonics}", fontsize=9)
-            ax.legend()
+            fig = hbplot.family(res.branches, res.values, r"$\beta = fN_0/Q_1$ (–)", measure="h1",
+                                xlabel=r"$\Omega_f = \omega/\sqrt{k/m}$ (–)", ylabel=r"$\tilde v = |v_1|k/Q_1$ (–)",
+                                title=f"Griffin damper, k_d/k = {kd_over_k:g}, η = {eta:g}, δ = {np.degrees(delta):.0f}°, "
+                                      f"ζ = {zeta:g}, H = {harmonics}")
             fig.savefig(d / "griffin_fig83.png", dpi=130, bbox_inches="tight")
-            plt.close(fig)
     return res
 
 
