@@ -7,7 +7,7 @@ Commands, each in a fresh process, with a fresh cache folder (``HBJAX_CACHE_DIR`
   --omega-max 2 --out DIR --json``;
 * ``frf griffin``: ``hbjax frf griffin --harmonics 5 --omega-min 0.2 --omega-max 2.5 --out DIR --json``;
 * the same two with ``HBJAX_AOT=0`` (JAX's persistent compilation cache only: what the CLI did before);
-* ``frf duffing --stability`` (Floquet stability on top).
+* ``frf duffing --plot`` (the figure on top) and ``frf duffing --stability`` (Floquet stability on top).
 
 Each CLI command runs once to fill its cache (timed as ``first``), then ``--repeat`` more times; the
 baseline runs interleaved with them (one baseline run before each CLI run), so machine load hits both
@@ -44,6 +44,7 @@ GRIFFIN = ["frf", "griffin", "--harmonics", "5", "--omega-min", "0.2", "--omega-
 CASES = {
     "frf duffing": (DUFFING, {}),
     "frf griffin": (GRIFFIN, {}),
+    "frf duffing --plot": (DUFFING + ["--plot"], {}),
     "frf duffing --stability": (DUFFING + ["--stability"], {}),
     "frf duffing, HBJAX_AOT=0": (DUFFING, {"HBJAX_AOT": "0"}),
     "frf griffin, HBJAX_AOT=0": (GRIFFIN, {"HBJAX_AOT": "0"}),

@@ -1,29 +1,104 @@
 """The small builder the notebook generators share: ``md``/``code`` cells in order, then ``write``.
 
 Each ``make_*.py`` in this folder builds one study notebook from source, so its cells can be
-reviewed as Python and regenerated after a change (``python notebooks/make_NAME.py``).
+reviewed as Python and regenerated after a change (``python notebooks/make_NAME.py``; add ``--execute``
+to run it with ``HBJAX_SMALL=1`` and store its outputs, figures included).
+
+Conventions the tests check (tests/test_notebooks.py):
+- a cell that draws figures is made with ``code(..., figure=True)`` (tag ``figure``): each must show at
+  least one image when executed; a slider cell uses ``widget=True`` (tag ``widget``);
+- stored outputs carry no machine paths and no machine-dependent timings: :data:`SETUP` prints
+  warnings without their file names, and figures are saved only when ``HBJAX_NOTEBOOK_OUT`` is set.
 """
 
+import os
+import re
+import sys
 from pathlib import Path
 
 import nbformat as nbf
 
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+#: the first lines of every notebook's first code cell
+SETUP = r'''
+import os, warnings
+from pathlib import Path
+import numpy as np
+import matplotlib.pyplot as plt          # figures are shown inline
+import hbjax as hb
+
+warnings.formatwarning = lambda message, category, *args, **kwargs: f"{category.__name__}: {message}\n"
+SMALL = bool(os.environ.get("HBJAX_SMALL"))                       # CI settings: coarse grids, few seeds
+OUT = Path(os.environ["HBJAX_NOTEBOOK_OUT"]) / NAME if os.environ.get("HBJAX_NOTEBOOK_OUT") else None
+
+
+def save(fig, name):
+    """Also write the figure to $HBJAX_NOTEBOOK_OUT/<notebook>/<name>.png when that folder is set."""
+    if OUT is not None:
+        OUT.mkdir(parents=True, exist_ok=True)
+        fig.savefig(OUT / f"{name}.png", dpi=120, bbox_inches="tight")
+'''
+
 
 class Notebook:
-    def __init__(self):
+    def __init__(self, name: str):
+        """``name``: the notebook's file stem (also its output sub-folder)."""
+        self.name = name
         self.cells = []
 
     def md(self, text: str) -> None:
         self.cells.append(nbf.v4.new_markdown_cell(text.strip()))
 
-    def code(self, text: str) -> None:
-        self.cells.append(nbf.v4.new_code_cell(text.strip()))
+    def code(self, text: str, *, figure: bool = False, widget: bool = False) -> None:
+        cell = nbf.v4.new_code_cell(text.strip())
+        tags = (["figure"] if figure else []) + (["widget"] if widget else [])
+        if tags:
+            cell.metadata["tags"] = tags
+        self.cells.append(cell)
 
-    def write(self, name: str) -> Path:
-        """Write ``notebooks/NAME`` (a Python 3 kernel notebook) and return its path."""
+    def setup(self, extra: str = "") -> None:
+        """The first code cell: :data:`SETUP` plus the notebook's own imports."""
+        self.code(f"NAME = {self.name!r}\n" + SETUP.strip() + "\n" + extra.strip())
+
+    def write(self) -> Path:
+        """Write ``notebooks/<name>.ipynb`` (a Python 3 kernel notebook); with ``--execute`` on the
+        command line, run it first (``HBJAX_SMALL=1``, this checkout's hbjax) and keep its outputs."""
         nb = nbf.v4.new_notebook(cells=self.cells)
         nb["metadata"]["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-        path = Path(__file__).resolve().parent / name
+        nb["metadata"]["language_info"] = {"name": "python"}
+        if "--execute" in sys.argv:
+            execute(nb)
+        path = HERE / f"{self.name}.ipynb"
         nbf.write(nb, path)
         print("wrote", path)
         return path
+
+
+def execute(nb, *, timeout: int = 1800):
+    """Run ``nb`` in a kernel with small settings and this checkout first on the path; scrub the
+    outputs of anything machine-specific (execution timestamps, widget state)."""
+    from nbclient import NotebookClient
+
+    env_keep = {k: os.environ.get(k) for k in ("HBJAX_SMALL", "PYTHONPATH", "HBJAX_NOTEBOOK_OUT")}
+    os.environ["HBJAX_SMALL"] = "1"
+    os.environ["PYTHONPATH"] = str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")
+    os.environ.pop("HBJAX_NOTEBOOK_OUT", None)
+    try:
+        NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(HERE)}},
+                       record_timing=False, store_widget_state=False).execute()
+    finally:
+        for k, v in env_keep.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    for cell in nb.cells:
+        cell.metadata.pop("execution", None)
+    nb.metadata.pop("widgets", None)
+    return nb
+
+
+#: what a stored output must not contain (a folder of the machine that ran it)
+MACHINE_PATH = re.compile(r"(/tmp/|/var/folders/|/home/|/Users/|/work/|/root/|[A-Z]:\\\\)")

@@ -1,12 +1,12 @@
 """Write notebooks/damper_optimisation.ipynb (run: .venv/bin/python notebooks/make_damper_optimisation.py).
 
-Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (small sweeps); figures go to
-$HBJAX_NOTEBOOK_OUT (default out/notebooks).
+Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (small sweeps); figures are shown inline and also
+written to $HBJAX_NOTEBOOK_OUT/damper_optimisation/ when that is set.
 """
 
 from _nbgen import Notebook
 
-nb = Notebook()
+nb = Notebook("damper_optimisation")
 md, code = nb.md, nb.code
 
 md(r"""# Differentiable damper design: FRF peaks, implicit gradients, optax
@@ -19,23 +19,17 @@ and minimised with optax L-BFGS — a handful of warm-started peak solves instea
 1. Den Hartog's tuned-mass damper: the min–max (equal-peak) optimum vs the exact closed form of
    Nishihara & Asami (2002).
 2. Griffin damper, Fig 8.7: $\beta_{opt}$ by gradient vs the dense β sweep, for η = 0 and η = 0.9 at δ = 0°, 90°.
-3. Robust design: the worst-case peak over β ± 20 % lands on the strengthening side β > β_opt.""")
+3. Robust design: the worst-case peak over β ± 20 % lands on the strengthening side β > β_opt.
 
-code(r"""import os, time
-from pathlib import Path
-import numpy as np
+The stored outputs are from a `HBJAX_SMALL` run (one loading case, a coarse sweep).""")
+
+nb.setup(r"""
 import jax, jax.numpy as jnp
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import hbjax as hb
 from hbjax.studies.optimise import tuned_mass_damper, den_hartog, nishihara_asami, receptance_peaks
 
-SMALL = bool(os.environ.get("HBJAX_SMALL"))
-OUT = Path(os.environ.get("HBJAX_NOTEBOOK_OUT", "out/notebooks")) / "damper_optimisation"
-OUT.mkdir(parents=True, exist_ok=True)
-T0 = time.perf_counter()
-print("small settings:", SMALL)""")
+def summary(res):
+    return {k: v for k, v in res.summary().items() if k != "seconds"}  # wall time depends on the machine
+print("settings:", "small (CI)" if SMALL else "full")""")
 
 md(r"""## 1. Tuned-mass damper: equal peaks, exactly
 
@@ -50,7 +44,7 @@ f_na, z_na, H_na = nishihara_asami(mu)
 res_tmd = hb.studies.optimise(tuned_mass_damper(mu=mu, f=f_dh, zeta=z_dh), params=("f", "zeta"),
                               omega=(0.6, 1.4), harmonics=1, measure="h1", temperatures=(1e-2,),
                               max_points=1500, ds_max=0.5)
-print(res_tmd.summary())
+print(summary(res_tmd))
 print(f"optimum   f = {res_tmd.params['f']:.10f}  zeta = {res_tmd.params['zeta']:.10f}  peak = {res_tmd.value:.10f}")
 print(f"N&A 2002  f = {f_na:.10f}  zeta = {z_na:.10f}  peak = {H_na:.10f}")
 print(f"Den Hartog f = {f_dh:.10f}  zeta = {z_dh:.10f}  peaks = {receptance_peaks(mu, f_dh, z_dh)}")
@@ -63,12 +57,13 @@ def H11(f, z):
     m = tuned_mass_damper(mu=mu, f=f, zeta=z)
     M, C, K = (np.asarray(a) for a in (m.M, m.C, m.K))
     return np.array([abs(np.linalg.solve(K - x * x * M + 1j * x * C, [1.0, 0.0])[0]) for x in w])
-fig, ax = plt.subplots(figsize=(6, 3.8))
-ax.plot(w, H11(f_dh, z_dh), label=f"Den Hartog f={f_dh:.5f}, ζ={z_dh:.5f}")
-ax.plot(w, H11(*res_tmd.x), label=f"optimised f={res_tmd.x[0]:.5f}, ζ={res_tmd.x[1]:.5f}")
-ax.axhline(H_na, color="k", lw=0.6, ls=":", label="Nishihara & Asami peak")
-ax.set_xlabel("ω"); ax.set_ylabel("|x₁/F|"); ax.set_ylim(2, 8); ax.legend(fontsize=8); ax.grid(alpha=0.3)
-fig.savefig(OUT / "tmd_equal_peaks.png", dpi=120, bbox_inches="tight")""")
+fig = hb.plot.curves(w, {f"Den Hartog f={f_dh:.5f}, ζ={z_dh:.5f}": H11(f_dh, z_dh),
+                         f"optimised f={res_tmd.x[0]:.5f}, ζ={res_tmd.x[1]:.5f}": H11(*res_tmd.x)},
+                     markers=["-", "-"], reference=("Nishihara & Asami peak", H_na),
+                     xlabel="excitation frequency ω (rad/s)", ylabel="receptance |x₁/F| (m/N)",
+                     title=f"tuned-mass damper, μ = {mu}: equal peaks")
+fig.axes[0].set_ylim(2, 8)
+save(fig, "tmd_equal_peaks")""", figure=True)
 
 md(r"""## 2. Griffin damper: β_opt of Fig 8.7
 
@@ -96,19 +91,17 @@ for eta, delta in cases:
     assert r.converged and r.value <= s.min() * (1 + 1e-9)
     assert 10 * r.frf_evaluations <= len(betas) or SMALL""")
 
-code(r"""fig, ax = plt.subplots(figsize=(6, 3.8))
-for (eta, delta), s in sweeps.items():
-    lab = f"η={eta}, δ={np.degrees(delta):.0f}°"
-    line, = ax.plot(betas, s, "o-", ms=3, label=lab + " sweep")
-    r = opts[(eta, delta)]
-    ax.plot(r.params["beta"], r.value, "*", ms=12, color=line.get_color(), label=lab + " optimum")
-ax.set_xlabel("β = fN₀/Q₁"); ax.set_ylabel("peak |v₁|/(Q₁/k)"); ax.legend(fontsize=7); ax.grid(alpha=0.3)
-fig.savefig(OUT / "fig8_7_beta_opt.png", dpi=120, bbox_inches="tight")
+code(r"""fig = hb.plot.curves(betas, {f"η={eta}, δ={np.degrees(delta):.0f}° sweep": s for (eta, delta), s in sweeps.items()},
+                     xlabel="β = fN₀/Q₁ (–)", ylabel="peak |v₁|/(Q₁/k) (–)", title="Fig 8.7: β_opt by gradient vs sweep")
+ax = fig.axes[0]
+for line, ((eta, delta), r) in zip(ax.get_lines(), opts.items()):
+    ax.plot(r.params["beta"], r.value, "*", ms=13, color=line.get_color(), label=f"η={eta}, δ={np.degrees(delta):.0f}° optimum")
+hb.plot.legend(ax)
+save(fig, "fig8_7_beta_opt")
 r0 = opts[(0.0, 0.0)]
-fig, ax = plt.subplots(1, 2, figsize=(9, 3.2))
-ax[0].plot(r0.history["iteration"], r0.history["value"], "o-"); ax[0].set_xlabel("iteration"); ax[0].set_ylabel("peak")
-ax[1].plot(r0.history["iteration"], r0.history["beta"], "o-"); ax[1].set_xlabel("iteration"); ax[1].set_ylabel("β")
-fig.tight_layout(); fig.savefig(OUT / "convergence.png", dpi=120)""")
+fig = hb.plot.convergence(r0.history, measure="peak |v₁|/(Q₁/k)", title="L-BFGS on log β (η = 0)")
+save(fig, "convergence")
+print("iterates beta:", np.round(r0.history["beta"], 6))""", figure=True)
 
 md(r"""## 3. Robust design
 
@@ -132,7 +125,6 @@ print(f"robustness costs {100 * (nominal_at_rob / r_opt.value - 1):.2f} % nomina
       f"{100 * (1 - r_rob.value / worst_at_opt):.2f} % worst-case peak")
 assert r_rob.params["beta"] > r_opt.params["beta"]      # the strengthening side
 assert nominal_at_rob >= r_opt.value * (1 - 1e-9)       # nominally worse ...
-assert r_rob.value <= worst_at_opt * (1 + 1e-9)         # ... but better in the worst case
-print(f"total {time.perf_counter() - T0:.1f} s")""")
+assert r_rob.value <= worst_at_opt * (1 + 1e-9)         # ... but better in the worst case""")
 
-nb.write("damper_optimisation.ipynb")
+nb.write()

@@ -5,7 +5,7 @@ Run: .venv/bin/python notebooks/make_ring_snaking.py  (then execute it with nbcl
 
 from _nbgen import Notebook
 
-nb = Notebook()
+nb = Notebook("ring_snaking")
 md, code = nb.md, nb.code
 
 
@@ -16,29 +16,23 @@ The ring of `hb.models.ring` (eq. 9.3): $\tilde x_n'' + q_2\tilde x_n' - q_3\til
 - \eta_\Delta(\tilde x_{n+1} + \tilde x_{n-1} - 2\tilde x_n) = 0$, $q_2 = 2\xi_1$, $q_3 = 2\xi_3\omega_0^2x_0^2$,
 $q_4 = 2\xi_5\omega_0^4x_0^4$ with $\omega_0 = 2\pi$, $x_0 = 1$, $\xi_3 = 0.3$, $\xi_5 = 0.1$, $\eta_\Delta = 0.01$.
 
-With `HBJAX_SMALL` set (CI) the notebook uses few seeds and short settling; the full catalogue is the
-CLI's job: `hbjax ring isolas --out out/ring` (set `HBJAX_RING_CATALOGUE=out/ring/catalogue` to plot it here).
+With `HBJAX_SMALL` set (CI, and the stored outputs) the notebook uses few seeds and short settling; the full
+catalogue is the CLI's job: `hbjax ring isolas --out out/ring` (set `HBJAX_RING_CATALOGUE=out/ring/catalogue`
+to plot it here). Set `HBJAX_NOTEBOOK_OUT` to also write every figure as a PNG.
 """)
 
-code(r"""
-import os, time, warnings
-from pathlib import Path
-import numpy as np
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import hbjax as hb
+nb.setup(r"""
+from hbjax.branch import amplitudes
 from hbjax.models.ring import (single_oscillator_fold, single_oscillator_amplitude, linear_frequencies,
                                linear_modes)
 from hbjax.stability import stability
 from hbjax.timeint import smooth
 from hbjax.studies.isolas import (trace_isolas, anticontinuum_seeds, Catalogue, localisation_pattern,
-                                  canonical_pattern, u_max, _on_branch)
+                                  canonical_pattern, u_max)
 warnings.simplefilter("ignore", RuntimeWarning)
-SMALL = bool(os.environ.get("HBJAX_SMALL"))
-OUT = Path(os.environ.get("HBJAX_NOTEBOOK_OUT", "out/notebooks")) / "ring_snaking"
-OUT.mkdir(parents=True, exist_ok=True)
-T0 = time.perf_counter()
+XI1 = r"linear damping $\xi_1$ (–)"
+U_LABEL = r"$\tilde U_{max} = \frac{1}{2}\sum_i x_{max,i}^2$ (–)"
+print("settings:", "small (CI)" if SMALL else "full")
 """)
 
 md(r"""
@@ -65,17 +59,15 @@ for xi in xis:
     ss = smooth.steady_state(hb.models.ring(n=1, xi1=xi, coupling=0.0), np.array([[0.3]]), t_settle=300.0)
     U_ti.append(0.5 * ss.amplitude[0, 0] ** 2)
 U_ti = np.array(U_ti)
-fig, ax = plt.subplots(figsize=(6, 4))
-for hs, ls in [((1,), "-"), ((1, 3), "--")]:
-    b = branches[hs]
-    U = 0.5 * b.amplitude(0) ** 2
-    for mask, c in [(b.stable, "C0"), (~b.stable, "C3")]:
-        y = np.where(mask, U, np.nan)
-        ax.plot(b.param, y, ls, color=c, lw=1.5)
+def U_max(basis, X):  # U = x_max²/2 of the single oscillator at every point
+    return 0.5 * amplitudes(basis, X, 0) ** 2
+fig, ax = plt.subplots(figsize=(7, 4.5))
+hb.plot.frf([branches[(1,)], branches[(1, 3)]], x="param", measure=U_max, ax=ax, labels=["HB, H = 1", "HB, H = (1, 3)"],
+            xlabel=XI1, ylabel=U_LABEL, title="Fig. 9.3: single oscillator (dashed: unstable)")
 ax.plot(xis, U_ti, "o", mfc="none", color="k", label="time integration")
-ax.plot([-0.4, 0.6], [0, 0], color="C0")
-ax.set(xlabel=r"$\xi_1$", ylabel=r"$\tilde U_{max}$", title="single oscillator: H=1 (solid), H=(1,3) (dashed); red unstable")
-ax.legend(); fig.savefig(OUT / "fig9_3.png", dpi=120, bbox_inches="tight")
+ax.plot([-0.4, 0.6], [0, 0], color="C0", lw=1.6)
+hb.plot.legend(ax, stability=True)
+save(fig, "fig9_3")
 # (1, 3) is closer to time integration than one harmonic, on the upper branch at xi1 = 0.1
 i = np.argmin(np.abs(xis - 0.1))
 U1 = 0.5 * single_oscillator_amplitude(0.1)[1] ** 2
@@ -83,7 +75,7 @@ b13 = branches[(1, 3)]
 U13 = 0.5 * b13.amplitude(0)[0] ** 2
 print(f"xi1 = 0.1: U_max TI {U_ti[i]:.5f}, HB(1,3) {U13:.5f}, HB(1) {U1:.5f}")
 assert abs(U13 - U_ti[i]) < 0.025 * U_ti[i] and abs(U13 - U_ti[i]) < 0.5 * abs(U1 - U_ti[i])
-""")
+""", figure=True)
 
 md(r"""
 ## Linear ring (eqs 9.10–9.13, Fig. 9.4)
@@ -100,12 +92,10 @@ w_closed = linear_frequencies(n, 0.01)
 assert np.max(np.abs(w_model - np.sort(np.r_[w_closed, w_closed[1:-1]]))) < 1e-12
 print("omega_p:", np.round(w_closed, 5), " thesis table: 1, 1.001, 1.005, 1.010, 1.015, 1.019, 1.020")
 Phi, p = linear_modes(n)
-fig, axs = plt.subplots(3, 4, figsize=(10, 5), sharey=True)
-for j, ax in enumerate(axs.flat):
-    ax.bar(np.arange(1, n + 1), Phi[:, j] / np.abs(Phi[:, j]).max(), color="C0")
-    ax.set_title(f"p = {p[j]}", fontsize=8); ax.set_xticks([])
-fig.suptitle("Fig. 9.4: cyclic normal modes"); fig.savefig(OUT / "fig9_4.png", dpi=110, bbox_inches="tight")
-""")
+fig = hb.plot.shapes((Phi / np.abs(Phi).max(axis=0)).T, titles=[f"p = {q}" for q in p], ncols=6,
+                     suptitle="Fig. 9.4: cyclic normal modes")
+save(fig, "fig9_4")
+""", figure=True)
 
 md(r"""
 ## Fig. 9.7 — time integration vs one-harmonic HB at ξ1 = 0.1 (1, 5, 8, 12 masses kicked)
@@ -121,20 +111,19 @@ for r, (k, sg) in enumerate(kicks.items()):
     x0[r, :k] = 0.3 * np.array(sg)
 ss = smooth.steady_state(m12, x0, t_settle=600.0 if SMALL else 2000.0, harmonics=(1, 3, 5))
 pol = smooth.to_solutions(m12, ss, harmonics=(1,), only_periodic=False)
-fig, axs = plt.subplots(2, len(kicks), figsize=(12, 5))
-ti_states = []
+fig, axs = plt.subplots(2, len(kicks), figsize=(13, 5.5))
+ti_states, bars = [], []
 for c, k in enumerate(kicks):
     tr = smooth.integrate(m12, ss.y[c:c + 1, :n], ss.y[c:c + 1, n:], (0.0, 3 * ss.period[c]), n_samples=300)
-    axs[0, c].plot(tr.t, tr.x[0]); axs[0, c].set_title(f"{k} kicked: {smooth.SteadyStatus(int(ss.status[c])).name}", fontsize=8)
-    u_ti = 0.5 * ss.amplitude[c] ** 2
+    hb.plot.time_history(tr.t, tr.x[0], ax=axs[0, c], xlabel="time (–)", ylabel="displacements x_i (–)",
+                         title=f"{k} kicked: {smooth.SteadyStatus(int(ss.status[c])).name}", lw=0.8)
     r_hb = np.hypot(*np.asarray(pol[c].X).reshape(2, n))
-    u_hb = 0.5 * r_hb ** 2
-    axs[1, c].bar(np.arange(1, n + 1) - 0.2, u_ti, 0.4, color="navy", label="TI")
-    axs[1, c].bar(np.arange(1, n + 1) + 0.2, u_hb, 0.4, color="khaki", label="HB, H=1")
+    bars.append([0.5 * ss.amplitude[c] ** 2, 0.5 * r_hb ** 2])
     ti_states.append((k, ss.status[c], pol[c]))
-axs[1, 0].legend(fontsize=7)
-fig.suptitle("Fig. 9.7: TI (dark) vs HB one harmonic (pale) energy per mass, xi1 = 0.1")
-fig.savefig(OUT / "fig9_7.png", dpi=110, bbox_inches="tight")
+hb.plot.shapes(np.array(bars), ax=axs[1], labels=["TI", "HB, H = 1"], ylabel="energy per mass (–)",
+               titles=[f"{k} kicked" for k in kicks])
+fig.suptitle("Fig. 9.7: time integration vs one-harmonic HB, xi1 = 0.1"); fig.tight_layout()
+save(fig, "fig9_7")
 # the 1-mass and the 12-mass (out-of-phase) states: periodic, and HB reproduces TI's energy per mass within 8 %
 for c in (0, 3):
     assert int(ss.status[c]) == smooth.SteadyStatus.PERIODIC
@@ -142,7 +131,7 @@ for c in (0, 3):
     err = np.max(np.abs(r_hb[vib] ** 2 - ss.amplitude[c][vib] ** 2) / ss.amplitude[c][vib] ** 2)
     print(f"{list(kicks)[c]} masses: HB/TI energy error {err:.3%}")
     assert err < 0.08
-""")
+""", figure=True)
 
 md(r"""
 ## Isolas (Figs 9.5, 9.6, 9.8–9.12)
@@ -162,8 +151,8 @@ else:
         "".join("+-"[j % 2] for j in range(k)) + "0" * (n - k) for k in range(1, n + 1)]
     seeds += anticontinuum_seeds(m12, pats)
     cat = trace_isolas(m12, seeds, bounds=(-0.4, 0.6), ds=0.005, ds_max=0.02, max_points=300 if SMALL else 800,
-                       batch=8, switch=False, out=OUT / "catalogue")
-print(cat.summary())
+                       batch=8, switch=False, out=None if OUT is None else OUT / "catalogue")
+print({k: v for k, v in cat.summary().items() if k != "seconds"})  # (wall time left out)
 closed = [b for b in cat.unique if b.closed]
 assert len(closed) >= 1
 for b in closed:
@@ -171,52 +160,48 @@ for b in closed:
 """)
 
 code(r"""
-fig, ax = plt.subplots(figsize=(7, 5))
-for b in cat.unique:
-    ax.plot(b.param, b.U_max, color="0.7", lw=0.8)
-    if b.stable is not None:
-        ax.plot(b.param, np.where(b.stable, b.U_max, np.nan), color="C0", lw=1.5)
+fig = hb.plot.catalogue(cat, at=0.1, title="Fig. 9.5: symmetry-unique branches; red: the steps at xi1 = 0.1")
+ax = fig.axes[0]
 # the 'steps': at xi1 = 0.1 the stable points with k = 1..12 vibrating masses
 steps = {}
-for b in cat.unique:
-    for i in range(len(b.y)):
-        if b.stable is not None and b.stable[i] and abs(b.param[i] - 0.1) < 0.01:
-            pat = localisation_pattern(cat.basis, b.X[i])
-            k = n - pat.count("0")
-            if k not in steps:
-                steps[k] = (b.param[i], b.U_max[i], b.X[i])
+for b, i in hb.plot.stable_states_at(cat, 0.1):
+    k = n - localisation_pattern(cat.basis, b.X[i]).count("0")
+    if k not in steps:
+        steps[k] = (b.param[i], b.U_max[i], b.X[i])
 for k, (x, U, X) in steps.items():
-    ax.plot(x, U, "o", color="C3"); ax.annotate(str(k), (x, U), fontsize=8)
-ax.set(xlabel=r"$\xi_1$", ylabel=r"$\tilde U_{max}$", title="Fig. 9.5: branches (grey), stable (blue), steps (red)")
-fig.savefig(OUT / "fig9_5.png", dpi=120, bbox_inches="tight")
+    ax.plot(x, U, "o", color="tab:red"); ax.annotate(str(k), (x, U), fontsize=8)
+save(fig, "fig9_5")
 ks = sorted(steps)
-fig, axs = plt.subplots(1, max(len(ks), 1), figsize=(2 * max(len(ks), 1), 2.2), squeeze=False)
-for ax, k in zip(axs[0], ks):
-    X = steps[k][2].reshape(2, n)
-    z = X[0] - 1j * X[1]; z = z * np.exp(-1j * np.angle(z[np.argmax(np.abs(z))]))
-    ax.bar(np.arange(1, n + 1), z.real / np.abs(z).max()); ax.set_title(f"{k} masses", fontsize=8); ax.set_xticks([])
-fig.suptitle("Fig. 9.6: vibration shapes (in-phase component) at the steps"); fig.savefig(OUT / "fig9_6.png", dpi=110, bbox_inches="tight")
+fig = hb.plot.shapes([hb.plot.in_phase_shape(steps[k][2], n) for k in ks], titles=[f"{k} masses" for k in ks],
+                     suptitle="Fig. 9.6: vibration shapes (in-phase component) at the steps")
+save(fig, "fig9_6")
 print("steps found (vibrating masses):", ks)
 assert 1 in steps
+""", figure=True)
+
+md(r"""
+With a kernel (and `pip install 'hbjax[widgets]'`) move through ξ1: the catalogue above is redrawn with the
+slider's position, and the shapes of every stable state found there (no recomputation).
 """)
+code(r"""hb.plot.explore_catalogue(cat)""", widget=True)
 
 code(r"""
 # Figs 9.8-9.12: each closed isola with its shapes at its extreme-energy points
 show = closed[:4]
-fig, axs = plt.subplots(len(show), 3, figsize=(10, 2.6 * len(show)), squeeze=False)
+fig, axs = plt.subplots(len(show), 3, figsize=(11, 2.8 * len(show)), squeeze=False)
 for row, b in zip(axs, show):
-    row[0].plot(b.param, b.U_max, color="C0"); row[0].set(xlabel=r"$\xi_1$", ylabel=r"$\tilde U_{max}$")
-    for ax, i in zip(row[1:], (int(np.argmin(b.U_max)), int(np.argmax(b.U_max)))):
-        X = b.X[i].reshape(2, n); z = X[0] - 1j * X[1]; z = z * np.exp(-1j * np.angle(z[np.argmax(np.abs(z))]))
-        ax.bar(np.arange(1, n + 1), z.real / np.abs(z).max(), color="C1")
-        ax.set_title(f"xi1 = {b.param[i]:.3f}, {canonical_pattern(localisation_pattern(cat.basis, b.X[i]))}", fontsize=8)
-        row[0].plot(b.param[i], b.U_max[i], "o", color="C3")
-fig.suptitle("Figs 9.8-9.12: isolas and the shapes along them"); fig.tight_layout()
-fig.savefig(OUT / "fig9_8_12.png", dpi=110, bbox_inches="tight")
+    hb.plot.catalogue(cat, branches=[b], ax=row[0], xlabel=XI1, ylabel=r"$\tilde U_{max}$ (–)")
+    ends = (int(np.argmin(b.U_max)), int(np.argmax(b.U_max)))
+    hb.plot.shapes([hb.plot.in_phase_shape(b.X[i], n) for i in ends], ax=row[1:], color="C1",
+                   titles=[f"xi1 = {b.param[i]:.3f}, {canonical_pattern(localisation_pattern(cat.basis, b.X[i]))}"
+                           for i in ends])
+    for i in ends:
+        row[0].plot(b.param[i], b.U_max[i], "o", color="tab:red")
+fig.suptitle("Figs 9.8-9.12: isolas and the shapes at their extreme energies"); fig.tight_layout()
+save(fig, "fig9_8_12")
 for b in show:
     gap = np.linalg.norm(b.y[-1] - b.y[0])
     assert gap < 0.05, gap  # closed on itself
-print(f"notebook time {time.perf_counter() - T0:.1f} s")
-""")
+""", figure=True)
 
-nb.write("ring_snaking.ipynb")
+nb.write()

@@ -48,7 +48,7 @@ def test_impossible_continuation_returns_status_not_nans():
 def test_cli_frf_json_and_files(tmp_path, capsys):
     out = tmp_path / "frf"
     code = main(["frf", "duffing", "--zeta", "0.05", "--gamma", "0.5", "--force", "0.1", "--harmonics", "3",
-                 "--omega-min", "0.5", "--omega-max", "2", "--out", str(out), "--json"])
+                 "--omega-min", "0.5", "--omega-max", "2", "--out", str(out), "--json", "--plot"])
     assert code == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     branch = hb.frf(hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1), omega=(0.5, 2.0), harmonics=3)

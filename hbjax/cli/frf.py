@@ -1,8 +1,9 @@
-"""``hbjax frf MODEL [--PARAM VALUE ...] --harmonics H --omega-min A --omega-max B [--stability] [--out DIR]
-[--json] [--timings]``.
+"""``hbjax frf MODEL [--PARAM VALUE ...] --harmonics H --omega-min A --omega-max B [--stability] [--plot]
+[--out DIR] [--json] [--timings]``.
 
-Writes ``DIR/branch.csv``, ``branch.npz``, ``branch.json`` and ``frf.png``. Floquet stability (and the
-stability events) only with ``--stability``: without it the CSV's ``stable`` column is empty and the
+Writes ``DIR/branch.csv``, ``branch.npz`` and ``branch.json``; ``DIR/frf.png`` with ``--plot`` (matplotlib's
+import and the drawing cost about a third of a second, a third of a second run). Floquet stability (and
+the stability events) only with ``--stability``: without it the CSV's ``stable`` column is empty and the
 figure draws the whole branch solid. The compiled programs are kept across runs (:mod:`hbjax._aot`).
 """
 
@@ -22,6 +23,7 @@ def register(sub) -> None:
         mp.add_argument("--max-points", type=int, default=500)
         mp.add_argument("--stability", action="store_true",
                         help="Floquet stability at every point (Hill) and the stability events")
+        mp.add_argument("--plot", action="store_true", help="also write DIR/frf.png (hb.plot.frf)")
         add_output_options(mp, "out/frf")
 
 
@@ -47,13 +49,16 @@ def run(args) -> int:
         with tm.phase("branch.csv, .npz, .json"):
             io.save_branch(branch, d)
             summary = branch_summary(branch, seconds)
-    with tm.phase("frf.png (hb.plot.frf)"):
-        from .. import plot
+    written = "branch.csv, branch.npz, branch.json"
+    if args.plot:
+        with tm.phase("frf.png (hb.plot.frf)"):
+            from .. import plot
 
-        plot.frf(branch).savefig(d / "frf.png", dpi=130, bbox_inches="tight")
+            plot.frf(branch).savefig(d / "frf.png", dpi=130, bbox_inches="tight")
+        written += ", frf.png"
     report(args, summary, f"{args.model}: {summary['points']} points in {seconds:.2f} s, peak "
                           f"{summary['peak']['amplitude']:.6g} at ω = {summary['peak']['omega']:.6g}; "
-                          f"wrote {d}/branch.csv, branch.npz, frf.png")
+                          f"wrote {d}/{written}")
     if args.timings:
         tm.report()
     return 0 if branch.ok else 1

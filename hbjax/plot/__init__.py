@@ -11,9 +11,11 @@
 Functions: :func:`frf`, :func:`family`, :func:`curves` (response curves); :func:`multipliers`,
 :func:`fold_curve` (stability); :func:`time_history`, :func:`hysteresis` (signals); :func:`catalogue`,
 :func:`shapes` (the ring of chapter 9); :func:`stops_map` (chapter 7); :func:`convergence` (optimiser);
-:func:`explore`, :func:`explore_family`, :func:`explore_catalogue` (sliders in a notebook, ``hbjax[widgets]``).
+:func:`explore`, :func:`explore_family`, :func:`explore_catalogue` (sliders in a notebook, ``hbjax[widgets]``);
+:func:`legend` (the package's legend, one entry per label, for axes you added artists to).
 """
 
+from ._style import legend as legend
 from .coulomb import stops_map as stops_map
 from .explore import explore as explore, explore_catalogue as explore_catalogue, explore_family as explore_family
 from .frf import curves as curves, family as family, frf as frf

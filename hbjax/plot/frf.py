@@ -12,32 +12,39 @@ from ._style import colour_scale, curve, finish, legend, mark_events, new_axes
 OMEGA_LABEL = "excitation frequency ω (rad/s)"
 
 
-def measure_label(measure: str, dof: int) -> str:
+def measure_label(measure, dof: int) -> str:
+    if callable(measure):
+        return getattr(measure, "__name__", "value")
     if measure == "h1":
         return f"first-harmonic amplitude |x$_{{{dof}}}$,₁| (units of x)"
     return f"max$_t$ |x$_{{{dof}}}$(t)| (units of x)"
 
 
-def branch_measure(branch, dof: int = 0, measure: str = "amplitude") -> np.ndarray:
-    """The plotted amplitude at every point: ``"amplitude"`` = max_t |x_dof(t)|, ``"h1"`` = √(c₁² + s₁²)."""
+def branch_measure(branch, dof: int = 0, measure="amplitude") -> np.ndarray:
+    """The plotted value at every point: ``"amplitude"`` = max_t |x_dof(t)|, ``"h1"`` = √(c₁² + s₁²), or
+    a callable ``measure(basis, X)`` of the coefficient rows ``X`` (k, n_coef), e.g. an energy."""
     _check_measure(measure)
+    if callable(measure):
+        return np.asarray(measure(branch.basis, np.asarray(branch.X)))
     return branch.amplitude(dof) if measure == "amplitude" else branch.harmonic_amplitude(dof, 1)
 
 
-def event_measure(branch, events, dof: int = 0, measure: str = "amplitude") -> np.ndarray:
+def event_measure(branch, events, dof: int = 0, measure="amplitude") -> np.ndarray:
     """The same measure at located events (their own solutions ``e.X``, not the nearest branch point)."""
     _check_measure(measure)
     if not events:
         return np.zeros(0)
     X = np.array([np.asarray(e.X) for e in events])
+    if callable(measure):
+        return np.asarray(measure(branch.basis, X))
     if measure == "amplitude":
         return amplitudes(branch.basis, X, dof)
     return np.array([float(np.asarray(branch.basis.harmonic_amplitude(x, dof, 1))) for x in X])
 
 
 def _check_measure(measure):
-    if measure not in ("amplitude", "h1"):
-        raise ValueError(f"measure: expected 'amplitude' or 'h1', got {measure!r}")
+    if not callable(measure) and measure not in ("amplitude", "h1"):
+        raise ValueError(f"measure: expected 'amplitude', 'h1' or a callable (basis, X) -> values, got {measure!r}")
 
 
 def frf(branch, dof: int = 0, *, measure: str = "amplitude", x: str = "omega", ax=None, labels=None, colors=None,
@@ -47,8 +54,8 @@ def frf(branch, dof: int = 0, *, measure: str = "amplitude", x: str = "omega", a
 
     Stable parts solid, unstable parts dashed (once :func:`hbjax.stability` filled ``branch.stable``);
     located events (folds, branch points, Neimark-Sacker, period doubling) marked and named in the
-    legend. ``measure``: ``"amplitude"`` (max_t |x|) or ``"h1"`` (first-harmonic amplitude).
-    Returns the figure.
+    legend. ``measure``: ``"amplitude"`` (max_t |x|), ``"h1"`` (first-harmonic amplitude) or a callable
+    ``(basis, X) -> values`` (then give ``ylabel``). Returns the figure.
     """
     if x not in ("omega", "param"):
         raise ValueError(f"x: expected 'omega' or 'param', got {x!r}")

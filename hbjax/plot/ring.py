@@ -57,21 +57,38 @@ def in_phase_shape(X, n: int) -> np.ndarray:
     return z.real / max(np.abs(z).max(), 1e-300)
 
 
-def shapes(values, *, ax=None, titles=None, color="tab:blue", ylabel: str = "amplitude / max (–)",
-           suptitle: str | None = None):
-    """Bar charts of shapes along the ring, one panel per row of ``values`` (n masses each). ``ax``: a
-    sequence of Axes, one per shape. Returns the figure."""
-    values = np.atleast_2d(np.asarray(values, dtype=float))
-    k, n = values.shape
-    fig, axes = new_axes(ax, figsize=(min(2.1 * k, 14), 2.4), ncols=k, sharey=True)
+def shapes(values, *, ax=None, titles=None, labels=None, ncols: int | None = None, color=None,
+           ylabel: str = "amplitude / max (–)", suptitle: str | None = None):
+    """Bar charts of shapes along the ring, one panel per shape: ``values`` (k, n) for k shapes of n
+    masses, or (k, s, n) for s series side by side in each panel (named by ``labels``). ``ncols``: panels
+    per row (default all in one row). ``ax``: a sequence of k Axes. Returns the figure."""
+    values = np.asarray(values, dtype=float)
+    if values.ndim == 1:
+        values = values[None]
+    if values.ndim == 2:
+        values = values[:, None, :]
+    k, s, n = values.shape
+    ncols = k if ncols is None else min(ncols, k)
+    nrows = -(-k // ncols)
+    fig, axes = new_axes(ax, figsize=(min(2.1 * ncols, 14), 2.1 * nrows + 0.3), nrows=nrows, ncols=ncols,
+                         sharey=True)
     axes = np.atleast_1d(axes).ravel()
-    for j, (a, v) in enumerate(zip(axes, values)):
-        a.bar(np.arange(1, n + 1), v, color=color)
+    width = 0.8 / s
+    for j, (a, panel) in enumerate(zip(axes, values)):
+        for q, v in enumerate(panel):
+            a.bar(np.arange(1, n + 1) + (q - (s - 1) / 2) * width, v, width, color=color if s == 1 else f"C{q}",
+                  label=None if labels is None or j else labels[q])
         a.set_xticks([1, n])
-        a.set_xlabel("mass (–)", fontsize=8)
         if titles is not None:
             a.set_title(titles[j], fontsize=8)
-    axes[0].set_ylabel(ylabel, fontsize=8)
+    for a in axes[k:]:
+        a.set_visible(False)
+    for a in axes[::ncols]:
+        a.set_ylabel(ylabel, fontsize=8)
+    for a in axes[max(k - ncols, 0):k]:
+        a.set_xlabel("mass (–)", fontsize=8)
+    if labels is not None:
+        axes[0].legend(fontsize=7)
     if suptitle:
         fig.suptitle(suptitle, fontsize=10)
     return fig
