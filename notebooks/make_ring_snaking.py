@@ -22,10 +22,8 @@ to plot it here). Set `HBJAX_NOTEBOOK_OUT` to also write every figure as a PNG.
 """)
 
 nb.setup(r"""
-from hbjax.branch import amplitudes
 from hbjax.models.ring import (single_oscillator_fold, single_oscillator_amplitude, linear_frequencies,
                                linear_modes)
-from hbjax.stability import stability
 from hbjax.timeint import smooth
 from hbjax.studies.isolas import (trace_isolas, anticontinuum_seeds, Catalogue, localisation_pattern,
                                   canonical_pattern, u_max)
@@ -48,7 +46,7 @@ for hs in [(1,), (1, 3)]:
     g = np.zeros(2 * len(hs)); g[0] = 0.28
     s = hb.solve(m1, omega=1.0, harmonics=hs, guess=g)
     br = hb.continuation(m1, "xi1", s, bounds=(-0.4, 0.6), direction=1, ds=0.01, ds_max=0.02, max_points=300)
-    branches[hs] = stability(br, locate=False)
+    branches[hs] = hb.stability(br, locate=False)
 xi_f, r_f = single_oscillator_fold()
 fold = [e for e in branches[(1,)].folds() if e.param > 0.1][0]
 assert abs(fold.param - 0.2025) < 1e-8 and abs(np.hypot(*fold.X[:2]) - r_f) < 1e-8
@@ -59,8 +57,7 @@ for xi in xis:
     ss = smooth.steady_state(hb.models.ring(n=1, xi1=xi, coupling=0.0), np.array([[0.3]]), t_settle=300.0)
     U_ti.append(0.5 * ss.amplitude[0, 0] ** 2)
 U_ti = np.array(U_ti)
-def U_max(basis, X):  # U = x_max²/2 of the single oscillator at every point
-    return 0.5 * amplitudes(basis, X, 0) ** 2
+U_max = u_max  # U = ½ Σ_i x_max,i² at every point (one mass here)
 fig, ax = plt.subplots(figsize=(7, 4.5))
 hb.plot.frf([branches[(1,)], branches[(1, 3)]], x="param", measure=U_max, ax=ax, labels=["HB, H = 1", "HB, H = (1, 3)"],
             xlabel=XI1, ylabel=U_LABEL, title="Fig. 9.3: single oscillator (dashed: unstable)")

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 #: modules under hbjax.cli, each adding one top-level subcommand
@@ -33,5 +34,23 @@ def main(argv=None) -> int:
         return 2
 
 
+def console() -> None:
+    """The ``hbjax`` executable: :func:`main`, then exit without the interpreter's teardown.
+
+    Releasing JAX's backends and loaded executables at interpreter exit takes a few tenths of a second,
+    a fifth of a quick command; every file the command writes is closed by the time :func:`main`
+    returns, so the process leaves at once (output streams flushed). Exceptions other than
+    ``SystemExit`` take the normal path (traceback, teardown)."""
+    try:
+        code = main()
+    except SystemExit as exc:  # argparse's --help and usage errors have printed already
+        if isinstance(exc.code, str):
+            print(exc.code, file=sys.stderr)
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    raise SystemExit(main())
+    console()

@@ -1,5 +1,5 @@
 """``python -m hbjax.cli``: the ``hbjax`` command."""
 
-from . import main
+from . import console
 
-raise SystemExit(main())
+console()

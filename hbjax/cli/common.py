@@ -65,12 +65,12 @@ def add_output_options(parser, default_out: str) -> None:
 
 
 def branch_summary(branch, seconds: float, dof: int = 0) -> dict:
-    from .._branch import amplitudes
+    from ..plot.frf import event_measure  # (no matplotlib: the measure the figure marks)
 
     amp = branch.amplitude(dof)
     k = int(np.argmax(amp))
     folds = branch.folds()
-    fold_amp = amplitudes(branch.basis, np.array([e.X for e in folds]), dof) if folds else []
+    fold_amp = event_measure(branch, folds, dof, "amplitude")
     return {
         "points": int(branch.n_points),
         "peak": {"omega": float(branch.omega[k]), "amplitude": float(amp[k])},

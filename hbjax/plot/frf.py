@@ -38,6 +38,9 @@ def event_measure(branch, events, dof: int = 0, measure="amplitude") -> np.ndarr
     if callable(measure):
         return np.asarray(measure(branch.basis, X))
     if measure == "amplitude":
+        if len(X) <= branch.n_points:  # padded to the branch's rows: its compiled max_t|x| program is reused
+            rows = np.concatenate([X, np.asarray(branch.X)[len(X):]])
+            return amplitudes(branch.basis, rows, dof)[: len(X)]
         return amplitudes(branch.basis, X, dof)
     return np.array([float(np.asarray(branch.basis.harmonic_amplitude(x, dof, 1))) for x in X])
 
