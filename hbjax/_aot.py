@@ -17,8 +17,8 @@ the same key loads and runs it without tracing.
   the jit options (static and donated arguments); the static arguments by value; and the dynamic
   arguments' tree structure (static pytree fields by value) with each leaf's shape, dtype and weak type.
 - A call falls through to ``jitted`` unchanged (correct, just not persisted) whenever the key cannot
-  be formed exactly: inside a trace (tracer leaves), a closure or lambda as the function, donated
-  arguments, static values without a canonical form, a JAX without ``_jit_info``, or a backend other
+  be formed exactly: inside a trace (tracer leaves), a closure holding a value without a canonical
+  form (e.g. a sentinel ``object()``), donated arguments, static values without a canonical form, a JAX without ``_jit_info``, or a backend other
   than the CPU (the only one verified to load executables in a fresh process). A missing or
   unreadable file is recompiled and rewritten. ``HBJAX_AOT=0`` switches the whole mechanism off.
 
@@ -89,7 +89,9 @@ def _canon(v, depth: int = 0):
         return _canon_treedef(v, d)
     if isinstance(v, type):
         return ("type", _type_name(v))
-    if isinstance(v, (types.FunctionType, functools.partial)) or callable(getattr(v, "__wrapped__", None)):
+    if isinstance(v, inspect.Signature):
+        return ("signature", str(v))
+    if isinstance(v, (types.FunctionType, functools.partial)) or _is_jitted(v):
         return _canon_function(v, d)
     if isinstance(v, (tuple, list, frozenset, set)):
         items = [_canon(x, d) for x in v]
@@ -111,17 +113,28 @@ def _type_name(t: type) -> str:
 
 
 def _canon_function(f, depth: int):
+    """A function by its module, name, bytecode, defaults and the values its closure holds (each again
+    canonical: a vmap wrapper's ``in_axes``, a captured basis); a jit object by the function it wraps."""
     if isinstance(f, functools.partial):
         return ("partial", _canon_function(f.func, depth + 1), _canon(f.args, depth + 1),
                 _canon(dict(f.keywords), depth + 1))
-    inner = inspect.unwrap(f)
-    code = getattr(inner, "__code__", None)
-    if code is None:
-        raise _Uncanonical(f"callable {type(f).__name__} without code")
-    if "<lambda>" in inner.__qualname__ or "<locals>" in inner.__qualname__ or inner.__closure__:
-        raise _Uncanonical(f"closure {inner.__qualname__}")
-    return ("function", inner.__module__, inner.__qualname__, _code_digest(code),
-            _canon(inner.__defaults__, depth + 1), _canon(inner.__kwdefaults__, depth + 1))
+    if not isinstance(f, types.FunctionType):
+        inner = getattr(f, "__wrapped__", None)
+        if inner is None or not _is_jitted(f):
+            raise _Uncanonical(f"callable {type(f).__name__}")
+        return ("jit", _canon_function(inner, depth + 1))
+    name = ("function", f.__module__, f.__qualname__, _code_digest(f.__code__))
+    if id(f) in _IN_PROGRESS:  # a closure that refers to itself (a decorator's wrapper): named, not expanded
+        return name
+    _IN_PROGRESS.add(id(f))
+    try:
+        cells = tuple(_canon(c.cell_contents, depth + 1) for c in (f.__closure__ or ()))
+        return (*name, _canon(f.__defaults__, depth + 1), _canon(f.__kwdefaults__, depth + 1), cells)
+    finally:
+        _IN_PROGRESS.discard(id(f))
+
+
+_IN_PROGRESS: set[int] = set()
 
 
 def _code_digest(code: types.CodeType) -> str:

@@ -84,8 +84,21 @@ def test_static_arguments_shapes_and_tracers(tmp_path, monkeypatch):
     assert _aot.STATS.get("misses", 0) - before.get("misses", 0) == 3
 
 
-def test_closures_fall_through():
-    scale = 3.0
-    closure = jax.jit(lambda v: scale * v)
-    assert not _aot.persistent(closure)._ok
-    np.testing.assert_allclose(_aot.persistent(closure)(np.ones(2)), 3.0 * np.ones(2))
+def test_closures_are_keyed_by_what_they_capture(tmp_path, monkeypatch):
+    monkeypatch.setenv("HBJAX_CACHE_DIR", str(tmp_path / "jax"))
+
+    def scaled(scale):
+        return jax.jit(lambda v: scale * jnp.sin(v))
+
+    v = np.linspace(0.0, 1.0, 4)
+    f2, f3 = _aot.persistent(scaled(2.0)), _aot.persistent(scaled(3.0))
+    assert f2._ok and f3._ok
+    np.testing.assert_allclose(f2(v), 2.0 * np.sin(v), rtol=1e-15)
+    np.testing.assert_allclose(f3(v), 3.0 * np.sin(v), rtol=1e-15)  # same code, another captured value
+    assert len(list((tmp_path / "aot").glob("*.bin"))) == 2
+    sentinel = object()  # no canonical form: not persisted, still correct
+    opaque = jax.jit(lambda v: v + (1.0 if sentinel is not None else 0.0))
+    assert not _aot.persistent(opaque)._ok
+    np.testing.assert_allclose(_aot.persistent(opaque)(v), v + 1.0)
+    # a vmap wrapper holds a sentinel axis name: falls through instead of conflating in_axes
+    assert not _aot.persistent(jax.jit(jax.vmap(jnp.sin)))._ok
