@@ -87,7 +87,7 @@ def execute(nb, *, timeout: int = 1800):
     os.environ.pop("HBJAX_NOTEBOOK_OUT", None)
     try:
         NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(HERE)}},
-                       record_timing=False, store_widget_state=False).execute()
+                       record_timing=False).execute()
     finally:
         for k, v in env_keep.items():
             if v is None:
@@ -96,8 +96,14 @@ def execute(nb, *, timeout: int = 1800):
                 os.environ[k] = v
     for cell in nb.cells:
         cell.metadata.pop("execution", None)
+        if "widget" in cell.metadata.get("tags", []):  # a live widget cannot be stored: say how to get it
+            cell.outputs = [nbf.v4.new_output("stream", name="stdout", text=WIDGET_NOTE)]
     nb.metadata.pop("widgets", None)
     return nb
+
+
+WIDGET_NOTE = ("(a slider appears here when the notebook runs in a kernel with ipywidgets: "
+               "pip install 'hbjax[widgets]'; the figure above is the static view)\n")
 
 
 #: what a stored output must not contain (a folder of the machine that ran it)
