@@ -100,7 +100,10 @@ def family(branches, values, name: str, *, dof: int = 0, measure: str = "h1", x:
         if events and b.events and (top or not faded):
             ys = event_measure(b, list(b.events), dof, measure)
             mark_events(ax, [(e.kind, e.omega if x == "omega" else e.param, y) for e, y in zip(b.events, ys)])
-    fig.colorbar(mappable, ax=ax, label=name)
+    cbar = fig.colorbar(mappable, ax=ax, label=name)
+    if len(values) <= 12:  # the members' own values as ticks (a log scale would print 2×10⁻¹)
+        cbar.minorticks_off()
+        cbar.set_ticks(np.unique(values), labels=[f"{v:g}" for v in np.unique(values)])
     default_x = OMEGA_LABEL if x == "omega" else f"{branches[0].param_name} (model units)"
     finish(ax, xlabel or default_x, ylabel or measure_label(measure, dof), title)
     legend(ax, stability=any(b.stable is not None and not np.all(b.stable) for b in branches))
