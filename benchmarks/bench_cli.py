@@ -6,7 +6,8 @@ Commands, each in a fresh process, with a fresh cache folder (``HBJAX_CACHE_DIR`
 * ``frf duffing``: ``hbjax frf duffing --zeta 0.05 --gamma 0.5 --force 0.1 --harmonics 5 --omega-min 0.5
   --omega-max 2 --out DIR --json``;
 * ``frf griffin``: ``hbjax frf griffin --harmonics 5 --omega-min 0.2 --omega-max 2.5 --out DIR --json``;
-* the same two with ``HBJAX_AOT=0`` (JAX's persistent compilation cache only: what the CLI did before);
+* the same two with ``HBJAX_AOT=0`` (JAX's persistent compilation cache only), and ``frf duffing --plot
+  --stability`` with ``HBJAX_AOT=0``: the work the command did before issue 17;
 * ``frf duffing --plot`` (the figure on top) and ``frf duffing --stability`` (Floquet stability on top).
 
 Each CLI command runs once to fill its cache (timed as ``first``), then ``--repeat`` more times; the
@@ -48,6 +49,8 @@ CASES = {
     "frf duffing --stability": (DUFFING + ["--stability"], {}),
     "frf duffing, HBJAX_AOT=0": (DUFFING, {"HBJAX_AOT": "0"}),
     "frf griffin, HBJAX_AOT=0": (GRIFFIN, {"HBJAX_AOT": "0"}),
+    # what `hbjax frf duffing ... --out DIR --json` did before issue 17: figure and stability always, JAX's cache only
+    "frf duffing --plot --stability, HBJAX_AOT=0": (DUFFING + ["--plot", "--stability"], {"HBJAX_AOT": "0"}),
 }
 TARGETS = ("frf duffing", "frf griffin")
 
