@@ -10,21 +10,28 @@ the same key loads and runs it without tracing.
 
 **Contract** of :func:`persistent` (``jitted`` is a :func:`jax.jit` object):
 
-- ``persistent(jitted)(*args, **kwargs)`` returns what ``jitted(*args, **kwargs)`` returns.
+- ``persistent(jitted)(*args, **kwargs)`` returns what ``jitted(*args, **kwargs)`` returns (bit for bit:
+  it is the same XLA program, ``tests/test_aot.py``).
 - The key is a SHA-256 of: the JAX/jaxlib versions, backend platform and device kind, the CPU's
   feature flags, float64 mode and the ``XLA_FLAGS``/``JAX_*`` environment; the hbjax sources (any edit
-  to any ``hbjax/*.py`` invalidates every entry); the wrapped function's module, name and bytecode;
-  the jit options (static and donated arguments); the static arguments by value; and the dynamic
-  arguments' tree structure (static pytree fields by value) with each leaf's shape, dtype and weak type.
+  to any ``hbjax/*.py`` invalidates every entry); the function (module, name, bytecode, defaults and the
+  values its closure holds, so a captured constant counts); the jit options (static and donated
+  arguments); the static arguments by value; and the dynamic arguments' tree structure (static pytree
+  fields by value) with each leaf's shape, dtype and weak type. Module globals a function reads are
+  not in the key (as for ``jax.jit``'s own cache); for hbjax's functions the source hash covers them.
 - A call falls through to ``jitted`` unchanged (correct, just not persisted) whenever the key cannot
-  be formed exactly: inside a trace (tracer leaves), a closure holding a value without a canonical
-  form (e.g. a sentinel ``object()``), donated arguments, static values without a canonical form, a JAX without ``_jit_info``, or a backend other
-  than the CPU (the only one verified to load executables in a fresh process). A missing or
-  unreadable file is recompiled and rewritten. ``HBJAX_AOT=0`` switches the whole mechanism off.
+  be formed exactly: inside a trace (tracer leaves); a static value or a closure value without a
+  canonical form (e.g. a sentinel ``object()``, as a ``jax.vmap`` wrapper holds); donated arguments; a
+  JAX without ``_jit_info``; a backend other than the CPU (the only one verified to load executables in
+  a fresh process). A missing or unreadable file is recompiled and rewritten. ``HBJAX_AOT=0`` switches
+  the whole mechanism off.
+- A miss is compiled by XLA itself, never taken from JAX's persistent cache (:func:`_fresh_compile`:
+  jaxlib 0.10.2 serialises a cache-loaded executable without its kernels).
 
-:func:`persisted` applies :func:`persistent` to the jitted programs of the loaded ``hbjax`` modules
-for the duration of a ``with`` block (the CLI's call sites), so it follows the engine as it changes:
-no program is named here.
+:func:`persisted` applies :func:`persistent` to the module-level jitted programs of the loaded ``hbjax``
+modules for the duration of a ``with`` block (the CLI's call sites), so it follows the engine as it
+changes: no program is named here. It swaps module attributes, so it is meant for a single-threaded
+command; jitted functions created inside functions (closures made per call) are not reached.
 
 Entries are not evicted (like JAX's own cache); delete ``<cache>/aot`` to reclaim the space.
 """
