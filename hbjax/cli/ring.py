@@ -44,7 +44,7 @@ def run(args) -> int:
     if args.n < 2:
         raise ValueError(f"--n: the ring needs at least 2 masses, got {args.n}")
     log = (lambda line: print(line, file=sys.stderr, flush=True)) if args.json else (lambda line: print(line, flush=True))
-    with _aot.persisted(), tm.phase("ring_snaking (seeds, isolas, stability, TI check)"):
+    with _aot.persisted(), tm.phase("ring_snaking (seeds, isolas, TI check)"):
         res = ring_snaking(n=args.n, xi1=args.xi1, harmonics=hs, out=args.out, small=args.small,
                            switch=args.switch, max_switches=args.max_switches, max_points=args.max_points,
                            batch=args.batch, progress=log)
