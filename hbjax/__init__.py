@@ -7,6 +7,13 @@ start-up short.
 """
 
 import importlib
+import os as _os
+
+# One BLAS thread, unless the user chose otherwise: hbjax's linear algebra is many small matrices, which
+# XLA already spreads over its own thread pool (batched LAPACK calls); OpenBLAS threads on top of that
+# oversubscribe the cores (Hill's 124x124 eigenproblems ran 8x slower on a busy 2-core machine). It takes
+# effect because jax loads scipy's OpenBLAS only at its first LAPACK call.
+_os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import _config  # noqa: F401  (enables float64 before anything else touches JAX)
 from . import elements as elements
