@@ -131,3 +131,26 @@ def test_random_realistic_parameters_reach_their_bounds_with_defaults(kind):
         assert sol.converged
         worst = max(worst, abs(float(sol.amplitude(0)) / amp[k] - 1))
     assert worst < 1e-6
+
+
+def _primary_with_cubic_absorber(eps=0.05, zeta1=0.005, zeta2=0.02, k3=0.5, force=0.005):
+    """A lightly damped primary (m = k = 1) with an absorber of mass ε on a tuned linear and a cubic spring."""
+    c2 = 2 * zeta2 * eps
+    return hb.Model(M=np.diag([1.0, eps]), C=np.array([[2 * zeta1 + c2, -c2], [-c2, c2]]),
+                    K=np.array([[1 + eps, -eps], [-eps, eps]]), force=[force, 0.0],
+                    elements=[hb.elements.cubic_spring([1.0, -1.0], k3)])
+
+
+def test_absorber_neimark_sacker_points_and_folds_with_default_steps():
+    """Primary + cubic absorber, H = 7, Ω 0.8 → 1.4: with default steps (about 130 points) the four folds and the
+    two Neimark–Sacker points are located where a branch with 5× more points puts them, to 1e-6."""
+    model = _primary_with_cubic_absorber()
+    b = hb.stability(hb.frf(model, omega=(0.8, 1.4), harmonics=7))
+    ref = hb.stability(hb.frf(model, omega=(0.8, 1.4), harmonics=7, ds_max=0.01))
+    assert b.ok and ref.n_points > 5 * b.n_points
+    kinds = [e.kind for e in b.events]
+    assert kinds == [e.kind for e in ref.events]
+    assert kinds.count("fold") == 4 and kinds.count("neimark_sacker") == 2
+    for e, r in zip(b.events, ref.events):
+        assert e.converged and r.converged
+        assert np.max(np.abs(e.y - r.y)) < 1e-6
