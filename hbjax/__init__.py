@@ -37,6 +37,7 @@ from ._stability import Floquet as Floquet, Hill as Hill, floquet as floquet
 from ._bifurcation import stability as stability, locate_events as locate_events
 from ._bifurcation import switch_branch as switch_branch
 from ._codim2 import fold_curve as fold_curve, FoldCurve as FoldCurve
+from ._monodromy import Monodromy as Monodromy
 from . import io as io
 from . import plot as plot
 
@@ -53,15 +54,15 @@ __all__ = [
     "Newton", "NewtonOptions", "Solution", "solve",
     "Branch", "Event", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker", "AmplitudePeak",
     "PALC", "ContinuationOptions", "continue_branch", "continuation", "frf",
-    "Floquet", "Hill", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
+    "Floquet", "Hill", "Monodromy", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
     "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy",
 ]
 
 _LAZY = {
     "studies": ("hbjax.studies", None),
     "timeint": ("hbjax.timeint", None),
-    "monodromy": ("hbjax.monodromy", "monodromy"),
-    "fd_monodromy": ("hbjax.monodromy", "fd_monodromy"),
+    "monodromy": ("hbjax._monodromy", "monodromy"),
+    "fd_monodromy": ("hbjax._monodromy", "fd_monodromy"),
 }
 
 

@@ -32,7 +32,7 @@ from ._newton import Newton, newton
 from ._palc import PALC
 from ._problem import AbstractProblem
 from ._results import RESULTS, HBError
-from ._stability import Hill, _method, floquet_point, floquet_rows
+from ._stability import Hill, _method, floquet_rows
 
 __all__ = ["stability", "locate_events", "switch_branch", "switch_start", "trace_switches", "SwitchStart",
            "branch_switch_tangent", "FLOQUET_EVENTS"]
@@ -60,13 +60,13 @@ def segment_point(problem: AbstractProblem, y_a, d, sigma, solver: Newton):
     return res.y, res.status == RESULTS.CONVERGED
 
 
-def _locate_on_segment(problem, event: AbstractEvent, y_a, y_b, active, hill: Hill, hill_basis, solver: Newton):
+def _locate_on_segment(problem, event: AbstractEvent, y_a, y_b, active, method, solver: Newton):
     """Illinois root of ``event``'s test function on the step [y_a, y_b]: ``(y, σ, converged, iterations, μ)``."""
     d = y_b - y_a
 
     def raw(sigma):
         y, ok = segment_point(problem, y_a, d, sigma, solver)
-        mu = floquet_point(problem, _after(y, ok), hill, hill_basis).multipliers
+        mu = method.floquet_point(problem, _after(y, ok)).multipliers
         sign, log = event.value(problem, PointInfo(y=y, tangent=d, bp_sign=0.0, bp_log=0.0, multipliers=mu))
         return sign, log, y, ok, mu
 
@@ -86,10 +86,9 @@ def _locate_on_segment(problem, event: AbstractEvent, y_a, y_b, active, hill: Hi
     return y, sigma, bracket & ok, brk.it, mu
 
 
-@partial(jax.jit, static_argnames=("event", "hill", "hill_basis", "solver"))
-def _locate_batch(problem, event, Ya, Yb, active, hill, hill_basis, solver):
-    return jax.vmap(lambda ya, yb, m: _locate_on_segment(problem, event, ya, yb, m, hill, hill_basis, solver))(
-        Ya, Yb, active)
+@partial(jax.jit, static_argnames=("event", "method", "solver"))
+def _locate_batch(problem, event, Ya, Yb, active, method, solver):
+    return jax.vmap(lambda ya, yb, m: _locate_on_segment(problem, event, ya, yb, m, method, solver))(Ya, Yb, active)
 
 
 def _null_vectors(problem: AbstractProblem, y, ref):
@@ -162,7 +161,6 @@ def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None,
     hill = _method(method, harmonics, sorting, tol) if (method or harmonics or sorting or tol is not None) \
         else branch.info.get("floquet_method", Hill())
     problem = branch.problem
-    hill_basis = hill.basis_for(problem.basis, problem.model)
     Y = np.asarray(branch.y)
     mu = np.asarray(branch.multipliers)
 
@@ -202,7 +200,7 @@ def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None,
         active = np.arange(n_pad) < len(idx)
         ys, ss, oks, its, mus = (np.asarray(v) for v in _locate_batch(
             problem, event, jnp.asarray(Y[_pad(idx, n_pad)]), jnp.asarray(Y[_pad(idx, n_pad) + 1]),
-            jnp.asarray(active), hill, hill_basis, solver))
+            jnp.asarray(active), hill, solver))
         for j, i in enumerate(idx):
             info = PointInfo(y=ys[j], tangent=None, bp_sign=None, bp_log=None, multipliers=mus[j])
             keep, extra = event.check(info)
@@ -225,19 +223,21 @@ def _with(e: Event, **data) -> Event:
                  data={**e.data, **data})
 
 
-def stability(branch: Branch, *, method: Hill | None = None, harmonics: int | None = None, sorting: str | None = None,
+def stability(branch: Branch, *, method=None, harmonics: int | None = None, sorting: str | None = None,
               tol: float | None = None, locate: bool = True, newton: Newton = Newton()) -> Branch:
     """Stability along a branch and its stability events, as a new :class:`hbjax.Branch`.
 
-    Fills ``stable`` (bool per point) and ``multipliers`` (n_points, m) by Hill's method (``method``:
-    :class:`hbjax.Hill`, or its fields as keywords); ``info`` gains ``n_unstable``, ``exponents``,
+    Fills ``stable`` (bool per point) and ``multipliers`` (n_points, m) by the Floquet ``method``
+    (default :class:`hbjax.Hill`, whose fields may also be given as keywords; :class:`hbjax.Monodromy`
+    for smooth models, far cheaper at many harmonics); ``info`` gains ``n_unstable``, ``exponents``,
     ``floquet_tol`` and ``floquet_method``. With ``locate`` (default) :func:`locate_events` follows.
     """
     hill = _method(method, harmonics, sorting, tol)
     fl = floquet_rows(branch.problem, branch.y, hill)
     info = dict(branch.info)
     info.update(n_unstable=np.asarray(fl.n_unstable), exponents=np.asarray(fl.exponents), floquet_tol=float(hill.tol),
-                floquet_sorting=hill.sorting, floquet_harmonics=hill.harmonics, floquet_method=hill)
+                floquet_sorting=getattr(hill, "sorting", None), floquet_harmonics=getattr(hill, "harmonics", None),
+                floquet_method=hill)
     out = branch.replace(stable=np.asarray(fl.stable), multipliers=np.asarray(fl.multipliers), info=info)
     return locate_events(out, method=hill, newton=newton) if locate else out
 

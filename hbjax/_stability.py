@@ -59,8 +59,8 @@ response of the periodic force to *periodic* perturbations; the Floquet ansatz `
 not exact for hysteresis (the force depends on the history), so Hill's multipliers are an
 approximation there. Measured on the Griffin damper at ω = 1.2: the dominant multiplier agrees
 with the finite-difference Newmark period map (0.564 vs 0.558) and the classification agrees,
-the second does not (0.094 vs −0.150). Use :func:`hbjax.monodromy.fd_monodromy` with
-:func:`hbjax.monodromy.newmark_period_map` for friction when the values matter.
+the second does not (0.094 vs −0.150). Use :func:`hbjax.fd_monodromy` with
+:func:`hbjax.timeint.newmark.newmark_period_map` for friction when the values matter.
 
 References: G. W. Hill, Acta Math. 8 (1886); A. Lazarus & O. Thomas, *A harmonic-based method
 for computing the stability of periodic solutions of dynamical systems*, C. R. Mécanique 338
@@ -88,7 +88,7 @@ from ._residual import default_n_time, hb_residual, nonlinear_force
 from .fourier import embed
 
 __all__ = ["Floquet", "Hill", "hill_matrices", "hill_eigen", "hill_floquet", "floquet", "floquet_points",
-           "floquet_rows", "branch_floquet", "bucket_size", "SORTINGS"]
+           "floquet_rows", "branch_floquet", "SORTINGS"]
 
 SORTINGS = ("weight", "imag")
 DEFAULT_TOL = 1e-6
@@ -114,6 +114,17 @@ class Hill:
 
     def basis_for(self, basis: HarmonicBasis, model: Model) -> HarmonicBasis:
         return full_basis(basis, model, self.harmonics)
+
+    def check(self, problem) -> None:
+        """Any element with Fourier coefficients will do (approximate for hysteretic ones, see the notes)."""
+
+    def floquet_point(self, problem: AbstractProblem, y) -> "Floquet":
+        """Floquet result of the point ``y = [z, λ]`` of ``problem`` (pure JAX)."""
+        hill_basis = self.basis_for(problem.basis, problem.model)
+        X, omega, model = problem.split(y[:-1], y[-1])
+        Xf = embed(problem.basis, hill_basis, X)
+        return hill_floquet(model, hill_basis, Xf, omega, autonomous=problem.autonomous, sorting=self.sorting,
+                            tol=self.tol)
 
 
 class Floquet(Pytree):
@@ -256,62 +267,61 @@ def _floquet_one(model, X, omega, basis, hill_basis, autonomous, sorting, tol):
     return hill_floquet(model, hill_basis, Xf, omega, autonomous=autonomous, sorting=sorting, tol=tol)
 
 
-def _method(method, harmonics, sorting, tol) -> Hill:
-    """The :class:`Hill` object from ``method`` or the former keyword arguments (not both)."""
+def _method(method, harmonics, sorting, tol):
+    """The Floquet method from ``method`` (:class:`Hill`, :class:`hbjax.Monodromy`, ...) or Hill's former keyword
+    arguments (not both)."""
     if method is None:
         return Hill(harmonics=harmonics, sorting=sorting or "weight", tol=DEFAULT_TOL if tol is None else tol)
-    if not isinstance(method, Hill):
-        raise ValueError(f"method: expected hb.Hill(...), got {method!r}")
+    if not callable(getattr(method, "floquet_point", None)):
+        raise ValueError(f"method: expected a Floquet method such as hb.Hill(...) or hb.Monodromy(...), got {method!r}")
     if any(v is not None for v in (harmonics, sorting, tol)):
-        raise ValueError("method: give either method=hb.Hill(...) or harmonics/sorting/tol, not both")
+        raise ValueError("method: give either method=... or Hill's harmonics/sorting/tol, not both")
     return method
 
 
-def floquet(solution, *, method: Hill | None = None, harmonics: int | None = None, sorting: str | None = None,
+def floquet(solution, *, method=None, harmonics: int | None = None, sorting: str | None = None,
             tol: float | None = None) -> Floquet:
-    """Hill's-method Floquet analysis of one :class:`hbjax.Solution` (forced or autonomous).
+    """Floquet analysis of one :class:`hbjax.Solution` (forced or autonomous).
 
-    ``method``: :class:`Hill` (or its fields ``harmonics``, ``sorting``, ``tol`` as keywords). A Hill basis
-    larger than the solution's refines the exponents (the solution is zero-padded). Returns :class:`Floquet`.
+    ``method``: :class:`Hill` (default; or its fields ``harmonics``, ``sorting``, ``tol`` as keywords: a Hill
+    basis larger than the solution's refines the exponents, the solution is zero-padded) or another Floquet
+    method such as :class:`hbjax.Monodromy`. Returns :class:`Floquet`.
     """
-    hill = _method(method, harmonics, sorting, tol)
+    method = _method(method, harmonics, sorting, tol)
     model, basis = solution.model, solution.basis
-    hb = hill.basis_for(basis, model)
-    return _floquet_one(model, jnp.asarray(solution.X), jnp.asarray(solution.omega, dtype=float), basis, hb,
-                        bool(model.autonomous), hill.sorting, float(hill.tol))
+    if isinstance(method, Hill):
+        hb = method.basis_for(basis, model)
+        return _floquet_one(model, jnp.asarray(solution.X), jnp.asarray(solution.omega, dtype=float), basis, hb,
+                            bool(model.autonomous), method.sorting, float(method.tol))
+    from ._problem import Autonomous, ForcedFRF
+
+    if model.autonomous:
+        problem, y = Autonomous(model, basis), jnp.concatenate([jnp.asarray(solution.X), jnp.stack([solution.omega, 0.0])])
+    else:
+        problem, y = ForcedFRF(model, basis), jnp.append(jnp.asarray(solution.X), solution.omega)
+    method.check(problem)
+    return jax.tree_util.tree_map(lambda v: v[0], floquet_points(problem, y[None], method))
 
 
-def floquet_point(problem: AbstractProblem, y, hill: Hill, hill_basis: HarmonicBasis) -> Floquet:
-    """Floquet result of the point ``y = [z, λ]`` of ``problem`` on the Hill basis (pure JAX)."""
-    X, omega, model = problem.split(y[:-1], y[-1])
-    Xf = embed(problem.basis, hill_basis, X)
-    return hill_floquet(model, hill_basis, Xf, omega, autonomous=problem.autonomous, sorting=hill.sorting,
-                        tol=hill.tol)
+@partial(jax.jit, static_argnames=("method",))
+def floquet_points(problem: AbstractProblem, Y, method) -> Floquet:
+    """``method.floquet_point`` at every row of ``Y`` (one vmapped, compiled pass)."""
+    return jax.vmap(lambda y: method.floquet_point(problem, y))(Y)
 
 
-@partial(jax.jit, static_argnames=("hill", "hill_basis"))
-def floquet_points(problem: AbstractProblem, Y, hill: Hill, hill_basis: HarmonicBasis) -> Floquet:
-    """:func:`floquet_point` at every row of ``Y`` (one vmapped, compiled pass)."""
-    return jax.vmap(lambda y: floquet_point(problem, y, hill, hill_basis))(Y)
+BLOCK = 32  # rows per compiled Floquet pass: every branch length reuses one executable
 
 
-def bucket_size(n: int) -> int:
-    """Rows a batch of ``n`` is padded to: the next power of two (at least 8).
-
-    Compiled batched passes are keyed on their shapes; powers of two let branches of any length
-    share a handful of executables (about 8 for a whole isola catalogue), at most doubling the work.
-    """
-    return max(8, 1 << max(0, n - 1).bit_length())
-
-
-def floquet_rows(problem: AbstractProblem, Y, hill: Hill = Hill()) -> Floquet:
-    """Floquet results (NumPy) for the rows ``Y`` (n, nz+1) of ``problem``: one vmapped pass, padded
-    to :func:`bucket_size` rows so that a new row count rarely recompiles."""
+def floquet_rows(problem: AbstractProblem, Y, method=None) -> Floquet:
+    """Floquet results (NumPy) for the rows ``Y`` (n, nz+1) of ``problem`` with ``method`` (default
+    :class:`Hill`), in blocks of :data:`BLOCK` rows (the last one padded), each one vmapped compiled call."""
+    method = method or Hill()
+    method.check(problem)
     Y = np.asarray(Y)
     n = len(Y)
-    Yp = np.concatenate([Y, np.repeat(Y[-1:], bucket_size(n) - n, axis=0)])
-    out = floquet_points(problem, jnp.asarray(Yp), hill, hill.basis_for(problem.basis, problem.model))
-    return jax.tree_util.tree_map(lambda v: np.asarray(v)[:n], out)
+    Yp = np.concatenate([Y, np.repeat(Y[-1:], -n % BLOCK, axis=0)])
+    parts = [floquet_points(problem, jnp.asarray(Yp[i:i + BLOCK]), method) for i in range(0, len(Yp), BLOCK)]
+    return jax.tree_util.tree_map(lambda *v: np.concatenate([np.asarray(a) for a in v])[:n], *parts)
 
 
 def branch_floquet(branch, *, method: Hill | None = None, harmonics: int | None = None, sorting: str | None = None,

@@ -15,7 +15,7 @@ from hbjax.elements.base import RelativeElement, direction
 from hbjax.timeint import smooth
 
 from hbjax import _stability as st
-mono = importlib.import_module("hbjax.monodromy")
+from hbjax import _monodromy as mono
 
 
 # -- period doubling: the first instability tongue of the Mathieu equation ------------------------

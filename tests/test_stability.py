@@ -8,7 +8,7 @@ import pytest
 import hbjax as hb
 
 from hbjax import _stability as st
-mono = importlib.import_module("hbjax.monodromy")
+from hbjax import _monodromy as mono
 
 ZETA, GAMMA, FORCE = 0.05, 0.5, 0.1
 
@@ -173,7 +173,7 @@ def test_griffin_damper_hill_classification_agrees_with_newmark_fd_monodromy():
     res = nm.newmark_steady(model, w, steps_per_period=1024)
     assert bool(res.steady)
     u0 = np.concatenate([np.asarray(res.x[-1]), np.asarray(res.v[-1]), np.asarray(res.y[-1])])
-    fd = mono.fd_monodromy(mono.newmark_period_map(model, w, steps_per_period=1024), u0, eps=1e-6)
+    fd = mono.fd_monodromy(nm.newmark_period_map(model, w, steps_per_period=1024), u0, eps=1e-6)
     assert float(fd.defect) < 1e-3  # the Newmark steady state is periodic
     mu_fd = np.asarray(fd.multipliers)
     assert bool(f.stable) and np.all(np.abs(mu_fd) < 1)  # same classification: stable
@@ -194,3 +194,17 @@ def test_plots_stable_solid_unstable_dashed(duffing_branch, tmp_path):
     ax = hb.plot.multipliers(duffing_branch)
     ax.figure.savefig(tmp_path / "mu.png")
     assert (tmp_path / "mu.png").stat().st_size > 1000
+
+
+def test_orbit_monodromy_method_equals_the_time_domain_monodromy_and_hill(duffing_branch):
+    """hb.Monodromy (the variational equation along the HB orbit, Magnus steps): its multipliers equal those of
+    the nonlinear equations integrated in time from the HB state (diffrax, 1e-7) and Hill's (H = 9, 1e-6),
+    and it classifies every point of the Duffing branch as Hill does."""
+    b = duffing_branch
+    m = hb.stability(b, method=hb.Monodromy(), locate=False)
+    assert np.array_equal(m.stable, b.stable)
+    for i in (3, len(b) // 2, len(b) - 3):
+        ref = np.sort_complex(np.asarray(mono.monodromy(_solution(b, i), method="dopri8").multipliers))
+        got = np.sort_complex(np.asarray(m.multipliers[i]))
+        assert np.max(np.abs(got - ref)) < 1e-7
+        assert np.max(np.abs(got - np.sort_complex(np.asarray(b.multipliers[i])))) < 1e-6

@@ -791,7 +791,7 @@ def hb_stable_states_by_ti(model, cat, value: float, *, t_settle: float = 2000.0
     masses (their multipliers sit within ~0.03 of 1), so some one-harmonic "stable" states fail this
     check; harmonics (1, 3) classify them as the monodromy does.
     """
-    from ..monodromy import initial_state
+    from .._monodromy import initial_state
     from ..timeint import smooth
 
     basis = cat.basis

@@ -36,7 +36,7 @@ from .._pytree import Pytree
 from ..elements.jenkins import Jenkins
 from ..model import Model
 
-__all__ = ["newmark_steady", "newmark_transient", "NewmarkResult", "NewmarkHistory"]
+__all__ = ["newmark_steady", "newmark_transient", "newmark_period_map", "NewmarkResult", "NewmarkHistory"]
 
 
 def _dampers(model: Model):
@@ -206,3 +206,39 @@ def newmark_transient(model: Model, omega, *, n_periods: int = 60, steps_per_per
     ts = dt * jnp.arange(1, n_periods * steps_per_period + 1)
     _, (x, v, y, T, S, inc) = jax.lax.scan(step, _initial(model, m), ts)
     return NewmarkHistory(t=ts, x=x, v=v, y=y, T=T, S=S, inconsistent=inc)
+
+
+def newmark_period_map(model: Model, omega, *, steps_per_period: int = 1024, n_state_iter: int = 4):
+    """Period map ``P(u0)`` of the Newmark stick/slip integrator (:mod:`hbjax.timeint.newmark`).
+
+    State ``u = [x, v, y]`` (n DOFs, n DOFs, m slider positions) at ``t ≡ 0 (mod T)``. The start
+    of each map evaluation is made consistent: a damper whose trial force ``k_d(w·x − y)`` stays
+    within the slip force sticks at ``y``; otherwise it slips (``T = ±S``) and its slider is
+    re-placed at ``u ∓ S/k_d``. The acceleration follows from the equations of motion. Returns a
+    jitted function ``P`` for :func:`hbjax.fd_monodromy`. Note: stick/slip transitions fall on time
+    steps, so the derivative of P misses the transition-time sensitivity at O(Δt): the multipliers
+    carry an O(1/steps_per_period) error.
+    """
+    omega = jnp.asarray(omega, dtype=float)
+    N = int(steps_per_period)
+    dt = 2 * jnp.pi / omega / N
+    step, m = _stepper(model, omega, dt, int(n_state_iter))
+    W, kd, S0, A, B, Cp = _dampers(model)
+    n = model.n_dof
+
+    @jax.jit
+    def P(u0):
+        x, v, y = u0[:n], u0[n:2 * n], u0[2 * n:]
+        S = S0 * (1.0 + jnp.sum(A, -1)) + Cp @ x          # slip force at θ = 0 (cos terms = 1, sin = 0)
+        T_trial = kd * (W @ x - y)
+        slip = jnp.abs(T_trial) > S
+        mode = jnp.where(slip, jnp.sign(T_trial), 0).astype(jnp.int32)
+        T = jnp.where(slip, jnp.sign(T_trial) * S, T_trial)
+        y = jnp.where(slip, W @ x - T / kd, y)
+        a = jnp.linalg.solve(model.M, model.force - model.C @ v - model.K @ x - W.T @ T)
+        state = (x, v, a, mode, y, y)
+        ts = dt * jnp.arange(1, N + 1)
+        (x1, v1, _, _, _, y1), _ = jax.lax.scan(step, state, ts)
+        return jnp.concatenate([x1, v1, y1])
+
+    return P

@@ -86,14 +86,17 @@ def vector_field(model: Model, omega=1.0):
     return f
 
 
-def _solve(model, y0, t0, t1, saveat, omega, rtol, atol, solver, max_steps, adjoint=None):
+def _solve(model, y0, t0, t1, saveat, omega, rtol, atol, solver, max_steps, adjoint=None, n_steps=None):
+    """diffrax solve: adaptive (PID controller, ``rtol``/``atol``) or ``n_steps`` equal steps."""
     term = diffrax.ODETerm(vector_field(model, omega))
     kw = {} if adjoint is None else {"adjoint": adjoint}
-    return diffrax.diffeqsolve(
-        term, _SOLVERS[solver](), t0, t1, None, y0, saveat=saveat,
-        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, dtmin=None),
-        max_steps=max_steps, throw=False, **kw,
-    )
+    if n_steps is None:
+        control, dt0 = diffrax.PIDController(rtol=rtol, atol=atol, dtmin=None), None
+    else:
+        control, dt0 = diffrax.ConstantStepSize(), (t1 - t0) / n_steps
+        max_steps = max(max_steps, int(n_steps) + 1)
+    return diffrax.diffeqsolve(term, _SOLVERS[solver](), t0, t1, dt0, y0, saveat=saveat, stepsize_controller=control,
+                               max_steps=max_steps, throw=False, **kw)
 
 
 class Trajectory(Pytree):
@@ -147,49 +150,52 @@ def integrate(model: Model, x0, v0=None, t_span=(0.0, 100.0), *, ts=None, n_samp
     return Trajectory(t=ts, x=ys[..., :n], v=ys[..., n:], ok=ok)
 
 
-@partial(jax.jit, static_argnames=("solver", "max_steps"))
-def _flow_batch(model, Y0, t0, t1, omega, rtol, atol, solver, max_steps):
+@partial(jax.jit, static_argnames=("solver", "max_steps", "n_steps"))
+def _flow_batch(model, Y0, t0, t1, omega, rtol, atol, solver, max_steps, n_steps=None):
     def one(y0):
-        sol = _solve(model, y0, t0, t1, diffrax.SaveAt(t1=True), omega, rtol, atol, solver, max_steps)
+        sol = _solve(model, y0, t0, t1, diffrax.SaveAt(t1=True), omega, rtol, atol, solver, max_steps,
+                     n_steps=n_steps)
         return sol.ys[-1], sol.result == diffrax.RESULTS.successful
 
     return jax.vmap(one)(Y0)
 
 
 def flow(model: Model, x0, v0=None, t_span=(0.0, 1.0), *, omega=1.0, rtol=1e-10, atol=1e-12,
-         solver: str = "dopri8", max_steps: int = 1_000_000):
-    """End states ``(batch, 2n)`` = [x, v] at ``t_span[1]``, and ``ok`` (batch,)."""
+         solver: str = "dopri8", max_steps: int = 1_000_000, n_steps: int | None = None):
+    """End states ``(batch, 2n)`` = [x, v] at ``t_span[1]``, and ``ok`` (batch,); ``n_steps``: equal steps
+    instead of the adaptive ones."""
     _check_smooth(model)
     _check_tol(rtol, atol, solver)
     t0, t1 = _validate.interval("t_span", t_span)
     return _flow_batch(model, _states(model, x0, v0), t0, t1, jnp.asarray(omega, dtype=float), rtol, atol,
-                       solver, int(max_steps))
+                       solver, int(max_steps), None if n_steps is None else int(n_steps))
 
 
-@partial(jax.jit, static_argnames=("solver", "max_steps"))
-def _monodromy_batch(model, Y0, t0, t1, omega, rtol, atol, solver, max_steps):
+@partial(jax.jit, static_argnames=("solver", "max_steps", "n_steps"))
+def _monodromy_batch(model, Y0, t0, t1, omega, rtol, atol, solver, max_steps, n_steps=None):
     def end(y0):
         sol = _solve(model, y0, t0, t1, diffrax.SaveAt(t1=True), omega, rtol, atol, solver, max_steps,
-                     adjoint=diffrax.ForwardMode())
+                     adjoint=diffrax.ForwardMode(), n_steps=n_steps)
         return sol.ys[-1]
 
     return jax.vmap(jax.jacfwd(end))(Y0)
 
 
 def monodromy(model: Model, x0, v0=None, period=2 * np.pi, *, t0=0.0, omega=1.0, rtol=1e-11, atol=1e-13,
-              solver: str = "dopri8", max_steps: int = 1_000_000):
+              solver: str = "dopri8", max_steps: int = 1_000_000, n_steps: int | None = None):
     """Jacobian ``∂y(t0 + period)/∂y(t0)`` (batch, 2n, 2n) of the flow, y = [x, v].
 
     At a point of a periodic orbit and ``period`` = its period this is the monodromy matrix: its
     eigenvalues are the Floquet multipliers (one of them 1 for an autonomous orbit). Computed by
-    ``jax.jacfwd`` through diffrax (``ForwardMode`` adjoint), i.e. the variational equations.
+    ``jax.jacfwd`` through diffrax (``ForwardMode`` adjoint), i.e. the variational equations;
+    ``n_steps``: equal steps instead of the adaptive ones.
     """
     _check_smooth(model)
     _check_tol(rtol, atol, solver)
     _validate.positive("period", period)
     return _monodromy_batch(model, _states(model, x0, v0), jnp.asarray(t0, dtype=float),
                             jnp.asarray(t0 + period, dtype=float), jnp.asarray(omega, dtype=float), rtol, atol,
-                            solver, int(max_steps))
+                            solver, int(max_steps), None if n_steps is None else int(n_steps))
 
 
 # -- steady states -------------------------------------------------------------------------------
