@@ -37,6 +37,7 @@ import numpy as np
 
 from ._pytree import Pytree
 from ._stability import Floquet
+from .elements.base import RelativeElement
 from .model import Model
 
 __all__ = ["Monodromy", "MonodromyResult", "monodromy", "fd_monodromy", "multipliers_of", "initial_state",
@@ -78,25 +79,60 @@ def initial_state(basis, X, omega):
     return jnp.concatenate([e0 @ Xm, omega * (e0 @ (D @ Xm))])
 
 
-def _system_matrix(model: Model, x, v, theta):
-    """A(t) at one state (x, v) and angle θ = ωt."""
+def _element_jacobians(e, x, v, theta):
+    """(∂f/∂x, ∂f/∂v) (m, n, n) of one element at m samples: for a force ``f(u, u̇, θ)·w`` along ``u = w·x`` the
+    outer products ``f_u w wᵀ``, ``f_u̇ w wᵀ`` from scalar derivatives; otherwise forward mode per sample."""
+    w = getattr(e, "w", None)
+    if isinstance(e, RelativeElement) and w is not None and jnp.ndim(w) == 1:
+        def f(u, ud, th):
+            return e.scalar_force(u[None], ud[None], th[None])[0]
+
+        fu, fv = jax.vmap(jax.grad(f, argnums=(0, 1)))(x @ w, v @ w, theta)
+        ww = jnp.outer(w, w)
+        return fu[:, None, None] * ww, fv[:, None, None] * ww
+
+    def force(x, v, th):
+        return e.time_force(x[None], v[None], jnp.atleast_1d(th))[0]
+
+    return jax.vmap(jax.jacfwd(force, argnums=(0, 1)))(x, v, theta)
+
+
+def _system_matrices(model: Model, x, v, theta):
+    """A(t) (m, 2n, 2n) at the states (x, v) (m, n) and angles θ = ωt (m,)."""
     n = model.n_dof
-
-    def force(x, v):
-        f = model.K @ x + model.C @ v
-        for e in model.elements:
-            f = f + e.time_force(x[None], v[None], jnp.atleast_1d(theta))[0]
-        return f
-
-    Kt, Ct = jax.jacfwd(force, argnums=(0, 1))(x, v)
+    Kt = jnp.broadcast_to(model.K, (x.shape[0], n, n))
+    Ct = jnp.broadcast_to(model.C, (x.shape[0], n, n))
+    for e in model.elements:
+        dK, dC = _element_jacobians(e, x, v, theta)
+        Kt, Ct = Kt + dK, Ct + dC
     Minv = jnp.linalg.inv(model.M)
-    return jnp.block([[jnp.zeros((n, n)), jnp.eye(n)], [-Minv @ Kt, -Minv @ Ct]])
+    lower = -jnp.concatenate([jnp.einsum("ij,kjl->kil", Minv, Kt), jnp.einsum("ij,kjl->kil", Minv, Ct)], axis=-1)
+    upper = jnp.broadcast_to(jnp.concatenate([jnp.zeros((n, n)), jnp.eye(n)], axis=-1), lower.shape)
+    return jnp.concatenate([upper, lower], axis=-2)
+
+
+def _mm(A, B):
+    """Batched product of small matrices as one elementwise fusion (faster than dot_general at 2n ≤ 8 or so)."""
+    return jnp.sum(A[..., :, :, None] * B[..., None, :, :], axis=-2)
+
+
+def _expm_batch(Om):
+    """exp of a batch of small matrices (k, m, m): degree-10 Taylor series (Horner) after scaling all by one power
+    of two so that every 1-norm is at most 1/4 (truncation error below 1e-14 relative), then squared back."""
+    norm = jnp.max(jnp.sum(jnp.abs(Om), axis=-2))
+    s = jnp.maximum(0, jnp.ceil(jnp.log2(jnp.maximum(norm, 1e-300) / 0.25))).astype(int)
+    Om = Om / (2.0 ** s)
+    eye = jnp.broadcast_to(jnp.eye(Om.shape[-1]), Om.shape)
+    E = eye
+    for j in range(10, 0, -1):
+        E = eye + _mm(Om, E) / j
+    return jax.lax.fori_loop(0, s, lambda _, P: _mm(P, P), E)
 
 
 def _product(mats):
     """``mats[N-1] @ ... @ mats[0]`` by a log-depth pairwise product (N a power of two)."""
     while mats.shape[0] > 1:
-        mats = jnp.einsum("kij,kjl->kil", mats[1::2], mats[0::2])
+        mats = _mm(mats[1::2], mats[0::2])
     return mats[0]
 
 
@@ -111,19 +147,19 @@ def orbit_monodromy(model: Model, basis, X, omega, n_steps: int):
     x = E @ Xm
     v = omega * (E @ (jnp.asarray(basis.D) @ Xm))
     m = 2 * model.n_dof
-    A = jax.vmap(lambda xi, vi, th: _system_matrix(model, xi, vi, th))(x, v, theta).reshape(n_steps, 2, m, m)
+    A = _system_matrices(model, x, v, theta).reshape(n_steps, 2, m, m)
     A1, A2 = A[:, 0], A[:, 1]
-    comm = jnp.einsum("kij,kjl->kil", A2, A1) - jnp.einsum("kij,kjl->kil", A1, A2)
+    comm = _mm(A2, A1) - _mm(A1, A2)
     Omega = 0.5 * h * (A1 + A2) + (np.sqrt(3.0) / 12.0) * h * h * comm
-    return _product(jax.vmap(jax.scipy.linalg.expm)(Omega))
+    return _product(_expm_batch(Omega))
 
 
 @dataclass(frozen=True)
 class Monodromy:
     """Floquet method: multipliers from the monodromy matrix of the HB orbit (module notes).
 
-    ``steps_per_period``: Magnus steps (rounded up to a power of two; None: ``32·(p−1)·H_max`` for
-    polynomial forces of degree p, ``64·H_max`` otherwise, at least 256); ``tol``: the margin of the
+    ``steps_per_period``: Magnus steps (rounded up to a power of two; None: ``8·(p−1)·H_max`` for
+    polynomial forces of degree p, ``16·H_max`` otherwise, at least 128); ``tol``: the margin of the
     stability test ``|μ| > 1 + tol``. Smooth elements only."""
 
     steps_per_period: int | None = None
@@ -141,8 +177,8 @@ class Monodromy:
             n = self.steps_per_period
         else:
             degree = model.degree
-            n = 32 * max(degree - 1, 1) * basis.h_max if degree is not None else 64 * basis.h_max
-        return int(max(256 if self.steps_per_period is None else 2, 1 << (int(n) - 1).bit_length()))
+            n = 8 * max(degree - 1, 1) * basis.h_max if degree is not None else 16 * basis.h_max
+        return int(max(128 if self.steps_per_period is None else 2, 1 << (int(n) - 1).bit_length()))
 
     def check(self, problem) -> None:
         _check_smooth(problem.model)
