@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax.studies.optimise import den_hartog, nishihara_asami, receptance_peaks, tuned_mass_damper
+from hbjax.models.tmd import den_hartog, nishihara_asami, receptance_peaks, tuned_mass_damper
 
 
 def test_tmd_minimax_equals_nishihara_asami_closed_form():

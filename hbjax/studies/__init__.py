@@ -6,4 +6,4 @@ from . import qstc as qstc
 from .coulomb import coulomb_steady_state as coulomb_steady_state, stops_map as stops_map
 from .isolas import trace_isolas as trace_isolas, Catalogue as Catalogue
 from . import griffin as griffin
-from .optimise import optimise as optimise, OptimiseResult as OptimiseResult, tuned_mass_damper as tuned_mass_damper
+from .optimise import optimise as optimise, OptimiseResult as OptimiseResult
