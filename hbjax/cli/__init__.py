@@ -15,10 +15,17 @@ SUBCOMMANDS = ("frf", "demo", "coulomb", "ring", "optimise")
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hbjax", description="Harmonic balance and continuation in JAX")
+    parser.add_argument("--version", action="version", version=f"hbjax {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
     for name in SUBCOMMANDS:
         importlib.import_module(f"hbjax.cli.{name}").register(sub)
     return parser
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
 
 
 def main(argv=None) -> int:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import os
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,7 +25,8 @@ import numpy as np
 from ..continuation import ContinuationOptions, run, step_settings
 from ..models.griffin import griffin
 from ..residual import Problem
-from ..solve import solve
+from ..solve import NewtonStatus, solve
+from .peak import local_maxima, peak
 
 __all__ = ["frf_family", "peak_of", "peak_curve", "fig83_family", "FamilyResult", "THESIS_FIG83_BETAS"]
 
@@ -52,21 +54,29 @@ def frf_family(models, omega=(0.2, 2.5), harmonics=5, *, max_points=400, ds_max=
 
 
 def peak_of(branch, measure="h1", dof=0):
-    """(ω, amplitude) of the highest point of a branch, refined by a parabola through the 3 best points
-    (in the branch's point index, which is fine for a smooth peak sampled by small steps)."""
+    """(ω, amplitude) of the highest peak of a branch, exact: :func:`hbjax.studies.peak` seeded at the
+    branch's local maxima (Newton on the extended system ``R = 0, dA/ds = 0``, no continuation).
+
+    ``measure``: ``"h1"`` (first-harmonic amplitude) or ``"max"`` (max_t |v|). The highest branch point is
+    returned instead where the largest value lies at an end of the branch (no interior maximum: that end
+    is the maximum over the traced range), and, with a warning, where the extended-system Newton does not
+    converge (a residual that is not smooth in X, e.g. the AFT friction element).
+    """
     amp = np.asarray(branch.harmonic_amplitude(dof, 1) if measure == "h1" else branch.amplitude(dof))
-    om = np.asarray(branch.omega)
     k = int(np.argmax(amp))
-    if 0 < k < len(amp) - 1:
-        y0, y1, y2 = amp[k - 1], amp[k], amp[k + 1]
-        den = y0 - 2 * y1 + y2
-        if den < 0:
-            t = 0.5 * (y0 - y2) / den
-            if abs(t) < 1:
-                a = y1 - 0.25 * (y0 - y2) * t
-                w = om[k] + t * (0.5 * (om[k + 1] - om[k - 1])) if t else om[k]
-                return float(w), float(a)
-    return float(om[k]), float(amp[k])
+    if local_maxima(amp).size == 0:
+        return float(branch.omega[k]), float(amp[k])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        pk = peak(branch.problem.model, omega=(float(np.min(branch.omega)), float(np.max(branch.omega))),
+                  harmonics=branch.basis.harmonics, n_time=branch.basis.n_time, dof=dof, measure=measure,
+                  branch=branch, locate=False)
+    if not bool(pk.converged):
+        warnings.warn(f"peak_of: the exact peak did not converge ({NewtonStatus(int(pk.status)).message}); "
+                      f"returning the highest branch point, omega = {branch.omega[k]:.6g}", RuntimeWarning,
+                      stacklevel=2)
+        return float(branch.omega[k]), float(amp[k])
+    return float(pk.omega), float(pk.amplitude)
 
 
 @dataclass
