@@ -1,0 +1,128 @@
+"""MkDocs hook: pages generated from the package at build time, so they cannot drift from the code.
+
+- ``api/*.md``: one page per public namespace, one ``::: identifier`` (mkdocstrings) per public name;
+  the names come from the modules themselves (``__all__``, or the ``import X as X`` re-exports of
+  ``hbjax/__init__.py`` plus its lazy names).
+- ``cli.md``: the ``--help`` of every ``hbjax`` subcommand, from :func:`hbjax.cli.build_parser`.
+- ``gallery.md``: every figure in ``docs/gallery/`` with its caption from ``docs/gallery/captions.json``.
+- ``notebooks/*``: the study notebooks from ``notebooks/`` (rendered by mkdocs-jupyter from their stored
+  outputs, never executed by the build).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import inspect
+import json
+import re
+import types
+from pathlib import Path
+
+from mkdocs.plugins import event_priority
+from mkdocs.structure.files import File
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: (page, module, title) of the API reference, in navigation order
+NAMESPACES = (
+    ("api/hbjax.md", "hbjax", "hbjax (top level)"),
+    ("api/studies.md", "hbjax.studies", "hb.studies"),
+    ("api/elements.md", "hbjax.elements", "hb.elements"),
+    ("api/models.md", "hbjax.models", "hb.models"),
+    ("api/timeint.md", "hbjax.timeint", "hb.timeint"),
+    ("api/io.md", "hbjax.io", "hb.io"),
+    ("api/plot.md", "hbjax.plot", "hb.plot"),
+)
+
+
+def public_names(module_name: str) -> list[str]:
+    """The public names of a namespace: ``__all__`` if it has one; for a package its explicit re-exports
+    (``from .x import y as y``, PEP 484) and lazily imported names; for a module what it defines."""
+    mod = importlib.import_module(module_name)
+    if hasattr(mod, "__all__"):
+        return list(mod.__all__)
+    if Path(mod.__file__).name == "__init__.py":
+        names = set(re.findall(r"\bas (\w+)", Path(mod.__file__).read_text())) | set(getattr(mod, "_LAZY", {}))
+    else:
+        names = {k for k, v in vars(mod).items() if not k.startswith("_") and getattr(v, "__module__", "") == module_name}
+    return sorted(names, key=str.lower)
+
+
+def identifier(module_name: str, name: str) -> str:
+    """The mkdocstrings identifier of ``module.name``: where the object is defined."""
+    obj = getattr(importlib.import_module(module_name), name)
+    if isinstance(obj, types.ModuleType):
+        return obj.__name__
+    if inspect.isclass(obj) or inspect.isfunction(obj):
+        return f"{obj.__module__}.{obj.__qualname__}"
+    return f"{module_name}.{name}"
+
+
+def api_page(module_name: str, title: str) -> str:
+    lines = [f"# {title}", "", f"Every public name of `{module_name}`, generated from the package at build time.", ""]
+    lines += [f"- [`{n}`](#{identifier(module_name, n)})" for n in public_names(module_name)] + [""]
+    own_pages = {module: page for page, module, _ in NAMESPACES}
+    for n in public_names(module_name):
+        ident = identifier(module_name, n)
+        if ident in own_pages and ident != module_name:  # a namespace with a page of its own: link it
+            target = Path(own_pages[ident]).relative_to("api").as_posix()
+            lines += [f'## {n} {{ #{ident} }}', "", f"The namespace `{ident}`: see [its page]({target}).", ""]
+            continue
+        obj = getattr(importlib.import_module(module_name), n)
+        options = ["    options:", "      heading_level: 2", "      show_root_heading: true",
+                   "      show_root_full_path: false"]
+        if isinstance(obj, types.ModuleType):
+            options += ["      show_submodules: false", "      members_order: source"]
+        if ident.split(".")[-1] != n:
+            options += [f'      heading: "{n}"']
+        lines += [f"::: {ident}", *options, ""]
+    return "\n".join(lines)
+
+
+def _subparsers(parser: argparse.ArgumentParser):
+    for action in parser._actions:  # argparse has no public accessor for its subparsers
+        if isinstance(action, argparse._SubParsersAction):
+            yield from action.choices.items()
+
+
+def cli_page() -> str:
+    from hbjax.cli import build_parser
+
+    lines = ["# Command line", "", "The `hbjax` command; this page is the `--help` of every subcommand, generated",
+             "from the parser at build time.", ""]
+
+    def walk(parser, prog):
+        lines.extend([f"## `{prog}`", "", "```text", parser.format_help().rstrip(), "```", ""])
+        for name, sub in _subparsers(parser):
+            walk(sub, f"{prog} {name}")
+
+    parser = build_parser()
+    parser.prog = "hbjax"
+    walk(parser, "hbjax")
+    return "\n".join(lines)
+
+
+def gallery_page() -> str:
+    captions = json.loads((ROOT / "docs" / "gallery" / "captions.json").read_text())
+    lines = ["# Figure gallery", "", "Figures made by `python docs/make_gallery.py` (small settings, a few minutes);",
+             "the study notebooks draw the full-resolution versions of the thesis figures.", ""]
+    for png in sorted((ROOT / "docs" / "gallery").glob("*.png")):
+        entry = captions[png.name]
+        lines += [f"## {entry['title']}", "", f"![{entry['title']}](gallery/{png.name})", "", entry["caption"], ""]
+    missing = set(captions) - {p.name for p in (ROOT / "docs" / "gallery").glob("*.png")}
+    if missing:
+        raise ValueError(f"docs/gallery/captions.json names missing figures: {sorted(missing)}")
+    return "\n".join(lines)
+
+
+@event_priority(100)  # before mkdocs-jupyter's on_files, so that it converts the notebooks added here
+def on_files(files, config):
+    for page, module, title in NAMESPACES:
+        files.append(File.generated(config, page, content=api_page(module, title)))
+    files.append(File.generated(config, "cli.md", content=cli_page()))
+    files.append(File.generated(config, "gallery.md", content=gallery_page()))
+    for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        files.append(File(f"notebooks/{nb.name}", src_dir=str(ROOT), dest_dir=config["site_dir"],
+                          use_directory_urls=config["use_directory_urls"]))
+    return files

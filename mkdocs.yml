@@ -1,0 +1,106 @@
+site_name: hbjax
+site_description: Differentiable harmonic balance, continuation and friction dampers in JAX
+repo_name: hbjax
+docs_dir: docs
+site_dir: site
+strict: true
+exclude_docs: |
+  design.md
+  hooks.py
+  griffe_rst.py
+  make_gallery.py
+  gallery/captions.json
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.highlight
+  palette:
+    - scheme: default
+      primary: indigo
+
+hooks:
+  - docs/hooks.py
+
+plugins:
+  - search
+  - mkdocs-jupyter:
+      execute: false
+      include: ["*.ipynb"]
+      include_source: true
+      ignore_h1_titles: true
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: null
+            extensions:
+              - docs/griffe_rst.py:RstToMarkdown
+            show_source: false
+            show_signature_annotations: true
+            separate_signature: true
+            signature_crossrefs: false
+            members_order: source
+            filters: ["!^_"]
+            show_if_no_docstring: true
+            merge_init_into_class: true
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - md_in_html
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.arithmatex:
+      generic: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.details
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+
+extra_javascript:
+  - javascripts/mathjax.js
+  - https://unpkg.com/mathjax@3/es5/tex-mml-chtml.js
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Concepts:
+      - Harmonic balance: concepts/harmonic-balance.md
+      - The coefficient layout: concepts/layout.md
+      - Continuation: concepts/continuation.md
+      - Stability: concepts/stability.md
+      - Events: concepts/events.md
+      - Implicit gradients: concepts/implicit-gradients.md
+  - Studies:
+      - "Ch. 7: the Coulomb oscillator": studies/coulomb.md
+      - "Ch. 8: the Griffin damper": studies/griffin.md
+      - "Ch. 9: the self-excited ring": studies/ring.md
+      - Damper design: studies/damper-design.md
+      - Nonlinear modes: studies/nonlinear-modes.md
+      - Sweeps: studies/sweeps.md
+  - Notebooks:
+      - Coulomb oscillator: notebooks/coulomb_oscillator.ipynb
+      - Griffin damper: notebooks/griffin_damper.ipynb
+      - Damper optimisation: notebooks/damper_optimisation.ipynb
+      - Ring snaking: notebooks/ring_snaking.ipynb
+  - Figure gallery: gallery.md
+  - API reference:
+      - hbjax: api/hbjax.md
+      - hb.studies: api/studies.md
+      - hb.elements: api/elements.md
+      - hb.models: api/models.md
+      - hb.timeint: api/timeint.md
+      - hb.io: api/io.md
+      - hb.plot: api/plot.md
+  - Command line: cli.md
+  - Benchmarks: benchmarks.md
+  - Changelog: changelog.md
