@@ -41,6 +41,7 @@ def test_collector_finds_the_blocks():
     assert counts["README.md"] >= 5 and sum(counts.values()) >= 15, counts
 
 
+@pytest.mark.timeout(2400)  # the README runs two optimisations and two friction FRF families
 @pytest.mark.parametrize("path", FILES, ids=[f"{p.relative_to(ROOT).as_posix()} ({len(blocks(p))} blocks)"
                                              for p in FILES])
 def test_code_blocks_run(path, tmp_path, monkeypatch):

@@ -22,6 +22,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
+from ..branch import Branch
 from ..continuation import ContinuationOptions, run, step_settings
 from ..models.griffin import griffin
 from ..residual import Problem
@@ -53,7 +54,7 @@ def frf_family(models, omega=(0.2, 2.5), harmonics=5, *, max_points=400, ds_max=
     return run(problems, z0s, [a] * len(models), [1.0] * len(models), steps, opts, warn=warn)[:n_real]
 
 
-def peak_of(branch, measure="h1", dof=0):
+def peak_of(branch: Branch, measure: str = "h1", dof: int = 0) -> tuple[float, float]:
     """(ω, amplitude) of the highest peak of a branch, exact: :func:`hbjax.studies.peak` seeded at the
     branch's local maxima (Newton on the extended system ``R = 0, dA/ds = 0``, no continuation).
 

@@ -25,10 +25,15 @@ exactly: :func:`optimistix.root_find` (Newton) on the KKT conditions of the epig
 ``Σ λ_i = 1``). With one peak the polish is Newton on ``∇v = 0``.
 
 **Exact second derivatives.** The gradient of a peak value is the envelope theorem's
-``∇v = −λᵀ ∂R/∂p`` with ``[J; bᵀ]ᵀ [λ; μ] = [∇A; 0]`` at the peak ``y* = (X*, ω*)``. Written in plain JAX
-(:func:`peak_gradients`) with ``y*`` carrying its implicit-function-theorem derivative, its forward-mode
-Jacobian is the exact Hessian (second derivatives of the residual only): it gives the Newton matrix
-of the polish and the preconditioning, no finite differences.
+``∇v = −λᵀ ∂R/∂p`` with ``[J; bᵀ]ᵀ [λ; μ] = [∇A; 0]`` at the peak ``y* = (X*, ω*)``; its Hessian is the
+second-order sensitivity of the peak as a parametric optimum (:func:`hbjax.studies.design.peak_derivatives`),
+from first and second derivatives of the residual by autodiff. It gives the Newton matrix of the polish and
+the preconditioning; no finite differences.
+
+**Compiled programs.** The L-BFGS step and the KKT Newton step are each one compiled program (the
+optimistix solvers driven step by step, their structures passed in so nothing is traced twice); plain
+evaluations go through the Newton step with every entry inactive. Both are cached across calls: another
+design of the same model structure does not compile again.
 
 **Robust design.** ``robust={"param": "beta", "rel": 0.2, "n": 5, "kind": "worst"|"mean"}`` evaluates the
 peak at ``p·(1 + rel·ξ_j)``, ``ξ_j`` equispaced in [−1, 1] (one tracked seed per scenario, one vmapped
@@ -55,29 +60,24 @@ import optax
 import optimistix as optx
 
 from .. import _validate
-from .._pytree import Pytree
 from ..fourier import HarmonicBasis
 from ..model import Model
-from ..residual import hb_residual, make_basis
+from ..residual import make_basis
 from ..solve import NewtonOptions, NewtonStatus
-from .peak import PeakSeed, measure_function, peak, track
+from .design import (Design, Evaluation, aggregate, kkt_residual, kkt_structs, objective, objective_structs, param_map,
+                     smooth_max)
+from .peak import PeakSeed, peak
 
 # closed-form references of the classic test problem, kept importable here for the damper notebook
 from ..models.tmd import den_hartog, nishihara_asami, receptance_peaks, tuned_mass_damper  # noqa: F401
 
-__all__ = ["optimise", "OptimiseResult", "smooth_max", "peak_gradients", "LOG_PARAMS"]
+__all__ = ["optimise", "OptimiseResult", "smooth_max", "evaluate", "kkt_polish", "LOG_PARAMS"]
 
 #: parameters log-parametrised by default (positive scales)
 LOG_PARAMS = ("beta", "kd_over_k", "zeta", "f", "mu", "force", "gamma_pos")
 
 #: L-BFGS gradients in forward mode: n_params directions through the envelope custom_jvp
 _LBFGS_OPTIONS = {"autodiff_mode": "fwd"}
-
-
-def smooth_max(v, tau):
-    """``τ log Σ exp(v_i / τ)``: ≥ max v, within τ·log(len v) of it, smooth."""
-    v = jnp.asarray(v)
-    return tau * jax.scipy.special.logsumexp(v / tau)
 
 
 @dataclass
@@ -114,186 +114,6 @@ class OptimiseResult:
 
 
 # ---------------------------------------------------------------------------------------------
-# the design problem: parameter map, peaks over scenarios, aggregation (pure JAX pytrees)
-# ---------------------------------------------------------------------------------------------
-class ParamMap(Pytree):
-    """``p(u)``: logistic bounds, log scales, and the affine preconditioning ``s = s0 + σ u``."""
-
-    _data = ("lo", "hi", "s0", "sigma")
-    _static = ("log", "bounded")
-
-    def to_p(self, u):
-        s = self.s0 + self.sigma * jnp.asarray(u)
-        lo, hi = jnp.nan_to_num(self.lo), jnp.nan_to_num(self.hi)
-        s = jnp.where(np.array(self.bounded), lo + (hi - lo) * jax.nn.sigmoid(s), s)
-        return jnp.where(np.array(self.log), jnp.exp(s), s)
-
-    def to_u(self, p) -> jnp.ndarray:
-        p = np.asarray(p, dtype=float)
-        log, bounded = np.array(self.log), np.array(self.bounded)
-        s = np.where(log, np.log(np.abs(p) + (p == 0)), p)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            r = (s - np.asarray(self.lo)) / (np.asarray(self.hi) - np.asarray(self.lo))
-            s = np.where(bounded, np.log(r) - np.log1p(-r), s)
-        return (jnp.asarray(s) - self.s0) / self.sigma
-
-
-def param_map(names: tuple[str, ...], x0: np.ndarray, bounds: dict, log: dict) -> ParamMap:
-    """Validate bounds and start values (ValueError naming the parameter) and build the identity-scaled map."""
-    logs = np.array([bool(log[k]) for k in names])
-    lo = np.array([bounds[k][0] if bounds.get(k) else np.nan for k in names], float)
-    hi = np.array([bounds[k][1] if bounds.get(k) else np.nan for k in names], float)
-    bounded = np.isfinite(lo) & np.isfinite(hi)
-    for i, k in enumerate(names):
-        if bounded[i]:
-            if not lo[i] < hi[i]:
-                raise ValueError(f"bounds[{k!r}]: need lower < upper, got ({lo[i]}, {hi[i]})")
-            if logs[i] and lo[i] <= 0:
-                raise ValueError(f"bounds[{k!r}]: a log-parametrised parameter needs lower > 0, got {lo[i]}")
-            if not lo[i] < x0[i] < hi[i]:
-                raise ValueError(f"x0[{k!r}] = {x0[i]} must lie strictly inside its bounds ({lo[i]}, {hi[i]})")
-        elif logs[i] and x0[i] <= 0:
-            raise ValueError(f"x0[{k!r}]: a log-parametrised parameter must start > 0, got {x0[i]}")
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lo = np.where(logs & bounded, np.log(np.where(lo > 0, lo, 1.0)), lo)
-        hi = np.where(logs & bounded, np.log(np.where(hi > 0, hi, 1.0)), hi)
-    n = len(names)
-    return ParamMap(lo=jnp.asarray(lo), hi=jnp.asarray(hi), s0=jnp.zeros(n), sigma=jnp.ones(n),
-                    log=tuple(bool(b) for b in logs), bounded=tuple(bool(b) for b in bounded))
-
-
-class Design(Pytree):
-    """What is minimised: ``v(u)`` (m scenarios × k peaks) and its aggregate ``F(u)``.
-
-    Either the tracked peaks of ``model`` (``measure`` of DOF ``dof``) at ``p·scenarios[j]`` from seeds,
-    or a user function ``fn(p) -> scalar`` (then ``model`` is None). ``kind``: ``"worst"`` (smooth max
-    over all entries) or ``"mean"`` (mean over scenarios of the smooth max over peaks).
-    """
-
-    _data = ("model", "scenarios", "pmap")
-    _static = ("names", "basis", "dof", "measure", "options", "kind", "fn")
-
-    def model_at(self, p, scenario) -> Model:
-        p = p * scenario
-        return self.model.with_params(**{k: p[i] for i, k in enumerate(self.names)})
-
-
-def _peak_values(u, design: Design, seeds: PeakSeed | None, locate: bool = False):
-    """``v`` (m, k) and the :class:`hbjax.studies.peak.Tracked` peaks (None for a user function)."""
-    p = design.pmap.to_p(u)
-    if design.fn is not None:
-        return jnp.reshape(design.fn(p), (1, 1)), None
-
-    def one(scenario, seed):
-        return track(design.model_at(p, scenario), seed, design.basis, design.dof, design.measure,
-                     design.options, locate=locate)
-
-    tr = jax.vmap(one)(design.scenarios, seeds)
-    return tr.amplitude, tr
-
-
-def aggregate(v, kind: str, tau):
-    """v: (m, k) peaks. ``"worst"``: smooth max over all; ``"mean"``: mean over scenarios of the smooth max."""
-    if kind == "worst":
-        return smooth_max(v.reshape(-1), tau) if v.size > 1 else v.reshape(())
-    inner = jax.vmap(lambda r: smooth_max(r, tau))(v) if v.shape[1] > 1 else v[:, 0]
-    return jnp.mean(inner)
-
-
-def _envelope_gradient(design: Design, u, scenario, y, b):
-    """``dv/du = −λᵀ ∂R/∂u`` at the peak ``y = (X, ω)``, ``[J; bᵀ]ᵀ [λ; μ] = [∇A; 0]`` (μ = 0 at a peak)."""
-    A = measure_function(design.basis, design.dof, design.measure)
-
-    def R(w, v):
-        return hb_residual(design.model_at(design.pmap.to_p(w), scenario), design.basis, v[:-1], v[-1])
-
-    Jb = jnp.vstack([jax.jacfwd(R, argnums=1)(u, y), (b / jnp.linalg.norm(b))[None]])
-    lam = jnp.linalg.solve(Jb.T, jnp.concatenate([jax.grad(A)(y[:-1]), jnp.zeros(1)]))[:-1]
-    return -lam @ jax.jacfwd(R, argnums=0)(u, y)
-
-
-def peak_gradients(u, design: Design, seeds: PeakSeed | None):
-    """``(v, G, tracked)``: the tracked peak values (m, k), their exact gradients dv/du (m, k, n) and the
-    :class:`hbjax.studies.peak.Tracked` peaks (None for a user function).
-
-    Plain JAX: ``jax.jacfwd`` of ``G`` is the exact Hessian of each peak value (the peak location enters
-    through its implicit-function-theorem derivative), which the KKT polish and the preconditioning use.
-    """
-    if design.fn is not None:
-        def f(w):
-            return _peak_values(w, design, None)[0]
-
-        return f(u), jax.jacfwd(f)(u), None
-    v, tr = _peak_values(u, design, seeds, locate=True)
-    y = jnp.concatenate([tr.X, tr.omega[..., None]], axis=-1)
-    per_peak = jax.vmap(lambda yy, bb, s: _envelope_gradient(design, u, s, yy, bb), in_axes=(0, 0, None))
-    G = jax.vmap(per_peak)(y, seeds.b, design.scenarios)
-    return v, G, tr
-
-
-@jax.custom_jvp
-def _attach(u, value, derivative):
-    """``value`` with the derivative ``d value/du = derivative`` (both computed beforehand, not traced
-    through again): the libraries' autodiff then costs nothing beyond the evaluation itself."""
-    return value
-
-
-@_attach.defjvp
-def _attach_jvp(primals, tangents):
-    _, value, derivative = primals
-    return value, derivative @ tangents[0]
-
-
-def _second_order(u, design: Design, seeds):
-    """``(v, G, H, tracked)``: peak values (m, k), gradients (m, k, n), exact Hessians (m, k, n, n)."""
-    def vg(w):
-        v, G, tr = peak_gradients(w, design, seeds)
-        return G, (v, G, tr)
-
-    H, (v, G, tr) = jax.jacfwd(vg, has_aux=True)(u)
-    return v, G, H, tr
-
-
-def _aggregate_derivatives(v, G, H, kind, tau):
-    """Value, gradient and Hessian of ``F = aggregate(v(u))`` from those of the entries (chain rule)."""
-    def agg(vv):
-        return aggregate(vv, kind, tau)
-
-    w = jax.grad(agg)(v)
-    Hv = jax.hessian(agg)(v)  # (m, k, m, k)
-    g = jnp.einsum("mk,mkn->n", w, G)
-    hess = jnp.einsum("mk,mkij->ij", w, H) + jnp.einsum("ai,ab,bj->ij", G.reshape(v.size, -1),
-                                                          Hv.reshape(v.size, v.size), G.reshape(v.size, -1))
-    return agg(v), g, hess
-
-
-class Evaluation(Pytree):
-    """One exact evaluation at u: peak values ``v`` (m, k), gradients ``G`` (m, k, n), the aggregate's
-    value ``F``, gradient ``g`` and Hessian ``H``, and the peaks' frequencies ``omega`` (m, k)."""
-
-    _data = ("v", "G", "F", "g", "H", "omega")
-
-
-def _evaluation(u, design: Design, seeds, tau):
-    v, G, Hv, tr = _second_order(u, design, seeds)
-    F, g, H = _aggregate_derivatives(v, G, Hv, design.kind, tau)
-    return Evaluation(v=v, G=G, F=F, g=g, H=H, omega=None if tr is None else tr.omega), Hv
-
-
-def _objective(u, args):
-    """``F(u)`` for optimistix, with aux ``(v, tracked)``; its derivative is the envelope gradient.
-    +inf where a tracked peak did not converge (the line search then shortens the step)."""
-    design, seeds, tau = args
-    v, G, tr = peak_gradients(jax.lax.stop_gradient(u), design, seeds)
-    val = aggregate(v, design.kind, tau)
-    ok = jnp.isfinite(val)
-    if tr is not None:
-        ok = ok & jnp.all(tr.status == NewtonStatus.CONVERGED)
-    g = jnp.einsum("mk,mkn->n", jax.grad(lambda vv: aggregate(vv, design.kind, tau))(v), G)
-    return _attach(u, jnp.where(ok, val, jnp.inf), g), (v, tr)
-
-
-# ---------------------------------------------------------------------------------------------
 # seeding from continuations (Python: between compiled calls)
 # ---------------------------------------------------------------------------------------------
 @dataclass
@@ -323,11 +143,14 @@ class _Seeder:
         seeds = [self.one(np.asarray(p) * np.asarray(s)) for s in self.design.scenarios]
         return jax.tree_util.tree_map(lambda *a: jnp.stack(a), *seeds)
 
-    def refresh(self, p, seeds: PeakSeed, tr) -> PeakSeed:
-        """Warm start from the converged peaks; a fresh continuation where tracking failed or the tracked
-        point is no longer a maximum."""
-        bad = (np.asarray(tr.status) != NewtonStatus.CONVERGED) | ~(np.asarray(tr.second) < 0)
-        new = PeakSeed(y=tr.y, b=tr.b)
+    def refresh(self, p, seeds: PeakSeed, aux) -> PeakSeed:
+        """Warm start from the converged peaks in the objective's ``aux = (v, y, b, status, second)``; a
+        fresh continuation where tracking failed or the tracked point is no longer a maximum."""
+        _, y, b, status, second = aux
+        if y is None:  # a user function: nothing to seed
+            return seeds
+        bad = (np.asarray(status) != NewtonStatus.CONVERGED) | ~(np.asarray(second) < 0)
+        new = PeakSeed(y=y, b=b)
         for j in np.unique(np.nonzero(bad)[0]):
             fresh = self.one(np.asarray(p) * np.asarray(self.design.scenarios[j]))
             new = PeakSeed(y=new.y.at[j].set(fresh.y), b=new.b.at[j].set(fresh.b))
@@ -346,21 +169,20 @@ def _precondition(design: Design, ev: Evaluation) -> Design:
 
 
 @eqx.filter_jit
-def _lbfgs_init(solver, u, args):
-    f_struct, aux_struct = jax.eval_shape(lambda: _objective(u, args))
-    return solver.init(_objective, u, args, _LBFGS_OPTIONS, f_struct, aux_struct, frozenset())
+def _lbfgs_init(solver, u, args, structs):
+    return solver.init(objective, u, args, _LBFGS_OPTIONS, *structs, frozenset())
 
 
 @eqx.filter_jit
 def _lbfgs_step(solver, u, args, state):
-    u, state, aux = solver.step(_objective, u, args, _LBFGS_OPTIONS, state, frozenset())
-    done, result = solver.terminate(_objective, u, args, _LBFGS_OPTIONS, state, frozenset())
+    u, state, aux = solver.step(objective, u, args, _LBFGS_OPTIONS, state, frozenset())
+    done, result = solver.terminate(objective, u, args, _LBFGS_OPTIONS, state, frozenset())
     return u, state, aux, done, result
 
 
 @jax.jit
 def _adam_step(u, state, args, learning_rate):
-    (val, aux), g = jax.value_and_grad(_objective, has_aux=True)(u, args)
+    (val, aux), g = jax.value_and_grad(objective, has_aux=True)(u, args)
     d, state = optax.adam(learning_rate).update(g, state, u)
     return u + d, state, val, aux
 
@@ -387,29 +209,28 @@ def _descend(design, seeds, seeder, u, tau, *, method, max_steps, gtol, learning
 
     Returns ``(u, seeds, converged, message)``; ``counters`` holds ``it`` and ``n_eval`` (updated).
     """
-    args = (design, seeds, jnp.asarray(tau))
+    args = (design, seeds, _scalar(tau))
     if method == "adam":
         state = optax.adam(learning_rate).init(u)
         for _ in range(max_steps):
-            u_new, state, val, (v, tr) = _adam_step(u, state, args, learning_rate)
+            u_new, state, val, aux = _adam_step(u, state, args, learning_rate)
             counters["n_eval"] += 1
             counters["it"] += 1
-            if tr is not None:
-                seeds = seeder.refresh(design.pmap.to_p(u), seeds, tr)
+            seeds = seeder.refresh(design.pmap.to_p(u), seeds, aux)
             hist.record(counters["it"], design.pmap.to_p(u), val, counters["n_eval"], tau, progress)
-            u, args = u_new, (design, seeds, jnp.asarray(tau))
+            u, args = u_new, (design, seeds, _scalar(tau))
         return u, seeds, False, "reached max_steps (adam has no convergence test)"
     solver = optx.LBFGS(rtol=gtol, atol=gtol)
-    state = _lbfgs_init(solver, u, args)
+    state = _lbfgs_init(solver, u, args, objective_structs(design, seeds))
     recorded = None
     for _ in range(max_steps):
         u_prev = u
-        u, state, (v, tr), done, result = _lbfgs_step(solver, u, args, state)
+        u, state, aux, done, result = _lbfgs_step(solver, u, args, state)
         counters["n_eval"] += 1
+        v = aux[0]
         # the aux returned by a step belongs to the point the step started from (optimistix's convention)
-        if tr is not None:
-            seeds = seeder.refresh(design.pmap.to_p(u_prev), seeds, tr)
-            args = (design, seeds, jnp.asarray(tau))
+        seeds = seeder.refresh(design.pmap.to_p(u_prev), seeds, aux)
+        args = (design, seeds, _scalar(tau))
         if recorded is None or bool(jnp.any(u_prev != recorded)):
             recorded = u_prev
             counters["it"] += 1
@@ -422,44 +243,20 @@ def _descend(design, seeds, seeder, u, tau, *, method, max_steps, gtol, learning
     return u, seeds, False, "reached max_steps"
 
 
-def _kkt_residual(z, args):
-    """The KKT system of ``min t s.t. v_i(u) ≤ t`` over all N = m·k entries, the inactive ones masked.
-
-    Unknowns ``z = (u, t, λ)`` (n + 1 + N); rows ``Σ λ_i ∇v_i`` (n), ``v_i − t`` where ``active_i`` else
-    ``λ_i`` (N), ``Σ λ_i − 1`` (1). Its Jacobian ``[[Σ λ_i ∇²v_i, 0, Gᵀ], [G, −1, 0], [0, 0, 1ᵀ]]`` (masked
-    alike) comes from one second-order evaluation. Aux: the :class:`Evaluation` at u. Fixed shapes, so one
-    compiled Newton step serves every active set, and plain evaluations (all entries inactive) too.
-    """
-    design, seeds, active, tau = args
-    n = len(design.names)
-    zs = jax.lax.stop_gradient(z)  # the derivative is attached below, not traced through the evaluation
-    u, t, lam = zs[:n], zs[n], zs[n + 1:]
-    ev, Hv = _evaluation(u, design, seeds, tau)
-    N = lam.shape[0]
-    v, G, H = ev.v.reshape(N), ev.G.reshape(N, n), Hv.reshape(N, n, n)
-    a = active.astype(float)
-    F = jnp.concatenate([G.T @ lam, jnp.where(active, v - t, lam), (jnp.sum(lam) - 1.0)[None]])
-    J = jnp.block([[jnp.einsum("a,aij->ij", lam, H), jnp.zeros((n, 1)), G.T],
-                   [a[:, None] * G, -a[:, None], jnp.diag(1.0 - a)],
-                   [jnp.zeros((1, n)), jnp.zeros((1, 1)), jnp.ones((1, N))]])
-    return _attach(z, F, J), ev
-
-
 #: one solver configuration (its tolerances are static: another value would compile another program)
 _NEWTON = optx.Newton(rtol=1e-10, atol=1e-10, linear_solver=lx.AutoLinearSolver(well_posed=False))
 
 
 @eqx.filter_jit
-def _newton_init(solver, z, args):
-    f_struct, aux_struct = jax.eval_shape(lambda: _kkt_residual(z, args))
-    return solver.init(_kkt_residual, z, args, {}, f_struct, aux_struct, frozenset())
+def _newton_init(solver, z, args, structs):
+    return solver.init(kkt_residual, z, args, {}, *structs, frozenset())
 
 
 @eqx.filter_jit
 def _newton_step(solver, z, args, state):
     """One optimistix Newton step on the KKT system; the aux is the :class:`Evaluation` at the input z."""
-    z_new, state, ev = solver.step(_kkt_residual, z, args, {}, state, frozenset())
-    done, result = solver.terminate(_kkt_residual, z_new, args, {}, state, frozenset())
+    z_new, state, ev = solver.step(kkt_residual, z, args, {}, state, frozenset())
+    done, result = solver.terminate(kkt_residual, z_new, args, {}, state, frozenset())
     return z_new, state, ev, done, result
 
 
@@ -468,8 +265,13 @@ def evaluate(u, design: Design, seeds, tau) -> Evaluation:
     through the compiled KKT Newton step with every entry inactive."""
     N = design.scenarios.shape[0] * (1 if seeds is None else seeds.y.shape[1])
     z = jnp.concatenate([jnp.asarray(u), jnp.zeros(1 + N)])
-    args = (design, seeds, jnp.zeros(N, bool), jnp.asarray(tau, float))
-    return _newton_step(_NEWTON, z, args, _newton_init(_NEWTON, z, args))[2]
+    args = (design, seeds, jnp.zeros(N, bool), _scalar(tau))
+    return _newton_step(_NEWTON, z, args, _newton_init(_NEWTON, z, args, kkt_structs(design, seeds)))[2]
+
+
+def _scalar(x) -> jnp.ndarray:
+    """A float64 scalar that is never weakly typed (a weak and a strong scalar would compile twice)."""
+    return jnp.asarray(x, dtype=jnp.float64)
 
 
 def _active_set(v, n: int, tol: float, scale: float) -> np.ndarray:
@@ -500,8 +302,8 @@ def kkt_polish(design: Design, seeds, u0, ev: Evaluation, tol: float, scale: flo
     lam0 = np.zeros(v0.size)
     lam0[active] = np.linalg.lstsq(A, np.concatenate([np.zeros(n), [1.0]]), rcond=None)[0]
     z = jnp.concatenate([jnp.asarray(u0), jnp.asarray([v0[active].max()]), jnp.asarray(lam0)])
-    args = (design, seeds, jnp.asarray(active), jnp.asarray(1.0))
-    state = _newton_init(_NEWTON, z, args)
+    args = (design, seeds, jnp.asarray(active), _scalar(1.0))
+    state = _newton_init(_NEWTON, z, args, kkt_structs(design, seeds))
     n_eval = 0
     for _ in range(max_steps):
         z, state, _, done, result = _newton_step(_NEWTON, z, args, state)
