@@ -74,7 +74,9 @@ print(json.dumps(out))
 def run_case(case: str, tree: Path) -> dict:
     env = {**os.environ, "PYTHONPATH": str(tree)}
     t0 = time.perf_counter()
-    p = subprocess.run([sys.executable, "-c", DRIVER, case], env=env, capture_output=True, text=True, timeout=1800)
+    # cwd = the tree: `python -c` puts the working directory first on sys.path, before PYTHONPATH
+    p = subprocess.run([sys.executable, "-c", DRIVER, case], env=env, cwd=tree, capture_output=True, text=True,
+                       timeout=1800)
     if p.returncode != 0:
         raise RuntimeError(f"{case} from {tree} failed:\n{p.stderr[-3000:]}")
     out = json.loads(p.stdout.strip().splitlines()[-1])
