@@ -217,19 +217,19 @@ def evaluation(u, design: Design, seeds, tau):
 
 
 def objective(u, args):
-    """``F(u)`` for optimistix, with aux ``(v, y, b, status, second)`` of the tracked peaks (what re-seeding
-    needs; :func:`objective_structs`); its derivative is the envelope gradient. +inf where a tracked peak
+    """``F(u)`` for optimistix, with aux ``(v, ∇F, y, b, status, second)`` (values, gradient, and what
+    re-seeding needs; :func:`objective_structs`); its derivative is the envelope gradient. +inf where a tracked peak
     did not converge (the line search then shortens the step)."""
     design, seeds, tau = args
     v, G, _, tr = peak_derivatives(u, design, seeds)
     val = aggregate(v, design.kind, tau)
     ok = jnp.isfinite(val)
+    g = jnp.einsum("mk,mkn->n", jax.grad(lambda vv: aggregate(vv, design.kind, tau))(v), G)
     if tr is not None:
         ok = ok & jnp.all(tr.status == NewtonStatus.CONVERGED)
-        aux = (v, tr.y, tr.b, tr.status.astype(jnp.int32), tr.second)
+        aux = (v, g, tr.y, tr.b, tr.status.astype(jnp.int32), tr.second)
     else:
-        aux = (v, None, None, None, None)
-    g = jnp.einsum("mk,mkn->n", jax.grad(lambda vv: aggregate(vv, design.kind, tau))(v), G)
+        aux = (v, g, None, None, None, None)
     return attach_derivative(u, jnp.where(ok, val, jnp.inf), g), aux
 
 
@@ -244,9 +244,10 @@ def objective_structs(design: Design, seeds):
     """Shapes of :func:`objective`'s value and aux, without tracing it (a trace costs as much as a compile)."""
     m, k, n, n1 = _shapes(design, seeds)
     f = jax.ShapeDtypeStruct((), jnp.float64)
+    g = jax.ShapeDtypeStruct((n,), jnp.float64)
     if design.fn is not None:
-        return f, (jax.ShapeDtypeStruct((1, 1), jnp.float64), None, None, None, None)
-    a = (jax.ShapeDtypeStruct((m, k), jnp.float64), jax.ShapeDtypeStruct((m, k, n1), jnp.float64),
+        return f, (jax.ShapeDtypeStruct((1, 1), jnp.float64), g, None, None, None, None)
+    a = (jax.ShapeDtypeStruct((m, k), jnp.float64), g, jax.ShapeDtypeStruct((m, k, n1), jnp.float64),
          jax.ShapeDtypeStruct((m, k, n1), jnp.float64), jax.ShapeDtypeStruct((m, k), jnp.int32),
          jax.ShapeDtypeStruct((m, k), jnp.float64))
     return f, a

@@ -84,7 +84,8 @@ _LBFGS_OPTIONS = {"autodiff_mode": "fwd"}
 class OptimiseResult:
     """``params`` (dict name → value), ``x`` (array, same order as ``names``), ``value`` (objective at x:
     largest peak, or the robust aggregate), ``peaks`` (tracked peak values at x, flattened over scenarios),
-    ``history`` (dict of arrays: ``iteration, value, n_evaluations, tau`` and one column per parameter),
+    ``history`` (dict of arrays: ``iteration, value, grad_norm, n_evaluations, tau`` and one column per
+    parameter; ``grad_norm`` in the scaled variables, 0 after the KKT polish),
     ``n_evaluations`` (compiled peak evaluations), ``frf_evaluations`` (continuations), ``converged``,
     ``message``, ``seconds``, ``check`` (the objective re-evaluated from fresh continuations at x)."""
 
@@ -144,9 +145,9 @@ class _Seeder:
         return jax.tree_util.tree_map(lambda *a: jnp.stack(a), *seeds)
 
     def refresh(self, p, seeds: PeakSeed, aux) -> PeakSeed:
-        """Warm start from the converged peaks in the objective's ``aux = (v, y, b, status, second)``; a
-        fresh continuation where tracking failed or the tracked point is no longer a maximum."""
-        _, y, b, status, second = aux
+        """Warm start from the converged peaks in the objective's ``aux = (v, ∇F, y, b, status, second)``;
+        a fresh continuation where tracking failed or the tracked point is no longer a maximum."""
+        _, _, y, b, status, second = aux
         if y is None:  # a user function: nothing to seed
             return seeds
         bad = (np.asarray(status) != NewtonStatus.CONVERGED) | ~(np.asarray(second) < 0)
@@ -190,10 +191,14 @@ def _adam_step(u, state, args, learning_rate):
 class _History:
     def __init__(self, names):
         self.names = names
-        self.cols = {"iteration": [], "value": [], "n_evaluations": [], "tau": [], **{k: [] for k in names}}
+        self.cols = {"iteration": [], "value": [], "grad_norm": [], "n_evaluations": [], "tau": [],
+                     **{k: [] for k in names}}
 
-    def record(self, it, p, val, n_eval, tau, progress):
-        for key, x in (("iteration", it), ("value", float(val)), ("n_evaluations", n_eval), ("tau", float(tau))):
+    def record(self, it, p, val, grad, n_eval, tau, progress):
+        """One row; ``grad``: ∇F in the optimiser's (scaled) variables."""
+        row = (("iteration", it), ("value", float(val)), ("grad_norm", float(np.linalg.norm(np.asarray(grad)))),
+               ("n_evaluations", n_eval), ("tau", float(tau)))
+        for key, x in row:
             self.cols[key].append(x)
         for i, k in enumerate(self.names):
             self.cols[k].append(float(p[i]))
@@ -217,12 +222,12 @@ def _descend(design, seeds, seeder, u, tau, *, method, max_steps, gtol, learning
             counters["n_eval"] += 1
             counters["it"] += 1
             seeds = seeder.refresh(design.pmap.to_p(u), seeds, aux)
-            hist.record(counters["it"], design.pmap.to_p(u), val, counters["n_eval"], tau, progress)
+            hist.record(counters["it"], design.pmap.to_p(u), val, aux[1], counters["n_eval"], tau, progress)
             u, args = u_new, (design, seeds, _scalar(tau))
         return u, seeds, False, "reached max_steps (adam has no convergence test)"
     solver = optx.LBFGS(rtol=gtol, atol=gtol)
     state = _lbfgs_init(solver, u, args, objective_structs(design, seeds))
-    recorded = None
+    recorded = u if counters["it"] == 0 else None  # the start is already the history's row 0
     for _ in range(max_steps):
         u_prev = u
         u, state, aux, done, result = _lbfgs_step(solver, u, args, state)
@@ -234,8 +239,13 @@ def _descend(design, seeds, seeder, u, tau, *, method, max_steps, gtol, learning
         if recorded is None or bool(jnp.any(u_prev != recorded)):
             recorded = u_prev
             counters["it"] += 1
-            hist.record(counters["it"], design.pmap.to_p(u_prev), aggregate(v, design.kind, tau),
+            hist.record(counters["it"], design.pmap.to_p(u_prev), aggregate(v, design.kind, tau), aux[1],
                         counters["n_eval"], tau, progress)
+        value = float(aggregate(v, design.kind, tau))
+        if float(jnp.linalg.norm(aux[1])) <= gtol * (1.0 + abs(value)):
+            # the point the step started from is converged (near the optimum the values' Newton noise would
+            # otherwise make the Armijo search shorten steps many times)
+            return u_prev, seeds, True, "gradient tolerance reached"
         if bool(done):
             if result != optx.RESULTS.successful:
                 return u, seeds, False, f"L-BFGS stopped: {optx.RESULTS[result]}"
@@ -411,8 +421,8 @@ def optimise(
       ``log``: ``{name: bool}`` (default True for positive scale parameters, see :data:`LOG_PARAMS`).
     - ``robust``: ``{"param", "rel", "n", "kind"}`` (see the module docstring).
     - ``method``: ``"lbfgs"`` (:class:`optimistix.LBFGS`) or ``"adam"``; ``max_steps`` per stage;
-      ``gtol``: L-BFGS ``rtol = atol`` (steps in the preconditioned variable are Newton-sized, so this is
-      about the relative gradient norm at termination).
+      ``gtol``: a stage ends when ``‖∇F‖ ≤ gtol·(1 + |F|)`` in the preconditioned variables (or by
+      optimistix's own test, ``rtol = atol = gtol`` on steps and values).
     - ``temperatures``: relative smooth-max temperatures (× the start value) when the objective is a max
       over several peaks/scenarios; ``polish``: exact epigraph KKT Newton afterwards.
     - ``verify``: re-evaluate the result from fresh continuations (guards against a peak that appeared away
@@ -444,7 +454,7 @@ def optimise(
     design = _precondition(design, ev)
     counters = {"it": 0, "n_eval": 1}  # the start value with its exact Hessian
     hist = _History(names)
-    hist.record(0, x0_arr, ev.F, counters["n_eval"], taus[0], progress)
+    hist.record(0, x0_arr, ev.F, design.pmap.sigma * ev.g, counters["n_eval"], taus[0], progress)
     converged, message = False, "reached max_steps"
     for tau in taus:
         u, seeds, converged, message = _descend(design, seeds, seeder, u, tau, method=method, max_steps=max_steps,
@@ -464,7 +474,8 @@ def optimise(
             u, ev, converged = u_pol, ev_pol, True
             message = "KKT polish of the epigraph problem converged"
             counters["it"] += 1
-            hist.record(counters["it"], design.pmap.to_p(u), float(np.max(ev.v)), counters["n_eval"], 0.0, progress)
+            hist.record(counters["it"], design.pmap.to_p(u), float(np.max(ev.v)), np.zeros(len(names)), counters["n_eval"],
+                        0.0, progress)
         info.update(polish_converged=ok, multipliers=lam)
     x = np.asarray(design.pmap.to_p(u))
     check = None
