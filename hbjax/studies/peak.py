@@ -313,6 +313,7 @@ def peak(
     options: Newton = Newton(),
     max_peaks: int = 8,
     locate: bool = True,
+    warn: bool = True,
     **frf_kwargs,
 ) -> Peak:
     """The peak of an amplitude measure over the forced response on ``omega = (ω_min, ω_max)``.
@@ -324,6 +325,7 @@ def peak(
     Under ``jax.grad`` (eager) the seed branch is computed from the primal values automatically.
 
     ``locate=False``: ``omega``/``X`` of the result carry no derivatives (cheaper to compile under ``grad``).
+    ``warn=False``: no warning when the refinement did not converge (callers that read ``status``).
 
     Raises ``ValueError`` for bad arguments, or when no interior peak exists on the range (the response
     is largest at a bound: widen ``omega``). A non-converged refinement warns and reports ``status``.
@@ -380,7 +382,7 @@ def peak(
     result = Peak(amplitude=out.amplitude[i], omega=out.omega[i], X=out.X[i], status=out.status[i], peaks=out,
                   seed=PeakSeed(y=out.y, b=out.b), model=model, basis=basis, dof=dof, measure=measure,
                   branch=branch if seed is None else None, frf_evaluations=n_frf)
-    if is_concrete(result.status) and int(result.status) != RESULTS.CONVERGED:
+    if warn and is_concrete(result.status) and int(result.status) != RESULTS.CONVERGED:
         warnings.warn(f"hb.studies.peak: extended-system Newton: {RESULTS(int(result.status)).message}",
                       RuntimeWarning, stacklevel=2)
     return result
