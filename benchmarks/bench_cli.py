@@ -109,7 +109,7 @@ def main() -> int:
                "loadavg_before": [round(x, 2) for x in load_before],
                "loadavg_after": [round(x, 2) for x in os.getloadavg()]}
     print()
-    print(f"| command | first run (s) | second run, median (s) | `import jax` + 1 op, median (s) | ratio | target |")
+    print("| command | first run (s) | second run, median (s) | `import jax` + 1 op, median (s) | ratio | target |")
     print("|---|---|---|---|---|---|")
     for name, r in results.items():
         target = "<= 1.5" if name in TARGETS else ""

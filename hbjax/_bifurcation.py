@@ -117,7 +117,7 @@ def _refine_branch_point(problem: AbstractProblem, y0, solver: Newton):
     J0 = jax.jacfwd(R)(y0)
     U, _, _ = jnp.linalg.svd(J0)
     psi0 = U[:, -1]
-    n1, nz = y0.shape[0], psi0.shape[0]
+    n1 = y0.shape[0]
 
     def G(u):
         y, mu, psi = u[:n1], u[n1], u[n1 + 1:]

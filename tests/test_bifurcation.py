@@ -1,6 +1,5 @@
 """Events (branch point, period doubling), branch switching and fold curves, against independent references."""
 
-import importlib
 
 import jax.numpy as jnp
 import numpy as np
@@ -14,7 +13,6 @@ from hbjax import _codim2 as codim2
 from hbjax.elements.base import RelativeElement, direction
 from hbjax.timeint import smooth
 
-from hbjax import _stability as st
 from hbjax import _monodromy as mono
 
 

@@ -1,7 +1,6 @@
 """trace_isolas on a 3-mass ring: closed isolas, symmetric duplicates removed (vs an independent orbit count),
 catalogue resume after an interruption, and time-integration states on stable segments of traced branches."""
 
-import importlib
 import itertools
 import warnings
 
@@ -13,7 +12,6 @@ from hbjax.studies.isolas import (Catalogue, _on_branch, anticontinuum_seeds, ca
                                   hb_stable_states_by_ti, symmetry_images, trace_isolas)
 from hbjax.timeint import smooth
 
-from hbjax import _stability as st
 N = 3
 KW = dict(bounds=(-0.4, 0.6), ds=0.005, ds_max=0.02, max_points=400, batch=8, switch=False)
 PATTERNS = ["".join(p) for p in itertools.product("0+-", repeat=N) if set(p) != {"0"}]

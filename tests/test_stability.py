@@ -1,6 +1,5 @@
 """Floquet stability by Hill's method, checked against closed forms, Liouville's formula and monodromy."""
 
-import importlib
 
 import numpy as np
 import pytest

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._style import EVENTS, STABLE_STYLE, curve, finish, legend, mark_events, new_axes
+from ._style import EVENTS, STABLE_STYLE, finish, legend, mark_events, new_axes
 
 U_LABEL = r"$\tilde U_{max} = \frac{1}{2}\sum_i x_{max,i}^2$ (–)"
 XI_LABEL = r"linear damping $\xi_1$ (–)"
