@@ -28,7 +28,7 @@ from . import _validate
 from ._branch import Branch, Event
 from ._events import DEFAULT_EVENTS, AbstractEvent
 from ._newton import Newton
-from ._palc import PALC, LoopConfig, initial_state, make_settings, run_chunk
+from ._palc import PALC, LoopConfig, flat_state, initial_state, make_settings, run_chunk
 from ._problem import AbstractProblem, problem_for
 from ._residual import make_basis
 from ._results import RESULTS, HBError, report
@@ -89,23 +89,16 @@ def stack(trees):
 
 
 # -- the compiled pieces -------------------------------------------------------------------------------
-def _start_state(problem, y_init, direction, ds, fixed_scale, n_events: int):
-    groups = jnp.asarray(problem.scale_groups)
-    n_groups = int(np.max(problem.scale_groups)) + 1
+def _start_state(problem, y_init, direction, ds, fixed_scale, n_events: int) -> np.ndarray:
+    """The flat loop state before the start (host side: no compiled call)."""
+    groups = np.asarray(problem.scale_groups)
+    n_groups = int(np.max(groups)) + 1
     if fixed_scale is None:
-        scale0 = jnp.maximum(jax.ops.segment_max(jnp.abs(y_init[:-1]), groups, num_segments=n_groups), 1e-12)
+        z = np.abs(np.asarray(y_init[:-1], dtype=float))
+        scale0 = np.maximum(np.array([z[groups == g].max(initial=0.0) for g in range(n_groups)]), 1e-12)
     else:
-        scale0 = jnp.full(n_groups, fixed_scale, dtype=float)
-    return initial_state(y_init, direction, ds, scale0, n_events)
-
-
-_init_one = jax.jit(_start_state, static_argnames=("n_events",))
-
-
-@partial(jax.jit, static_argnames=("n_events",))
-def _init_many(problems, y_inits, directions, ds, fixed_scale, n_events: int):
-    one = partial(_start_state, n_events=n_events)
-    return jax.vmap(one, in_axes=(0, 0, 0, None, None))(problems, y_inits, directions, ds, fixed_scale)
+        scale0 = np.full(n_groups, fixed_scale, dtype=float)
+    return flat_state(initial_state(y_init, direction, ds, scale0, n_events))
 
 
 _chunk_one = jax.jit(run_chunk, static_argnames=("config",))
@@ -184,12 +177,11 @@ def continue_branch(
     fixed = None if palc.scale == "auto" else float(palc.scale)
     mode = "one" if len(problems) == 1 else batch_mode(batching)
 
+    states = np.stack([_start_state(p, y, d, palc.ds, fixed, len(events)) for p, y, d in zip(problems, starts, dirs)])
     if mode == "one":
-        P = problems[0]
-        state = _init_one(P, jnp.asarray(starts[0]), jnp.asarray(dirs[0]), palc.ds, fixed, n_events=len(events))
+        P, state = problems[0], states[0]
     else:
-        P = stack(problems)
-        state = _init_many(P, jnp.asarray(np.stack(starts)), jnp.asarray(dirs), palc.ds, fixed, n_events=len(events))
+        P, state = stack(problems), states
     chunk_fn = {"one": _chunk_one, "vmap": _chunk_vmap, "map": _chunk_map}[mode]
 
     n_lanes = len(problems)
@@ -203,7 +195,7 @@ def continue_branch(
     while True:
         state, rows = chunk_fn(P, state, settings, config)
         rows = jax.tree_util.tree_map(np.asarray, rows)
-        status = np.atleast_1d(np.asarray(state.status))
+        status = np.atleast_1d(rows["status"])
         if mode == "one":
             rows = {k: v[None] for k, v in rows.items()}
         for b in range(n_lanes):

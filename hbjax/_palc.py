@@ -118,19 +118,24 @@ class LoopConfig:
 
 
 class Settings(Pytree):
-    """Numeric settings of the loop (traced: changing them does not recompile)."""
+    """Numeric settings of the loop (traced: changing them does not recompile); passed to the compiled chunk
+    as one vector (:func:`make_settings`), which keeps the per-call dispatch cheap."""
 
     _data = ("ds_min", "ds_max", "lam_min", "lam_max", "lam_scale", "max_angle", "target_angle", "n_opt",
              "w_x", "w_p", "max_points")
 
 
-def make_settings(palc: PALC, bounds, max_points=None) -> Settings:
+def make_settings(palc: PALC, bounds, max_points=None) -> np.ndarray:
+    """The settings vector (the fields of :class:`Settings` in order)."""
     lo, hi = bounds
-    f = lambda v: jnp.asarray(v, dtype=float)  # noqa: E731
-    return Settings(ds_min=f(palc.ds_min), ds_max=f(palc.ds_max), lam_min=f(lo), lam_max=f(hi), lam_scale=f(hi - lo),
-                    max_angle=f(palc.max_angle), target_angle=f(palc.target_angle), n_opt=f(palc.n_opt),
-                    w_x=f(palc.weights[0]), w_p=f(palc.weights[1]),
-                    max_points=jnp.asarray(np.iinfo(np.int32).max if max_points is None else max_points, dtype=jnp.int32))
+    cap = np.iinfo(np.int32).max if max_points is None else max_points
+    return np.array([palc.ds_min, palc.ds_max, lo, hi, hi - lo, palc.max_angle, palc.target_angle, palc.n_opt,
+                     palc.weights[0], palc.weights[1], cap], dtype=float)
+
+
+def _settings(vec) -> Settings:
+    names = Settings._data
+    return Settings(**{k: vec[i] for i, k in enumerate(names[:-1])}, max_points=vec[len(names) - 1].astype(int))
 
 
 class LoopState(Pytree):
@@ -141,20 +146,33 @@ class LoopState(Pytree):
              "brk", "loc_y", "loc_ok", "then_status", "fails", "reach")
 
 
-def initial_state(y_init, direction, ds, scale0, n_events: int) -> LoopState:
+def initial_state(y_init, direction, ds, scale0, n_events: int, xp=np) -> LoopState:
     """The state before the start point is solved (λ fixed at ``y_init[-1]``); ``scale0``: initial group scales;
-    ``n_events``: the number of in-loop events (at least one slot)."""
+    ``n_events``: the number of in-loop events (at least one slot). ``xp``: NumPy (host) or jax.numpy."""
+    y_init = xp.asarray(y_init, dtype=float)
     n = y_init.shape[0]
     n_events = max(n_events, 1)
-    zero, e = jnp.zeros(n), jnp.zeros(n).at[-1].set(1.0)
-    ev = jnp.zeros(n_events)
+    zero = xp.zeros(n)
+    e = xp.asarray(np.eye(n)[-1])
+    ev = xp.zeros(n_events)
+    i = lambda v: xp.asarray(v, dtype=xp.int64)  # noqa: E731
+    f = lambda v: xp.asarray(v, dtype=float)  # noqa: E731
+    brk = _bracket.Bracket(lo=f([0.0, -1.0]), hi=f([1.0, 1.0]), side=i(0), it=i(0))
     return LoopState(
-        y=y_init, t=direction * e, ds=jnp.asarray(ds, dtype=float), status=jnp.asarray(RESULTS.RUNNING),
-        mode=jnp.asarray(START), k=jnp.asarray(0), scale=scale0, y0=y_init, t0=direction * e, target=y_init,
-        ev_sign=ev, ev_log=ev, seg_a=zero, seg_t=zero, seg_b=zero, seg_sign=ev, seg_log=ev,
-        seg_index=jnp.asarray(0), pending=jnp.zeros(n_events, dtype=bool), loc_j=jnp.asarray(0),
-        loc_ref=jnp.asarray(0.0), brk=_bracket.start(0.0, -1.0, 1.0, 1.0), loc_y=zero, loc_ok=jnp.asarray(False),
-        then_status=jnp.asarray(RESULTS.RUNNING), fails=jnp.asarray(0), reach=jnp.asarray(0.0))
+        y=y_init, t=direction * e, ds=f(ds), status=i(RESULTS.RUNNING), mode=i(START), k=i(0),
+        scale=f(scale0), y0=y_init, t0=direction * e, target=y_init, ev_sign=ev, ev_log=ev, seg_a=zero,
+        seg_t=zero, seg_b=zero, seg_sign=ev, seg_log=ev, seg_index=i(0), pending=xp.zeros(n_events, dtype=bool),
+        loc_j=i(0), loc_ref=f(0.0), brk=brk, loc_y=zero, loc_ok=xp.asarray(False), then_status=i(RESULTS.RUNNING),
+        fails=i(0), reach=f(0.0))
+
+
+def flat_state(state: LoopState) -> np.ndarray:
+    """The state as one float vector, in the order and layout of ``jax.flatten_util.ravel_pytree``."""
+    return np.concatenate([np.ravel(np.asarray(leaf, dtype=float)) for leaf in jax.tree_util.tree_leaves(state)])
+
+
+def state_size(n1: int, n_events: int, n_groups: int) -> int:
+    return flat_state(initial_state(np.zeros(n1), 1.0, 0.0, np.ones(n_groups), n_events)).shape[0]
 
 
 def _wnorm(v, W):
@@ -174,11 +192,13 @@ def _lu_det(lu, piv):
     return jnp.prod(jnp.sign(d)) * (1 - 2 * (swaps % 2)), jnp.sum(jnp.log(jnp.maximum(jnp.abs(d), 1e-300)))
 
 
-def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
-    """Advance one branch by at most ``config.chunk`` points (see the module notes); returns
-    ``(state, rows)`` with ``rows`` a dict of the chunk's points (``Y``, ``T``, ``iters``, ``det``,
-    ``n``) and located events (``ev_y``, ``ev_event``, ``ev_index``, ``ev_ok``, ``n_ev``)."""
+def run_chunk(problem, flat, settings, config: LoopConfig):
+    """Advance one branch by at most ``config.chunk`` points (see the module notes). ``flat``: the loop state
+    as one vector (:func:`flat_state`), ``settings``: the vector of :func:`make_settings`. Returns the new flat
+    state and ``rows``, a dict of the chunk's points (``Y``, ``T``, ``iters``, ``det``, ``n``), located events
+    (``ev_y``, ``ev_event``, ``ev_index``, ``ev_ok``, ``n_ev``) and the branch's ``status``."""
     n1 = problem.n_unknowns + 1
+    st = _settings(settings)
     C, E = config.chunk, config.max_events
     events = config.events
     nE = max(len(events), 1)
@@ -237,8 +257,8 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
         return s.replace(ds=ds, mode=STEP, status=jnp.where(jnp.abs(ds) < st.ds_min, RESULTS.STEP_COLLAPSED,
                                                                RESULTS.RUNNING))
 
-    state = _cast(state)
-    flat0, unravel = ravel_pytree(state)
+    template = initial_state(jnp.zeros(n1), 1.0, 0.0, jnp.ones(n_groups), len(events), xp=jnp)
+    _, unravel = ravel_pytree(template)
 
     def ravel(x):
         return ravel_pytree(x)[0]
@@ -359,15 +379,15 @@ def run_chunk(problem, state: LoopState, st: Settings, config: LoopConfig):
     bufs0 = (jnp.zeros((C + 1, n1)), jnp.zeros((C + 1, n1)), jnp.zeros(C + 1, dtype=int), jnp.zeros(C + 1))
     ev0 = (jnp.zeros((E + 1, n1)), jnp.zeros(E + 1, dtype=int), jnp.zeros(E + 1, dtype=int),
            jnp.zeros(E + 1, dtype=bool))
-    carry0 = (flat0, bufs0, ev0, jnp.asarray(0), jnp.asarray(0), jnp.asarray(0))
+    carry0 = (flat, bufs0, ev0, jnp.asarray(0), jnp.asarray(0), jnp.asarray(0))
     v, (Y, T, iters, dets), (ev_y, ev_event, ev_index, ev_ok), n, n_ev, guard = jax.lax.while_loop(
         cond, body, carry0)
     s = _cast(unravel(v))
     s = s.replace(status=jnp.where((s.status == RESULTS.RUNNING) & (guard >= 64 * C), RESULTS.STEP_COLLAPSED,
                                    s.status))
     rows = dict(Y=Y[:C], T=T[:C], iters=iters[:C], det=dets[:C], n=n, ev_y=ev_y[:E], ev_event=ev_event[:E],
-                ev_index=ev_index[:E], ev_ok=ev_ok[:E], n_ev=n_ev)
-    return s, rows
+                ev_index=ev_index[:E], ev_ok=ev_ok[:E], n_ev=n_ev, status=s.status)
+    return ravel_pytree(s)[0], rows
 
 
 def _cast(state: LoopState) -> LoopState:

@@ -123,24 +123,19 @@ if a.batch:
     )
 
 if a.profile:
-    C = sys.modules["hbjax.continuation"]
-
     prof = {}
-    try:
-        basis = hb.make_basis(m, H, None)
-        problem = hb.Problem(m, basis, "omega", common.OMEGA[0])
-    except Exception as err:  # the internals move while the lead optimises: profile is best effort
-        prof["error"] = repr(err)
-    try:
-        from hbjax.solve import linear_guess
-
-        opts = C.ContinuationOptions()
-        steps = C.step_settings(common.OMEGA[1] - common.OMEGA[0], common.OMEGA)
-        z0 = linear_guess(m, basis, common.OMEGA[0])
+    try:  # reaches into the compiled chunk of the continuation (hbjax._continuation), which may move
         import jax.numpy as jnp
+        from hbjax import _continuation as C
+        from hbjax._palc import LoopConfig, make_settings
+        from hbjax._solve import linear_guess
 
-        lowered = C._trace_single.lower(problem, jnp.asarray(z0), jnp.asarray(common.OMEGA[0]), jnp.asarray(1.0),
-                                        steps, opts)
+        basis = hb.make_basis(m, H, None)
+        problem = hb.ForcedFRF(m, basis)
+        y0 = jnp.append(linear_guess(m, basis, common.OMEGA[0]), common.OMEGA[0])
+        state = C._start_state(problem, np.asarray(y0), 1.0, hb.PALC().ds, None, 2)
+        settings, config = make_settings(hb.PALC(), common.OMEGA), LoopConfig()
+        lowered = C._chunk_one.lower(problem, state, settings, config)
         t = time.perf_counter()
         compiled = lowered.compile()
         prof["compile_s"] = time.perf_counter() - t
@@ -149,34 +144,14 @@ if a.profile:
         prof["cost_analysis"] = {k: float(v) for k, v in (ca or {}).items()
                                  if k in ("flops", "bytes accessed", "transcendentals", "optimal_seconds")}
         prof["hlo_ops"] = lowered.as_text().count("\n")
-        args_ = (problem, jnp.asarray(z0), jnp.asarray(common.OMEGA[0]), jnp.asarray(1.0), steps)
         ts = []
         for _ in range(7):
             t = time.perf_counter()
-            out = compiled(*args_)
+            out = compiled(problem, state, settings)
             jax.block_until_ready(out)
             ts.append(time.perf_counter() - t)
         prof["compiled_call_s"] = float(np.median(ts))
-        # one corrector-sized unit of work: residual + Jacobian + dense solve, jitted alone
-        nz = basis.n_coef
-        y = jnp.concatenate([jnp.asarray(b.y[len(b.y) // 2][:-1]), jnp.asarray(b.y[len(b.y) // 2][-1:])])
-
-        @jax.jit
-        def newton_iter(v):
-            f = lambda v: problem.residual(v[:-1], v[-1], v[:-1])
-            J = jax.jacfwd(f)(v)
-            r = f(v)
-            A = jnp.vstack([J, jnp.ones((1, v.shape[0]))])
-            return jnp.linalg.solve(A, jnp.concatenate([r, jnp.zeros(1)]))
-
-        newton_iter(y).block_until_ready()
-        ts = []
-        for _ in range(200):
-            t = time.perf_counter()
-            newton_iter(y).block_until_ready()
-            ts.append(time.perf_counter() - t)
-        prof["one_newton_iteration_dispatch_s"] = float(np.median(ts))
-        prof["n_unknowns"] = int(nz)
+        prof["n_unknowns"] = int(basis.n_coef)
     except Exception as err:
         prof["error"] = repr(err)
     extra["profile"] = prof
