@@ -32,7 +32,7 @@ from ._newton import Newton, newton
 from ._palc import PALC
 from ._problem import AbstractProblem
 from ._results import RESULTS, HBError
-from ._stability import Hill, _method, floquet_rows
+from ._stability import Hill, floquet_method, floquet_rows
 
 __all__ = ["stability", "locate_events", "switch_branch", "switch_start", "trace_switches", "SwitchStart",
            "branch_switch_tangent", "FLOQUET_EVENTS"]
@@ -55,8 +55,7 @@ def segment_point(problem: AbstractProblem, y_a, d, sigma, solver: Newton):
     """The point of the branch on the hyperplane ``dᵀ(y − y_a − σd) = 0`` (Newton from ``y_a + σd``)."""
     target = y_a + sigma * d
     ref = y_a[:-1]
-    res = newton(lambda v: jnp.concatenate([problem.residual(v[:-1], v[-1], ref), jnp.dot(d, v - target)[None]]),
-                 target, solver)
+    res = newton(problem.bordered(d, target, ref), target, solver)
     return res.y, res.status == RESULTS.CONVERGED
 
 
@@ -158,7 +157,7 @@ def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None,
         raise ValueError(f"kinds: unknown event kinds {sorted(unknown)}; choose from "
                          f"{sorted({'branch_point', *FLOQUET_EVENTS})}")
     solver = options or newton
-    hill = _method(method, harmonics, sorting, tol) if (method or harmonics or sorting or tol is not None) \
+    hill = floquet_method(method, harmonics, sorting, tol) if (method or harmonics or sorting or tol is not None) \
         else branch.info.get("floquet_method", Hill())
     problem = branch.problem
     Y = np.asarray(branch.y)
@@ -232,7 +231,7 @@ def stability(branch: Branch, *, method=None, harmonics: int | None = None, sort
     for smooth models, far cheaper at many harmonics); ``info`` gains ``n_unstable``, ``exponents``,
     ``floquet_tol`` and ``floquet_method``. With ``locate`` (default) :func:`locate_events` follows.
     """
-    hill = _method(method, harmonics, sorting, tol)
+    hill = floquet_method(method, harmonics, sorting, tol)
     fl = floquet_rows(branch.problem, branch.y, hill)
     info = dict(branch.info)
     info.update(n_unstable=np.asarray(fl.n_unstable), exponents=np.asarray(fl.exponents), floquet_tol=float(hill.tol),
@@ -272,8 +271,7 @@ class SwitchStart:
 
 @partial(jax.jit, static_argnames=("solver",))
 def _switch_correct(problem, target, t2, ref, solver):
-    return newton(lambda v: jnp.concatenate([problem.residual(v[:-1], v[-1], ref), jnp.dot(t2, v - target)[None]]),
-                  target, solver)
+    return newton(problem.bordered(t2, target, ref), target, solver)
 
 
 def switch_start(branch: Branch, event: Event, *, side: float = 1.0, h: float | None = None, bounds=None,

@@ -280,8 +280,7 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
         ref = jnp.where(locate, s.seg_a, s.y)[:-1]
         t_ref = jnp.select([locate, natural], [s.seg_t, natural_step], t)
 
-        res = newton(lambda v: jnp.concatenate([problem.residual(v[:-1], v[-1], ref), jnp.dot(c, v - target)[None]]),
-                     target, solver, scale=jax.lax.rsqrt(W),
+        res = newton(problem.bordered(c, target, ref), target, solver, scale=jax.lax.rsqrt(W),
                      max_iter=jnp.where(locate | (s.mode == START), solver.max_iter, config.max_corrector))
         y_new = res.y
         t_raw = jax.scipy.linalg.lu_solve((res.lu, res.pivots), e_lam)

@@ -59,6 +59,15 @@ class AbstractProblem(Pytree):
             return self.model
         return self.model.with_params(**{self.param: lam})
 
+    def bordered(self, c, target, ref):
+        """``y ↦ [R(y); cᵀ(y − target)]``: the residual closed by one linear constraint (the arclength
+        hyperplane of a continuation step, λ fixed at a start or a bound, or a secant's normal plane), the
+        square system of every corrector."""
+        def F(v):
+            return jnp.concatenate([self.residual(v[:-1], v[-1], ref), jnp.dot(c, v - target)[None]])
+
+        return F
+
     def X_of(self, y):
         return y[..., : self.basis.n_coef]
 

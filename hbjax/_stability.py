@@ -267,7 +267,7 @@ def _floquet_one(model, X, omega, basis, hill_basis, autonomous, sorting, tol):
     return hill_floquet(model, hill_basis, Xf, omega, autonomous=autonomous, sorting=sorting, tol=tol)
 
 
-def _method(method, harmonics, sorting, tol):
+def floquet_method(method, harmonics, sorting, tol):
     """The Floquet method from ``method`` (:class:`Hill`, :class:`hbjax.Monodromy`, ...) or Hill's former keyword
     arguments (not both)."""
     if method is None:
@@ -287,7 +287,7 @@ def floquet(solution, *, method=None, harmonics: int | None = None, sorting: str
     basis larger than the solution's refines the exponents, the solution is zero-padded) or another Floquet
     method such as :class:`hbjax.Monodromy`. Returns :class:`Floquet`.
     """
-    method = _method(method, harmonics, sorting, tol)
+    method = floquet_method(method, harmonics, sorting, tol)
     model, basis = solution.model, solution.basis
     if isinstance(method, Hill):
         hb = method.basis_for(basis, model)
@@ -327,4 +327,4 @@ def floquet_rows(problem: AbstractProblem, Y, method=None) -> Floquet:
 def branch_floquet(branch, *, method: Hill | None = None, harmonics: int | None = None, sorting: str | None = None,
                    tol: float | None = None) -> Floquet:
     """Floquet results at every point of a branch: one compiled, vmapped pass (batched Floquet)."""
-    return floquet_rows(branch.problem, branch.y, _method(method, harmonics, sorting, tol))
+    return floquet_rows(branch.problem, branch.y, floquet_method(method, harmonics, sorting, tol))

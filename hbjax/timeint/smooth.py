@@ -311,8 +311,6 @@ def to_solutions(model: Model, steady: SteadyState, *, harmonics=None, only_peri
     the guess's matching coefficients, zeros elsewhere). Returns a list with ``None`` where the
     steady state was not periodic (``only_periodic``).
     """
-    import warnings
-
     from .._residual import make_basis
     from .._solve import solve
 
@@ -333,7 +331,5 @@ def to_solutions(model: Model, steady: SteadyState, *, harmonics=None, only_peri
                 G[dst.cos_row(h)] = Xs[src.cos_row(h)]
                 if h > 0:
                     G[dst.sin_row(h)] = Xs[src.sin_row(h)]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            out.append(solve(model, omega=float(steady.omega[i]), harmonics=hs, guess=G.reshape(-1)))
+        out.append(solve(model, omega=float(steady.omega[i]), harmonics=hs, guess=G.reshape(-1), warn=False))
     return out
