@@ -3,7 +3,8 @@ r"""Pseudo-arclength continuation (PALC) with scaled unknowns, compiled as resum
 Unknowns ``y = [z, λ]`` with ``R(z, λ) = 0`` (``nz`` equations, :mod:`hbjax._problem`). Each step
 (Keller 1977; Allgower & Georg, *Introduction to Numerical Continuation Methods*, 2003):
 
-1. predictor ``y_p = y_k + Δs·t_k`` along the unit tangent;
+1. predictor ``y_p``: the cubic through the last two points and their tangents (the tangent
+   ``y_k + Δs·t_k`` at the first step);
 2. corrector: Newton on ``[R(y); (W t_k)ᵀ(y − y_p)] = 0``;
 3. the tangent at the new point solves ``[J_R; (W t_k)ᵀ] t = e`` — the corrector's own last Jacobian,
    so it costs one back-substitution with its LU factors — and is normalised and oriented along t_k;
@@ -143,7 +144,7 @@ class LoopState(Pytree):
 
     _data = ("y", "t", "ds", "status", "mode", "k", "scale", "y0", "t0", "target", "ev_sign", "ev_log",
              "seg_a", "seg_t", "seg_b", "seg_sign", "seg_log", "seg_index", "pending", "loc_j", "loc_ref",
-             "brk", "loc_y", "loc_ok", "then_status", "fails", "reach")
+             "brk", "loc_y", "loc_ok", "then_status", "fails", "reach", "y_prev", "t_prev", "has_prev")
 
 
 def initial_state(y_init, direction, ds, scale0, n_events: int, xp=np) -> LoopState:
@@ -163,7 +164,7 @@ def initial_state(y_init, direction, ds, scale0, n_events: int, xp=np) -> LoopSt
         scale=f(scale0), y0=y_init, t0=direction * e, target=y_init, ev_sign=ev, ev_log=ev, seg_a=zero,
         seg_t=zero, seg_b=zero, seg_sign=ev, seg_log=ev, seg_index=i(0), pending=xp.zeros(n_events, dtype=bool),
         loc_j=i(0), loc_ref=f(0.0), brk=brk, loc_y=zero, loc_ok=xp.asarray(False), then_status=i(RESULTS.RUNNING),
-        fails=i(0), reach=f(0.0))
+        fails=i(0), reach=f(0.0), y_prev=y_init, t_prev=direction * e, has_prev=xp.asarray(False))
 
 
 def flat_state(state: LoopState) -> np.ndarray:
@@ -183,6 +184,18 @@ def _distance_to_segment(p, a, b, W):
     d = b - a
     s = jnp.clip(jnp.sum(W * (p - a) * d) / jnp.maximum(jnp.sum(W * d * d), 1e-300), 0.0, 1.0)
     return _wnorm(p - a - s * d, W), _wnorm(d, W)
+
+
+def _hermite(y, t, y_prev, t_prev, ds, W):
+    """Cubic predictor ``p(ds)``: the cubic in the arclength s through the last two points with their unit
+    tangents (p(0) = y, p'(0) = t, p(−h) = y_prev, p'(−h) = t_prev, h the chord). Its error is O(ds⁴)
+    against O(ds²) for the tangent ``y + ds·t``, which saves about one Newton evaluation per step."""
+    h = jnp.maximum(_wnorm(y - y_prev, W), 1e-300)
+    r1 = y_prev - y + h * t
+    r2 = t_prev - t
+    b = (2.0 * r1 / h + r2) / (h * h)
+    a = (r1 + b * h ** 3) / (h * h)
+    return y + ds * t + a * ds * ds + b * ds ** 3
 
 
 def _lu_det(lu, piv):
@@ -240,7 +253,8 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
         ref0 = 0.5 * (s.ev_log[j0] + vl[j0])
         scale = s.scale if config.fixed_scale else jnp.maximum(s.scale, group_max(y_new[:-1]))
         return s.replace(
-            y=y_new, t=t_new, k=s.k + 1, scale=scale, ev_sign=vs, ev_log=vl,
+            y=y_new, t=t_new, k=s.k + 1, scale=scale, ev_sign=vs, ev_log=vl, y_prev=s.y, t_prev=s.t,
+            has_prev=not first,
             mode=jnp.where(any_change, LOCATE, STEP), status=jnp.where(any_change, RESULTS.RUNNING, end_status),
             then_status=end_status,
             seg_a=jnp.where(any_change, s.y, s.seg_a), seg_t=jnp.where(any_change, s.t, s.seg_t),
@@ -275,8 +289,9 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
         arc = (s.mode == STEP) & ~natural
         natural_step = e_lam * (jnp.where(t[-1] < 0, -1.0, 1.0) * jnp.abs(s.ds) * st.lam_scale / st.w_p)
         c = jnp.select([arc, locate], [W * t, d], e_lam)
-        target = jnp.select([arc, natural, locate], [s.y + s.ds * t, s.y + natural_step, s.seg_a + sigma * d],
-                            s.target)
+        predictor = jnp.where(s.has_prev, _hermite(s.y, t, s.y_prev, s.t_prev / _wnorm(s.t_prev, W), s.ds, W),
+                              s.y + s.ds * t)
+        target = jnp.select([arc, natural, locate], [predictor, s.y + natural_step, s.seg_a + sigma * d], s.target)
         ref = jnp.where(locate, s.seg_a, s.y)[:-1]
         t_ref = jnp.select([locate, natural], [s.seg_t, natural_step], t)
 
