@@ -1,7 +1,9 @@
 """``hbjax coulomb stops-map``: stops per cycle of the Coulomb oscillator over a (β, Ω) grid (thesis Fig 7.5).
 
-Writes ``DIR/stops_map.csv`` (columns beta, omega, stops, max_displacement, max_velocity, dissipation, status) and
-``DIR/stops_map.png``; with ``--json`` prints ``{"simulations", "seconds", "stops_max", "status", ...}`` on stdout.
+Every grid point is a periodic orbit (shooting on the exact event-driven period map). Writes
+``DIR/stops_map.csv`` (columns beta, omega, stops, max_displacement, max_velocity, dissipation, status, shakedown,
+residual) and ``DIR/stops_map.png`` (points without a steady state marked); with ``--json`` prints
+``{"simulations", "seconds", "stops_max", "status", "failures": {reason: count}, ...}`` on stdout.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ def register(sub) -> None:
     m.add_argument("--eta", type=float, default=0.0, help="N1/N0 (default 0)")
     m.add_argument("--delta", type=float, default=0.0, help="phase of the normal load in degrees (default 0)")
     m.add_argument("--xi", type=float, default=0.0, help="viscous damping ratio (default 0)")
-    m.add_argument("--batch", type=int, default=625, help="simulations per vmapped batch (default 625)")
+    m.add_argument("--batch", type=int, default=256, help="lanes per compiled batch (default 256)")
     m.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     m.set_defaults(run=run_stops_map)
 
@@ -52,37 +54,36 @@ def run_stops_map(args) -> int:
     seconds = time.perf_counter() - t0
     B, W = np.meshgrid(beta, omega, indexing="ij")
     cols = np.column_stack([B.ravel(), W.ravel(), sm.stops.ravel(), sm.max_displacement.ravel(),
-                            sm.max_velocity.ravel(), sm.dissipation.ravel(), sm.status.ravel()])
+                            sm.max_velocity.ravel(), sm.dissipation.ravel(), sm.status.ravel(),
+                            sm.shakedown.ravel().astype(int), sm.residual.ravel()])
     np.savetxt(d / "stops_map.csv", cols, delimiter=",", comments="",
-               header="beta,omega,stops,max_displacement,max_velocity,dissipation,status",
-               fmt=["%.6g", "%.6g", "%d", "%.10g", "%.10g", "%.10g", "%d"])
-    _plot(beta, omega, sm.stops, d / "stops_map.png", args)
+               header="beta,omega,stops,max_displacement,max_velocity,dissipation,status,shakedown,residual",
+               fmt=["%.6g", "%.6g", "%d", "%.12g", "%.12g", "%.12g", "%d", "%d", "%.3g"])
+    _plot(sm, d / "stops_map.png", args)
+    bad = sm.status != 0
     if args.json:
         emit_json({
             "simulations": int(B.size), "seconds": round(seconds, 3),
             "simulations_per_second": round(B.size / seconds, 2),
-            "stops_max": int(sm.stops.max()), "stops_min": int(sm.stops.min()),
-            "not_converged": int(np.sum(sm.status != 0)),
-            "status": "ok" if int(np.sum(sm.status != 0)) == 0 else "not_converged",
+            "stops_max": int(sm.stops[~bad].max(initial=0)), "stops_min": int(sm.stops[~bad].min(initial=0)),
+            "not_converged": int(bad.sum()),
+            "failures": {msg: int(np.sum(sm.message[bad] == msg)) for msg in sorted(set(sm.message[bad]))},
+            "status": "ok" if not bad.any() else "not_converged",
             "csv": str(d / "stops_map.csv"), "png": str(d / "stops_map.png"),
         })
     return 0
 
 
-def _plot(beta, omega, stops, path, args) -> None:
+def _plot(sm, path, args) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
+
+    from ..studies.coulomb import plot_stops_map
 
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    levels = np.arange(-0.5, max(int(stops.max()), 1) + 1.5, 1.0)
-    cs = ax.pcolormesh(omega, beta, stops, shading="nearest", cmap="gray", vmin=levels[0], vmax=levels[-1])
-    fig.colorbar(cs, ax=ax, label="stops per cycle")
-    ax.set_xlabel(r"$\Omega = \omega/\omega_n$")
-    ax.set_ylabel(r"$\beta = fN_0/Q_1$")
-    ax.set_title(f"Coulomb oscillator, eta={args.eta:g}, delta={args.delta:g} deg")
+    plot_stops_map(sm, ax, title=f"Coulomb oscillator, eta={args.eta:g}, delta={args.delta:g} deg")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

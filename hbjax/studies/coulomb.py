@@ -4,9 +4,12 @@ Model (dimensionless, m = k = Q1 = 1): ``v'' + 2ξv' + v = sin(Ωt) - sign(v') �
 β = fN0/Q1, η = N1/N0, Ω = ω/ω_n, ξ = c/(2√(km)). Units of the results: displacement Q1/k, velocity ω Q1/k (the
 thesis's normalisation of Fig 7.7: dv/dt divided by ω Q1/k), dissipation per cycle Q1²/k.
 
-* :func:`coulomb_steady_state` runs the exact piecewise-analytical solver (:mod:`hbjax.timeint.coulomb_exact`) to
-  the steady state; arrays in, arrays out, one compiled vmapped call.
-* :func:`stops_map` runs a (β, Ω) grid in vmapped batches with a progress bar (Fig 7.5).
+* :func:`coulomb_steady_state` solves for the steady state as an exact periodic orbit (shooting on the
+  event-driven period map, :mod:`hbjax.timeint.coulomb_shooting`), in balanced compiled batches; arrays in,
+  arrays out, every point with a status and a reason (:attr:`CoulombSteadyState.message`).
+* :func:`stops_map` runs a (β, Ω) grid (Fig 7.5); :func:`plot_stops_map` draws it with its failures marked;
+  :func:`one_stop_band_widths` measures the width in Ω of the one-stop bands between the zero- and two-stop
+  regions.
 * :func:`den_hartog_max_displacement`, :func:`zero_stop_max_velocity`, :func:`hong_liu_max_velocity`: the
   zero-stop (0 stops per cycle) approximations of eq. 7.16 (Den Hartog 1931; Hong & Liu 2001).
 """
@@ -22,24 +25,41 @@ import numpy as np
 from .. import _validate
 from .._pytree import Pytree, is_concrete
 from ..timeint import coulomb_exact as _exact
+from ..timeint import coulomb_shooting as _shoot
 
 __all__ = [
-    "CoulombSteadyState", "coulomb_steady_state", "sweep", "StopsMap", "stops_map", "den_hartog_max_displacement",
-    "zero_stop_trajectory", "zero_stop_max_velocity", "hong_liu_max_velocity", "validate",
+    "CoulombSteadyState", "coulomb_steady_state", "sweep", "StopsMap", "stops_map", "plot_stops_map",
+    "one_stop_band_widths", "den_hartog_max_displacement", "zero_stop_trajectory", "zero_stop_max_velocity",
+    "hong_liu_max_velocity", "validate", "MESSAGES",
 ]
+
+#: status code -> explanation (0: periodic orbit or shakedown found)
+MESSAGES = _shoot.MESSAGES
+
+
+def _messages(status) -> np.ndarray:
+    st = np.asarray(status)
+    return np.vectorize(lambda k: MESSAGES[int(k)], otypes=[object])(st) if st.size else st.astype(object)
 
 
 class CoulombSteadyState(Pytree):
     """Steady-state cycle of the Coulomb oscillator (arrays shaped like the broadcast inputs).
 
-    ``stops_per_cycle`` (int), ``max_displacement`` max|v| (Q1/k), ``amplitude`` (v_max - v_min)/2 (Q1/k),
-    ``v_max``, ``v_min``, ``max_velocity`` max|dv/dt| (ω Q1/k), ``dissipation`` ∮ fN|dv| (Q1²/k),
-    ``work_load`` ∮ Q dv (Q1²/k; equals the dissipation at steady state for ξ = 0), ``cycles`` forcing cycles
-    simulated, ``status`` (0 converged, 1 max_cycles reached, 2 iteration cap).
+    ``stops_per_cycle`` (int: stick phases entered per cycle), ``max_displacement`` max|v| (Q1/k),
+    ``amplitude`` (v_max - v_min)/2 (Q1/k), ``v_max``, ``v_min``, ``max_velocity`` max|dv/dt| (ω Q1/k),
+    ``dissipation`` ∮ fN|dv| (Q1²/k), ``work_load`` ∮ Q dv (Q1²/k; equals the dissipation for ξ = 0),
+    ``cycles`` forcing cycles computed, ``status`` (0: periodic orbit found; else see :attr:`message`),
+    ``shakedown`` (stuck for good), ``residual`` the periodicity |P(x) - x|/max(1, |x|, max|v|) of the orbit,
+    ``multiplier`` its largest |Floquet multiplier|.
     """
 
     _data = ("stops_per_cycle", "max_displacement", "amplitude", "v_max", "v_min", "max_velocity", "dissipation",
-             "work_load", "cycles", "status")
+             "work_load", "cycles", "status", "shakedown", "residual", "multiplier")
+
+    @property
+    def message(self) -> np.ndarray:
+        """Why each point has its status (object array of str, shaped like ``status``)."""
+        return _messages(self.status)
 
 
 def validate(beta, omega, eta=0.0, delta=0.0, xi=0.0) -> None:
@@ -57,112 +77,105 @@ def validate(beta, omega, eta=0.0, delta=0.0, xi=0.0) -> None:
     _validate.positive("xi", xi, strict=False)
 
 
-def coulomb_steady_state(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, n_per: int = 8, max_cycles: int = 400,
-                         tol: float = 1e-4, **options) -> CoulombSteadyState:
-    """Steady state of ``m v'' + c v' + k v = Q1 sin ωt - sign(v') f (N0 + N1 sin(ωt + δ))`` from rest (§7.4, §7.5).
+def _options(xi, options) -> _shoot.Options:
+    options = dict(options)
+    if options.get("regime") is None:
+        options["regime"] = _exact.damping_regime(xi)
+    unknown = set(options) - set(_shoot.Options._fields)
+    if unknown:
+        raise ValueError(f"options: unknown {sorted(unknown)}; known: {list(_shoot.Options._fields)}")
+    if options["regime"] not in _exact.REGIMES:
+        raise ValueError(f"regime: must be one of {_exact.REGIMES}, got {options['regime']!r}")
+    return _shoot.Options(**options)
+
+
+def _steady_state(r: _shoot.OrbitResult, omega) -> CoulombSteadyState:
+    om = jnp.broadcast_to(jnp.asarray(omega, jnp.float64), jnp.shape(r.v_max))
+    return CoulombSteadyState(
+        stops_per_cycle=r.stops, max_displacement=jnp.maximum(r.v_max, -r.v_min), amplitude=0.5 * (r.v_max - r.v_min),
+        v_max=r.v_max, v_min=r.v_min, max_velocity=r.max_velocity_tau / om, dissipation=r.dissipation,
+        work_load=r.work_load, cycles=r.cycles, status=r.status, shakedown=r.shakedown, residual=r.residual,
+        multiplier=r.multiplier,
+    )
+
+
+def coulomb_steady_state(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int = 256, progress: bool = False,
+                         **options) -> CoulombSteadyState:
+    """Steady state of ``m v'' + c v' + k v = Q1 sin ωt - sign(v') f (N0 + N1 sin(ωt + δ))`` as a periodic orbit.
 
     **Arguments** (broadcast arrays): ``beta`` = fN0/Q1 > 0, ``omega`` = Ω > 0, ``eta`` = N1/N0 ∈ [0, 1),
-    ``delta`` phase of the normal load (rad), ``xi`` viscous damping ratio ≥ 0. Options: ``n_per`` bracketing
-    steps per shortest period, ``max_cycles``, ``tol`` steady-state criterion (relative change of the dissipation
-    per cycle over each of the last 2 cycles; the thesis's 0.01 %); further ``options`` (``regime``, ``n_buf``,
-    ``min_cycles``) go to :func:`hbjax.timeint.coulomb_exact.simulate`.
+    ``delta`` phase of the normal load (rad), ``xi`` viscous damping ratio ≥ 0. ``options`` are those of
+    :class:`hbjax.timeint.coulomb_shooting.Options`: ``n_per`` (grid steps per shortest period, event
+    bracketing only), ``n_march`` (cycles marched from rest before Newton), ``max_newton``, ``max_cycles``,
+    ``tol`` (periodicity of the orbit, default 1e-11), ``v_cap`` (amplitudes above count as unbounded),
+    ``max_iter``, ``regime`` (damping regime of the closed form; default from ``xi``).
 
-    **Returns** a :class:`CoulombSteadyState`; one compiled vmapped call for the whole batch. Runs that did not
-    meet the criterion in ``max_cycles`` cycles keep status 1 and raise a warning.
+    **Returns** a :class:`CoulombSteadyState`. Concrete inputs run in balanced batches of ``batch`` lanes
+    (:func:`hbjax.timeint.coulomb_shooting.solve_queued`; ``progress`` shows a bar); under ``jit``/``vmap`` the
+    points are one vmapped lane program each. Points without a steady state keep a nonzero ``status`` (see
+    ``.message``) and raise one warning that counts them by reason.
     """
     validate(beta, omega, eta, delta, xi)
-    r = _exact.simulate_batch(beta, omega, eta, delta, xi, n_per=n_per, max_cycles=max_cycles, tol=tol, **options)
-    om = jnp.broadcast_to(jnp.asarray(omega, jnp.float64), r.max_displacement.shape)
-    out = CoulombSteadyState(
-        stops_per_cycle=r.stops, max_displacement=r.max_displacement, amplitude=0.5 * (r.v_max - r.v_min),
-        v_max=r.v_max, v_min=r.v_min, max_velocity=r.max_velocity_tau / om, dissipation=r.dissipation,
-        work_load=r.work_load, cycles=r.cycles, status=r.status,
-    )
-    if is_concrete(r.status):
-        bad = int(np.sum(np.asarray(r.status) != 0))
-        if bad:
-            warnings.warn(f"coulomb_steady_state: {bad} run(s) did not reach the steady-state criterion "
-                          f"(tol={tol}) within max_cycles={max_cycles}; their status is nonzero", stacklevel=2)
+    o = _options(xi, options)
+    if not is_concrete(beta, omega, eta, delta, xi):
+        shape, p = _shoot._flat_params(beta, omega, eta, delta, xi)
+        r = jax.vmap(lambda q: _shoot.solve(q, o))(p)
+        r = jax.tree_util.tree_map(lambda x: x.reshape(shape), r)
+        return _steady_state(r, omega)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        n = int(np.broadcast_shapes(*(np.shape(x) for x in (beta, omega, eta, delta, xi))) and np.prod(
+            np.broadcast_shapes(*(np.shape(x) for x in (beta, omega, eta, delta, xi)))) or 1)
+        bar = tqdm(total=n, desc="coulomb", unit="orbit")
+    done = [0]
+
+    def tick(k):
+        if bar is not None:
+            bar.update(k - done[0])
+            done[0] = k
+
+    try:
+        r = _shoot.solve_queued(beta, omega, eta, delta, xi, o, batch=batch, progress=tick)
+    finally:
+        if bar is not None:
+            bar.close()
+    out = _steady_state(jax.tree_util.tree_map(jnp.asarray, r), omega)
+    st = np.asarray(r.status)
+    if np.any(st != 0):
+        counts = {MESSAGES[int(k)]: int(np.sum(st == k)) for k in np.unique(st[st != 0])}
+        warnings.warn(f"coulomb_steady_state: {int(np.sum(st != 0))} of {st.size} point(s) without a steady state: "
+                      + "; ".join(f"{v} x {k}" for k, v in counts.items()), stacklevel=2)
     return out
+
+
+def sweep(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int = 256, progress: bool = False,
+          **options) -> CoulombSteadyState:
+    """:func:`coulomb_steady_state` over any broadcast set of points (concrete inputs), without the warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return coulomb_steady_state(beta, omega, eta, delta, xi, batch=batch, progress=progress, **options)
 
 
 class StopsMap(Pytree):
     """A (β, Ω) grid of steady states: ``beta`` (nβ,), ``omega`` (nΩ,), fields shaped (nβ, nΩ)."""
 
-    _data = ("beta", "omega", "stops", "max_displacement", "max_velocity", "dissipation", "status", "seconds")
+    _data = ("beta", "omega", "stops", "max_displacement", "max_velocity", "dissipation", "status", "shakedown",
+             "residual", "seconds")
+
+    @property
+    def message(self) -> np.ndarray:
+        """Why each point has its status (object array of str, shaped like ``status``)."""
+        return _messages(self.status)
 
 
-def sweep(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int = 625, progress: bool = False,
-          regime: str | None = None, first_pass_cycles: int | None = None, retry_batch: int = 32,
-          **options) -> CoulombSteadyState:
-    """:func:`coulomb_steady_state` over any broadcast set of points, in vmapped batches of fixed size ``batch``.
-
-    The last batch is padded with copies of the last point, so every call with the same ``batch`` and options
-    reuses one compiled executable (no recompilation per shape). Points are sorted by Ω so that a batch holds runs
-    of similar length (a vmapped batch lasts as long as its slowest run). ``regime`` (damping regime of the closed
-    form) defaults to the one of all the ξ given ("under" for ξ < 1, the cheapest); pass ``regime="general"`` to
-    share one executable between calls with different damping.
-
-    ``first_pass_cycles``: if set, every point first runs with at most that many cycles, and only the points that
-    did not converge are rerun (from rest) with the full ``max_cycles`` in batches of ``retry_batch``: the few slow
-    runs (near resonance, slowly drifting asymmetric orbits) then no longer hold a whole large batch.
-    """
-    arrs = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (beta, omega, eta, delta, xi)))
-    validate(*arrs)
-    if regime is None:
-        regime = _exact.damping_regime(arrs[4])
-    shape = arrs[0].shape
-    order = np.argsort(arrs[1].reshape(-1), kind="stable")
-    flat = [a.reshape(-1)[order] for a in arrs]
-    n = flat[0].size
-    full = options.get("max_cycles", 400)
-    if first_pass_cycles is not None and first_pass_cycles < full:
-        out = _run_batches(flat, batch, progress, regime, dict(options, max_cycles=int(first_pass_cycles)))
-        redo = np.flatnonzero(out.status != 0)
-        if redo.size:
-            again = _run_batches([a[redo] for a in flat], retry_batch, progress, regime, options)
-            out = jax.tree_util.tree_map(lambda x, y: _put(x, redo, y), out, again)
-    else:
-        out = _run_batches(flat, batch, progress, regime, options)
-    inv = np.empty_like(order)
-    inv[order] = np.arange(n)
-    out = jax.tree_util.tree_map(lambda x: x[inv].reshape(shape), out)
-    bad = int(np.sum(out.status != 0))
-    if bad:
-        warnings.warn(f"coulomb sweep: {bad} of {n} run(s) did not reach the steady state (status != 0)", stacklevel=2)
-    return out
-
-
-def _put(x, idx, y):
-    x = np.array(x)
-    x[idx] = y
-    return x
-
-
-def _run_batches(flat, batch, progress, regime, options) -> CoulombSteadyState:
-    from tqdm.auto import tqdm
-
-    n = flat[0].size
-    batch = max(1, min(int(batch), n))
-    parts = []
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        for i in tqdm(range(0, n, batch), disable=not progress, desc="coulomb", unit="batch"):
-            chunk = [a[i:i + batch] for a in flat]
-            m = chunk[0].size
-            if m < batch:
-                chunk = [np.concatenate([c, np.full(batch - m, c[-1])]) for c in chunk]
-            r = coulomb_steady_state(*chunk, regime=regime, **options)
-            parts.append(jax.tree_util.tree_map(lambda x: np.asarray(x)[:m], r))
-    return jax.tree_util.tree_map(lambda *xs: np.concatenate(xs), *parts)
-
-
-def stops_map(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int = 625, progress: bool = True,
-              first_pass_cycles: int | None = 60, **options) -> StopsMap:
+def stops_map(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int = 256, progress: bool = True,
+              **options) -> StopsMap:
     """Stops per cycle (and max displacement/velocity, dissipation) over the grid ``beta`` × ``omega`` (Fig 7.5).
 
-    The grid is flattened and run by :func:`sweep` in vmapped batches of ``batch`` simulations with a tqdm bar
-    (first pass of ``first_pass_cycles`` cycles, non-converged points rerun with the full ``max_cycles``).
+    Every grid point is solved as a periodic orbit by :func:`coulomb_steady_state` (balanced batches of
+    ``batch`` lanes, a progress bar); ``status`` and ``.message`` account for points without one.
     """
     import time
 
@@ -171,13 +184,77 @@ def stops_map(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int = 625, prog
     validate(b, w, eta, delta, xi)
     B, W = np.meshgrid(b, w, indexing="ij")
     t0 = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        r = sweep(B, W, eta, delta, xi, batch=batch, progress=progress, first_pass_cycles=first_pass_cycles,
-                  **options)
+    r = sweep(B, W, eta, delta, xi, batch=batch, progress=progress, **options)
     sec = time.perf_counter() - t0
+    r = jax.tree_util.tree_map(np.asarray, r)
     return StopsMap(beta=b, omega=w, stops=r.stops_per_cycle.astype(int), max_displacement=r.max_displacement,
-                    max_velocity=r.max_velocity, dissipation=r.dissipation, status=r.status.astype(int), seconds=sec)
+                    max_velocity=r.max_velocity, dissipation=r.dissipation, status=r.status.astype(int),
+                    shakedown=r.shakedown, residual=r.residual, seconds=sec)
+
+
+def plot_stops_map(m: StopsMap, ax=None, *, title: str | None = None):
+    """Fig 7.5: stops per cycle over (Ω, β) in grey levels; points without a steady state marked by red crosses
+    (one legend entry per reason). Returns the axes."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.5, 4.5))
+    stops = np.where(m.status == 0, m.stops, -1)
+    top = max(int(stops.max()), 1)
+    mesh = ax.pcolormesh(m.omega, m.beta, np.ma.masked_less(stops, 0), shading="nearest", cmap="gray",
+                         vmin=-0.5, vmax=top + 0.5)
+    ax.figure.colorbar(mesh, ax=ax, label="stops per cycle")
+    W, B = np.meshgrid(m.omega, m.beta)
+    for k in np.unique(m.status[m.status != 0]):
+        sel = m.status == k
+        ax.plot(W[sel], B[sel], "rx", ms=5, label=f"{int(sel.sum())}: {MESSAGES[int(k)][:40]}...")
+    if np.any(m.status != 0):
+        ax.legend(fontsize=6, loc="lower left")
+    ax.set_xlabel(r"$\Omega = \omega/\omega_n$")
+    ax.set_ylabel(r"$\beta = fN_0/Q_1$")
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def one_stop_band_widths(beta, omega_lo, omega_hi, eta=0.0, delta=0.0, *, tol: float = 1e-6, batch: int = 256,
+                         **options):
+    """Width in Ω of the one-stop band between the zero- and two-stop regions, for each β (§7.4.4, Fig 7.5b).
+
+    For each β the interval [omega_lo, omega_hi] (scalars or arrays like ``beta``) must bracket the transition:
+    2 stops per cycle at ``omega_lo``, 0 at ``omega_hi``. Each edge of the band (the last Ω with 2 stops below it,
+    the first Ω with 0 stops above it) is located by bisection on the stop count of the periodic orbit, all β
+    at once in one batch per bisection step, to ``tol`` in Ω. Returns ``(omega_2to1, omega_1to0, width)``
+    (arrays like ``beta``; width = omega_1to0 - omega_2to1, 0 where the transition goes straight from 2 to 0)
+    and raises ValueError where the bracket does not hold or a point has no steady state.
+    """
+    b = np.atleast_1d(np.asarray(beta, dtype=float))
+    lo = np.broadcast_to(np.asarray(omega_lo, dtype=float), b.shape).copy()
+    hi = np.broadcast_to(np.asarray(omega_hi, dtype=float), b.shape).copy()
+
+    def stops(w):
+        r = sweep(b, w, eta, delta, 0.0, batch=batch, **options)
+        st = np.asarray(r.status)
+        if np.any(st != 0):
+            raise ValueError(f"one_stop_band_widths: no steady state at beta={b[st != 0]}, omega={w[st != 0]}: "
+                             f"{MESSAGES[int(st[st != 0][0])]}")
+        return np.asarray(r.stops_per_cycle)
+
+    s_lo, s_hi = stops(lo), stops(hi)
+    if np.any(s_lo != 2) or np.any(s_hi != 0):
+        raise ValueError(f"omega_lo/omega_hi: need 2 stops at omega_lo and 0 at omega_hi for every beta; got "
+                         f"{s_lo} and {s_hi}")
+    # edge 1: last 2-stop Ω; edge 2: first 0-stop Ω (bisection keeps the invariant at both ends)
+    a2, b2 = lo.copy(), hi.copy()  # stops(a2) == 2, stops(b2) != 2
+    a0, b0 = lo.copy(), hi.copy()  # stops(a0) != 0, stops(b0) == 0
+    while np.max(np.maximum(b2 - a2, b0 - a0)) > tol:
+        m2, m0 = 0.5 * (a2 + b2), 0.5 * (a0 + b0)
+        s = stops(np.concatenate([m2, m0]))
+        s2, s0 = s[: b.size], s[b.size:]
+        a2, b2 = np.where(s2 == 2, m2, a2), np.where(s2 == 2, b2, m2)
+        a0, b0 = np.where(s0 == 0, a0, m0), np.where(s0 == 0, m0, b0)
+    w21, w10 = 0.5 * (a2 + b2), 0.5 * (a0 + b0)
+    return w21, w10, np.maximum(w10 - w21, 0.0)
 
 
 # ----------------------------------------------------------------------------------- zero-stop approximations
@@ -270,33 +347,30 @@ def hong_liu_max_velocity(beta, omega):
 
 
 def trajectory(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, n: int = 2000, cycles: int = 1, **options):
-    """Steady-state time history (scalar parameters): numpy (t, v, v', mode) over the last ``cycles`` cycles.
+    """Steady-state time history (scalar parameters): numpy (t, v, v', mode) over ``cycles`` cycles of the orbit.
 
-    t = ω_n t (so θ = Ω t), v in Q1/k, v' = dv/dt in ω_n Q1/k (divide by Ω for units ω Q1/k).
+    t = ω_n t from the orbit's section time (θ = Ω t), v in Q1/k, v' = dv/dt in ω_n Q1/k (divide by Ω for units
+    ω Q1/k). ``options`` as for :func:`coulomb_steady_state`.
     """
     validate(beta, omega, eta, delta, xi)
-    options.setdefault("n_buf", 512)
-    r = _exact.simulate_batch(beta, omega, eta, delta, xi, **options)
+    o = _options(xi, options)
+    r = _shoot.solve_batch(beta, omega, eta, delta, xi, o)
+    if int(r.status) != 0:
+        raise ValueError(f"trajectory: no steady state at beta={beta}, omega={omega}: {MESSAGES[int(r.status)]}")
     p = _exact.make_params(beta, omega, eta, delta, xi)
-    return _exact.trajectory(r, p, n=n, cycles=cycles)
+    seg = _shoot.orbit_segments(p, r, o, cycles=cycles)
+    T = 2 * np.pi / float(p.omega)
+    t0 = float(r.section_tau)
+    return _exact.segments_on_grid(p, *seg, t0 + np.linspace(0.0, cycles * T, n))
 
 
 def transient(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, cycles: int = 3, n: int = 4000):
-    """Time history from rest over the first ``cycles`` cycles (exact solver, stopped early): (t, v, v', mode)."""
+    """Time history from rest over the first ``cycles`` cycles (exact event-driven march): (t, v, v', mode)."""
     validate(beta, omega, eta, delta, xi)
     r = _exact.simulate_batch(beta, omega, eta, delta, xi, max_cycles=cycles, min_cycles=cycles, n_buf=1024)
     p = _exact.make_params(beta, omega, eta, delta, xi)
-    T = 2 * np.pi / float(omega)
-    # evaluate all stored segments from t = 0
-    K = r.buf_tau.shape[0]
     count = int(r.buf_count)
-    if count > K:
+    if count > r.buf_tau.shape[0]:
         raise ValueError("transient: more segments than the buffer holds; use fewer cycles")
-    seg_t = np.asarray(r.buf_tau)[:count]
-    t = np.linspace(0.0, cycles * T, n)
-    j = np.clip(np.searchsorted(seg_t, t, side="right") - 1, 0, count - 1)
-    mode = np.asarray(r.buf_mode)[:count][j]
-    v, vd = _exact.eval_segment(jax.tree_util.tree_map(jnp.asarray, p), jnp.asarray(mode, jnp.float64),
-                                jnp.asarray(seg_t[j]), jnp.asarray(np.asarray(r.buf_v)[:count][j]),
-                                jnp.asarray(np.asarray(r.buf_vd)[:count][j]), jnp.asarray(t))
-    return t, np.asarray(v), np.asarray(vd), mode
+    seg = (np.asarray(x)[:count] for x in (r.buf_tau, r.buf_v, r.buf_vd, r.buf_mode))
+    return _exact.segments_on_grid(p, *seg, np.linspace(0.0, cycles * 2 * np.pi / float(omega), n))

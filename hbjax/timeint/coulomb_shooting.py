@@ -459,3 +459,39 @@ def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options = Opt
             break
     cols = [np.array(col) for col in zip(*results)]
     return OrbitResult(*(x.reshape(shape) for x in cols))
+
+
+# ----------------------------------------------------------------------------------------------- the orbit's segments
+
+
+@functools.partial(jax.jit, static_argnums=(3, 4, 5, 6))
+def _segments(p: Params, t0, x, cycles: int, n_buf: int, n_per: int, regime: str):
+    c = consts(p, n_per)
+    cyc = prepare(c, start_cycle(t0, x[0], x[1], t0 + cycles * c.T, False), regime)
+    f = jnp.float64
+    buf = (jnp.zeros(n_buf, f), jnp.zeros(n_buf, f), jnp.zeros(n_buf, f), jnp.zeros(n_buf, jnp.int32))
+
+    def body(s):
+        cyc, buf, k = s
+        new = prepare(c, advance(c, cyc), regime)
+        rec = new.nseg > cyc.nseg
+        i = jnp.minimum(k, n_buf - 1)
+        vd0 = jnp.where(new.mode == 0, 0.0, new.s_vp1 + new.s_ud)
+        vals = (new.s_tau, new.s_v, vd0, new.mode)
+        buf = tuple(b.at[i].set(jnp.where(rec, v, b[i])) for b, v in zip(buf, vals))
+        return new, buf, k + rec.astype(jnp.int32)
+
+    _, buf, k = lax.while_loop(lambda s: ~s[0].done, body, (cyc, buf, jnp.int32(0)))
+    return buf, k
+
+
+def orbit_segments(p: Params, r: OrbitResult, o: Options = Options(), cycles: int = 1, n_buf: int = 1024):
+    """The slip/stick segments of ``cycles`` periods of a found orbit (scalar ``p``, ``r`` from :func:`solve_batch`),
+    from its section: numpy (start times, start v, start v', modes), for
+    :func:`hbjax.timeint.coulomb_exact.segments_on_grid`."""
+    x = jnp.stack([jnp.asarray(r.section_v, jnp.float64), jnp.asarray(r.section_vd, jnp.float64)])
+    buf, k = _segments(p, jnp.asarray(r.section_tau, jnp.float64), x, int(cycles), int(n_buf), o.n_per, o.regime)
+    k = int(k)
+    if k >= n_buf:
+        raise ValueError(f"orbit_segments: more than n_buf={n_buf} segments; raise n_buf")
+    return tuple(np.asarray(b)[:k] for b in buf)
