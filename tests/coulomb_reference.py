@@ -159,9 +159,9 @@ class Oscillator:
             st["vdmax"] = max(st["vdmax"], -r.fun)
         n = lambda t: 1.0 + self.e * math.sin(self.w * t + self.d)  # noqa: E731
         pts = list(ts[1:-1][:: max(1, ts.size // 40)])
-        st["wf"] += quad(lambda t: self.b * n(t) * abs(vd(t)), t0, t1, epsabs=1e-14, epsrel=1e-13, limit=400,
+        st["wf"] += quad(lambda t: self.b * n(t) * abs(vd(t)), t0, t1, epsabs=1e-17 * self.T, epsrel=1e-12, limit=400,
                          points=pts or None)[0]
-        st["wl"] += quad(lambda t: math.sin(self.w * t) * vd(t), t0, t1, epsabs=1e-14, epsrel=1e-13, limit=400,
+        st["wl"] += quad(lambda t: math.sin(self.w * t) * vd(t), t0, t1, epsabs=1e-17 * self.T, epsrel=1e-12, limit=400,
                          points=pts or None)[0]
 
 
@@ -169,7 +169,7 @@ def steady_state(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, tol=1e-12, max_cycl
     """March from rest until the state at phase 0 repeats to ``tol``; the next cycle's statistics.
 
     Returns a dict: stops, v_max, v_min, max_velocity_tau, dissipation, work_load, cycles, periodicity (the
-    change of the phase-0 state over the last cycle, relative to max(1, |x|)).
+    change of the phase-0 state over the last cycle, relative to |x|).
     """
     osc = Oscillator(beta, omega, eta, delta, xi)
     ex0, _ = osc.force_excess(0.0, 0.0)
@@ -178,7 +178,7 @@ def steady_state(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, tol=1e-12, max_cycl
     k = 0
     for k in range(1, max_cycles + 1):
         y, _ = osc.cycle(0.0, *x)
-        change = max(abs(y[0] - x[0]), abs(y[1] - x[1])) / max(1.0, abs(y[0]), abs(y[1]))
+        change = max(abs(y[0] - x[0]), abs(y[1] - x[1])) / max(1e-300, abs(y[0]), abs(y[1]))
         x = y
         if k >= min_cycles and change <= tol:
             break

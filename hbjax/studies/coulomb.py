@@ -49,7 +49,7 @@ class CoulombSteadyState(Pytree):
     ``amplitude`` (v_max - v_min)/2 (Q1/k), ``v_max``, ``v_min``, ``max_velocity`` max|dv/dt| (ω Q1/k),
     ``dissipation`` ∮ fN|dv| (Q1²/k), ``work_load`` ∮ Q dv (Q1²/k; equals the dissipation for ξ = 0),
     ``cycles`` forcing cycles computed, ``status`` (0: periodic orbit found; else see :attr:`message`),
-    ``shakedown`` (stuck for good), ``residual`` the periodicity |P(x) - x|/max(1, |x|, max|v|) of the orbit,
+    ``shakedown`` (stuck for good), ``residual`` the periodicity |P(x) - x|/max(|x|, max|v|) of the orbit,
     ``multiplier`` its largest |Floquet multiplier|.
     """
 
@@ -233,10 +233,11 @@ def one_stop_band_widths(beta, omega_lo, omega_hi, eta=0.0, delta=0.0, *, tol: f
     hi = np.broadcast_to(np.asarray(omega_hi, dtype=float), b.shape).copy()
 
     def stops(w):
-        r = sweep(b, w, eta, delta, 0.0, batch=batch, **options)
+        bb = np.resize(b, w.shape)
+        r = sweep(bb, w, eta, delta, 0.0, batch=batch, **options)
         st = np.asarray(r.status)
         if np.any(st != 0):
-            raise ValueError(f"one_stop_band_widths: no steady state at beta={b[st != 0]}, omega={w[st != 0]}: "
+            raise ValueError(f"one_stop_band_widths: no steady state at beta={bb[st != 0]}, omega={w[st != 0]}: "
                              f"{MESSAGES[int(st[st != 0][0])]}")
         return np.asarray(r.stops_per_cycle)
 

@@ -9,7 +9,7 @@ A steady state is a fixed point, found per oscillator by the lane program below:
 1. **march** ``n_march`` cycles from rest (the physical transient, as in the thesis); the section τ_s is the time
    of the largest |v'| in the last cycle (the mass slips there, so P is smooth near the orbit);
 2. **Newton** x ← x - (DP - I)⁻¹(P(x) - x) while the residual |P(x) - x| falls (at most ``max_newton`` steps);
-3. **final cycle** from the converged x: it must return to x within ``tol`` (relative to max(1, |x|, max|v|)),
+3. **final cycle** from the converged x: it must return to x within ``tol`` (relative to max(|x|, max|v|)),
    the orbit must be stable (Floquet multipliers = eigenvalues of DP inside the unit circle: the attractor a
    march from rest would reach, not a saddle), and its statistics are the result: stops per cycle (stick phases
    entered), v extremes, max |v'| (local maxima refined by Newton on v'' = 0), the friction work and the work of
@@ -63,7 +63,7 @@ class Options(NamedTuple):
     n_march: int = 3  # cycles marched from rest before the first Newton attempt
     max_newton: int = 30  # Newton steps per attempt
     max_cycles: int = 400  # cycles in all (march + Newton + final) before giving up
-    tol: float = 1e-11  # periodicity |P(x) - x| / max(1, |x|, max|v|)
+    tol: float = 1e-11  # periodicity |P(x) - x| / max(|x|, max|v|)
     v_cap: float = 1e4  # amplitudes above this (Q1/k) count as unbounded
     max_iter: int = 2_000_000  # iterations (closed-form evaluations) per lane
     regime: str = "general"  # damping regime of the closed form (see coulomb_exact.damping_regime)
@@ -121,7 +121,7 @@ class OrbitResult(NamedTuple):
     max_velocity_tau: jax.Array  # max |dv/dτ|
     dissipation: jax.Array  # friction work per cycle ∮ βn|dv|
     work_load: jax.Array  # work of the load per cycle ∮ sin(Ωτ) dv
-    residual: jax.Array  # |P(x) - x| / max(1, |x|, max|v|) of the final cycle
+    residual: jax.Array  # |P(x) - x| / max(|x|, max|v|) of the final cycle
     multiplier: jax.Array  # largest |Floquet multiplier| (eigenvalue of DP)
     section_tau: jax.Array  # the section time τ_s ∈ [0, T] and the orbit's state there
     section_v: jax.Array
@@ -176,13 +176,14 @@ def _cycle_end(c: Consts, o: Options, L: Lane) -> Lane:
     shake = in_march & cyc.shake
     # a march cycle that already returns to its start (the march converged: e.g. where DP - I is singular and
     # Newton cannot step) goes straight to the final cycle, with the section at phase 0
-    m_scale = jnp.maximum(jnp.maximum(1.0, jnp.max(jnp.abs(L.fr))), amp)
+    m_scale = jnp.maximum(jnp.maximum(1e-12, jnp.max(jnp.abs(L.fr))), amp)
     m_conv = in_march & ~shake & (jnp.max(jnp.abs(x1 - L.fr)) <= 1e-9 * m_scale) & (cyc.mode != 0)
     go_newton = in_march & ~shake & ~too_big & ~m_conv & (nmarch >= L.target) & (cyc.vd_sec > 0)
 
     # ------------------------------------------------------------------ Newton / final cycle at x0 = x_acc + λ d_acc
     r = x1 - L.x0
-    scale = jnp.maximum(jnp.maximum(1.0, jnp.max(jnp.abs(L.x0))), amp)
+    # relative to the orbit's own size (small motions near shakedown are resolved as well as large ones)
+    scale = jnp.maximum(jnp.maximum(1e-12, jnp.max(jnp.abs(L.x0))), amp)
     res = jnp.max(jnp.abs(r)) / scale
     A = DP - jnp.eye(2)
     det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
@@ -417,7 +418,7 @@ def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options = Opt
     P = jax.tree_util.tree_map(np.asarray, p)
     n = P.beta.shape[0]
     order = np.argsort(-1.0 / P.omega, kind="stable")
-    B = max(1, min(int(batch), n))
+    B = min(int(batch), max(8, 1 << (n - 1).bit_length()))  # few distinct sizes: few compilations
     slot_pt = np.full(B, -1)  # the point each slot works on (-1: none)
     nxt = 0
     pb = Params(*(np.zeros(B) for _ in range(5)))
