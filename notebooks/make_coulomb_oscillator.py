@@ -15,7 +15,8 @@ with $\beta = fN_0/Q_1$, $\eta = N_1/N_0$, $\Omega = \omega/\omega_n$, $\xi = c/
 Dimensionless ($m = k = Q_1 = 1$): displacement in $Q_1/k$, velocity in $\omega Q_1/k$, dissipation in $Q_1^2/k$
 (the thesis's $\tilde W = W/(fN_0Q_1/k) = W/\beta$ where stated).
 
-DYN = the exact piecewise-analytical event-driven solution (`hbjax.timeint.coulomb_exact`, through
+DYN = the exact piecewise-analytical event-driven solution (`hbjax.timeint.coulomb_exact`); steady states are
+exact periodic orbits (shooting on its period map, `hbjax.timeint.coulomb_shooting`, through
 `hb.studies.coulomb_steady_state` / `sweep`), checked against Newmark time marching (`coulomb_newmark`).
 QSTC = the massless closed forms (`hbjax.studies.qstc`, each checked against a numerical quasi-static march in
 `tests/test_coulomb_qstc.py`). With `HBJAX_SMALL` set the grids are coarse (CI); the numbers quoted in the text
@@ -36,12 +37,13 @@ from hbjax.timeint import coulomb_exact as CE, coulomb_newmark as CN
 SMALL = bool(os.environ.get("HBJAX_SMALL"))
 OUT = os.environ.get("HBJAX_NOTEBOOK_OUT", "out/notebooks")
 os.makedirs(OUT, exist_ok=True)
-B = 32 if SMALL else 625          # one batch size for every dynamic call: one compiled executable
-OPTS = dict(n_per=8, max_cycles=400, tol=1e-4, regime="general")
+B = 32 if SMALL else 256          # one batch size for every dynamic call: one compiled executable
+OPTS = dict(n_per=8, max_cycles=400, tol=1e-4, regime="general")   # the march to the thesis's criterion (raw)
+ORBIT = dict(max_cycles=400, regime="general")                    # periodic orbits (sweep, stops_map)
 t_start = time.perf_counter()
 
 def sweep(beta, omega, eta=0.0, delta=0.0, xi=0.0):
-    return C.sweep(beta, omega, eta, delta, xi, batch=B, **OPTS)
+    return C.sweep(beta, omega, eta, delta, xi, batch=B, **ORBIT)
 
 def raw(beta, omega, eta=0.0, delta=0.0, xi=0.0):
     # the solver's own result (segment buffers for trajectories), padded to the same batch size B
@@ -141,15 +143,13 @@ nb, nw = (8, 8) if SMALL else (50, 50)
 betas = np.linspace(0.02, 0.98, nb)
 maps = {}
 for key, (w0, w1) in {"low": (0.02, 0.1), "high": (0.1, 1.5)}.items():
-    maps[key] = C.stops_map(betas, np.linspace(w0, w1, nw), batch=B, progress=not SMALL,
-                            first_pass_cycles=None if SMALL else 60, **OPTS)
-    print(key, f"{maps[key].stops.size} simulations in {maps[key].seconds:.1f} s,",
-          f"{int(np.sum(maps[key].status != 0))} without steady state in 400 cycles")
+    maps[key] = C.stops_map(betas, np.linspace(w0, w1, nw), batch=B, progress=not SMALL, **ORBIT)
+    bad = maps[key].status != 0
+    print(key, f"{maps[key].stops.size} periodic orbits in {maps[key].seconds:.1f} s,",
+          f"{int(bad.sum())} without one:", dict(zip(*np.unique(maps[key].message[bad], return_counts=True))))
 fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
 for a, key in zip(ax, maps):
-    m = maps[key]
-    im = a.pcolormesh(m.omega, m.beta, m.stops, shading="nearest", cmap="gray")
-    fig.colorbar(im, ax=a, label="stops per cycle"); a.set_xlabel(r"$\Omega$"); a.set_ylabel(r"$\beta$")
+    C.plot_stops_map(maps[key], a)  # points without a steady state are marked
 fig.tight_layout(); fig.savefig(f"{OUT}/coulomb_fig7_5.png", dpi=90); plt.close(fig)
 hi = maps["high"]
 print("stops at Omega=1.5:", hi.stops[:, -1])
@@ -160,13 +160,17 @@ assert np.all(maps["low"].stops[:, 0][maps["low"].beta > 0.1] >= 4)  # many stop
 
 md(r"""
 **Agreement / disagreement.** The map has the thesis's structure: the 0-stop region at the far right
-(above resonance), many stops at low Ω, with a herringbone of bands whose stop count grows as Ω → 0. Between the
-0- and 2-stop regions we also find narrow bands with an odd count (1 stop per cycle): there the steady state is
-asymmetric (one extreme sticks, the other reverses) and converges slowly — e.g. β = 0.3, Ω = 0.5 needs ~380 cycles
-to meet a 1e-8 criterion and Newmark stopped by the 0.01 % criterion lands on a slightly different asymmetric
-orbit (max v 1.275 vs 1.299). The thesis describes a "continuous transition" 0 → 2 → ...; the odd bands are
-our addition. A few points just below Ω = 1 with small β have no steady state within 400 cycles (resonance
-with weak friction: unbounded for β < π/4 at Ω = 1).
+(above resonance), many stops at low Ω, with a herringbone of bands whose stop count grows as Ω → 0. Every
+grid point is an exact periodic orbit (periodic to 1e-11; no failures; a failure would be a red cross).
+Between the 0- and 2-stop regions the transition is direct almost everywhere: bisecting the stop count in Ω
+(`benchmarks/bench_coulomb.py --bands`, full grid) finds no one-stop band wider than 1e-7 at 40 of the 42 β
+where the transition lies on the grid; the exception is a narrow band of asymmetric one-stop orbits next to
+the 2:1 commensurability Ω = 1/2 (width 2.3e-4 in Ω at β = 0.314, 5e-8 at β = 0.294). On the grid column
+Ω = 1/2 itself, for β ≤ 0.31, the steady states are neutral (multiplier 1, not isolated; blue circles): the
+one-stop state there is an asymmetric orbit whose stop has zero length (v_max = 1 + β), which a march approaches
+only like 1/k — the slow convergence that earlier marching runs saw at β = 0.3, Ω = 0.5. So the thesis's
+"continuous transition" from 0 to 2 stops holds; the odd counts are this commensurate line. The resonance Ω = 1
+is not on the grid.
 """)
 
 md(r"""
@@ -234,8 +238,8 @@ md(r"""
 * Fig 7.7: the velocity ratio to QSTC (7.12) at Ω = 0.02 lies between 1.5 and 2 for all β = 0.1…0.9 (1.60 at
   β = 0.1, 1.80 at 0.2, ≈ 1.9–2.0 from β = 0.3 to 0.9) — agreeing with §7.4.4: the QSTC velocity is never
   recovered as Ω → 0.
-* Figs 7.8–7.9: wherever DYN has 0 stops it coincides with Den Hartog's displacement to ≲ 1e-4 (limited by the
-  0.01 % steady-state criterion): we derived that Den Hartog's antisymmetric half-cycle *is* the exact zero-stop
+* Figs 7.8–7.9: wherever DYN has 0 stops it coincides with Den Hartog's displacement to round-off (the steady
+  states are exact periodic orbits): we derived that Den Hartog's antisymmetric half-cycle *is* the exact zero-stop
   steady state, so the match is expected, and better than "compare favorably". The Hong–Liu velocity formula
   (7.16, second line, with Δ1 taken from the same closed form) adds the speeds of the forced and free parts; it
   matches for small β and overestimates as β grows: at Ω = 1.2 it is 0.45 %, 1.9 %, 4.8 %, 10 % and 20 % high for
@@ -313,7 +317,8 @@ intermediate Ω, although QSTC predicts no η-dependence of the amplitude for δ
 md(r"""
 ## Fig 7.15 — bounded regime: peak amplitude over Ω vs β (η = 0.5)
 
-A point is marked unbounded when no steady state is reached within 400 cycles at some Ω near resonance.
+A β is marked unbounded when the solver finds no steady state (status unbounded, or none within 400 cycles)
+at some Ω near resonance.
 """)
 
 code(r"""

@@ -65,7 +65,7 @@ class Oscillator:
     # ------------------------------------------------------------------------------------------ events
     def next_zero(self, s, t0, v0, vd0, t_end):
         """First zero of v' after t0 in slip s (or None before t_end)."""
-        g = lambda t: s * self.slip(s, t0, v0, vd0, t)[1]  # noqa: E731
+        g = lambda t: s * self.slip(s, t0, v0, vd0, t)[1]
         a = t0
         while a < t_end:
             b = min(a + 64 * self.h, t_end)
@@ -146,7 +146,7 @@ class Oscillator:
                     st["stops"] += 1
 
     def _segment_stats(self, s, t0, v0, vd0, t1, st):
-        vd = lambda t: self.slip(s, t0, v0, vd0, t)[1]  # noqa: E731
+        vd = lambda t: self.slip(s, t0, v0, vd0, t)[1]
         ts = np.linspace(t0, t1, max(3, int(math.ceil((t1 - t0) / self.h)) + 1))
         g = np.abs(vd(ts))
         st["vdmax"] = max(st["vdmax"], float(g.max()))
@@ -157,7 +157,7 @@ class Oscillator:
             r = minimize_scalar(lambda t: -abs(vd(t)), bounds=(lo, hi), method="bounded",
                                 options={"xatol": 1e-12 * max(1.0, abs(ts[k]))})
             st["vdmax"] = max(st["vdmax"], -r.fun)
-        n = lambda t: 1.0 + self.e * math.sin(self.w * t + self.d)  # noqa: E731
+        n = lambda t: 1.0 + self.e * math.sin(self.w * t + self.d)
         pts = list(ts[1:-1][:: max(1, ts.size // 40)])
         st["wf"] += quad(lambda t: self.b * n(t) * abs(vd(t)), t0, t1, epsabs=1e-17 * self.T, epsrel=1e-12, limit=400,
                          points=pts or None)[0]

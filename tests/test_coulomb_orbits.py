@@ -8,12 +8,12 @@ All orbits come from ONE compiled batch (module fixture).
 import math
 import warnings
 
+import coulomb_reference as ref
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
-import coulomb_reference as ref
 import hbjax as hb
 from hbjax.studies import coulomb as C
 from hbjax.studies import qstc

@@ -66,7 +66,7 @@ def run_stops_map(args) -> int:
             "simulations": int(B.size), "seconds": round(seconds, 3),
             "simulations_per_second": round(B.size / seconds, 2),
             "stops_max": int(sm.stops[~bad].max(initial=0)), "stops_min": int(sm.stops[~bad].min(initial=0)),
-            "not_converged": int(bad.sum()),
+            "not_converged": int(bad.sum()), "neutral": int(sm.neutral.sum()),
             "failures": {msg: int(np.sum(sm.message[bad] == msg)) for msg in sorted(set(sm.message[bad]))},
             "status": "ok" if not bad.any() else "not_converged",
             "csv": str(d / "stops_map.csv"), "png": str(d / "stops_map.png"),

@@ -50,11 +50,13 @@ class CoulombSteadyState(Pytree):
     ``dissipation`` ∮ fN|dv| (Q1²/k), ``work_load`` ∮ Q dv (Q1²/k; equals the dissipation for ξ = 0),
     ``cycles`` forcing cycles computed, ``status`` (0: periodic orbit found; else see :attr:`message`),
     ``shakedown`` (stuck for good), ``residual`` the periodicity |P(x) - x|/max(|x|, max|v|) of the orbit,
-    ``multiplier`` its largest |Floquet multiplier|.
+    ``multiplier`` its largest |Floquet multiplier|, ``neutral`` the multiplier is 1 (within 1e-5): the orbit is
+    not isolated (e.g. on the line Ω = 1/2, where two natural periods fit a forcing period), so which of its
+    neighbours a march from rest approaches, and how slowly, depends on the transient.
     """
 
     _data = ("stops_per_cycle", "max_displacement", "amplitude", "v_max", "v_min", "max_velocity", "dissipation",
-             "work_load", "cycles", "status", "shakedown", "residual", "multiplier")
+             "work_load", "cycles", "status", "shakedown", "residual", "multiplier", "neutral")
 
     @property
     def message(self) -> np.ndarray:
@@ -95,7 +97,7 @@ def _steady_state(r: _shoot.OrbitResult, omega) -> CoulombSteadyState:
         stops_per_cycle=r.stops, max_displacement=jnp.maximum(r.v_max, -r.v_min), amplitude=0.5 * (r.v_max - r.v_min),
         v_max=r.v_max, v_min=r.v_min, max_velocity=r.max_velocity_tau / om, dissipation=r.dissipation,
         work_load=r.work_load, cycles=r.cycles, status=r.status, shakedown=r.shakedown, residual=r.residual,
-        multiplier=r.multiplier,
+        multiplier=r.multiplier, neutral=(r.status == 0) & (r.multiplier > 1.0 - 1e-5),
     )
 
 
@@ -126,8 +128,7 @@ def coulomb_steady_state(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int 
     if progress:
         from tqdm.auto import tqdm
 
-        n = int(np.broadcast_shapes(*(np.shape(x) for x in (beta, omega, eta, delta, xi))) and np.prod(
-            np.broadcast_shapes(*(np.shape(x) for x in (beta, omega, eta, delta, xi)))) or 1)
+        n = int(np.prod(np.broadcast_shapes(*(np.shape(x) for x in (beta, omega, eta, delta, xi)))))
         bar = tqdm(total=n, desc="coulomb", unit="orbit")
     done = [0]
 
@@ -162,7 +163,7 @@ class StopsMap(Pytree):
     """A (β, Ω) grid of steady states: ``beta`` (nβ,), ``omega`` (nΩ,), fields shaped (nβ, nΩ)."""
 
     _data = ("beta", "omega", "stops", "max_displacement", "max_velocity", "dissipation", "status", "shakedown",
-             "residual", "seconds")
+             "residual", "neutral", "seconds")
 
     @property
     def message(self) -> np.ndarray:
@@ -189,12 +190,12 @@ def stops_map(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int = 256, prog
     r = jax.tree_util.tree_map(np.asarray, r)
     return StopsMap(beta=b, omega=w, stops=r.stops_per_cycle.astype(int), max_displacement=r.max_displacement,
                     max_velocity=r.max_velocity, dissipation=r.dissipation, status=r.status.astype(int),
-                    shakedown=r.shakedown, residual=r.residual, seconds=sec)
+                    shakedown=r.shakedown, residual=r.residual, neutral=r.neutral, seconds=sec)
 
 
 def plot_stops_map(m: StopsMap, ax=None, *, title: str | None = None):
     """Fig 7.5: stops per cycle over (Ω, β) in grey levels; points without a steady state marked by red crosses
-    (one legend entry per reason). Returns the axes."""
+    (one legend entry per reason), neutral orbits (multiplier 1, not isolated) by blue circles. Returns the axes."""
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -208,7 +209,10 @@ def plot_stops_map(m: StopsMap, ax=None, *, title: str | None = None):
     for k in np.unique(m.status[m.status != 0]):
         sel = m.status == k
         ax.plot(W[sel], B[sel], "rx", ms=5, label=f"{int(sel.sum())}: {MESSAGES[int(k)][:40]}...")
-    if np.any(m.status != 0):
+    if np.any(m.neutral):
+        ax.plot(W[m.neutral], B[m.neutral], "o", mfc="none", mec="tab:blue", ms=4,
+                label=f"{int(m.neutral.sum())}: neutral orbit (multiplier 1)")
+    if np.any(m.status != 0) or np.any(m.neutral):
         ax.legend(fontsize=6, loc="lower left")
     ax.set_xlabel(r"$\Omega = \omega/\omega_n$")
     ax.set_ylabel(r"$\beta = fN_0/Q_1$")

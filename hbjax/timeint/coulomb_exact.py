@@ -78,7 +78,7 @@ def make_params(beta, omega, eta=0.0, delta=0.0, xi=0.0) -> Params:
     1/(1-Ω²) of eq. 7.38. A critically damped ξ (|ξ - 1| < 1e-6) is moved to 1 + 1e-6 (overdamped), where the
     closed forms in e^{λ±t} stay exact with λ+ ≠ λ-. Results change by O(1e-7) resp. O(1e-6).
     """
-    f = lambda x: jnp.asarray(x, dtype=jnp.float64)  # noqa: E731
+    f = lambda x: jnp.asarray(x, dtype=jnp.float64)
     beta, omega, eta, delta, xi = map(f, (beta, omega, eta, delta, xi))
     near = (jnp.abs(1.0 - omega**2) < 1e-7) & (xi < 1e-7)
     omega = jnp.where(near, jnp.where(omega < 1.0, 1.0 - 1e-7, 1.0 + 1e-7), omega)
@@ -450,8 +450,7 @@ def _sel(*pairs, default):
 
 
 def advance(c: Consts, st: Cycle) -> Cycle:
-    """One iteration of the event stepping of the cycle ``st``; see the module text. Once ``st.done`` the cycle must
-    be replaced (by the caller's next cycle), not advanced further.
+    """One iteration of the event stepping of the cycle ``st`` (a no-op once ``st.done``); see the module text.
 
     Arithmetic only: the closed form's transcendental parts at the evaluation time come from :func:`prepare`,
     which must follow every call (``prepare(c, advance(c, st))``).
@@ -460,12 +459,13 @@ def advance(c: Consts, st: Cycle) -> Cycle:
     f64 = jnp.float64
     sf = jnp.where(st.mode == 2, 0, st.mode).astype(f64)
     slip = (st.mode == 1) | (st.mode == -1)
-    in_init, in_scan, in_ext = st.phase == INIT, st.phase == SCAN, st.phase == EXT
-    in_ref, in_stick = st.phase == REFINE, st.phase == STICK
+    live = ~st.done  # a finished cycle stays as it is (every update below is conditional on a phase)
+    in_init, in_scan, in_ext = (st.phase == INIT) & live, (st.phase == SCAN) & live, (st.phase == EXT) & live
+    in_ref, in_stick = (st.phase == REFINE) & live, (st.phase == STICK) & live
     a = st.tau
     t_ev = st.e_t
     sn, cs, ec, es = st.e_sn, st.e_cs, st.e_ec, st.e_es
-    v, vd, vdd, vddd, vp, vpd = keep(c, *_state(c, sf, slip & ~in_init, st.s_v, st.s_u, st.s_ud, ec, es, sn, cs))
+    v, vd, vdd, vddd = keep(c, *_state(c, sf, slip & ~in_init, st.s_v, st.s_u, st.s_ud, ec, es, sn, cs)[:4])
     g, gp, gpp = sf * vd, sf * vdd, sf * vddd
     scale = 1.0 + jnp.abs(st.v) + p.beta
     tiny = 1e-14 * scale

@@ -37,7 +37,17 @@ import jax.numpy as jnp
 import numpy as np
 from jax import lax
 
-from .coulomb_exact import Consts, Cycle, Params, advance, consts, keep, make_params, prepare, start_cycle
+from .coulomb_exact import (
+    Consts,
+    Cycle,
+    Params,
+    advance,
+    consts,
+    keep,
+    make_params,
+    prepare,
+    start_cycle,
+)
 
 #: lane statuses and their explanations
 OK, NO_ORBIT, UNBOUNDED, UNSTABLE, MULTI_PERIODIC, MAX_ITER = 0, 1, 2, 3, 4, 5
@@ -59,7 +69,7 @@ MARCH, NEWTON, FINAL, DONE = 0, 1, 2, 3
 class Options(NamedTuple):
     """Static options of the lane program (hashable: one compiled executable per set)."""
 
-    n_per: int = 8  # grid steps per shortest period (bracketing of events only)
+    n_per: int = 6  # grid steps per shortest period (bracketing of events only)
     n_march: int = 3  # cycles marched from rest before the first Newton attempt
     max_newton: int = 30  # Newton steps per attempt
     max_cycles: int = 400  # cycles in all (march + Newton + final) before giving up
@@ -67,6 +77,10 @@ class Options(NamedTuple):
     v_cap: float = 1e4  # amplitudes above this (Q1/k) count as unbounded
     max_iter: int = 2_000_000  # iterations (closed-form evaluations) per lane
     regime: str = "general"  # damping regime of the closed form (see coulomb_exact.damping_regime)
+
+
+#: the default options
+DEFAULT = Options()
 
 
 class Lane(NamedTuple):
@@ -98,6 +112,7 @@ class Lane(NamedTuple):
     q1: jax.Array  # the last two residual ratios of accepted iterates (linear convergence test)
     q2: jax.Array
     fail: jax.Array  # reason of the last failed attempt
+    wait: jax.Array  # batch steps this lane's finished cycle has waited for the stage logic (see _batch_step)
     r_status: jax.Array
     r_shake: jax.Array
     r_stops: jax.Array
@@ -143,7 +158,7 @@ def init_lane(c: Consts, o: Options) -> Lane:
         cyc=cyc, stage=jnp.int32(MARCH), its=i0, ncyc=i0, nmarch=i0, target=jnp.int32(o.n_march), fr=z2,
         fr_stuck=jnp.ones((), bool), fr1=z2 + jnp.inf, fr2=z2 - jnp.inf, amps=jnp.zeros(3, f), grow=i0, amp_prev=z,
         sec_t=z, x0=z2, k=i0, kt=i0, x_acc=z2, d_acc=z2, r_acc=inf, r_best=inf, lam=jnp.ones((), f), nback=i0, q1=inf, q2=inf,
-        fail=jnp.int32(NO_ORBIT), r_status=jnp.int32(MAX_ITER), r_shake=jnp.zeros((), bool), r_stops=i0, r_vmax=z,
+        fail=jnp.int32(NO_ORBIT), wait=i0, r_status=jnp.int32(MAX_ITER), r_shake=jnp.zeros((), bool), r_stops=i0, r_vmax=z,
         r_vmin=z, r_vdmax=z, r_wf=z, r_wl=z, r_resid=inf, r_rho=inf,
     )
 
@@ -195,7 +210,11 @@ def _cycle_end(c: Consts, o: Options, L: Lane) -> Lane:
     stable = rho <= 1.0 + 1e-6
     # near Ω = 1 (undamped) the closed form's terms ~ 1/|1-Ω²| cancel: periodicity holds to that round-off only
     tol = jnp.maximum(o.tol, 1e-13 * jnp.hypot(c.ap, c.bp) / scale)
-    converged = in_final & (res <= tol)
+    # converged: returns to itself, and the Newton correction (the distance to the fixed point, res/(1 - ρ) for a
+    # slowly contracting orbit) is as small, unless the orbit is neutral (multiplier 1: no unique fixed point)
+    neutral = rho > 1.0 - 1e-5
+    small_step = jnp.max(jnp.abs(d)) <= tol * scale
+    converged = in_final & (res <= tol) & (small_step | ~step_ok | neutral)
     ok = converged & stable
     unstable = converged & ~stable
     # non-monotone acceptance (a watchdog): Newton's path to the orbit may climb out of a narrow valley first
@@ -302,8 +321,9 @@ def result(c: Consts, L: Lane) -> OrbitResult:
     )
 
 
-def solve(p: Params, o: Options = Options()) -> OrbitResult:
+def solve(p: Params, o: Options | None = None) -> OrbitResult:
     """The steady state of one oscillator (scalar ``p``; jittable and vmappable): the lane program to the end."""
+    o = DEFAULT if o is None else o
     c = consts(p, o.n_per)
     L = lax.while_loop(lambda L: L.stage != DONE, lambda L: step(c, o, L), init_lane(c, o))
     return result(c, L)
@@ -316,21 +336,36 @@ def _bcast(mask, x):
     return mask.reshape(mask.shape + (1,) * (x.ndim - mask.ndim))
 
 
+_BLOCK = 4  # event-stepping iterations per batch step (see _batch_step)
+
+
 def _batch_step(C: Consts, o: Options, L: Lane) -> Lane:
-    """:func:`step` on a batch (leading axis). The stage logic runs behind ``lax.cond`` (only when some lane ended
-    a cycle): besides skipping it otherwise, the branch boundary keeps XLA's CPU fusion from recomputing the
-    cycle's cones inside the stage logic's many outputs, which made a vmapped :func:`step` three times slower."""
+    """:func:`step` on a batch (leading axis): ``_BLOCK`` iterations of event stepping, then the stage logic
+    for the lanes whose cycle ended, but only once a sixteenth of the running lanes are waiting for it or one has
+    waited two batch steps (a finished cycle's :func:`advance` is a no-op). The stage logic with its merge into
+    the state costs several times an iteration, so it is batched up; the loop and branch boundaries also keep
+    XLA's CPU fusion from recomputing the cycle's cones inside the stage logic's many outputs."""
     active = L.stage != DONE
-    cyc = jax.vmap(advance)(C, L.cyc)
-    L1 = L._replace(cyc=cyc, its=L.its + active.astype(jnp.int32))
-    ended = cyc.done
+
+    def inner(_, L):
+        cyc = jax.vmap(lambda c, st: prepare(c, advance(c, st), o.regime))(C, L.cyc)
+        return L._replace(cyc=cyc, its=L.its + (active & ~L.cyc.done).astype(jnp.int32))
+
+    L1 = lax.fori_loop(0, _BLOCK, inner, L)
+    ended = L1.cyc.done
+    waited = jnp.where(ended, L.wait + 1, 0).astype(jnp.int32)
+    L1 = L1._replace(wait=waited)
+    n_end = jnp.sum(ended & active)
+    fire = (n_end * 8 >= jnp.maximum(jnp.sum(active), 1)) | jnp.any(ended & active & (waited >= 3)) | (
+        (n_end > 0) & jnp.all(ended | ~active))
 
     def end(L1):
         L2 = jax.vmap(lambda c, l: _cycle_end(c, o, l))(C, L1)
+        L2 = L2._replace(cyc=jax.vmap(lambda c, st: prepare(c, st, o.regime))(C, L2.cyc),
+                         wait=jnp.zeros_like(L1.wait))
         return jax.tree_util.tree_map(lambda a, b: jnp.where(_bcast(ended, a), a, b), L2, L1)
 
-    L1 = lax.cond(jnp.any(ended), end, lambda L1: L1, L1)
-    L1 = L1._replace(cyc=jax.vmap(lambda c, st: prepare(c, st, o.regime))(C, L1.cyc))
+    L1 = lax.cond(fire, end, lambda L1: L1, L1)
     over = (L1.its >= o.max_iter) & (L1.stage != DONE)
     # finished lanes keep stepping (cheaper than freezing the whole state): their results no longer change
     return L1._replace(stage=jnp.where(over, DONE, L1.stage).astype(jnp.int32),
@@ -338,10 +373,10 @@ def _batch_step(C: Consts, o: Options, L: Lane) -> Lane:
 
 
 def _run_batch(C: Consts, o: Options, L: Lane, n_steps=None) -> Lane:
-    """Batch steps until every lane is done (or ``n_steps`` steps)."""
+    """Batch steps until every lane is done (or about ``n_steps`` iterations)."""
     def cond(s):
         more = jnp.any(s[1].stage != DONE)
-        return more if n_steps is None else more & (s[0] < n_steps)
+        return more if n_steps is None else more & (s[0] < max(1, n_steps // _BLOCK))
 
     return lax.while_loop(cond, lambda s: (s[0] + 1, _batch_step(C, o, s[1])), (jnp.int32(0), L))[1]
 
@@ -367,9 +402,10 @@ def _solve_all(p: Params, o: Options) -> OrbitResult:
     return result(C, _run_batch(C, o, jax.vmap(lambda c: init_lane(c, o))(C)))
 
 
-def solve_batch(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options = Options()) -> OrbitResult:
+def solve_batch(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | None = None) -> OrbitResult:
     """All lanes in one compiled batch ``while_loop`` (every lane waits for the slowest); leading axes = the
     broadcast shape of the parameters. Under ``jax.vmap``/``jit`` of the caller, use :func:`solve` instead."""
+    options = DEFAULT if options is None else options
     shape, p = _flat_params(beta, omega, eta, delta, xi)
     out = _solve_all(p, options)
     return jax.tree_util.tree_map(lambda x: x.reshape(shape + x.shape[1:]), out)
@@ -387,8 +423,9 @@ def _solve_blocks(p: Params, o: Options, block: int) -> OrbitResult:
     return jax.tree_util.tree_map(lambda x: x.reshape((-1,) + x.shape[2:]), out)
 
 
-def solve_blocks(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options = Options(), block: int = 16):
+def solve_blocks(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | None = None, block: int = 16):
     """``lax.map`` over blocks of ``block`` lanes (padded): a lane waits only for the slowest of its block."""
+    options = DEFAULT if options is None else options
     shape, p = _flat_params(beta, omega, eta, delta, xi)
     n = p.beta.shape[0]
     m = -(-n // block) * block
@@ -406,7 +443,7 @@ def _chunk(p: Params, L: Lane, fresh, o: Options, n_steps: int):
     return _run_batch(C, o, L, n_steps)
 
 
-def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options = Options(), batch: int = 256,
+def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | None = None, batch: int = 256,
                  n_steps: int = 256, progress=None) -> OrbitResult:
     """Host-driven balanced batches: ``batch`` lanes run ``n_steps`` steps per compiled call; finished lanes are
     replaced by queued points, so a slow lane holds up the others for at most one call.
@@ -414,6 +451,7 @@ def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options = Opt
     Points are queued in decreasing expected cost (cycle length 2π/Ω), which keeps the tail short. Concrete
     inputs only. ``progress``: an optional callable taking the number of finished points.
     """
+    options = DEFAULT if options is None else options
     shape, p = _flat_params(beta, omega, eta, delta, xi)
     P = jax.tree_util.tree_map(np.asarray, p)
     n = P.beta.shape[0]
@@ -486,10 +524,11 @@ def _segments(p: Params, t0, x, cycles: int, n_buf: int, n_per: int, regime: str
     return buf, k
 
 
-def orbit_segments(p: Params, r: OrbitResult, o: Options = Options(), cycles: int = 1, n_buf: int = 1024):
+def orbit_segments(p: Params, r: OrbitResult, o: Options | None = None, cycles: int = 1, n_buf: int = 1024):
     """The slip/stick segments of ``cycles`` periods of a found orbit (scalar ``p``, ``r`` from :func:`solve_batch`),
     from its section: numpy (start times, start v, start v', modes), for
     :func:`hbjax.timeint.coulomb_exact.segments_on_grid`."""
+    o = DEFAULT if o is None else o
     x = jnp.stack([jnp.asarray(r.section_v, jnp.float64), jnp.asarray(r.section_vd, jnp.float64)])
     buf, k = _segments(p, jnp.asarray(r.section_tau, jnp.float64), x, int(cycles), int(n_buf), o.n_per, o.regime)
     k = int(k)
