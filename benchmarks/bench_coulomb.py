@@ -193,7 +193,7 @@ def main():
         B, W = np.meshgrid(betas, grids["low"], indexing="ij")
         o = CS.Options(regime="undamped")
         ways = {
-            "queued chunks (batch 256, 256 steps)": lambda: CS.solve_queued(B, W, options=o, batch=256, n_steps=256),
+            "queued chunks (batch 256, 64 steps)": lambda: CS.solve_queued(B, W, options=o, batch=256, n_steps=64),
             "lax.map over blocks of 16": lambda: CS.solve_blocks(B, W, options=o, block=16),
             "lax.map over blocks of 128": lambda: CS.solve_blocks(B, W, options=o, block=128),
             "one vmapped batch (2500 lanes)": lambda: CS.solve_batch(B, W, options=o),

@@ -231,6 +231,11 @@ def one_stop_band_widths(beta, omega_lo, omega_hi, eta=0.0, delta=0.0, *, tol: f
     at once in one batch per bisection step, to ``tol`` in Ω. Returns ``(omega_2to1, omega_1to0, width)``
     (arrays like ``beta``; width = omega_1to0 - omega_2to1, 0 where the transition goes straight from 2 to 0)
     and raises ValueError where the bracket does not hold or a point has no steady state.
+
+    The stop count is that of the orbit the shooting reaches from its marched guess. Where a one-stop orbit
+    coexists with the symmetric two-stop or the zero-stop orbit (near Ω = 1/2 for constant load; a march from
+    rest then needs up to ~10⁵ cycles to settle), the edges found depend on which one that is: they lie between
+    the edges of the states reached from rest and those of the one-stop orbit's existence.
     """
     b = np.atleast_1d(np.asarray(beta, dtype=float))
     lo = np.broadcast_to(np.asarray(omega_lo, dtype=float), b.shape).copy()

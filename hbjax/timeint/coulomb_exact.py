@@ -334,11 +334,11 @@ def prepare(c: Consts, st: Cycle, regime: str = "general") -> Cycle:
 
 
 def _phi1(z, ez):
-    """(e^z - 1)/z for complex z given e^z, accurate near 0 (series below |z| = 1/4, truncation < 1e-15)."""
-    small = jnp.abs(z) < 0.25
+    """(e^z - 1)/z for complex z given e^z, accurate near 0 (series below |z| = 0.1, truncation < 3e-14)."""
+    small = jnp.abs(z) < 0.1
     zs = jnp.where(small, z, 0.0)
     acc = jnp.ones_like(z)
-    for k in range(11, 0, -1):
+    for k in range(7, 0, -1):
         acc = 1.0 + acc * zs / (k + 1)
     zb = jnp.where(small, 1.0, z)
     return jnp.where(small, acc, (ez - 1.0) / zb)
@@ -502,7 +502,9 @@ def advance(c: Consts, st: Cycle) -> Cycle:
     x_lo = a + 1e-6 * (st.b - a)  # off the step's start: there v'' = 0 after a stick, Newton would return to it
     xe_new = jnp.where(gpp == 0, t_ev, jnp.clip(t_ev - gp / jnp.where(gpp == 0, 1.0, gpp), x_lo, st.b))
     ne_new = st.ne + 1
-    ext_cand_done = in_ext & ~ext_neg & (ne_new >= _N_EXT)
+    # Newton heading back to the step's start: the nearest zero of v'' is the start itself (g rises from it)
+    at_start = xe_new <= x_lo
+    ext_cand_done = in_ext & ~ext_neg & ((ne_new >= _N_EXT) | (at_start & (g > 0)))
     upd_lp = in_ext & (g > 0) & (t_ev > st.lp)
     lp_ext = jnp.where(upd_lp, t_ev, st.lp)
     glp_ext = jnp.where(upd_lp, g, st.glp)

@@ -177,7 +177,7 @@ def _cycle_end(c: Consts, o: Options, L: Lane) -> Lane:
     cycle ended)."""
     cyc = L.cyc
     x1, DP = cyc.x1, cyc.dx1
-    ncyc = L.ncyc + 1
+    ncyc = L.ncyc + (L.stage != DONE).astype(jnp.int32)
     amp = jnp.maximum(cyc.vmax, -cyc.vmin)
     in_march, in_newton, in_final = L.stage == MARCH, L.stage == NEWTON, L.stage == FINAL
     iterating = in_newton | in_final
@@ -444,7 +444,7 @@ def _chunk(p: Params, L: Lane, fresh, o: Options, n_steps: int):
 
 
 def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | None = None, batch: int = 256,
-                 n_steps: int = 256, progress=None) -> OrbitResult:
+                 n_steps: int = 64, progress=None) -> OrbitResult:
     """Host-driven balanced batches: ``batch`` lanes run ``n_steps`` steps per compiled call; finished lanes are
     replaced by queued points, so a slow lane holds up the others for at most one call.
 
