@@ -13,7 +13,7 @@ It also times the three ways of batching the lanes on the low-Ω grid (re-queued
 vmapped blocks, one vmapped batch), and with ``--bands`` measures the width of the one-stop bands between the
 zero- and two-stop regions (bisection on the stop count, tol 1e-7 in Ω).
 
-    .venv/bin/python benchmarks/bench_coulomb.py [--n 50] [--subset 40] [--exact-subset 12] [--bands] [--out DIR]
+    .venv/bin/python benchmarks/bench_coulomb.py [--n 50] [--subset 200] [--exact-subset 12] [--bands] [--out DIR]
 
 Prints a table and writes ``OUT/coulomb.json``.
 """
@@ -128,7 +128,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=50)
     ap.add_argument("--batch", type=int, default=256)
-    ap.add_argument("--subset", type=int, default=40, help="points for the thesis-method NumPy loop")
+    ap.add_argument("--subset", type=int, default=200, help="points for the thesis-method NumPy loop")
     ap.add_argument("--exact-subset", type=int, default=12, help="points for the exact NumPy reference")
     ap.add_argument("--bands", action="store_true", help="measure the one-stop band widths (Fig 7.5b)")
     ap.add_argument("--no-batching", action="store_true", help="skip the batching comparison")
@@ -140,8 +140,10 @@ def main():
     loads = {"constant": (0.0, 0.0), "varying": (0.5, math.pi / 2)}
     out = {"machine": {"cpu_count": os.cpu_count(), "load_average_start": [round(x, 2) for x in load0]}}
 
-    # ---------------------------------------------------------------- hbjax: compile, then the full maps (warm)
+    # ---------------------------------------------------------------- hbjax: compile and warm up, then the full maps
     _, t_compile, _ = timed(C.stops_map, betas[:16], grids["low"][:16], batch=a.batch, progress=False)
+    for w in grids.values():  # the same shapes once more: the small eager ops around the batches compile per shape
+        C.stops_map(betas, w, batch=a.batch, progress=False)
     maps, rows = {}, []
     for lname, (eta, delta) in loads.items():
         tot_w, tot_c = 0.0, 0.0
@@ -193,7 +195,8 @@ def main():
         B, W = np.meshgrid(betas, grids["low"], indexing="ij")
         o = CS.Options(regime="undamped")
         ways = {
-            "queued chunks (batch 256, 64 steps)": lambda: CS.solve_queued(B, W, options=o, batch=256, n_steps=64),
+            "queued chunks (batch 256, 64 steps, 2 host threads)": lambda: CS.solve_queued(B, W, options=o),
+            "queued chunks (batch 256, 64 steps, 1 host thread)": lambda: CS.solve_queued(B, W, options=o, workers=1),
             "lax.map over blocks of 16": lambda: CS.solve_blocks(B, W, options=o, block=16),
             "lax.map over blocks of 128": lambda: CS.solve_blocks(B, W, options=o, block=128),
             "one vmapped batch (2500 lanes)": lambda: CS.solve_batch(B, W, options=o),

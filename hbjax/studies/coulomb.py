@@ -132,7 +132,7 @@ def coulomb_steady_state(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int 
         bar = tqdm(total=n, desc="coulomb", unit="orbit")
     done = [0]
 
-    def tick(k):
+    def tick(k):  # k: points finished so far
         if bar is not None:
             bar.update(k - done[0])
             done[0] = k

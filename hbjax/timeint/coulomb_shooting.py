@@ -444,18 +444,62 @@ def _chunk(p: Params, L: Lane, fresh, o: Options, n_steps: int):
 
 
 def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | None = None, batch: int = 256,
-                 n_steps: int = 64, progress=None) -> OrbitResult:
+                 n_steps: int = 64, progress=None, workers: int | None = None) -> OrbitResult:
     """Host-driven balanced batches: ``batch`` lanes run ``n_steps`` steps per compiled call; finished lanes are
     replaced by queued points, so a slow lane holds up the others for at most one call.
 
-    Points are queued in decreasing expected cost (cycle length 2π/Ω), which keeps the tail short. Concrete
-    inputs only. ``progress``: an optional callable taking the number of finished points.
+    Points are queued in decreasing expected cost (cycle length 2π/Ω), which keeps the tail short; ``workers``
+    host threads (default: 2 if the machine has 2 cores or more) each run such a queue on an interleaved share of
+    the points, so the cores are kept busy (XLA runs one small batch on one core). Concrete inputs only.
+    ``progress``: an optional callable taking the number of finished points.
     """
+    import os
+    import threading
+
     options = DEFAULT if options is None else options
     shape, p = _flat_params(beta, omega, eta, delta, xi)
     P = jax.tree_util.tree_map(np.asarray, p)
     n = P.beta.shape[0]
     order = np.argsort(-1.0 / P.omega, kind="stable")
+    if workers is None:
+        workers = 2 if (os.cpu_count() or 1) >= 2 else 1
+    workers = max(1, min(int(workers), n // 64 + 1))
+    results = [None] * n
+    done = [0]
+    lock = threading.Lock()
+
+    def tick(k):
+        with lock:
+            done[0] += k
+            if progress is not None:
+                progress(done[0])
+
+    shares = [order[w::workers] for w in range(workers)]
+    if workers == 1:
+        _queue(P, shares[0], options, batch, n_steps, results, tick)
+    else:
+        errors = []
+
+        def run(share):
+            try:
+                _queue(P, share, options, batch, n_steps, results, tick)
+            except BaseException as e:  # re-raised in the caller's thread
+                errors.append(e)
+
+        threads = [threading.Thread(target=run, args=(sh,)) for sh in shares]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        if errors:
+            raise errors[0]
+    cols = [np.array(col) for col in zip(*results)]
+    return OrbitResult(*(x.reshape(shape) for x in cols))
+
+
+def _queue(P: Params, order, options, batch, n_steps, results, tick) -> None:
+    """One host queue of :func:`solve_queued`: the points ``order`` (indices into ``P``), results written in place."""
+    n = len(order)
     B = min(int(batch), max(8, 1 << (n - 1).bit_length()))  # few distinct sizes: few compilations
     slot_pt = np.full(B, -1)  # the point each slot works on (-1: none)
     nxt = 0
@@ -479,9 +523,8 @@ def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | Non
     for f_out in pb:  # empty slots: copies of a real point (they finish as fast as it does)
         f_out[slot_pt < 0] = f_out[0]
     L = _init_lanes(jax.tree_util.tree_map(jnp.asarray, pb), options)
-    results = [None] * n
     finished = 0
-    while True:
+    while finished < n:
         L = _chunk(jax.tree_util.tree_map(jnp.asarray, pb), L, jnp.asarray(fresh), options, int(n_steps))
         fresh[:] = False
         stage = np.asarray(L.stage)
@@ -490,14 +533,9 @@ def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | Non
             res = jax.tree_util.tree_map(np.asarray, result(None, L))
             for i in done_slots:
                 results[slot_pt[i]] = tuple(f[i] for f in res)
-                finished += 1
                 fill(i)
-            if progress is not None:
-                progress(finished)
-        if finished == n:
-            break
-    cols = [np.array(col) for col in zip(*results)]
-    return OrbitResult(*(x.reshape(shape) for x in cols))
+            finished += done_slots.size
+            tick(int(done_slots.size))
 
 
 # ----------------------------------------------------------------------------------------------- the orbit's segments
