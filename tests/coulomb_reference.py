@@ -159,9 +159,9 @@ class Oscillator:
             st["vdmax"] = max(st["vdmax"], -r.fun)
         n = lambda t: 1.0 + self.e * math.sin(self.w * t + self.d)
         pts = list(ts[1:-1][:: max(1, ts.size // 40)])
-        st["wf"] += quad(lambda t: self.b * n(t) * abs(vd(t)), t0, t1, epsabs=1e-17 * self.T, epsrel=1e-12, limit=400,
+        st["wf"] += quad(lambda t: self.b * n(t) * abs(vd(t)), t0, t1, epsabs=1e-15 * self.T, epsrel=1e-11, limit=400,
                          points=pts or None)[0]
-        st["wl"] += quad(lambda t: math.sin(self.w * t) * vd(t), t0, t1, epsabs=1e-17 * self.T, epsrel=1e-12, limit=400,
+        st["wl"] += quad(lambda t: math.sin(self.w * t) * vd(t), t0, t1, epsabs=1e-15 * self.T, epsrel=1e-11, limit=400,
                          points=pts or None)[0]
 
 

@@ -8,8 +8,12 @@ A steady state is a fixed point, found per oscillator by the lane program below:
 
 1. **march** ``n_march`` cycles from rest (the physical transient, as in the thesis); the section τ_s is the time
    of the largest |v'| in the last cycle (the mass slips there, so P is smooth near the orbit);
-2. **Newton** x ← x - (DP - I)⁻¹(P(x) - x) while the residual |P(x) - x| falls (at most ``max_newton`` steps);
+2. **Newton** x ← x - (DP - I)⁻¹(P(x) - x), globalised by a watchdog (a step may raise the residual tenfold
+   over the best, else it is halved) and a fixed-point step x ← P(x) where DP - I is singular; a linear rate
+   q = (m-1)/m (a multiple root, at a non-hyperbolic orbit) lengthens the step towards m; a march cycle that
+   already returns to its start goes straight to 3;
 3. **final cycle** from the converged x: it must return to x within ``tol`` (relative to max(|x|, max|v|)),
+   with a Newton correction as small (the distance to the orbit, res/(1 - ρ) for slow contraction ρ),
    the orbit must be stable (Floquet multipliers = eigenvalues of DP inside the unit circle: the attractor a
    march from rest would reach, not a saddle), and its statistics are the result: stops per cycle (stick phases
    entered), v extremes, max |v'| (local maxima refined by Newton on v'' = 0), the friction work and the work of
@@ -21,10 +25,16 @@ twice as many cycles before the next attempt, until ``max_cycles``. Every lane e
 ``v_cap`` or still growing after ``max_cycles`` is **unbounded** (Ω = 1 with β < π/4, §7.5.7); a march that
 alternates between two states is **multi-periodic**.
 
+A multiplier of 1 (``multiplier``; on the line Ω = 1/2 two natural periods fit one forcing period) means the
+orbit is not isolated: it is periodic, but which neighbour a march reaches depends on the transient. Where two
+stable orbits coexist (near the symmetry-breaking of the two-stop orbit, Ω ≈ 1/2), the one found is the one
+Newton reaches from the short march, not necessarily the one a long march from rest settles on.
+
 The lane program is a fixed-cost step machine (:func:`step`), so batches can be run three ways: one vmapped
 ``while_loop`` (:func:`solve_batch`: lanes wait for the slowest), ``lax.map`` over small vmapped blocks
 (:func:`solve_blocks`), or chunks of a fixed number of steps with finished lanes replaced by queued ones
-(:func:`solve_queued`, host-driven; no lane waits for another for more than one chunk).
+(:func:`solve_queued`, host-driven; no lane waits for another for more than one chunk). On this 2-core CPU the
+queued chunks are the fastest (``benchmarks/bench_coulomb.py``: 2-4× the others on the low-Ω grid of Fig 7.5).
 """
 
 from __future__ import annotations
