@@ -180,7 +180,6 @@ def main():
     dmax = max(abs(float(maps[ln, g].max_displacement[i, j]) - max(r["v_max"], -r["v_min"])) / max(r["v_max"], -r["v_min"])
                for (ln, g, i, j), r in zip(pts_x, res_x))
     agree_thesis = sum(int(maps[ln, g].stops[i, j]) == r[0] for (ln, g, i, j), r in zip(pts, res_np))
-    hb_rate = sum(r["sims"] for r in out["hbjax"]) / sum(r["wall_s"] for r in out["hbjax"])
     out["numpy_thesis"] = dict(points=len(pts), wall_s=round(t_np, 2), cpu_s=round(c_np, 2),
                                sims_per_s=round(len(pts) / t_np, 2), stops_agree_with_hbjax=f"{agree_thesis}/{len(pts)}")
     out["numpy_exact"] = dict(points=len(pts_x), wall_s=round(t_x, 2), cpu_s=round(c_x, 2),

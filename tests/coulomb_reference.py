@@ -147,7 +147,7 @@ class Oscillator:
 
     def _segment_stats(self, s, t0, v0, vd0, t1, st):
         vd = lambda t: self.slip(s, t0, v0, vd0, t)[1]
-        ts = np.linspace(t0, t1, max(3, int(math.ceil((t1 - t0) / self.h)) + 1))
+        ts = np.linspace(t0, t1, max(3, math.ceil((t1 - t0) / self.h) + 1))
         g = np.abs(vd(ts))
         st["vdmax"] = max(st["vdmax"], float(g.max()))
         gp = np.concatenate([[-np.inf], g, [-np.inf]])

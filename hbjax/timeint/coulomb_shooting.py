@@ -493,7 +493,7 @@ def solve_queued(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | Non
         def run(share):
             try:
                 _queue(P, share, options, batch, n_steps, results, tick)
-            except BaseException as e:  # re-raised in the caller's thread
+            except Exception as e:  # noqa: BLE001  (re-raised in the caller's thread)
                 errors.append(e)
 
         threads = [threading.Thread(target=run, args=(sh,)) for sh in shares]
