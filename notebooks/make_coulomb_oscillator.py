@@ -15,7 +15,8 @@ with $\beta = fN_0/Q_1$, $\eta = N_1/N_0$, $\Omega = \omega/\omega_n$, $\xi = c/
 Dimensionless ($m = k = Q_1 = 1$): displacement in $Q_1/k$, velocity in $\omega Q_1/k$, dissipation in $Q_1^2/k$
 (the thesis's $\tilde W = W/(fN_0Q_1/k) = W/\beta$ where stated).
 
-DYN = the exact piecewise-analytical event-driven solution (`hbjax.timeint.coulomb_exact`, through
+DYN = the exact piecewise-analytical event-driven solution (`hbjax.timeint.coulomb_exact`); steady states are
+exact periodic orbits (shooting on its period map, `hbjax.timeint.coulomb_shooting`, through
 `hb.studies.coulomb_steady_state` / `sweep`), checked against Newmark time marching (`coulomb_newmark`).
 QSTC = the massless closed forms (`hbjax.studies.qstc`, each checked against a numerical quasi-static march in
 `tests/test_coulomb_qstc.py`). With `HBJAX_SMALL` set the grids are coarse (CI, and the stored outputs); every
@@ -30,7 +31,8 @@ from hbjax.studies import coulomb as C, qstc
 from hbjax.timeint import coulomb_exact as CE, coulomb_newmark as CN
 
 B = 32 if SMALL else 625          # one batch size for every dynamic call: one compiled executable
-OPTS = dict(n_per=8, max_cycles=400, tol=1e-4, regime="general")
+OPTS = dict(n_per=8, max_cycles=400, tol=1e-4, regime="general")   # the march to the thesis's criterion (raw)
+ORBIT = dict(max_cycles=400, regime="general")                    # periodic orbits (sweep, stops_map)
 TH = r"cycle angle $\theta = \omega t$ (rad)"
 V = r"displacement $v$ ($Q_1/k$)"
 VD = r"velocity $\dot v$ ($\omega Q_1/k$)"
@@ -38,7 +40,7 @@ OM = r"frequency ratio $\Omega = \omega/\omega_n$ (–)"
 print("settings:", "small (CI)" if SMALL else "full")
 
 def sweep(beta, omega, eta=0.0, delta=0.0, xi=0.0):
-    return C.sweep(beta, omega, eta, delta, xi, batch=B, **OPTS)
+    return C.sweep(beta, omega, eta, delta, xi, batch=B, **ORBIT)
 
 def raw(beta, omega, eta=0.0, delta=0.0, xi=0.0):
     # the solver's own result (segment buffers for trajectories), padded to the same batch size B
@@ -141,12 +143,14 @@ nb, nw = (8, 8) if SMALL else (50, 50)
 betas = np.linspace(0.02, 0.98, nb)
 maps = {}
 for key, (w0, w1) in {"low": (0.02, 0.1), "high": (0.1, 1.5)}.items():
-    maps[key] = C.stops_map(betas, np.linspace(w0, w1, nw), batch=B, progress=not SMALL,
-                            first_pass_cycles=None if SMALL else 60, **OPTS)
-    print(key, f"{maps[key].stops.size} simulations,", f"{int(np.sum(maps[key].status != 0))} without steady state in 400 cycles")
+    maps[key] = C.stops_map(betas, np.linspace(w0, w1, nw), batch=B, progress=not SMALL, **ORBIT)
+    bad = maps[key].status != 0
+    print(key, f"{maps[key].stops.size} periodic orbits,", f"{int(bad.sum())} without one:",
+          dict(zip(*np.unique(maps[key].message[bad], return_counts=True))), f"{int(maps[key].neutral.sum())} neutral")
 fig, ax = plt.subplots(1, 2, figsize=(12, 4.4))
-for a, (key, m) in zip(ax, maps.items()):
-    hb.plot.stops_map(m.beta, m.omega, m.stops, ax=a, title=f"Fig 7.5, {key} frequencies")
+for a, (key, m) in zip(ax, maps.items()):   # points without a steady state: red crosses; neutral orbits: circles
+    hb.plot.stops_map(m.beta, m.omega, m.stops, ax=a, title=f"Fig 7.5, {key} frequencies", status=m.status,
+                      messages=m.message, neutral=m.neutral)
 fig.tight_layout(); save(fig, "coulomb_fig7_5")
 hi = maps["high"]
 print("stops at Omega=1.5:", hi.stops[:, -1])
@@ -157,12 +161,15 @@ assert np.all(maps["low"].stops[:, 0][maps["low"].beta > 0.1] >= 4)  # many stop
 
 md(r"""
 **Agreement / disagreement.** The map has the thesis's structure: the 0-stop region at the far right
-(above resonance), many stops at low Ω, with a herringbone of bands whose stop count grows as Ω → 0. Between the
-0- and 2-stop regions we also find narrow bands with an odd count (1 stop per cycle): there the steady state is
-asymmetric (one extreme sticks, the other reverses) and converges slowly (hundreds of cycles for a tight
-steady-state criterion; Newmark stopped by a 0.01 % criterion can land on a slightly different asymmetric orbit). The thesis describes a "continuous transition" 0 → 2 → ...; the odd bands are
-our addition. A few points just below Ω = 1 with small β have no steady state within 400 cycles (resonance
-with weak friction: unbounded for β < π/4 at Ω = 1).
+(above resonance), many stops at low Ω, with a herringbone of bands whose stop count grows as Ω → 0. Every
+grid point is an exact periodic orbit (shooting on the exact period map; a point without a steady state would
+be a red cross with its reason). Between the 0- and 2-stop regions the transition is direct almost
+everywhere: bisecting the stop count in Ω (`benchmarks/bench_coulomb.py --bands`, full grid) finds one-stop
+bands wider than 1e-7 only next to the 2:1 commensurability Ω = 1/2, where asymmetric one-stop orbits coexist
+with the symmetric ones (their widths are in `benchmarks/README.md`). On the grid column Ω = 1/2 itself, for
+small β, the steady states are neutral (multiplier 1, not isolated; circles): the one-stop state there has a
+stop of zero length (v_max = 1 + β), which a march approaches only like 1/k. So the thesis's "continuous
+transition" from 0 to 2 stops holds; the odd counts belong to this commensurate line.
 """)
 
 md(r"""
@@ -240,8 +247,8 @@ md(r"""
   the thesis.
 * Fig 7.7: the velocity ratio to QSTC (7.12) at Ω = 0.02 lies between 1.5 and 2 for all β = 0.1…0.9 (asserted;
   the printed values grow with β) — agreeing with §7.4.4: the QSTC velocity is never recovered as Ω → 0.
-* Figs 7.8–7.9: wherever DYN has 0 stops it coincides with Den Hartog's displacement to ≲ 1e-4 (limited by the
-  0.01 % steady-state criterion): we derived that Den Hartog's antisymmetric half-cycle *is* the exact zero-stop
+* Figs 7.8–7.9: wherever DYN has 0 stops it coincides with Den Hartog's displacement to round-off (the steady
+  states are exact periodic orbits): we derived that Den Hartog's antisymmetric half-cycle *is* the exact zero-stop
   steady state, so the match is expected, and better than "compare favorably". The Hong–Liu velocity formula
   (7.16, second line, with Δ1 taken from the same closed form) adds the speeds of the forced and free parts; it
   matches for small β and overestimates as β grows (the printed excess at Ω = 1.2 for β = 0.1 … 0.5, and the
@@ -317,7 +324,8 @@ printed DYN/QSTC ratios (amplitude 7.28/7.31/B.14 and dissipation 7.30/7.33) are
 md(r"""
 ## Fig 7.15 — bounded regime: peak amplitude over Ω vs β (η = 0.5)
 
-A point is marked unbounded when no steady state is reached within 400 cycles at some Ω near resonance.
+A β is marked unbounded when the solver finds no steady state (status unbounded, or none within 400 cycles)
+at some Ω near resonance.
 """)
 
 code(r"""
