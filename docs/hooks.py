@@ -19,8 +19,13 @@ import re
 import types
 from pathlib import Path
 
-from mkdocs.plugins import event_priority
-from mkdocs.structure.files import File
+try:
+    from mkdocs.plugins import event_priority
+except ModuleNotFoundError:  # tests/test_docs.py imports the hook without the docs extra: it checks only the API pages
+
+    def event_priority(_priority):
+        return lambda hook: hook
+
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -118,6 +123,8 @@ def gallery_page() -> str:
 
 @event_priority(100)  # before mkdocs-jupyter's on_files, so that it converts the notebooks added here
 def on_files(files, config):
+    from mkdocs.structure.files import File
+
     for page, module, title in NAMESPACES:
         files.append(File.generated(config, page, content=api_page(module, title)))
     files.append(File.generated(config, "cli.md", content=cli_page()))
