@@ -368,10 +368,9 @@ def peak(
         seed_obj = _seed_from_branches(branches, dof, measure, max_peaks)
     else:
         seed_obj = seed.seed if isinstance(seed, Peak) else seed
-    if is_concrete(model, seed_obj):
-        out = _track_jit(model, seed_obj, basis, dof, measure, options, locate)
-    else:
-        out = track(model, seed_obj, basis, dof, measure, options, locate)
+    # jitted also under an eager jax.grad/jvp (tracer leaves): differentiating one jitted call compiles one
+    # forward and one backward program, where the un-jitted core would compile op by op (6x slower for friction)
+    out = _track_jit(model, seed_obj, basis, dof, measure, options, locate)
 
     if is_concrete(out.amplitude) and out.amplitude.shape[0] > 1:
         out = _dedupe_sort(out)
