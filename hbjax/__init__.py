@@ -55,12 +55,13 @@ __all__ = [
     "Branch", "Event", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker", "AmplitudePeak",
     "PALC", "ContinuationOptions", "continue_branch", "continuation", "frf",
     "Floquet", "Hill", "Monodromy", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
-    "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy",
+    "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy", "sweep",
 ]
 
 _LAZY = {
     "studies": ("hbjax.studies", None),
     "timeint": ("hbjax.timeint", None),
+    "sweep": ("hbjax.sweep", None),
     "monodromy": ("hbjax._monodromy", "monodromy"),
     "fd_monodromy": ("hbjax._monodromy", "fd_monodromy"),
 }
