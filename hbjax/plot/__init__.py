@@ -10,7 +10,8 @@
 
 Functions: :func:`frf`, :func:`family`, :func:`curves` (response curves); :func:`multipliers`,
 :func:`fold_curve` (stability); :func:`time_history`, :func:`hysteresis` (signals); :func:`catalogue`,
-:func:`shapes` (the ring of chapter 9); :func:`stops_map` (chapter 7); :func:`convergence` (optimiser);
+:func:`shapes` (the ring of chapter 9); :func:`stops_map` (chapter 7); :func:`sweep`, :func:`sweep_map`,
+:func:`sweep_curves`, :func:`sweep_histogram` (tables of :mod:`hbjax.sweep`); :func:`convergence` (optimiser);
 :func:`explore`, :func:`explore_family`, :func:`explore_catalogue` (sliders in a notebook, ``hbjax[widgets]``);
 :func:`legend` (the package's legend, one entry per label, for axes you added artists to).
 """
@@ -24,3 +25,5 @@ from .ring import catalogue as catalogue, in_phase_shape as in_phase_shape, shap
 from .ring import stable_states_at as stable_states_at
 from .signals import hysteresis as hysteresis, time_history as time_history
 from .stability import fold_curve as fold_curve, multipliers as multipliers
+from .sweep import sweep as sweep, sweep_curves as sweep_curves, sweep_histogram as sweep_histogram
+from .sweep import sweep_map as sweep_map

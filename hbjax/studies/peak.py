@@ -55,7 +55,7 @@ from .._problem import ForcedFRF
 from .._residual import hb_residual, make_basis
 from .._results import RESULTS
 
-__all__ = ["MEASURES", "measure_function", "peak", "peak_value", "track", "Peak", "PeakSeed", "peak_function"]
+__all__ = ["MEASURES", "measure_function", "branch_measure", "peak", "peak_value", "track", "Peak", "PeakSeed", "peak_function"]
 
 MEASURES = ("max", "h1", "rms")
 
@@ -286,11 +286,17 @@ class Peak(Pytree):
 _measure_cache: dict = {}
 
 
-def _branch_measure(basis, dof, measure, X):
+def branch_measure(basis, dof, measure, X) -> np.ndarray:
+    """The measure at every row of ``X`` (k, n_coef), one compiled call. The rows are padded to a power of two
+    (at least 64), so branches of different lengths share one program (a sweep traces thousands)."""
     key = (basis, dof, measure)
     if key not in _measure_cache:
         _measure_cache[key] = jax.jit(jax.vmap(measure_function(basis, dof, measure)))
-    return np.asarray(_measure_cache[key](jnp.asarray(X)))
+    X = np.asarray(X)
+    k = X.shape[0]
+    rows = max(64, 1 << max(k - 1, 0).bit_length())
+    padded = np.concatenate([X, np.repeat(X[-1:], rows - k, axis=0)]) if 0 < k < rows else X
+    return np.asarray(_measure_cache[key](jnp.asarray(padded)))[:k]
 
 
 def local_maxima(values: np.ndarray) -> np.ndarray:
@@ -392,7 +398,7 @@ def seed_from_branch(branch, dof: int = 0, measure: str = "max", *, max_peaks: i
     """Seeds at the interior local maxima of the measure along a continued branch (arclength order)."""
     if not isinstance(branch.problem, ForcedFRF):
         raise ValueError("branch: peak tracking needs a forced-response branch continued in omega (hb.frf)")
-    A = _branch_measure(branch.basis, dof, measure, branch.X)
+    A = branch_measure(branch.basis, dof, measure, branch.X)
     idx = local_maxima(A)
     if idx.size == 0:
         i = int(np.argmax(A))

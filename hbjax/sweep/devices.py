@@ -75,7 +75,10 @@ class Devices:
             local = partial(_lax_map, fn)
         if len(self) == 1:
             return local
-        return jax.shard_map(local, mesh=self.mesh, in_specs=PartitionSpec("sets"), out_specs=PartitionSpec("sets"))
+        # check_vma=False: the engine's loops carry values that are device-invariant at the start (a
+        # converged flag) and vary per device after a step; the lanes are independent, so nothing to check
+        return jax.shard_map(local, mesh=self.mesh, in_specs=PartitionSpec("sets"), out_specs=PartitionSpec("sets"),
+                             check_vma=False)
 
     def split(self, fn, items: list):
         """``fn(block)`` for one block of ``items`` per device, concurrently (each under

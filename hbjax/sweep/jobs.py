@@ -87,11 +87,9 @@ def _omega(omega) -> tuple[float, float]:
 
 
 def _measure_values(branch, dof: int, measure: str) -> np.ndarray:
-    if measure == "h1":
-        return np.asarray(branch.harmonic_amplitude(dof, 1))
-    if measure == "max":
-        return np.asarray(branch.amplitude(dof))
-    raise ValueError(f"measure: must be 'max' or 'h1', got {measure!r}")
+    from ..studies.peak import branch_measure
+
+    return branch_measure(branch.basis, dof, measure, branch.X)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,206 @@
+"""hb.sweep: parameter sets, the Parquet table, resume after SIGKILL, 2 forced CPU devices, a Dask LocalCluster
+with a worker killed, validation before running, statuses of failed sets.
+
+One sweep serves as the reference of every mode: Griffin FRF summaries (H = 3, 8 sets) computed in this process
+with chunk 3; the same sets on 2 forced devices (chunk 4), on a 2-worker LocalCluster (chunk 1, a worker
+SIGKILLed mid-way) and through the CLI killed and resumed (chunk 2) give the same table to 1e-12. The
+subprocesses share a persistent compilation cache in a temporary folder (HBJAX_CACHE_DIR).
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import hbjax as hb
+
+ROOT = Path(__file__).resolve().parent.parent
+BETAS, ZETAS = (0.6, 1.0, 1.4, 1.8), (0.01, 0.02)
+JOB = dict(omega=(0.5, 2.5), harmonics=3)
+VALUES = ("peak_amplitude", "peak_omega", "n_folds", "fold_omega", "points", "code")
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    d = tmp_path_factory.mktemp("jaxcache")
+    os.environ["HBJAX_CACHE_DIR"] = str(d / "jax")
+    from hbjax._config import enable_compilation_cache
+
+    enable_compilation_cache()
+    return d
+
+
+@pytest.fixture(scope="module")
+def reference(cache, tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref")
+    sets = hb.sweep.grid(beta=BETAS, zeta=ZETAS)
+    return hb.sweep.run(sets, hb.sweep.FRFSummary(**JOB), model=hb.models.griffin, out=out, chunk=3)
+
+
+def _same(a, b, columns=VALUES):
+    assert len(a) == len(b)
+    assert np.array_equal(a["set"], b["set"])
+    for k in columns:
+        x, y = a[k].astype(float), b[k].astype(float)
+        assert np.array_equal(np.isnan(x), np.isnan(y)), k
+        np.testing.assert_allclose(x[~np.isnan(x)], y[~np.isnan(y)], rtol=1e-12, atol=1e-12, err_msg=k)
+    assert list(a["status"]) == list(b["status"])
+
+
+def _env(cache, **extra):
+    return {**os.environ, "PYTHONPATH": str(ROOT), "HBJAX_CACHE_DIR": str(cache / "jax"), **extra}
+
+
+def test_grid_order_and_sample_draws():
+    g = hb.sweep.grid(beta=[1.0, 2.0], zeta=[0.1, 0.2, 0.3])
+    B, Z = np.meshgrid([1.0, 2.0], [0.1, 0.2, 0.3], indexing="ij")
+    np.testing.assert_array_equal(g.values, np.column_stack([B.ravel(), Z.ravel()]))
+    s = hb.sweep.parse_sample(["beta=lognormal:1.1:0.2", "zeta=scatter:0.1:0.2"], n=500, seed=3)
+    np.testing.assert_allclose(s.values[:, 0], np.exp(np.log(1.1) + 0.2 * np.random.default_rng([3, 0]).standard_normal(500)),
+                               rtol=1e-15)
+    np.testing.assert_allclose(s.values[:, 1], 0.1 * np.random.default_rng([3, 1]).uniform(0.8, 1.2, 500), rtol=1e-15)
+    assert abs(np.median(np.log(s.values[:, 0])) - np.log(1.1)) < 0.03  # median of a lognormal(1.1, 0.2)
+    assert hb.sweep.parse_grid(["beta=0.2:5:40"]).values.shape == (40, 1)
+
+
+def test_bad_set_is_rejected_before_anything_runs(tmp_path):
+    sets = hb.sweep.grid(beta=[0.5, 1.0], eta=[0.3, 1.2])
+    with pytest.raises(ValueError, match=r"set 1 \(beta=0.5, eta=1.2\): eta: N1/N0 must satisfy 0 <= eta < 1"):
+        hb.sweep.run(sets, hb.sweep.Peak(**JOB), model=hb.models.griffin, out=tmp_path / "s")
+    assert not (tmp_path / "s").exists()
+    with pytest.raises(ValueError, match="'gamma' is not a numeric parameter of the model griffin"):
+        hb.sweep.run(hb.sweep.grid(gamma=[1.0]), hb.sweep.Peak(**JOB), model=hb.models.griffin, out=tmp_path / "s")
+
+
+def test_function_job_closed_form_and_non_finite_status(tmp_path):
+    """fn(model) in one compiled call per chunk: the damped natural frequency sqrt(k/m)·sqrt(1 - ζ²) against its
+    closed form, and log(ζ - 0.02) which is NaN for ζ < 0.02: those rows say non_finite, never a bare NaN."""
+    def fn(m):
+        zeta = m.C[0, 0] / (2 * jnp.sqrt(m.K[0, 0] * m.M[0, 0]))
+        return {"wd": jnp.sqrt(m.K[0, 0] / m.M[0, 0]) * jnp.sqrt(1 - zeta ** 2), "logz": jnp.log(zeta - 0.02)}
+
+    sets = hb.sweep.grid(zeta=[0.01, 0.05, 0.1, 0.3], gamma=[0.5])
+    t = hb.sweep.run(sets, hb.sweep.Function(fn, outputs=("wd", "logz")), model=hb.models.duffing, out=tmp_path / "f",
+                     chunk=3)
+    z = np.array([0.01, 0.05, 0.1, 0.3])
+    bad = z < 0.02
+    np.testing.assert_allclose(t["wd"][~bad], np.sqrt(1 - z[~bad] ** 2), rtol=1e-14)
+    np.testing.assert_allclose(t["logz"][~bad], np.log(z[~bad] - 0.02), rtol=1e-14)
+    assert list(t["status"][bad]) == ["non_finite"] and not t.ok[bad].any() and t.ok[~bad].all()
+    assert t["message"][bad][0].endswith(": logz") and np.isnan(t["wd"][bad]).all()  # a failed row: all NaN
+    # another tool reads the store as one Parquet dataset, with the spec in the files' metadata
+    import pyarrow.dataset as ds
+
+    data = ds.dataset(tmp_path / "f" / "parts").to_table()
+    assert data.num_rows == 4 and json.loads(data.schema.metadata[b"hbjax.sweep"])["job"]["kind"] == "function"
+
+
+def test_griffin_peak_matches_studies_peak_and_a_failed_set_has_its_status(reference, tmp_path):
+    sets = hb.sweep.grid(beta=[0.8, 1.6], zeta=[0.01])
+    t = hb.sweep.run(sets, hb.sweep.Peak(**JOB), model=hb.models.griffin, out=tmp_path / "p", chunk=2)
+    for i in range(2):
+        pk = hb.studies.peak(hb.models.griffin(**sets.row(i)), omega=JOB["omega"], harmonics=3)
+        assert abs(t["amplitude"][i] - float(pk.amplitude)) <= 1e-10 * float(pk.amplitude)
+        assert abs(t["omega"][i] - float(pk.omega)) <= 1e-10
+        # the largest branch point of the FRF summary lies just below the exact peak
+        j = int(np.flatnonzero((reference["beta"] == sets.row(i)["beta"]) & (reference["zeta"] == 0.01))[0]) \
+            if sets.row(i)["beta"] in BETAS else None
+        if j is not None:
+            assert 0 <= t["amplitude"][i] - reference["peak_amplitude"][j] < 2e-2 * t["amplitude"][i]
+    assert list(t["status"]) == ["converged", "converged"]
+    # below resonance the response only rises: no interior peak, a status and a message, NaN outputs
+    low = hb.sweep.run(sets, hb.sweep.Peak(omega=(0.2, 0.35), harmonics=3), model=hb.models.griffin,
+                       out=tmp_path / "low", chunk=2)
+    assert list(low["status"]) == ["no_peak", "no_peak"] and "widen omega" in low["message"][0]
+    assert np.isnan(low["amplitude"]).all() and not low.ok.any()
+
+
+SCRIPT_DEVICES = r"""
+import json, sys, jax, hbjax as hb
+from hbjax._config import enable_compilation_cache
+enable_compilation_cache()
+assert len(jax.devices()) == 2
+sets = hb.sweep.grid(beta=[0.6, 1.0, 1.4, 1.8], zeta=[0.01, 0.02])
+t = hb.sweep.run(sets, hb.sweep.FRFSummary(omega=(0.5, 2.5), harmonics=3), model=hb.models.griffin, out=sys.argv[1],
+                 chunk=4, devices=2)
+print("DEVICES", len(t))
+"""
+
+
+def test_two_forced_cpu_devices_give_the_same_table(reference, cache, tmp_path):
+    env = _env(cache, XLA_FLAGS="--xla_force_host_platform_device_count=2")
+    r = subprocess.run([sys.executable, "-c", SCRIPT_DEVICES, str(tmp_path / "d")], env=env, capture_output=True,
+                       text=True, timeout=900)
+    assert r.returncode == 0 and "DEVICES 8" in r.stdout, r.stderr[-3000:]
+    _same(hb.sweep.load(tmp_path / "d"), reference)
+
+
+def test_sigkill_then_resume_completes_without_recomputing(reference, cache, tmp_path):
+    out = tmp_path / "k"
+    args = [sys.executable, "-m", "hbjax.cli", "sweep", "griffin", "--grid", "beta=" + ",".join(map(str, BETAS)),
+            "--grid", "zeta=" + ",".join(map(str, ZETAS)), "--omega", "0.5", "2.5", "--harmonics", "3", "--job", "frf",
+            "--chunk", "1", "--out", str(out), "--no-plot", "--json"]
+    proc = subprocess.Popen(args, env=_env(cache), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    parts = out / "parts"
+    deadline = time.time() + 600
+    while time.time() < deadline and proc.poll() is None:
+        if parts.is_dir() and len(list(parts.glob("part-*.parquet"))) >= 2:
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done_before = len(list(parts.glob("part-*.parquet")))
+    assert 2 <= done_before < 8, f"the kill came at {done_before} of 8 chunks"
+    # without --resume the CLI refuses the folder; with it the sweep completes
+    r = subprocess.run(args, env=_env(cache), capture_output=True, text=True, timeout=900)
+    assert r.returncode == 2 and "--resume" in r.stderr
+    r = subprocess.run(args + ["--resume"], env=_env(cache), capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert json.loads(r.stdout.strip().splitlines()[-1])["complete"]
+    t = hb.sweep.load(out)
+    _same(t, reference)
+    log = [e["chunk"] for e in json.loads("[" + ",".join((out / "log.jsonl").read_text().split()) + "]")]
+    assert sorted(log) == list(range(8)), f"chunks computed: {sorted(log)}"
+
+
+def test_local_cluster_with_a_killed_worker_gives_the_same_table(reference, cache, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    os.environ["HBJAX_CACHE_DIR"] = str(cache / "jax")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    client = distributed.Client(cluster)
+    try:
+        pids = client.run(os.getpid)
+        out = tmp_path / "c"
+        sets = hb.sweep.grid(beta=BETAS, zeta=ZETAS)
+        result = {}
+        th = threading.Thread(target=lambda: result.update(t=hb.sweep.run(
+            sets, hb.sweep.FRFSummary(**JOB), model=hb.models.griffin, out=out, chunk=1, scheduler=client)))
+        th.start()
+        deadline = time.time() + 600
+        while time.time() < deadline and not ((out / "parts").is_dir() and list((out / "parts").glob("part-*"))):
+            time.sleep(0.02)
+        victim = sorted(pids.values())[0]
+        os.kill(victim, signal.SIGKILL)
+        th.join(900)
+        t = result["t"]
+        after = client.run(os.getpid)
+    finally:
+        client.close()
+        cluster.close()
+    _same(t, reference)
+    store_log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
+    workers = {e["worker"] for e in store_log}
+    assert sorted(e["chunk"] for e in store_log) == list(range(8))
+    assert victim not in after.values() and len(after) == 2  # the killed worker is gone, its nanny started another
+    # every worker process lowered its programs on its first chunk only (one compile, then reuse)
+    for w in workers:
+        mine = sorted((e for e in store_log if e["worker"] == w), key=lambda e: e["time"])
+        assert all(e["programs"] <= 3 for e in mine[1:]), mine
