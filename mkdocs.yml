@@ -92,6 +92,7 @@ nav:
       - Griffin damper: notebooks/griffin_damper.ipynb
       - Damper optimisation: notebooks/damper_optimisation.ipynb
       - Ring snaking: notebooks/ring_snaking.ipynb
+      - Robust design: notebooks/robust_design.ipynb
   - Figure gallery: gallery.md
   - API reference:
       - hbjax: api/hbjax.md
@@ -101,6 +102,7 @@ nav:
       - hb.timeint: api/timeint.md
       - hb.io: api/io.md
       - hb.plot: api/plot.md
+      - hb.sweep: api/sweep.md
   - Command line: cli.md
   - Benchmarks: benchmarks.md
   - Changelog: changelog.md

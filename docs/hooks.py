@@ -33,6 +33,7 @@ NAMESPACES = (
     ("api/timeint.md", "hbjax.timeint", "hb.timeint"),
     ("api/io.md", "hbjax.io", "hb.io"),
     ("api/plot.md", "hbjax.plot", "hb.plot"),
+    ("api/sweep.md", "hbjax.sweep", "hb.sweep"),
 )
 
 

@@ -167,7 +167,7 @@ def test_sigkill_then_resume_completes_without_recomputing(reference, cache, tmp
     assert json.loads(r.stdout.strip().splitlines()[-1])["complete"]
     t = hb.sweep.load(out)
     _same(t, reference)
-    log = [e["chunk"] for e in json.loads("[" + ",".join((out / "log.jsonl").read_text().split()) + "]")]
+    log = [json.loads(line)["chunk"] for line in (out / "log.jsonl").read_text().splitlines()]
     assert sorted(log) == list(range(8)), f"chunks computed: {sorted(log)}"
 
 
