@@ -1,10 +1,11 @@
 """hb.sweep: parameter sets, the Parquet table, resume after SIGKILL, 2 forced CPU devices, a Dask LocalCluster
 with a worker killed, validation before running, statuses of failed sets.
 
-One sweep serves as the reference of every mode: Griffin FRF summaries (H = 3, 8 sets) computed in this process
-with chunk 3; the same sets on 2 forced devices (chunk 4), on a 2-worker LocalCluster (chunk 1, a worker
-SIGKILLed mid-way) and through the CLI killed and resumed (chunk 2) give the same table to 1e-12. The
-subprocesses share a persistent compilation cache in a temporary folder (HBJAX_CACHE_DIR).
+One sweep serves as the reference of every mode: Duffing FRF summaries (H = 1, 16 sets: cheap to compile) computed
+in this process with chunk 1; the same sets through the CLI on 2 forced CPU devices (chunk 2), SIGKILLed and
+resumed, and on a 2-worker LocalCluster (chunk 1, a worker SIGKILLed mid-way) give the same table to 1e-12. The
+processes share a persistent compilation cache in a temporary folder (HBJAX_CACHE_DIR), so the cluster's workers
+and the resumed CLI load the programs compiled before them: the file stays within seconds.
 """
 
 import json
@@ -23,8 +24,8 @@ import pytest
 import hbjax as hb
 
 ROOT = Path(__file__).resolve().parent.parent
-BETAS, ZETAS = (0.6, 1.0, 1.4, 1.8), (0.01, 0.02)
-JOB = dict(omega=(0.5, 2.5), harmonics=3)
+GAMMAS, ZETAS = (0.1, 0.2, 0.3, 0.4), (0.03, 0.05, 0.1, 0.2)
+JOB = dict(omega=(0.5, 2.5), harmonics=1)
 VALUES = ("peak_amplitude", "peak_omega", "n_folds", "fold_omega", "points", "code")
 
 
@@ -41,8 +42,8 @@ def cache(tmp_path_factory):
 @pytest.fixture(scope="module")
 def reference(cache, tmp_path_factory):
     out = tmp_path_factory.mktemp("ref")
-    sets = hb.sweep.grid(beta=BETAS, zeta=ZETAS)
-    return hb.sweep.run(sets, hb.sweep.FRFSummary(**JOB), model=hb.models.griffin, out=out, chunk=3)
+    sets = hb.sweep.grid(gamma=GAMMAS, zeta=ZETAS)
+    return hb.sweep.run(sets, hb.sweep.FRFSummary(**JOB), model=hb.models.duffing, out=out, chunk=1)
 
 
 def _same(a, b, columns=VALUES):
@@ -74,10 +75,11 @@ def test_grid_order_and_sample_draws():
 def test_bad_set_is_rejected_before_anything_runs(tmp_path):
     sets = hb.sweep.grid(beta=[0.5, 1.0], eta=[0.3, 1.2])
     with pytest.raises(ValueError, match=r"set 1 \(beta=0.5, eta=1.2\): eta: N1/N0 must satisfy 0 <= eta < 1"):
-        hb.sweep.run(sets, hb.sweep.Peak(**JOB), model=hb.models.griffin, out=tmp_path / "s")
+        hb.sweep.run(sets, hb.sweep.Peak(omega=(0.5, 2.5), harmonics=3), model=hb.models.griffin, out=tmp_path / "s")
     assert not (tmp_path / "s").exists()
     with pytest.raises(ValueError, match="'gamma' is not a numeric parameter of the model griffin"):
-        hb.sweep.run(hb.sweep.grid(gamma=[1.0]), hb.sweep.Peak(**JOB), model=hb.models.griffin, out=tmp_path / "s")
+        hb.sweep.run(hb.sweep.grid(gamma=[1.0]), hb.sweep.Peak(omega=(0.5, 2.5), harmonics=3), model=hb.models.griffin,
+                     out=tmp_path / "s")
 
 
 def test_function_job_closed_form_and_non_finite_status(tmp_path):
@@ -103,51 +105,55 @@ def test_function_job_closed_form_and_non_finite_status(tmp_path):
     assert data.num_rows == 4 and json.loads(data.schema.metadata[b"hbjax.sweep"])["job"]["kind"] == "function"
 
 
-def test_griffin_peak_matches_studies_peak_and_a_failed_set_has_its_status(reference, tmp_path):
-    sets = hb.sweep.grid(beta=[0.8, 1.6], zeta=[0.01])
-    t = hb.sweep.run(sets, hb.sweep.Peak(**JOB), model=hb.models.griffin, out=tmp_path / "p", chunk=2)
-    for i in range(2):
-        pk = hb.studies.peak(hb.models.griffin(**sets.row(i)), omega=JOB["omega"], harmonics=3)
-        assert abs(t["amplitude"][i] - float(pk.amplitude)) <= 1e-10 * float(pk.amplitude)
-        assert abs(t["omega"][i] - float(pk.omega)) <= 1e-10
-        # the largest branch point of the FRF summary lies just below the exact peak
-        j = int(np.flatnonzero((reference["beta"] == sets.row(i)["beta"]) & (reference["zeta"] == 0.01))[0]) \
-            if sets.row(i)["beta"] in BETAS else None
-        if j is not None:
-            assert 0 <= t["amplitude"][i] - reference["peak_amplitude"][j] < 2e-2 * t["amplitude"][i]
+def _duffing_peak(zeta, gamma, force):
+    """Exact peak of the single-harmonic Duffing FRF [(1 - ω² + ¾γa²)² + (2ζω)²] a² = F²: its two branches
+    ω±(a) meet where F² = 4ζ²a²(1 + ¾γa² - ζ²), a quadratic in u = a²; there ω² = 1 + ¾γu - 2ζ²."""
+    qa, qb, qc = 3 * zeta**2 * gamma, 4 * zeta**2 * (1 - zeta**2), -force**2
+    u = (-qb + np.sqrt(qb**2 - 4 * qa * qc)) / (2 * qa)
+    return np.sqrt(u), np.sqrt(1 + 0.75 * gamma * u - 2 * zeta**2)
+
+
+def test_duffing_peak_matches_the_closed_form_and_a_failed_set_has_its_status(reference, tmp_path):
+    sets = hb.sweep.grid(gamma=[0.1, 0.3], zeta=[0.05])
+    t = hb.sweep.run(sets, hb.sweep.Peak(**JOB), model=hb.models.duffing, out=tmp_path / "p", chunk=1)
+    a, w = _duffing_peak(0.05, np.array([0.1, 0.3]), 0.1)
+    np.testing.assert_allclose(t["amplitude"], a, rtol=1e-9)
+    np.testing.assert_allclose(t["omega"], w, rtol=1e-9)
+    # the largest branch point of the FRF summary lies just below the exact peak
+    j = [int(np.flatnonzero((reference["gamma"] == g) & (reference["zeta"] == 0.05))[0]) for g in (0.1, 0.3)]
+    assert np.all((0 <= t["amplitude"] - reference["peak_amplitude"][j]) & (
+        t["amplitude"] - reference["peak_amplitude"][j] < 2e-2 * t["amplitude"]))
     assert list(t["status"]) == ["converged", "converged"]
     # below resonance the response only rises: no interior peak, a status and a message, NaN outputs
-    low = hb.sweep.run(sets, hb.sweep.Peak(omega=(0.2, 0.35), harmonics=3), model=hb.models.griffin,
-                       out=tmp_path / "low", chunk=2)
+    low = hb.sweep.run(sets, hb.sweep.Peak(omega=(0.2, 0.35), harmonics=1), model=hb.models.duffing,
+                       out=tmp_path / "low", chunk=1)
     assert list(low["status"]) == ["no_peak", "no_peak"] and "widen omega" in low["message"][0]
     assert np.isnan(low["amplitude"]).all() and not low.ok.any()
 
 
-SCRIPT_DEVICES = r"""
-import json, sys, jax, hbjax as hb
-from hbjax._config import enable_compilation_cache
-enable_compilation_cache()
-assert len(jax.devices()) == 2
-sets = hb.sweep.grid(beta=[0.6, 1.0, 1.4, 1.8], zeta=[0.01, 0.02])
-t = hb.sweep.run(sets, hb.sweep.FRFSummary(omega=(0.5, 2.5), harmonics=3), model=hb.models.griffin, out=sys.argv[1],
-                 chunk=4, devices=2)
-print("DEVICES", len(t))
-"""
+def test_coulomb_job_den_hartog_unbounded_status_and_bad_set(tmp_path):
+    """The Coulomb job (no model constructor): a zero-stop orbit against Den Hartog's exact closed form, the
+    unbounded resonance Ω = 1 with β < π/4 (thesis §7.5.7) as a status with its explanation, and η ≥ 1
+    rejected before anything runs."""
+    t = hb.sweep.run(hb.sweep.grid(beta=[0.3], omega=[0.8, 1.0]), hb.sweep.Coulomb(), out=tmp_path / "c", chunk=2)
+    from hbjax.studies.coulomb import den_hartog_max_displacement
+
+    assert abs(t["max_displacement"][0] - float(den_hartog_max_displacement(0.3, 0.8))) < 1e-9
+    assert t["stops_per_cycle"][0] == 0 and list(t["status"]) == ["converged", "unbounded"]
+    assert "unbounded response" in t["message"][1] and np.isnan(t["max_displacement"][1]) and not t.ok[1]
+    with pytest.raises(ValueError, match=r"set 1 \(beta=0.3, eta=1.2\): eta: must be < 1"):
+        hb.sweep.run(hb.sweep.grid(beta=[0.3], eta=[0.5, 1.2]), hb.sweep.Coulomb(), fixed={"omega": 0.8},
+                     out=tmp_path / "bad")
+    assert not (tmp_path / "bad").exists()
 
 
-def test_two_forced_cpu_devices_give_the_same_table(reference, cache, tmp_path):
-    env = _env(cache, XLA_FLAGS="--xla_force_host_platform_device_count=2")
-    r = subprocess.run([sys.executable, "-c", SCRIPT_DEVICES, str(tmp_path / "d")], env=env, capture_output=True,
-                       text=True, timeout=900)
-    assert r.returncode == 0 and "DEVICES 8" in r.stdout, r.stderr[-3000:]
-    _same(hb.sweep.load(tmp_path / "d"), reference)
-
-
-def test_sigkill_then_resume_completes_without_recomputing(reference, cache, tmp_path):
+def test_two_cpu_devices_sigkill_then_resume_completes_without_recomputing(reference, cache, tmp_path):
+    """The CLI on 2 forced CPU devices (each chunk of 2 sets sharded, one per device), SIGKILLed after 2 of its
+    8 chunks, then resumed: the table equals the in-process one, and no finished chunk was computed again."""
     out = tmp_path / "k"
-    args = [sys.executable, "-m", "hbjax.cli", "sweep", "griffin", "--grid", "beta=" + ",".join(map(str, BETAS)),
-            "--grid", "zeta=" + ",".join(map(str, ZETAS)), "--omega", "0.5", "2.5", "--harmonics", "3", "--job", "frf",
-            "--chunk", "1", "--out", str(out), "--no-plot", "--json"]
+    args = [sys.executable, "-m", "hbjax.cli", "sweep", "duffing", "--grid", "gamma=" + ",".join(map(str, GAMMAS)),
+            "--grid", "zeta=" + ",".join(map(str, ZETAS)), "--omega", "0.5", "2.5", "--harmonics", "1", "--job", "frf",
+            "--chunk", "2", "--devices", "2", "--out", str(out), "--no-plot", "--json"]
     proc = subprocess.Popen(args, env=_env(cache), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     parts = out / "parts"
     deadline = time.time() + 600
@@ -157,8 +163,8 @@ def test_sigkill_then_resume_completes_without_recomputing(reference, cache, tmp
         time.sleep(0.02)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
-    done_before = len(list(parts.glob("part-*.parquet")))
-    assert 2 <= done_before < 8, f"the kill came at {done_before} of 8 chunks"
+    finished = {int(f.stem.split("-")[1]) for f in parts.glob("part-*.parquet")}
+    assert 2 <= len(finished) < 8, f"the kill came at {len(finished)} of 8 chunks"
     # without --resume the CLI refuses the folder; with it the sweep completes
     r = subprocess.run(args, env=_env(cache), capture_output=True, text=True, timeout=900)
     assert r.returncode == 2 and "--resume" in r.stderr
@@ -167,22 +173,26 @@ def test_sigkill_then_resume_completes_without_recomputing(reference, cache, tmp
     assert json.loads(r.stdout.strip().splitlines()[-1])["complete"]
     t = hb.sweep.load(out)
     _same(t, reference)
-    log = [json.loads(line)["chunk"] for line in (out / "log.jsonl").read_text().splitlines()]
-    assert sorted(log) == list(range(8)), f"chunks computed: {sorted(log)}"
+    # the chunks the resumed process computed (log.jsonl names the computing process; the killed one may have
+    # died between a part's rename and its log line): each missing chunk once, no finished chunk again
+    log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
+    resumed = sorted(e["chunk"] for e in log if not e["worker"].endswith(f":{proc.pid}"))
+    assert resumed == sorted(set(range(8)) - finished), f"resumed computed {resumed}, finished before {finished}"
+    assert all(e["devices"] == 2 for e in log), log
 
 
 def test_local_cluster_with_a_killed_worker_gives_the_same_table(reference, cache, tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # in the test extra
     os.environ["HBJAX_CACHE_DIR"] = str(cache / "jax")
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
     client = distributed.Client(cluster)
     try:
         pids = client.run(os.getpid)
         out = tmp_path / "c"
-        sets = hb.sweep.grid(beta=BETAS, zeta=ZETAS)
+        sets = hb.sweep.grid(gamma=GAMMAS, zeta=ZETAS)
         result = {}
         th = threading.Thread(target=lambda: result.update(t=hb.sweep.run(
-            sets, hb.sweep.FRFSummary(**JOB), model=hb.models.griffin, out=out, chunk=1, scheduler=client)))
+            sets, hb.sweep.FRFSummary(**JOB), model=hb.models.duffing, out=out, chunk=1, scheduler=client)))
         th.start()
         deadline = time.time() + 600
         while time.time() < deadline and not ((out / "parts").is_dir() and list((out / "parts").glob("part-*"))):
@@ -191,6 +201,7 @@ def test_local_cluster_with_a_killed_worker_gives_the_same_table(reference, cach
         os.kill(victim, signal.SIGKILL)
         th.join(900)
         t = result["t"]
+        client.wait_for_workers(2, timeout=120)  # the nanny restarts the killed worker
         after = client.run(os.getpid)
     finally:
         client.close()
@@ -198,9 +209,10 @@ def test_local_cluster_with_a_killed_worker_gives_the_same_table(reference, cach
     _same(t, reference)
     store_log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
     workers = {e["worker"] for e in store_log}
-    assert sorted(e["chunk"] for e in store_log) == list(range(8))
+    assert sorted(e["chunk"] for e in store_log) == list(range(16))
     assert victim not in after.values() and len(after) == 2  # the killed worker is gone, its nanny started another
-    # every worker process lowered its programs on its first chunk only (one compile, then reuse)
+    # every worker process lowered its programs for one chunk only (one compile, then reuse); the log's order
+    # is the client's write order, not the worker's compute order, so count the compiling chunks
     for w in workers:
-        mine = sorted((e for e in store_log if e["worker"] == w), key=lambda e: e["time"])
-        assert all(e["programs"] <= 3 for e in mine[1:]), mine
+        mine = [e for e in store_log if e["worker"] == w]
+        assert sum(e["programs"] > 3 for e in mine) <= 1 and len(mine) >= 1, mine

@@ -30,6 +30,10 @@ from .._continuation import batch_mode
 
 __all__ = ["Devices"]
 
+#: jitted programs of :meth:`Devices.map`, per (lane function, arity, devices, batching): kept for the process,
+#: so every sweep (and every chunk) in it with the same job and shapes reuses one executable
+_COMPILED: dict = {}
+
 
 class Devices:
     """``Devices(n)``: the first ``n`` local devices (None: all of them) as a mesh over the sets axis."""
@@ -48,7 +52,6 @@ class Devices:
         self.devices = tuple(local[:n])
         self.mesh = Mesh(np.array(self.devices), ("sets",))
         self.mode = batch_mode()
-        self._compiled: dict = {}
 
     def __len__(self) -> int:
         return len(self.devices)
@@ -60,13 +63,13 @@ class Devices:
         """``fn`` (a pure JAX function of one lane's pytrees) over the leading axis of ``stacked``, one
         compiled call, sharded over the devices. ``fn`` must be hashable (the compiled program is cached
         per ``fn``); the leading axis must be a multiple of ``len(self)``."""
-        key = (fn, len(stacked))
-        if key not in self._compiled:
-            self._compiled[key] = jax.jit(self._sharded(fn))
+        key = (fn, len(stacked), self.devices, self.mode)
+        if key not in _COMPILED:
+            _COMPILED[key] = jax.jit(self._sharded(fn))
         if len(self) > 1:
             sharding = NamedSharding(self.mesh, PartitionSpec("sets"))
             stacked = jax.device_put(stacked, sharding)
-        return self._compiled[key](*stacked)
+        return _COMPILED[key](*stacked)
 
     def _sharded(self, fn):
         if self.mode == "vmap":

@@ -28,7 +28,7 @@ from .._continuation import frf, stack
 from .._newton import Newton
 from .._results import RESULTS
 
-__all__ = ["Job", "FRFSummary", "Peak", "Coulomb", "Function", "SWEEP_CODES", "status_info", "JOBS"]
+__all__ = ["Job", "FRFSummary", "Peak", "Coulomb", "Function", "SWEEP_CODES", "COULOMB_LABELS", "status_info", "JOBS"]
 
 #: status codes of the sweep itself (negative, apart from :class:`hbjax.RESULTS`): code -> (label, message)
 SWEEP_CODES = {
@@ -36,9 +36,11 @@ SWEEP_CODES = {
     -2: ("no_peak", "the measure has no interior maximum on the FRF (largest at a range bound): widen omega"),
     -3: ("invalid", "the constructor rejected this parameter set (message in the row)"),
     -4: ("non_finite", "an output is NaN or inf although the solver reported success"),
-    -11: ("max_cycles", "no steady state within max_cycles forcing cycles (hb.studies.coulomb_steady_state)"),
-    -12: ("iteration_cap", "the event iteration cap of the exact Coulomb solver was reached"),
 }
+#: the :class:`Coulomb` job's codes: -10 - the lane status of :mod:`hbjax.timeint.coulomb_shooting` (its
+#: explanations, :data:`hbjax.studies.coulomb.MESSAGES`, are looked up when needed: that module imports diffrax)
+COULOMB_LABELS = {1: "no_orbit", 2: "unbounded", 3: "unstable", 4: "multi_periodic", 5: "max_iter"}
+SWEEP_CODES.update({-10 - k: (label, None) for k, label in COULOMB_LABELS.items()})
 
 
 def status_info(code: int) -> tuple[str, str, bool]:
@@ -46,6 +48,10 @@ def status_info(code: int) -> tuple[str, str, bool]:
     code = int(code)
     if code in SWEEP_CODES:
         label, message = SWEEP_CODES[code]
+        if message is None:
+            from ..studies.coulomb import MESSAGES
+
+            message = MESSAGES[-10 - code]
         return label, message, False
     r = RESULTS(code)
     return r.label, r.message, r.ok
@@ -236,12 +242,15 @@ class Peak(_FRFJob):
 
 @dataclass(frozen=True)
 class Coulomb(Job):
-    """Steady state of the Coulomb oscillator per set (:func:`hbjax.studies.coulomb_steady_state`): sets name
-    any of ``beta, omega, eta, delta, xi`` (the others from ``fixed`` or the entry point's defaults).
-    Outputs (units of :mod:`hbjax.studies.coulomb`): ``stops_per_cycle``, ``max_displacement`` (Q1/k),
-    ``amplitude`` (Q1/k), ``max_velocity`` (ω Q1/k), ``dissipation`` (Q1²/k), ``cycles``. The entry point's
-    keyword options (``n_per``, ``max_cycles``, ``tol``) are passed on. One call per chunk, its inputs
-    sharded over the devices."""
+    """Steady state of the Coulomb oscillator per set (:func:`hbjax.studies.coulomb_steady_state`: the exact
+    periodic orbit by shooting on the event-driven period map): sets name any of ``beta, omega, eta, delta, xi``
+    (the others from ``fixed`` or the entry point's defaults). Outputs (units of :mod:`hbjax.studies.coulomb`):
+    ``stops_per_cycle``, ``max_displacement`` (Q1/k), ``amplitude`` (Q1/k), ``max_velocity`` (ω Q1/k),
+    ``dissipation`` (Q1²/k), ``cycles``. The entry point's keyword options (``n_per``, ``n_march``,
+    ``max_cycles``, ``tol``, ...) are passed on. One call per chunk: the entry point's balanced host queues
+    (one per core) rather than a device mesh, the faster schedule for these uneven lanes on a CPU
+    (``benchmarks/bench_coulomb.py``). A point without a steady state has the status of its lane
+    (:data:`COULOMB_LABELS`, with the entry point's explanation as the message)."""
 
     kind = "coulomb"
     outputs = ("stops_per_cycle", "max_displacement", "amplitude", "max_velocity", "dissipation", "cycles")
@@ -263,28 +272,21 @@ class Coulomb(Job):
 
     def check(self, row: dict) -> None:
         """Raise ValueError for an inadmissible set (the entry point's own validation, on one set)."""
-        from ..studies import coulomb as cmod
+        from ..studies.coulomb import validate
 
-        validate = getattr(cmod, "validate", None)
-        if validate is not None:
-            validate(**row)
+        validate(**row)
 
     def compute(self, models, rows, devices, *, constructor=None):
-        from ..studies import coulomb_steady_state
+        from ..studies.coulomb import sweep
 
         n = len(next(iter(rows.values())))
-        args = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
-        if len(devices) > 1:
-            from jax.sharding import NamedSharding, PartitionSpec
-
-            args = jax.device_put(args, NamedSharding(devices.mesh, PartitionSpec("sets")))
-        ss = coulomb_steady_state(**args, **dict(self.options))
+        ss = sweep(**{k: np.asarray(v, dtype=float) for k, v in rows.items()}, **dict(self.options))
         out = {"stops_per_cycle": ss.stops_per_cycle, "max_displacement": ss.max_displacement,
                "amplitude": ss.amplitude, "max_velocity": ss.max_velocity, "dissipation": ss.dissipation,
                "cycles": ss.cycles}
         out = {k: np.asarray(v, dtype=float).reshape(n) for k, v in out.items()}
-        st = np.asarray(ss.status).reshape(n)
-        codes = np.select([st == 0, st == 1], [RESULTS.CONVERGED, -11], -12).astype(np.int64)
+        st = np.asarray(ss.status).reshape(n).astype(np.int64)
+        codes = np.where(st == 0, RESULTS.CONVERGED, -10 - st)
         for k in out:
             out[k] = np.where(codes == RESULTS.CONVERGED, out[k], np.nan)
         return out, codes

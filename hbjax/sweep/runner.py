@@ -298,4 +298,5 @@ def compute_chunk(plan: Plan, c: int, devices: Devices) -> tuple[dict, dict]:
     cols.update(out)
     cols.update(status=labels, code=codes, ok=ok, message=messages, seconds=np.full(n, seconds / n),
                 worker=[worker_name()] * n)
-    return cols, {"worker": worker_name(), "seconds": seconds, "sets": int(n), "programs": _PROGRAMS[0] - programs0}
+    return cols, {"worker": worker_name(), "devices": len(devices), "seconds": seconds, "sets": int(n),
+                  "programs": _PROGRAMS[0] - programs0}

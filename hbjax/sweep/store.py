@@ -4,7 +4,8 @@ Layout of ``DIR``::
 
     DIR/sweep.json              the spec and metadata (schema version, hbjax version, model, job, sets, chunk)
     DIR/parts/part-00007.parquet   the rows of chunk 7, written once, atomically (temporary file + rename)
-    DIR/log.jsonl               one line per chunk computed: chunk, worker, seconds, time
+    DIR/log.jsonl               one line per chunk computed: chunk, worker (host:pid), devices, seconds, programs, time
+                                (appended after the part lands: a crash in between leaves a part unlogged)
 
 A chunk is finished exactly when its part file exists, so a rerun with the same spec skips it (resume), and
 several processes (Dask workers, via the client) never write the same file. ``DIR/parts`` is a Parquet
