@@ -1,6 +1,6 @@
 """Write notebooks/robust_design.ipynb (run: .venv/bin/python notebooks/make_robust_design.py [--execute]).
 
-Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (a small sample, H = 3); the figure is shown inline and
+Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (8 samples, H = 1, one compiled chunk: seconds); the figure is shown inline and
 also written to $HBJAX_NOTEBOOK_OUT/robust_design/ when that is set.
 """
 
@@ -23,12 +23,14 @@ The full study is 10⁴ samples, from the command line (resumable, on all cores 
         --sample zeta=scatter:0.1:0.2 --n 10000 --seed 0 --harmonics 5 --job peak --out out/robust \
         --scheduler local:2
 
-The stored outputs are from a `HBJAX_SMALL` run (24 samples, H = 3).""")
+The stored outputs are from a `HBJAX_SMALL` run (8 samples, H = 1: one compiled chunk, the CI setting); run
+it without `HBJAX_SMALL` for 10⁴ samples at H = 5.""")
 
 nb.setup(r"""
 import tempfile
-N = 24 if SMALL else 2000
-H = 3 if SMALL else 5
+N = 8 if SMALL else 10_000
+H = 1 if SMALL else 5
+CHUNK = 8 if SMALL else 64                             # sets per compiled batch (and per Parquet part)
 OMEGA = (0.5, 2.5)
 NOMINAL = dict(beta=1.1, kd_over_k=1.5, zeta=0.1)      # η = 0.9, δ = 90° (the model's defaults)
 print("settings:", "small (CI)" if SMALL else "full", f"N = {N}, H = {H}")""")
@@ -38,27 +40,36 @@ md(r"""## The nominal design and the sample
 `scatter:NOMINAL:0.2` draws uniformly in NOMINAL·[0.8, 1.2], independently per parameter (one seeded
 generator per parameter).""")
 
-code(r"""nominal = hb.studies.peak(hb.models.griffin(**NOMINAL), omega=OMEGA, harmonics=H)
-print(f"nominal peak max|v| = {float(nominal.amplitude):.6f} Q1/k at Ω = {float(nominal.omega):.6f}")
-
+code(r"""job = hb.sweep.Peak(omega=OMEGA, harmonics=H)
 sets = hb.sweep.sample(N, seed=0, **{k: ("scatter", v, 0.2) for k, v in NOMINAL.items()})
-table = hb.sweep.run(sets, hb.sweep.Peak(omega=OMEGA, harmonics=H), model=hb.models.griffin,
-                     out=tempfile.mkdtemp(), chunk=8)
+table = hb.sweep.run(sets, job, model=hb.models.griffin, out=tempfile.mkdtemp(), chunk=CHUNK, progress=not SMALL)
 print(table, "| statuses:", dict(zip(*np.unique(table["status"], return_counts=True))))
-assert table.complete and table.ok.all()""")
+assert table.complete and table.ok.all()
+
+# the nominal design: a one-set sweep (padded to the chunk size, so it reuses the compiled programs)
+nominal = hb.sweep.run(hb.sweep.grid(**{k: [v] for k, v in NOMINAL.items()}), job, model=hb.models.griffin,
+                       out=tempfile.mkdtemp(), chunk=CHUNK)
+A0 = float(nominal["amplitude"][0])
+print(f"nominal peak max|v| = {A0:.6f} Q1/k at Ω = {float(nominal['omega'][0]):.6f}")""")
 
 md(r"""## Checks
 
-The sweep's peak of a set equals `hb.studies.peak` called on that set alone; every sampled design's peak is a
-local maximum of its FRF, so it is at least the FRF's largest branch point (an independent, coarser
-measure); and viscous damping lowers the peak: the regression of ln(peak) on the logarithms of the three
-parameters has a negative ζ coefficient.""")
+Every sampled design's peak is a local maximum of its FRF, so it is at least the largest branch point of the
+continued FRF (`hb.sweep.FRFSummary`, an independent, coarser measure) and close above it; viscous damping
+lowers the peak: the regression of ln(peak) on the logarithms of the three parameters has a negative ζ
+coefficient. In the full run, the sweep's peak of two sets is also compared with `hb.studies.peak` called on
+each set alone (another compile, so not at the CI setting; `tests/test_sweep.py` checks the job against the
+closed-form Duffing peak).""")
 
-code(r"""for i in (0, N - 1):
-    one = hb.studies.peak(hb.models.griffin(**sets.row(i)), omega=OMEGA, harmonics=H)
-    assert abs(float(one.amplitude) - table["amplitude"][i]) < 1e-9 * float(one.amplitude)
-    br = hb.frf(hb.models.griffin(**sets.row(i)), omega=OMEGA, harmonics=H)
-    assert table["amplitude"][i] >= br.amplitude(0).max() * (1 - 1e-12)
+code(r"""frf = hb.sweep.run(sets, hb.sweep.FRFSummary(omega=OMEGA, harmonics=H), model=hb.models.griffin,
+                   out=tempfile.mkdtemp(), chunk=CHUNK)
+gap = (table["amplitude"] - frf["peak_amplitude"]) / table["amplitude"]
+print(f"peak above the largest FRF point by {gap.min():.1e} .. {gap.max():.1e} (relative)")
+assert np.all(gap >= -1e-12) and np.all(gap < 1e-2)
+if not SMALL:
+    for i in (0, N - 1):
+        one = hb.studies.peak(hb.models.griffin(**sets.row(i)), omega=OMEGA, harmonics=H)
+        assert abs(float(one.amplitude) - table["amplitude"][i]) < 1e-9 * float(one.amplitude)
 A = np.column_stack([np.ones(N)] + [np.log(table[k]) for k in NOMINAL])
 coef = np.linalg.lstsq(A, np.log(table["amplitude"]), rcond=None)[0]
 print("d ln(peak) / d ln(p):", {k: round(float(c), 3) for k, c in zip(NOMINAL, coef[1:])})
@@ -70,9 +81,9 @@ Quantiles of the peak over the sample (5 %, 50 %, 95 %) against the nominal desi
 
 code(r"""q = table.quantiles("amplitude", (0.05, 0.5, 0.95))
 print("quantiles of the peak (Q1/k):", {f"{100 * p:g} %": round(v, 5) for p, v in q.items()})
-print(f"95 % quantile / nominal = {q[0.95] / float(nominal.amplitude):.4f}")
+print(f"95 % quantile / nominal = {q[0.95] / A0:.4f}")
 assert q[0.05] <= q[0.5] <= q[0.95]
-fig = hb.plot.sweep_histogram(table, "amplitude", nominal=float(nominal.amplitude), bins=12 if SMALL else 40,
+fig = hb.plot.sweep_histogram(table, "amplitude", nominal=A0, bins=12 if SMALL else 40,
                               title=f"Griffin damper, β, k_d/k, ζ ± 20 %, {N} samples, H = {H}")
 save(fig, "peak_distribution")""", figure=True)
 

@@ -147,7 +147,7 @@ def test_coulomb_job_den_hartog_unbounded_status_and_bad_set(tmp_path):
     assert not (tmp_path / "bad").exists()
 
 
-def test_two_cpu_devices_sigkill_then_resume_completes_without_recomputing(reference, cache, tmp_path):
+def test_two_cpu_devices_sigkill_then_resume_completes_without_recomputing(reference, cache, tmp_path, capsys):
     """The CLI on 2 forced CPU devices (each chunk of 2 sets sharded, one per device), SIGKILLed after 2 of its
     8 chunks, then resumed: the table equals the in-process one, and no finished chunk was computed again."""
     out = tmp_path / "k"
@@ -165,9 +165,13 @@ def test_two_cpu_devices_sigkill_then_resume_completes_without_recomputing(refer
     proc.wait()
     finished = {int(f.stem.split("-")[1]) for f in parts.glob("part-*.parquet")}
     assert 2 <= len(finished) < 8, f"the kill came at {len(finished)} of 8 chunks"
-    # without --resume the CLI refuses the folder; with it the sweep completes
-    r = subprocess.run(args, env=_env(cache), capture_output=True, text=True, timeout=900)
-    assert r.returncode == 2 and "--resume" in r.stderr
+    # without --resume the CLI refuses the folder (here in this process, on its one device: the device count is
+    # not part of the sweep's identity); with it the sweep completes
+    from hbjax.cli import main
+
+    i = args.index("--devices")
+    argv = args[3:i] + args[i + 2:]
+    assert main(argv) == 2 and "--resume" in capsys.readouterr().err
     r = subprocess.run(args + ["--resume"], env=_env(cache), capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr[-3000:]
     assert json.loads(r.stdout.strip().splitlines()[-1])["complete"]
