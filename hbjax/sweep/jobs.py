@@ -20,7 +20,6 @@ import hashlib
 import inspect
 from dataclasses import dataclass, field
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 
