@@ -1,6 +1,6 @@
 """hb.sweep throughput: a Griffin peak map (exact peaks, hb.studies.peak) over a (β, ζ) grid, in sets per second.
 
-Peers in the same run: the same sets called one by one (hb.studies.peak per set, on the first --n-one sets),
+Peers in the same run: the same sets called one by one (hb.studies.peak per set, on --n-one sets strided over the grid),
 the sweep in this process, on 2 forced CPU devices (a subprocess with XLA_FLAGS), and on a 2-worker Dask
 LocalCluster. For each: the wall time of the whole run (compiles included) and the steady rate (the part
 files' logs without each process's first chunk, which compiles). Overheads per set: the Parquet store
@@ -89,19 +89,22 @@ def main():
     t0 = time.perf_counter()
     hb.studies.peak(hb.models.griffin(**sets.row(0)), omega=job.omega, harmonics=a.harmonics, warn=False)
     first = time.perf_counter() - t0
-    n_one = min(a.n_one, len(sets))
+    # a strided subset over the whole grid: the cost of a set varies a lot with beta, so the first sets alone
+    # would not be a fair sample of the sweep's mean cost per set
+    n_one = min(a.n_one, len(sets) - 1)
+    pick = np.unique(np.linspace(1, len(sets) - 1, n_one).round().astype(int))
     t0 = time.perf_counter()
-    one = [float(hb.studies.peak(hb.models.griffin(**sets.row(i)), omega=job.omega, harmonics=a.harmonics,
-                                 warn=False).amplitude) for i in range(1, n_one + 1)]
+    one = [float(hb.studies.peak(hb.models.griffin(**sets.row(int(i))), omega=job.omega, harmonics=a.harmonics,
+                                 warn=False).amplitude) for i in pick]
     dt = time.perf_counter() - t0
-    res["one_by_one"] = {"sets_timed": n_one, "first_call_s": first, "sets_per_s_steady": n_one / dt}
+    res["one_by_one"] = {"sets_timed": int(pick.size), "first_call_s": first, "sets_per_s_steady": pick.size / dt}
     print(f"one by one      {n_one / dt:8.3f} sets/s (first call {first:.1f} s)")
 
     res["in_process"] = run_mode(a, tmp / "inproc")
     print(f"in-process      {res['in_process']['sets_per_s_steady']:8.3f} sets/s steady, "
           f"{res['in_process']['sets_per_s_wall']:.3f} wall")
     ref = np.array(res["in_process"]["amplitude"])
-    res["one_by_one"]["max_rel_diff_vs_sweep"] = float(np.nanmax(np.abs(np.array(one) - ref[1:n_one + 1]) / ref[1:n_one + 1]))
+    res["one_by_one"]["max_rel_diff_vs_sweep"] = float(np.nanmax(np.abs(np.array(one) - ref[pick]) / ref[pick]))
 
     env = {**os.environ, "PYTHONPATH": str(ROOT), "XLA_FLAGS": "--xla_force_host_platform_device_count=2"}
     cmd = [sys.executable, __file__, "--mode", "devices", "--out", str(tmp / "dev"), "--n-beta", str(a.n_beta),

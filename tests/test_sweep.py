@@ -98,6 +98,17 @@ def test_function_job_closed_form_and_non_finite_status(tmp_path):
     np.testing.assert_allclose(t["logz"][~bad], np.log(z[~bad] - 0.02), rtol=1e-14)
     assert list(t["status"][bad]) == ["non_finite"] and not t.ok[bad].any() and t.ok[~bad].all()
     assert t["message"][bad][0].endswith(": logz") and np.isnan(t["wd"][bad]).all()  # a failed row: all NaN
+    # the default figure of a two-parameter grid is a map: cells hold the values, failed sets are crosses
+    import matplotlib
+
+    matplotlib.use("Agg")
+    fig = hb.plot.sweep(t, "wd")
+    ax = fig.axes[0]
+    cells = np.ma.filled(ax.collections[0].get_array().astype(float), np.nan).ravel()
+    np.testing.assert_allclose(cells[~bad], t["wd"][~bad], rtol=0)
+    assert np.isnan(cells[bad]).all()
+    crosses = [ln for ln in ax.lines if ln.get_label() == "failed"]
+    assert len(crosses) == 1 and np.array_equal(crosses[0].get_xdata(), z[bad])
     # another tool reads the store as one Parquet dataset, with the spec in the files' metadata
     import pyarrow.dataset as ds
 
