@@ -97,8 +97,16 @@ def main():
     one = [float(hb.studies.peak(hb.models.griffin(**sets.row(int(i))), omega=job.omega, harmonics=a.harmonics,
                                  warn=False).amplitude) for i in pick]
     dt = time.perf_counter() - t0
-    res["one_by_one"] = {"sets_timed": int(pick.size), "first_call_s": first, "sets_per_s_steady": pick.size / dt}
-    print(f"one by one      {n_one / dt:8.3f} sets/s (first call {first:.1f} s)")
+    # the same sets again: the first pass also compiled the Newton for each new number of seeds (peaks per FRF);
+    # the warm pass is what a long loop of calls settles to
+    t0 = time.perf_counter()
+    for i in pick:
+        hb.studies.peak(hb.models.griffin(**sets.row(int(i))), omega=job.omega, harmonics=a.harmonics, warn=False)
+    dt_warm = time.perf_counter() - t0
+    res["one_by_one"] = {"sets_timed": int(pick.size), "first_call_s": first, "sets_per_s_first_pass": pick.size / dt,
+                         "sets_per_s_steady": pick.size / dt_warm}
+    print(f"one by one      {pick.size / dt_warm:8.3f} sets/s warm, {pick.size / dt:.3f} first pass "
+          f"(first call {first:.1f} s)")
 
     res["in_process"] = run_mode(a, tmp / "inproc")
     print(f"in-process      {res['in_process']['sets_per_s_steady']:8.3f} sets/s steady, "
