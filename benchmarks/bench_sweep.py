@@ -97,8 +97,8 @@ def main():
     one = [float(hb.studies.peak(hb.models.griffin(**sets.row(int(i))), omega=job.omega, harmonics=a.harmonics,
                                  warn=False).amplitude) for i in pick]
     dt = time.perf_counter() - t0
-    # the same sets again: the first pass also compiled the Newton for each new number of seeds (peaks per FRF);
-    # the warm pass is what a long loop of calls settles to
+    # the same sets again: the first pass is slower on a few sets (probably a Newton compiled per new number of
+    # seeds, i.e. of peaks per FRF); the warm pass is what a long loop of calls settles to
     t0 = time.perf_counter()
     for i in pick:
         hb.studies.peak(hb.models.griffin(**sets.row(int(i))), omega=job.omega, harmonics=a.harmonics, warn=False)
