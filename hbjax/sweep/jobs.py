@@ -20,6 +20,7 @@ import hashlib
 import inspect
 from dataclasses import dataclass, field
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -168,15 +169,23 @@ class _TrackLane:
     def __eq__(self, other):
         return isinstance(other, _TrackLane) and self.key == other.key
 
-    def __call__(self, model, y, b):
+    def __call__(self, model, y, b, k):
         from ..studies.peak import PeakSeed, track
 
         basis, dof, measure, newton = self.key
-        t = track(model, PeakSeed(y=y, b=b), basis, dof, measure, newton, locate=False)
-        conv = t.status == RESULTS.CONVERGED
-        i = jnp.argmax(jnp.where(conv, t.amplitude, -jnp.inf))
+
+        def one(j):
+            t = track(model, PeakSeed(y=y[j][None], b=b[j][None]), basis, dof, measure, newton, locate=False)
+            return t.amplitude[0], t.omega[0], t.status[0].astype(jnp.int32)
+
+        def skip(j):  # a padding seed: no Newton (lax.cond under lax.map; both sides only under vmap)
+            return -jnp.inf, jnp.nan, jnp.int32(RESULTS.MAX_ITERATIONS)
+
+        amp, om, st = jax.lax.map(lambda j: jax.lax.cond(j < k, one, skip, j), jnp.arange(y.shape[0]))
+        conv = st == RESULTS.CONVERGED
+        i = jnp.argmax(jnp.where(conv, amp, -jnp.inf))
         i = jnp.where(jnp.any(conv), i, 0)
-        return t.amplitude[i], t.omega[i], t.status[i]
+        return amp[i], om[i], st[i]
 
 
 @dataclass(frozen=True)
@@ -185,7 +194,7 @@ class Peak(_FRFJob):
     (interior local maxima seeded, up to ``max_peaks``), ``branch_points``; status of the extended-system
     Newton, or of the FRF where it failed, or ``no_peak``. The seeds are those :func:`hbjax.studies.peak`
     takes (:func:`hbjax.studies.peak.seed_from_branch`); the Newton runs as one compiled call per chunk over
-    every set's seeds (padded to ``max_peaks`` by repeating the first), sharded over the devices."""
+    every set's seeds (padded to ``max_peaks``; a padding seed is skipped by a ``lax.cond``), sharded over the devices."""
 
     kind = "peak"
     outputs = ("amplitude", "omega", "n_peaks", "branch_points")
@@ -205,6 +214,7 @@ class Peak(_FRFJob):
         K = int(self.max_peaks)
         n1 = brs[0].y.shape[1]
         Y, B = np.zeros((n, K, n1)), np.zeros((n, K, n1))
+        n_seeds = np.zeros(n, dtype=np.int32)
         has = np.zeros(n, dtype=bool)
         for i, br in enumerate(brs):
             out["branch_points"][i] = br.n_points
@@ -220,6 +230,7 @@ class Peak(_FRFJob):
             out["n_peaks"][i] = k
             pad = np.r_[np.arange(k), np.zeros(K - k, dtype=int)]
             Y[i], B[i] = np.asarray(s.y)[pad], np.asarray(s.b)[pad]
+            n_seeds[i] = k
             has[i] = True
         if not has.any():
             return out, codes
@@ -228,7 +239,7 @@ class Peak(_FRFJob):
         src = np.where(has, np.arange(n), j0)
         lane = _TrackLane(brs[0].basis, self.dof, self.measure, self.newton)
         stacked = stack([models[j] for j in src])
-        amp, om, st = devices.map(lane, stacked, jnp.asarray(Y[src]), jnp.asarray(B[src]))
+        amp, om, st = devices.map(lane, stacked, jnp.asarray(Y[src]), jnp.asarray(B[src]), jnp.asarray(n_seeds[src]))
         amp, om, st = (np.asarray(v) for v in (amp, om, st))
         out["amplitude"] = np.where(has, amp, np.nan)
         out["omega"] = np.where(has, om, np.nan)
