@@ -4,7 +4,7 @@ with a worker killed, validation before running, statuses of failed sets.
 One sweep serves as the reference of every mode: Duffing FRF summaries (H = 1, 16 sets: cheap to compile) computed
 in this process with chunk 1; the same sets through the CLI on 2 forced CPU devices (chunk 2), SIGKILLed and
 resumed, and on a 2-worker LocalCluster (chunk 1, a worker SIGKILLed mid-way) give the same table to 1e-12. The
-processes share a persistent compilation cache in a temporary folder (HBJAX_CACHE_DIR), so the cluster's workers
+processes share the run's persistent compilation cache (HBJAX_CACHE_DIR, tests/conftest.py), so the cluster's workers
 and the resumed CLI load the programs compiled before them: the file stays within seconds.
 """
 
@@ -30,13 +30,12 @@ VALUES = ("peak_amplitude", "peak_omega", "n_folds", "fold_omega", "points", "co
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    d = tmp_path_factory.mktemp("jaxcache")
-    os.environ["HBJAX_CACHE_DIR"] = str(d / "jax")
+def cache():
+    """The run's persistent compilation cache (HBJAX_CACHE_DIR, set by tests/conftest.py), turned on in this
+    process too; the CLI subprocesses and the Dask workers inherit it."""
     from hbjax._config import enable_compilation_cache
 
-    enable_compilation_cache()
-    return d
+    return enable_compilation_cache()
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +56,7 @@ def _same(a, b, columns=VALUES):
 
 
 def _env(cache, **extra):
-    return {**os.environ, "PYTHONPATH": str(ROOT), "HBJAX_CACHE_DIR": str(cache / "jax"), **extra}
+    return {**os.environ, "PYTHONPATH": str(ROOT), "HBJAX_CACHE_DIR": str(cache), **extra}
 
 
 def test_grid_order_and_sample_draws():
@@ -198,7 +197,7 @@ def test_two_cpu_devices_sigkill_then_resume_completes_without_recomputing(refer
 
 def test_local_cluster_with_a_killed_worker_gives_the_same_table(reference, cache, tmp_path):
     import distributed  # in the test extra
-    os.environ["HBJAX_CACHE_DIR"] = str(cache / "jax")
+    assert os.environ["HBJAX_CACHE_DIR"] == str(cache)  # the workers inherit the run's cache
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
     client = distributed.Client(cluster)
     try:
