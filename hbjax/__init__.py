@@ -30,6 +30,9 @@ from ._stability import Floquet as Floquet, Hill as Hill, floquet as floquet
 from ._bifurcation import stability as stability, locate_events as locate_events
 from ._bifurcation import switch_branch as switch_branch
 from ._codim2 import fold_curve as fold_curve, FoldCurve as FoldCurve
+from ._modes import NonlinearMode as NonlinearMode, ModeBranch as ModeBranch, ModeSolution as ModeSolution
+from ._modes import nonlinear_mode as nonlinear_mode, nonlinear_mode_at as nonlinear_mode_at
+from ._modes import linear_modes as linear_modes
 from . import io as io
 from . import plot as plot
 
@@ -47,6 +50,7 @@ __all__ = [
     "Branch", "Event", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker", "AmplitudePeak",
     "PALC", "ContinuationOptions", "continue_branch", "continuation", "frf",
     "Floquet", "Hill", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
+    "NonlinearMode", "ModeBranch", "ModeSolution", "nonlinear_mode", "nonlinear_mode_at", "linear_modes",
     "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy",
 ]
 
