@@ -33,6 +33,8 @@ from ._codim2 import fold_curve as fold_curve, FoldCurve as FoldCurve
 from ._modes import NonlinearMode as NonlinearMode, ModeBranch as ModeBranch, ModeSolution as ModeSolution
 from ._modes import nonlinear_mode as nonlinear_mode, nonlinear_mode_at as nonlinear_mode_at
 from ._modes import linear_modes as linear_modes
+from ._mode_frf import synthesise_frf as synthesise_frf, synthesised_peak as synthesised_peak
+from ._mode_frf import SynthesisedFRF as SynthesisedFRF, SynthesisedPeak as SynthesisedPeak
 from . import io as io
 from . import plot as plot
 
@@ -51,6 +53,7 @@ __all__ = [
     "PALC", "ContinuationOptions", "continue_branch", "continuation", "frf",
     "Floquet", "Hill", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
     "NonlinearMode", "ModeBranch", "ModeSolution", "nonlinear_mode", "nonlinear_mode_at", "linear_modes",
+    "synthesise_frf", "synthesised_peak", "SynthesisedFRF", "SynthesisedPeak",
     "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy",
 ]
 

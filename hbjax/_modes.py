@@ -488,7 +488,7 @@ def nonlinear_mode_at(
         basis = make_basis(models[0], harmonics, n_time)
         if 1 not in basis.harmonics:
             raise ValueError(f"harmonics: a nonlinear mode needs the first harmonic in the set, got {basis.harmonics}")
-        pz = [_start_guess(m, basis, mode - 1, jax.lax.stop_gradient(lam)) for m in models]
+        pz = [_start_compiled(m, basis, mode - 1, jax.lax.stop_gradient(lam)) for m in models]
         problems = [p.replace(model=m) for (p, _), m in zip(pz, models)]
         z0s = [z for _, z in pz]
     elif isinstance(guess, (ModeBranch, ModeSolution)):
