@@ -148,3 +148,40 @@ def test_input_validation():
         hb.nonlinear_mode("duffing")
     with pytest.raises(ValueError, match="amplitude"):
         hb.nonlinear_mode_at(m, -1.0)
+
+
+def test_free_decay_from_the_mode_follows_its_frequency_and_damping():
+    """Newmark free decay started on a 7-harmonic Jenkins mode: per period, the instantaneous frequency and the
+    decay rate -d ln a/dt equal the mode's ω and Dω at that level within 1 %.
+
+    EPMC's own error in the decay rate is of the order of d ln ω/d ln a (the energy balance of a decaying
+    motion, W = -dE/dt per period, sees dE/da, not ω²a) and grows near the stick limit, where the decaying
+    loop is not the periodic one; both scale with k_d. Here k_d/k = 0.05 at 8× the stick limit: D ≈ 0.0035."""
+    import jax.numpy as jnp
+
+    kd, S, a0 = 0.05, 0.01, 1.6
+    model = hb.Model(M=1.0, C=0.0, K=1.0, elements=[hb.elements.jenkins([1.0], kd=kd, slip_force=S)])
+    mode = hb.nonlinear_mode(model, amplitude=(0.8 * a0, 1.1 * a0), harmonics=7)
+    p = hb.nonlinear_mode_at(model, a0, guess=mode)
+    b = p.basis
+    th = np.linspace(0, 2 * np.pi, 20001)
+    x = b.synthesis(th) @ np.asarray(b.as_matrix(p.X))[:, 0]
+    x0 = x.max()  # start at the turning point: ẋ = 0 and the slider has just stopped at T = +S
+    w = float(p.omega)
+    hist = hb.timeint.newmark_transient(model, w, n_periods=3, steps_per_period=4000,
+                                        initial=(jnp.array([x0]), jnp.array([0.0]), jnp.array([x0 - S / kd])))
+    t = np.concatenate([[0.0], np.asarray(hist.t)])
+    xs = np.concatenate([[x0], np.asarray(hist.x)[:, 0]])
+    tp, pk = [0.0], [x0]
+    for j in np.flatnonzero((xs[1:-1] > xs[:-2]) & (xs[1:-1] >= xs[2:])) + 1:  # maxima, parabola through 3 samples
+        y0, y1, y2 = xs[j - 1: j + 2]
+        d = 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)
+        tp.append(t[j] + d * (t[1] - t[0]))
+        pk.append(y1 - 0.25 * (y0 - y2) * d)
+    assert len(tp) == 4
+    a = np.interp(pk, mode.amplitude(0), mode.amplitude())  # max|x| -> modal amplitude along the mode
+    for j in range(3):
+        dt = tp[j + 1] - tp[j]
+        q = hb.nonlinear_mode_at(model, np.sqrt(a[j] * a[j + 1]), guess=mode)
+        assert 2 * np.pi / dt == pytest.approx(float(q.omega), rel=1e-2)
+        assert np.log(a[j] / a[j + 1]) / dt == pytest.approx(float(q.modal_damping * q.omega), rel=1e-2)

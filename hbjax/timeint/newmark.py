@@ -108,12 +108,17 @@ def _stepper(model: Model, omega, dt, n_state_iter):
     return step, W.shape[0]
 
 
-def _initial(model: Model, m: int):
+def _initial(model: Model, m: int, initial=None):
+    """Rest, or ``initial = (x0, v0, y0)`` with every slider stuck at y0; a0 from the equation of motion."""
     n = model.n_dof
-    x = jnp.zeros(n)
-    F0 = model.force
-    a0 = jnp.linalg.solve(model.M, F0)
-    return (x, jnp.zeros(n), a0, jnp.zeros(m, dtype=jnp.int32), jnp.zeros(m), jnp.zeros(m))
+    if initial is None:
+        return (jnp.zeros(n), jnp.zeros(n), jnp.linalg.solve(model.M, model.force), jnp.zeros(m, dtype=jnp.int32),
+                jnp.zeros(m), jnp.zeros(m))
+    x0, v0, y0 = (jnp.asarray(v, dtype=float) for v in initial)
+    W, kd = _dampers(model)[:2]
+    T0 = kd * (W @ x0 - y0)
+    a0 = jnp.linalg.solve(model.M, model.force - model.C @ v0 - model.K @ x0 - W.T @ T0)
+    return (x0, v0, a0, jnp.zeros(m, dtype=jnp.int32), y0, y0)
 
 
 class NewmarkResult(Pytree):
@@ -198,11 +203,12 @@ class NewmarkHistory(Pytree):
 
 @partial(jax.jit, static_argnames=("n_periods", "steps_per_period", "n_state_iter"))
 def newmark_transient(model: Model, omega, *, n_periods: int = 60, steps_per_period: int = 256,
-                      n_state_iter: int = 4) -> NewmarkHistory:
-    """Integrate from rest over ``n_periods`` and return the whole history (for transients, loops)."""
+                      n_state_iter: int = 4, initial=None) -> NewmarkHistory:
+    """Integrate from rest (or from ``initial = (x0, v0, y0)``: displacements, velocities and slider positions,
+    the sliders stuck) over ``n_periods`` of 2π/ω and return the whole history (transients, loops, free decay)."""
     omega = jnp.asarray(omega, dtype=float)
     dt = 2 * np.pi / omega / steps_per_period
     step, m = _stepper(model, omega, dt, n_state_iter)
     ts = dt * jnp.arange(1, n_periods * steps_per_period + 1)
-    _, (x, v, y, T, S, inc) = jax.lax.scan(step, _initial(model, m), ts)
+    _, (x, v, y, T, S, inc) = jax.lax.scan(step, _initial(model, m, initial), ts)
     return NewmarkHistory(t=ts, x=x, v=v, y=y, T=T, S=S, inconsistent=inc)
