@@ -35,6 +35,8 @@ from ._modes import nonlinear_mode as nonlinear_mode, nonlinear_mode_at as nonli
 from ._modes import linear_modes as linear_modes
 from ._mode_frf import synthesise_frf as synthesise_frf, synthesised_peak as synthesised_peak
 from ._mode_frf import SynthesisedFRF as SynthesisedFRF, SynthesisedPeak as SynthesisedPeak
+from ._truncation import truncation_error as truncation_error, TruncationError as TruncationError
+from ._truncation import auto_harmonics as auto_harmonics, AutoHarmonics as AutoHarmonics
 from . import io as io
 from . import plot as plot
 
@@ -54,6 +56,7 @@ __all__ = [
     "Floquet", "Hill", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
     "NonlinearMode", "ModeBranch", "ModeSolution", "nonlinear_mode", "nonlinear_mode_at", "linear_modes",
     "synthesise_frf", "synthesised_peak", "SynthesisedFRF", "SynthesisedPeak",
+    "truncation_error", "TruncationError", "auto_harmonics", "AutoHarmonics",
     "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy",
 ]
 

@@ -85,6 +85,8 @@ def solve(
     n_time: int | None = None,
     solver: Newton | None = None,
     options: Newton | None = None,
+    tol: float | None = None,
+    max_harmonics: int | None = None,
     throw: bool = False,
     warn: bool = True,
 ) -> Solution:
@@ -97,8 +99,20 @@ def solve(
     function theorem. A non-converged solve warns (outside transformations; raises
     :class:`hbjax.HBError` with ``throw=True``; says nothing with ``warn=False``) and reports ``status``
     (:class:`hbjax.RESULTS`). ``options`` is the former name of ``solver``.
+
+    ``harmonics="auto"``: the smallest H whose truncation-error estimate is ≤ ``tol`` (default 1e-3), up to
+    ``max_harmonics`` (:func:`hbjax.auto_harmonics`, which also reports the estimates of every trial).
     """
     solver = solver or options or Newton()
+    if isinstance(harmonics, str):
+        if harmonics != "auto":
+            raise ValueError(f"harmonics: expected an int H, a harmonic set or 'auto', got {harmonics!r}")
+        from ._truncation import auto_harmonics
+
+        return auto_harmonics(model, omega, tol=tol, max_harmonics=max_harmonics, guess=guess, n_time=n_time,
+                              solver=solver).result
+    if tol is not None or max_harmonics is not None:
+        raise ValueError("tol/max_harmonics: only with harmonics='auto'")
     _validate.finite("omega", omega)
     if is_concrete(omega) and float(np.asarray(omega)) <= 0:
         raise ValueError(f"omega: must be > 0, got {omega}")
