@@ -389,3 +389,42 @@ def auto_mode(model, *, mode: int, amplitude, tol, max_harmonics, n_time, palc, 
     auto = _auto(make_trial, restrict, tol, max_h, "hb.nonlinear_mode (harmonics='auto')")
     out = _as_mode_branch(auto.result)
     return out.replace(info={**out.info, "truncation": replace(auto, result=None)})
+
+
+def auto_frf(model, omega, *, tol, max_harmonics, n_time, start, direction, palc, loop, events, chunk, progress,
+             save_to, throw, warn):
+    """``hb.frf(..., harmonics="auto")``: the ladder of :func:`auto_harmonics` over whole FRF branches from the
+    linear start at ``omega[0]`` (``start="min"``) or ``omega[1]`` (``"max"``); ``Branch.info["truncation"]``."""
+    from ._continuation import continue_branch
+    from ._solve import linear_guess
+
+    if isinstance(model, (list, tuple)):
+        raise ValueError("harmonics='auto': one model at a time (each model may need another H)")
+    if n_time is not None:
+        raise ValueError("n_time: harmonics='auto' picks the sample count per H (leave n_time None)")
+    if not isinstance(start, str) or direction is not None:
+        raise ValueError("start: harmonics='auto' starts from the linear response (start='min' or 'max')")
+    tol, max_h = _check_tol(tol, max_harmonics)
+    a, b = omega
+    w0, sense = (a, 1.0) if start == "min" else (b, -1.0)
+
+    def make_trial(ref):
+        basis = make_basis(model, ref)
+        inner = ForcedFRF(model, basis)
+        y0 = np.append(np.asarray(linear_guess(model, basis, w0)), w0)
+
+        def run(H):
+            keep = np.append(np.repeat(basis.row_harmonic, model.n_dof) <= H, True)
+            br = continue_branch(Truncated(inner, H), np.where(keep, y0, 0.0), (a, b), direction=sense, palc=palc,
+                                 events=events, chunk=chunk, progress=progress, save_to=save_to, throw=throw,
+                                 warn=warn, where=f"continuation (hb.frf, auto: H = {H})", **loop)
+            d, _, _ = _estimates(inner, br.y, br.n_points)
+            return (br, inner), TruncationError(displacement=d, omega=None, damping=None, harmonics=H, reference=ref)
+        return run
+
+    def restrict(res, H):
+        br, inner = res
+        return _restrict_branch(br, inner, H, model)
+
+    auto = _auto(make_trial, restrict, tol, max_h, "hb.frf (harmonics='auto')")
+    return auto.result.replace(info={**auto.result.info, "truncation": replace(auto, result=None)})

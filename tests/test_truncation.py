@@ -89,3 +89,16 @@ def test_auto_harmonics_nonlinear_mode_and_validation():
         hb.solve(model, 1.2, harmonics="best")
     with pytest.raises(ValueError, match="guess"):
         hb.auto_harmonics(hb.models.ring(n=2), 1.0)
+
+
+def test_auto_harmonics_frf_is_the_branch_at_the_chosen_h():
+    model = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1)
+    tol = 1e-4
+    br = hb.frf(model, omega=(0.5, 2.0), harmonics="auto", tol=tol)
+    tr = br.info["truncation"]
+    H = tr.harmonics
+    assert tr.estimates[H] <= tol and all(tr.estimates[h] > tol for h in range(1, H))
+    plain = hb.frf(model, omega=(0.5, 2.0), harmonics=H)  # pinning the harmonics above H is the H-basis problem
+    assert br.basis == plain.basis and br.y.shape == plain.y.shape
+    assert np.max(np.abs(br.y - plain.y)) < 1e-10
+    assert hb.truncation_error(plain).value == pytest.approx(tr.estimates[H], rel=1e-3)  # reference 2H+1 vs 8
