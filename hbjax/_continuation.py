@@ -325,6 +325,8 @@ def frf(
     save_to=None,
     throw: bool = False,
     warn: bool = True,
+    tol: float | None = None,
+    max_harmonics: int | None = None,
 ) -> Branch | list[Branch]:
     """Forced response curve over ``omega = (ω_min, ω_max)`` by pseudo-arclength continuation.
 
@@ -335,6 +337,8 @@ def frf(
     scaled arclength of :class:`hbjax.PALC` (``ds``, ``ds_min``, ``ds_max``, ``weights`` are its fields,
     given directly). No point cap unless ``max_points``. Folds and branch points are located
     (``events``); ``progress``, ``save_to``, ``throw``, ``warn`` as in :func:`continue_branch`.
+    ``harmonics="auto"``: the smallest H whose truncation-error bound over the branch is ≤ ``tol``
+    (:mod:`hbjax._truncation`; ``Branch.info["truncation"]`` has the trials).
     """
     a, b = _validate.interval("omega", omega)
     if a <= 0:
@@ -349,6 +353,16 @@ def frf(
             raise ValueError("model: hb.frf needs a forced model; use hb.continuation for autonomous ones")
     palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, options=options,
                          max_points=max_points, max_events=max_events, newton=newton, batching=batching)
+    if isinstance(harmonics, str):  # hook of issue 14: harmonics="auto" (hbjax._truncation)
+        from ._truncation import auto_frf
+
+        if harmonics != "auto":
+            raise ValueError(f"harmonics: expected an int H, a harmonic set or 'auto', got {harmonics!r}")
+        return auto_frf(model, (a, b), tol=tol, max_harmonics=max_harmonics, n_time=n_time, start=start,
+                        direction=direction, palc=palc, loop=loop, events=events, chunk=chunk, progress=progress,
+                        save_to=save_to, throw=throw, warn=warn)
+    if tol is not None or max_harmonics is not None:
+        raise ValueError("tol/max_harmonics: only with harmonics='auto'")
     if isinstance(start, str):
         if start not in ("min", "max"):
             raise ValueError(f"start: must be 'min', 'max' or a hb.Solution, got {start!r}")
