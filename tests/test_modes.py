@@ -185,3 +185,27 @@ def test_free_decay_from_the_mode_follows_its_frequency_and_damping():
         q = hb.nonlinear_mode_at(model, np.sqrt(a[j] * a[j + 1]), guess=mode)
         assert 2 * np.pi / dt == pytest.approx(float(q.omega), rel=1e-2)
         assert np.log(a[j] / a[j + 1]) / dt == pytest.approx(float(q.modal_damping * q.omega), rel=1e-2)
+
+
+def test_cli_mode_writes_backbone_and_plot(tmp_path, capsys):
+    import json
+
+    from hbjax.cli import main
+
+    out = tmp_path / "mode"
+    rc = main(["mode", "duffing", "--zeta", "0.02", "--gamma", "0.5", "--force", "0", "--harmonics", "1",
+               "--amplitude-min", "0.01", "--amplitude-max", "2", "--out", str(out), "--json", "--plot"])
+    assert rc == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    data = np.genfromtxt(out / "backbone.csv", delimiter=",", names=True)
+    assert summary["points"] == len(data) and summary["status"] == "ok" and (out / "backbone.png").exists()
+    np.testing.assert_allclose(data["omega"], np.sqrt(1 + 0.375 * data["amplitude"] ** 2), rtol=1e-10)
+    np.testing.assert_allclose(data["modal_damping"], 0.02 / data["omega"], rtol=1e-10)
+    np.testing.assert_allclose(data["energy"], 0.5 * data["omega"] ** 2 * data["amplitude"] ** 2, rtol=1e-10)
+    assert summary["max_damping"]["modal_damping"] == pytest.approx(0.02 / np.sqrt(1 + 0.375e-4), rel=1e-9)  # a_min
+    # the figure draws the branch's own numbers
+    br = hb.nonlinear_mode(hb.models.duffing(zeta=0.02, gamma=0.5, force=0.0), amplitude=(0.01, 2.0), harmonics=1)
+    fig = hb.plot.backbone(br)
+    top, bottom = fig.axes[:2]
+    np.testing.assert_allclose(top.lines[0].get_ydata(), br.omega)
+    np.testing.assert_allclose(bottom.lines[0].get_ydata(), br.modal_damping)

@@ -11,7 +11,7 @@
 Functions: :func:`frf`, :func:`family`, :func:`curves` (response curves); :func:`multipliers`,
 :func:`fold_curve` (stability); :func:`time_history`, :func:`hysteresis` (signals); :func:`catalogue`,
 :func:`shapes` (the ring of chapter 9); :func:`stops_map` (chapter 7); :func:`convergence` (optimiser);
-:func:`explore`, :func:`explore_family`, :func:`explore_catalogue` (sliders in a notebook, ``hbjax[widgets]``);
+:func:`backbone`, :func:`synthesis` (nonlinear modes); :func:`explore`, :func:`explore_family`, :func:`explore_catalogue` (sliders in a notebook, ``hbjax[widgets]``);
 :func:`legend` (the package's legend, one entry per label, for axes you added artists to).
 """
 
@@ -19,6 +19,7 @@ from ._style import legend as legend
 from .coulomb import stops_map as stops_map
 from .explore import explore as explore, explore_catalogue as explore_catalogue, explore_family as explore_family
 from .frf import curves as curves, family as family, frf as frf
+from .modes import backbone as backbone, synthesis as synthesis
 from .optimise import convergence as convergence
 from .ring import catalogue as catalogue, in_phase_shape as in_phase_shape, shapes as shapes
 from .ring import stable_states_at as stable_states_at
