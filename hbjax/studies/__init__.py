@@ -7,3 +7,4 @@ from .coulomb import coulomb_steady_state as coulomb_steady_state, stops_map as 
 from .isolas import trace_isolas as trace_isolas, Catalogue as Catalogue
 from . import griffin as griffin
 from .optimise import optimise as optimise, OptimiseResult as OptimiseResult, tuned_mass_damper as tuned_mass_damper
+from . import modal_design as modal_design
