@@ -7,6 +7,13 @@ start-up short.
 """
 
 import importlib
+import os as _os
+
+# One BLAS thread, unless the user chose otherwise: hbjax's linear algebra is many small matrices, which
+# XLA already spreads over its own thread pool (batched LAPACK calls); OpenBLAS threads on top of that
+# oversubscribe the cores (Hill's 124x124 eigenproblems ran 8x slower on a busy 2-core machine). It takes
+# effect because jax loads scipy's OpenBLAS only at its first LAPACK call.
+_os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import _config  # noqa: F401  (enables float64 before anything else touches JAX)
 from . import elements as elements
@@ -37,6 +44,7 @@ from ._mode_frf import synthesise_frf as synthesise_frf, synthesised_peak as syn
 from ._mode_frf import SynthesisedFRF as SynthesisedFRF, SynthesisedPeak as SynthesisedPeak
 from ._truncation import truncation_error as truncation_error, TruncationError as TruncationError
 from ._truncation import auto_harmonics as auto_harmonics, AutoHarmonics as AutoHarmonics
+from ._monodromy import Monodromy as Monodromy
 from . import io as io
 from . import plot as plot
 
@@ -53,7 +61,7 @@ __all__ = [
     "Newton", "NewtonOptions", "Solution", "solve",
     "Branch", "Event", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker", "AmplitudePeak",
     "PALC", "ContinuationOptions", "continue_branch", "continuation", "frf",
-    "Floquet", "Hill", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
+    "Floquet", "Hill", "Monodromy", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
     "NonlinearMode", "ModeBranch", "ModeSolution", "nonlinear_mode", "nonlinear_mode_at", "linear_modes",
     "synthesise_frf", "synthesised_peak", "SynthesisedFRF", "SynthesisedPeak",
     "truncation_error", "TruncationError", "auto_harmonics", "AutoHarmonics",
@@ -63,8 +71,8 @@ __all__ = [
 _LAZY = {
     "studies": ("hbjax.studies", None),
     "timeint": ("hbjax.timeint", None),
-    "monodromy": ("hbjax.monodromy", "monodromy"),
-    "fd_monodromy": ("hbjax.monodromy", "fd_monodromy"),
+    "monodromy": ("hbjax._monodromy", "monodromy"),
+    "fd_monodromy": ("hbjax._monodromy", "fd_monodromy"),
 }
 
 

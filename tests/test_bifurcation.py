@@ -1,6 +1,5 @@
 """Events (branch point, period doubling), branch switching and fold curves, against independent references."""
 
-import importlib
 
 import jax.numpy as jnp
 import numpy as np
@@ -14,8 +13,7 @@ from hbjax import _codim2 as codim2
 from hbjax.elements.base import RelativeElement, direction
 from hbjax.timeint import smooth
 
-from hbjax import _stability as st
-mono = importlib.import_module("hbjax.monodromy")
+from hbjax import _monodromy as mono
 
 
 # -- period doubling: the first instability tongue of the Mathieu equation ------------------------
