@@ -91,6 +91,7 @@ nav:
       - Coulomb oscillator: notebooks/coulomb_oscillator.ipynb
       - Griffin damper: notebooks/griffin_damper.ipynb
       - Damper optimisation: notebooks/damper_optimisation.ipynb
+      - Nonlinear modes: notebooks/nonlinear_modes.ipynb
       - Ring snaking: notebooks/ring_snaking.ipynb
   - Figure gallery: gallery.md
   - API reference:

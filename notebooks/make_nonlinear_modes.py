@@ -20,7 +20,8 @@ damped free vibration periodic; continued over the modal amplitude $a$ it gives 
 3. Damper design by modes vs by the forced peak (thesis Fig 8.7): where the two optimal β differ, and why.
 4. Adaptive harmonic truncation: the error estimate and `harmonics="auto"` on the damper and on the ring.
 
-The stored outputs are from a `HBJAX_SMALL` run (η = 0 only, coarse sweeps).""")
+The stored outputs are from a `HBJAX_SMALL` run (the CI settings: H = 3 instead of 5 in §1, η = 0 only and a
+coarse β sweep in §3, the damper only in §4); the full run adds the varying normal load and the ring.""")
 
 nb.setup(r"""
 import jax, jax.numpy as jnp, optax
@@ -39,7 +40,8 @@ code(r"""griffin = lambda beta=1.1, zeta=0.1, eta=0.0, delta=0.0: hb.models.grif
                                                                               eta=eta, delta=delta)
 m0 = griffin()
 mode1 = hb.nonlinear_mode(m0, amplitude=(0.1, 100.0), harmonics=1)
-mode5 = hb.nonlinear_mode(m0, amplitude=(0.1, 100.0), harmonics=5)
+H_HI = 3 if SMALL else 5
+mode5 = hb.nonlinear_mode(m0, amplitude=(0.1, 100.0), harmonics=H_HI)
 a = mode1.amplitude()
 c1, s1 = griffin_describing_function(a, 1.5, 1.1)
 w_cf = np.sqrt(1 + c1 / a)
@@ -47,9 +49,9 @@ D_cf = (0.2 - s1 / (a * w_cf)) / (2 * w_cf)
 print(f"H = 1 vs closed form: max |Δω| = {np.max(abs(mode1.omega - w_cf)):.1e}, max |ΔD| = {np.max(abs(mode1.modal_damping - D_cf)):.1e}")
 assert np.max(abs(mode1.omega - w_cf)) < 1e-10 and np.max(abs(mode1.modal_damping - D_cf)) < 1e-10
 k = np.argmax(mode5.modal_damping)
-print(f"H = 5: {mode5.n_points} points; largest damping ratio D = {mode5.modal_damping[k]:.4f} at a = {mode5.amplitude()[k]:.3f}"
+print(f"H = {H_HI}: {mode5.n_points} points; largest damping ratio D = {mode5.modal_damping[k]:.4f} at a = {mode5.amplitude()[k]:.3f}"
       f" (ω = {mode5.omega[k]:.4f}); stick limit a = β/k_d = {1.1 / 1.5:.4f}")
-fig = hb.plot.backbone([mode1, mode5], labels=["H = 1 (= closed form)", "H = 5"],
+fig = hb.plot.backbone([mode1, mode5], labels=["H = 1 (= closed form)", f"H = {H_HI}"],
                        title="Griffin damper, k_d/k = 1.5, β = 1.1, ζ = 0.1, η = 0")
 save(fig, "backbone")""", figure=True)
 
@@ -86,10 +88,10 @@ They differ. At the peak the input balances the dissipation, $|F| \approx a\,\xi
 smallest peak maximises the dissipation per cycle $D\omega^2$ at the peak level (envelope theorem), not
 $D = \xi/(2\omega)$. More slip (smaller β) lowers ω, and D gains from it at the same dissipation: the modal optimum
 lies at a smaller β, and its forced peak is higher. Maximising $D\omega^2$ (`measure="dissipation"`) at a*
-recovers the forced optimum. The sweep is one batched continuation of modes; each peak is one Newton solve.""")
+recovers the forced optimum. Each mode of the sweep is one compiled continuation, each peak one Newton solve.""")
 
 code(r"""cases = [(0.0, 0.0)] if SMALL else [(0.0, 0.0), (0.9, 0.0), (0.9, np.pi / 2)]
-betas = np.linspace(0.6, 3.0, 7 if SMALL else 25)
+betas = np.linspace(0.6, 3.0, 5 if SMALL else 25)
 opt = optax.lbfgs()
 
 def minimise(obj, u, steps=20):
@@ -105,9 +107,9 @@ def minimise(obj, u, steps=20):
 results = {}
 for eta, delta in cases:
     build = lambda beta, eta=eta, delta=delta: griffin(beta=beta, eta=eta, delta=delta)
-    modes = hb.nonlinear_mode([build(b) for b in betas], amplitude=(0.05, 50.0), harmonics=1)
+    modes = [hb.nonlinear_mode(build(b), amplitude=(0.1, 100.0), harmonics=1) for b in betas]
     sweep = np.array([float(hb.synthesised_peak(build(b), guess=m).modal_amplitude) for b, m in zip(betas, modes)])
-    spl = SynthesisedPeakLoss(build, {"beta": 1.0}, amplitude=(0.05, 50.0), log=("beta",))
+    spl = SynthesisedPeakLoss(build, {"beta": 1.0}, amplitude=(0.1, 100.0), log=("beta",))
     u, a_star = minimise(spl, spl.to_vector({"beta": 1.0}))
     beta_peak = float(jnp.exp(u[0]))
     D_star = np.array([float(hb.nonlinear_mode_at(build(b), a_star, guess=m, warn=False).modal_damping)
@@ -118,7 +120,7 @@ for eta, delta in cases:
         u_m, _ = minimise(md_, md_.to_vector({"beta": beta_peak}))
         opt_modal[measure] = float(jnp.exp(u_m[0]))
     peak_at_modal = float(hb.synthesised_peak(build(opt_modal["ratio"]), guess=hb.nonlinear_mode(
-        build(opt_modal["ratio"]), amplitude=(0.05, 50.0), harmonics=1)).modal_amplitude)
+        build(opt_modal["ratio"]), amplitude=(0.1, 100.0), harmonics=1)).modal_amplitude)
     results[(eta, delta)] = dict(sweep=sweep, a_star=a_star, beta_peak=beta_peak, D_star=D_star, **opt_modal,
                                  peak_at_modal=peak_at_modal)
     print(f"η = {eta}, δ = {np.degrees(delta):.0f}°: β_peak = {beta_peak:.4f} (peak a* = {a_star:.4f}); "
@@ -128,6 +130,52 @@ for eta, delta in cases:
     if eta == 0.0:  # (checked in the CI run)
         assert opt_modal["ratio"] < 0.8 * beta_peak                   # the modal optimum: more slip
         assert abs(opt_modal["dissipation"] / beta_peak - 1) < 0.05   # dissipation at a* ~ the forced optimum""")
+
+md(r"""**Checks** (η = 0, one harmonic, one DOF): the mode is then Griffin's describing function in closed form,
+$\omega^2 = 1 + c_1/a$, $\xi = 2\zeta - s_1/(a\omega)$, and the synthesised response is the one-harmonic HB
+equation $[(1 + c_1/a - \Omega^2)^2 + (2\zeta\Omega - s_1/a)^2]\,a^2 = 1$, whose largest root over Ω is the peak.
+Against these: both objectives' values, their implicit gradients (finite differences of the closed forms) and
+both optima (SciPy on the closed forms).""")
+
+code(r"""from scipy.optimize import brentq, minimize_scalar
+KD, ZETA = 1.5, 0.1
+
+def D_cf(beta, a):
+    c1, s1 = griffin_describing_function(a, KD, beta)
+    w = np.sqrt(1 + c1 / a)
+    return (2 * ZETA - s1 / (a * w)) / (2 * w)
+
+def peak_cf(beta):
+    def g(a):  # min over Ω of the one-harmonic equation, minus 1 (stationary Ω: a cubic)
+        c1, s1 = griffin_describing_function(a, KD, beta)
+        w2, d = 1 + c1 / a, -s1 / a
+        r = np.roots([4.0, 0.0, 8 * ZETA**2 - 4 * w2, 4 * ZETA * d])
+        om = r[(abs(r.imag) < 1e-12) & (r.real > 0)].real
+        return min((w2 - o**2) ** 2 + (2 * ZETA * o + d) ** 2 for o in om) * a**2 - 1.0
+    grid = np.geomspace(0.1, 100.0, 120)
+    vals = [g(a) for a in grid]
+    k = max(i for i in range(len(grid) - 1) if vals[i] <= 0 < vals[i + 1])
+    return brentq(g, grid[k], grid[k + 1], xtol=1e-15, rtol=1e-15)
+
+build0 = lambda beta: griffin(beta=beta)
+r, h = results[(0.0, 0.0)], 1e-5
+md_ = ModalDamping(build0, {"beta": 1.0}, [r["a_star"]], log=("beta",))
+v, g = md_.value_and_grad(md_.to_vector({"beta": 1.0}))
+fd = -(D_cf(np.exp(h), r["a_star"]) - D_cf(np.exp(-h), r["a_star"])) / (2 * h)
+spl = SynthesisedPeakLoss(build0, {"beta": 1.2}, amplitude=(0.1, 100.0), log=("beta",))
+vp, gp = spl.value_and_grad(spl.to_vector({"beta": 1.2}))
+fdp = (peak_cf(1.2 * np.exp(h)) - peak_cf(1.2 * np.exp(-h))) / (2 * h)
+b_peak = minimize_scalar(peak_cf, bounds=(0.6, 3.0), method="bounded", options={"xatol": 1e-9}).x
+b_modal = minimize_scalar(lambda b: -D_cf(b, r["a_star"]), bounds=(0.2, 2.0), method="bounded",
+                          options={"xatol": 1e-10}).x
+checks = {"D(a*; 1.0)": (float(-v), D_cf(1.0, r["a_star"])), "dD/dlogβ": (float(-g[0]), -fd),
+          "peak(1.2)": (float(vp), peak_cf(1.2)), "dpeak/dlogβ": (float(gp[0]), fdp),
+          "β_peak": (r["beta_peak"], b_peak), "β maximising D(a*)": (r["ratio"], b_modal)}
+for name, (ours, ref) in checks.items():
+    print(f"{name:>20}: hbjax {ours:.10f}   closed form {ref:.10f}   rel. diff {abs(ours / ref - 1):.1e}")
+tol = {"D(a*; 1.0)": 1e-10, "dD/dlogβ": 1e-6, "peak(1.2)": 1e-9, "dpeak/dlogβ": 1e-5, "β_peak": 1e-5,
+       "β maximising D(a*)": 1e-5}
+assert all(abs(ours / ref - 1) < tol[name] for name, (ours, ref) in checks.items())""")
 
 code(r"""r = results[(0.0, 0.0)]
 fig, axes = plt.subplots(1, 2, figsize=(11, 4))
@@ -158,20 +206,22 @@ which is also why one harmonic gets the ring's stability wrong (README, chapter 
 code(r"""auto_mode = hb.nonlinear_mode(griffin(zeta=0.02), amplitude=(0.5, 20.0), harmonics="auto", tol=1e-2)
 tr = auto_mode.info["truncation"]
 print("Griffin mode, tol 1e-2: H =", tr.harmonics, "| bound per trial H:", {h: f"{v:.2g}" for h, v in tr.estimates.items()})
-from hbjax.models.ring import single_oscillator_amplitude
-n = 12
-ring = hb.models.ring(n=n, xi1=0.1)
-X = np.zeros((2, n)); X[0, :2] = single_oscillator_amplitude(0.1)[1]
-s1 = hb.solve(ring, omega=1.0, harmonics=(1,), guess=X.reshape(-1))
-auto_ring = hb.auto_harmonics(ring, float(s1.omega), tol=1e-3, guess=s1)
-print("ring, two-mass in-phase state, tol 1e-3: H =", auto_ring.harmonics,
-      "| bound per trial H:", {h: f"{v:.2g}" for h, v in auto_ring.estimates.items()})
-fig = hb.plot.curves(list(auto_ring.estimates), {"ring state (solve)": list(auto_ring.estimates.values())},
-                     logy=True, xlabel="harmonics H", ylabel="truncation-error bound (–)",
-                     reference=("tol = 1e-3", 1e-3), title="harmonics='auto': the estimate per trial H")
-ax = fig.axes[0]
-ax.plot(list(tr.estimates), list(tr.estimates.values()), "s-", ms=4, label="Griffin mode (branch, tol 1e-2)")
-hb.plot.legend(ax)
+assert tr.estimates[tr.harmonics] <= 1e-2 and all(v > 1e-2 for h, v in tr.estimates.items() if h < tr.harmonics)
+series = {"Griffin mode (branch, tol 1e-2)": list(tr.estimates.values())}
+fig = hb.plot.curves(list(tr.estimates), series, logy=True, xlabel="harmonics H", ylabel="truncation-error bound (–)",
+                     reference=("tol = 1e-2", 1e-2), title="harmonics='auto': the estimate per trial H")
+if not SMALL:  # the ring (chapter 9): a 12-DOF solve up to H = 7, checked in tests/test_truncation.py
+    from hbjax.models.ring import single_oscillator_amplitude
+    n = 12
+    ring = hb.models.ring(n=n, xi1=0.1)
+    X = np.zeros((2, n)); X[0, :2] = single_oscillator_amplitude(0.1)[1]
+    s1 = hb.solve(ring, omega=1.0, harmonics=(1,), guess=X.reshape(-1))
+    auto_ring = hb.auto_harmonics(ring, float(s1.omega), tol=1e-3, guess=s1)
+    print("ring, two-mass in-phase state, tol 1e-3: H =", auto_ring.harmonics,
+          "| bound per trial H:", {h: f"{v:.2g}" for h, v in auto_ring.estimates.items()})
+    ax = fig.axes[0]
+    ax.plot(list(auto_ring.estimates), list(auto_ring.estimates.values()), "s-", ms=4, label="ring state (solve, tol 1e-3)")
+    hb.plot.legend(ax)
 save(fig, "auto_harmonics")""", figure=True)
 
 nb.write()
