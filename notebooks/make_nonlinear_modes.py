@@ -20,8 +20,9 @@ damped free vibration periodic; continued over the modal amplitude $a$ it gives 
 3. Damper design by modes vs by the forced peak (thesis Fig 8.7): where the two optimal β differ, and why.
 4. Adaptive harmonic truncation: the error estimate and `harmonics="auto"` on the damper and on the ring.
 
-The stored outputs are from a `HBJAX_SMALL` run (the CI settings: H = 3 instead of 5 in §1, η = 0 only and a
-coarse β sweep in §3, the damper only in §4); the full run adds the varying normal load and the ring.""")
+The stored outputs are from a `HBJAX_SMALL` run (the CI settings: one harmonic throughout, η = 0 only and a
+coarse β sweep in §3, in §4 the truncation bound along the branches); the full run (`HBJAX_SMALL` unset) adds H = 5
+in §1, H = 3 in §2, the varying normal load in §3, and `harmonics="auto"` on the damper and the ring in §4.""")
 
 nb.setup(r"""
 import jax, jax.numpy as jnp, optax
@@ -40,8 +41,8 @@ code(r"""griffin = lambda beta=1.1, zeta=0.1, eta=0.0, delta=0.0: hb.models.grif
                                                                               eta=eta, delta=delta)
 m0 = griffin()
 mode1 = hb.nonlinear_mode(m0, amplitude=(0.1, 100.0), harmonics=1)
-H_HI = 3 if SMALL else 5
-mode5 = hb.nonlinear_mode(m0, amplitude=(0.1, 100.0), harmonics=H_HI)
+H_HI = 1 if SMALL else 5  # CI settings: one harmonic only (one compiled continuation for the whole notebook)
+mode5 = mode1 if SMALL else hb.nonlinear_mode(m0, amplitude=(0.1, 100.0), harmonics=H_HI)
 a = mode1.amplitude()
 c1, s1 = griffin_describing_function(a, 1.5, 1.1)
 w_cf = np.sqrt(1 + c1 / a)
@@ -51,7 +52,7 @@ assert np.max(abs(mode1.omega - w_cf)) < 1e-10 and np.max(abs(mode1.modal_dampin
 k = np.argmax(mode5.modal_damping)
 print(f"H = {H_HI}: {mode5.n_points} points; largest damping ratio D = {mode5.modal_damping[k]:.4f} at a = {mode5.amplitude()[k]:.3f}"
       f" (ω = {mode5.omega[k]:.4f}); stick limit a = β/k_d = {1.1 / 1.5:.4f}")
-fig = hb.plot.backbone([mode1, mode5], labels=["H = 1 (= closed form)", f"H = {H_HI}"],
+fig = hb.plot.backbone([mode1] if SMALL else [mode1, mode5], labels=["H = 1 (= closed form)", f"H = {H_HI}"],
                        title="Griffin damper, k_d/k = 1.5, β = 1.1, ζ = 0.1, η = 0")
 save(fig, "backbone")""", figure=True)
 
@@ -62,7 +63,7 @@ $(\omega^2-\Omega^2)^2 + (c\,\Omega + \omega(\xi - c))^2 = |\psi_1^H\hat f|^2/a^
 $c = \psi_1^H C\psi_1$ scales with Ω, the friction part does not). A lightly damped damper (ζ = 0.01) against the
 full HB continuation at the same H: the peaks agree within 1 %.""")
 
-code(r"""H = 3
+code(r"""H = 1 if SMALL else 3
 m_light = griffin(zeta=0.01)
 mode_light = hb.nonlinear_mode(m_light, amplitude=(0.1, 100.0), harmonics=H)
 syn = hb.synthesise_frf(mode_light)
@@ -92,15 +93,17 @@ recovers the forced optimum. Each mode of the sweep is one compiled continuation
 
 code(r"""cases = [(0.0, 0.0)] if SMALL else [(0.0, 0.0), (0.9, 0.0), (0.9, np.pi / 2)]
 betas = np.linspace(0.6, 3.0, 5 if SMALL else 25)
-opt = optax.lbfgs()
+# L-BFGS without a line search (on one variable: secant steps). A zoom line search would trace the objective
+# (a Newton solve with its implicit gradient) into a new lax.while_loop at every step, i.e. compile every step.
+opt = optax.lbfgs(learning_rate=1.0, linesearch=None)
 
-def minimise(obj, u, steps=20):
+def minimise(obj, u, steps=30):
     state = opt.init(u)
     for _ in range(steps):
         v, g = obj.value_and_grad(u)
-        if float(jnp.linalg.norm(g)) < 1e-9:
+        if float(jnp.linalg.norm(g)) < 1e-10:
             break
-        upd, state = opt.update(g, state, u, value=v, grad=g, value_fn=obj)
+        upd, state = opt.update(g, state, u)
         u = optax.apply_updates(u, upd)
     return u, float(v)
 
@@ -112,8 +115,7 @@ for eta, delta in cases:
     spl = SynthesisedPeakLoss(build, {"beta": 1.0}, amplitude=(0.1, 100.0), log=("beta",))
     u, a_star = minimise(spl, spl.to_vector({"beta": 1.0}))
     beta_peak = float(jnp.exp(u[0]))
-    D_star = np.array([float(hb.nonlinear_mode_at(build(b), a_star, guess=m, warn=False).modal_damping)
-                       for b, m in zip(betas, modes)])
+    D_star = np.array([np.interp(np.log10(a_star), np.log10(m.amplitude()), m.modal_damping) for m in modes])
     opt_modal = {}
     for measure in ("ratio", "dissipation"):
         md_ = ModalDamping(build, {"beta": beta_peak}, [a_star], measure=measure, log=("beta",))
@@ -201,16 +203,33 @@ is the first-order error of the truncation (displacement RMS, frequency, damping
 H until 1.5 × that estimate is below `tol`, solving each trial on one compiled reference basis with the higher
 harmonics pinned to zero. On the damper, the kinks of stick–slip make the coefficients decay slowly; on the ring
 (chapter 9) the velocity polynomial at the thesis's scaling needs H = 7 for 10⁻³, and one harmonic is 6 % off —
-which is also why one harmonic gets the ring's stability wrong (README, chapter 9).""")
+which is also why one harmonic gets the ring's stability wrong (README, chapter 9). With the full settings the
+cell below runs `harmonics="auto"`: the damper's mode (ζ = 0.02, a = 0.5..20) gets H = 3 for 10⁻² (bounds 0.038,
+0.038, 0.006 for H = 1, 2, 3: odd harmonics only, so H = 2 gains nothing), the ring's two-mass state H = 7 for
+10⁻³ (0.061 at H = 1); both are tests in `tests/test_truncation.py`. The CI settings show the bound along the
+one-harmonic branches instead.""")
 
-code(r"""auto_mode = hb.nonlinear_mode(griffin(zeta=0.02), amplitude=(0.5, 20.0), harmonics="auto", tol=1e-2)
-tr = auto_mode.info["truncation"]
-print("Griffin mode, tol 1e-2: H =", tr.harmonics, "| bound per trial H:", {h: f"{v:.2g}" for h, v in tr.estimates.items()})
-assert tr.estimates[tr.harmonics] <= 1e-2 and all(v > 1e-2 for h, v in tr.estimates.items() if h < tr.harmonics)
-series = {"Griffin mode (branch, tol 1e-2)": list(tr.estimates.values())}
-fig = hb.plot.curves(list(tr.estimates), series, logy=True, xlabel="harmonics H", ylabel="truncation-error bound (–)",
-                     reference=("tol = 1e-2", 1e-2), title="harmonics='auto': the estimate per trial H")
-if not SMALL:  # the ring (chapter 9): a 12-DOF solve up to H = 7, checked in tests/test_truncation.py
+code(r"""if SMALL:  # CI: the bound along the one-harmonic branches above; harmonics="auto" in the full settings
+    errs = {"ζ = 0.1": (mode1, hb.truncation_error(mode1)), "ζ = 0.01": (mode_light, hb.truncation_error(mode_light))}
+    fig, ax = plt.subplots(figsize=(6.4, 4))
+    for label, (m, e) in errs.items():
+        ax.loglog(m.amplitude(), e.displacement, label=f"{label}: displacement (relative RMS)")
+        ax.loglog(m.amplitude(), abs(e.damping), "--", label=f"{label}: damping ratio (relative)")
+    ax.set(xlabel="modal amplitude a", ylabel="estimated truncation error (–)",
+           title="hb.truncation_error along the one-harmonic Griffin modes")
+    hb.plot.legend(ax)
+    print("bound (1.5 × the largest estimate) per branch:", {k: f"{e.value:.2g}" for k, (m, e) in errs.items()})
+    assert all(0 < e.value < 0.1 for m, e in errs.values())  # one harmonic: a few per cent (full run: H = 3)
+else:
+    auto_mode = hb.nonlinear_mode(griffin(zeta=0.02), amplitude=(0.5, 20.0), harmonics="auto", tol=1e-2)
+    tr = auto_mode.info["truncation"]
+    print("Griffin mode, tol 1e-2: H =", tr.harmonics, "| bound per trial H:",
+          {h: f"{v:.2g}" for h, v in tr.estimates.items()})
+    assert tr.estimates[tr.harmonics] <= 1e-2 and all(v > 1e-2 for h, v in tr.estimates.items() if h < tr.harmonics)
+    fig = hb.plot.curves(list(tr.estimates), {"Griffin mode (branch, tol 1e-2)": list(tr.estimates.values())},
+                         logy=True, xlabel="harmonics H", ylabel="truncation-error bound (–)",
+                         reference=("tol = 1e-2", 1e-2), title="harmonics='auto': the estimate per trial H")
+    # the ring (chapter 9): a 12-DOF solve up to H = 7, also checked in tests/test_truncation.py
     from hbjax.models.ring import single_oscillator_amplitude
     n = 12
     ring = hb.models.ring(n=n, xi1=0.1)
@@ -220,7 +239,8 @@ if not SMALL:  # the ring (chapter 9): a 12-DOF solve up to H = 7, checked in te
     print("ring, two-mass in-phase state, tol 1e-3: H =", auto_ring.harmonics,
           "| bound per trial H:", {h: f"{v:.2g}" for h, v in auto_ring.estimates.items()})
     ax = fig.axes[0]
-    ax.plot(list(auto_ring.estimates), list(auto_ring.estimates.values()), "s-", ms=4, label="ring state (solve, tol 1e-3)")
+    ax.plot(list(auto_ring.estimates), list(auto_ring.estimates.values()), "s-", ms=4,
+            label="ring state (solve, tol 1e-3)")
     hb.plot.legend(ax)
 save(fig, "auto_harmonics")""", figure=True)
 
