@@ -1,8 +1,8 @@
 """NLvib's EPMC (Krack & Gross 2019) under GNU Octave: one nonlinear mode of the Griffin damper.
 
 Usage: ``python nlvib_epmc_driver.py H LOG10A_MIN LOG10A_MAX DS KD BETA ZETA``; prints one JSON line
-``{"points", "seconds", "first_s", "a", "omega", "D"}`` (warm time = the second continuation in the same Octave
-session). NLvib is not part of hbjax: ``$NLVIB_DIR`` must point at a checkout of github.com/maltekrack/NLvib
+``{"points", "seconds", "first_s", "cpu_s", "a", "omega", "D"}`` (warm time = the second continuation in the same
+Octave session; ``cpu_s``: its CPU time, Octave's ``cputime``). NLvib is not part of hbjax: ``$NLVIB_DIR`` must point at a checkout of github.com/maltekrack/NLvib
 (its ``SRC`` is copied to a temporary folder, with ``optimset(@fsolve)`` replaced by ``optimset('fsolve')``, the
 one change it needs under Octave). The system: ``SingleMassOscillator(1, 2ζ, 1)`` with an ``elasticDryFriction``
 element (stiffness k_d, limit force β), N = 2^8 time samples, the NMA residual (modal amplitude a of the mass-
@@ -30,10 +30,10 @@ fscl = 1;
 res = @(X) HB_residual(X, osc, H, Ntd, 'NMA', 1, fscl);
 Sopt = struct('dsmax', {ds}*5);
 for rep = 1:2
-  tic; X = solve_and_continue(x0, res, {la}, {lb}, {ds}, Sopt); t(rep) = toc;
+  c0 = cputime; tic; X = solve_and_continue(x0, res, {la}, {lb}, {ds}, Sopt); t(rep) = toc; c(rep) = cputime - c0;
 end
 a = 10.^X(end,:); w = X(end-2,:); D = X(end-1,:);
-printf('RESULT %d %.6f %.6f\n', size(X, 2), t(2), t(1));
+printf('RESULT %d %.6f %.6f %.6f\n', size(X, 2), t(2), t(1), c(2));
 printf('A %s\n', sprintf('%.12g ', a)); printf('W %s\n', sprintf('%.12g ', w)); printf('D %s\n', sprintf('%.12g ', D));
 """
 
@@ -56,12 +56,13 @@ def main(argv):
         script.write_text(SCRIPT.format(src=src, H=H, la=la, lb=lb, ds=ds, kd=kd, beta=beta, zeta=zeta))
         out = subprocess.run(["octave", "--no-gui", "--quiet", str(script)], capture_output=True, text=True, cwd=tmp)
     text = out.stdout
-    m = re.search(r"RESULT (\d+) ([\d.eE+-]+) ([\d.eE+-]+)", text)
+    m = re.search(r"RESULT (\d+) ([\d.eE+-]+) ([\d.eE+-]+) ([\d.eE+-]+)", text)
     if not m:
         print(json.dumps({"error": "octave failed", "stderr": out.stderr[-2000:], "stdout": text[-2000:]}))
         return 1
     arr = {k: [float(v) for v in re.search(rf"^{k} (.*)$", text, re.M).group(1).split()] for k in ("A", "W", "D")}
     print(json.dumps({"points": int(m.group(1)), "seconds": float(m.group(2)), "first_s": float(m.group(3)),
+                      "cpu_s": float(m.group(4)),
                       "a": arr["A"], "omega": arr["W"], "D": arr["D"]}))
     return 0
 
