@@ -38,7 +38,7 @@ import numpy as np
 from ._modes import ModeBranch, NonlinearMode
 from ._newton import Newton, implicit_root, newton
 from ._pytree import Pytree, is_concrete
-from ._results import RESULTS, report
+from ._results import report
 from .model import Model
 
 __all__ = ["SynthesisedFRF", "SynthesisedPeak", "synthesise_frf", "synthesised_peak"]

@@ -39,7 +39,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._branch import Branch, Event
+from ._branch import Branch
 from ._newton import Newton
 from ._problem import AbstractProblem, Autonomous, ForcedFRF
 from ._residual import make_basis
