@@ -40,7 +40,7 @@ def test_single_harmonic_hb_equals_griffin_closed_form():
 def test_fig83_family_converges_everywhere_and_peaks_move():
     """Fig 8.3 (k_d/k = 1.5, η = 0.9, δ = 90°, ζ = 0.1): every point converges, correctors need ≤ 5
     iterations, small β peaks near Ω_f = 1, large β near √(1 + k_d/k) = 1.58, optimum in between."""
-    res = G.fig83_family(None, harmonics=3)
+    res = G.fig83_family(None, harmonics=3, batch=8)  # the notebook's batch size: the same compiled programs
     assert res.ok
     for br in res.branches:
         assert int(np.max(br.iterations)) <= 5
