@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out/demo
 
-.PHONY: demo test lint docs bench install clean
+.PHONY: demo test lint docs bench install clean reproduce
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,10 @@ $(DOCS_STAMP): pyproject.toml | $(STAMP)
 # the documentation site, warnings as errors -> site/
 docs: $(DOCS_STAMP)
 	$(BIN)/python -m mkdocs build --strict --site-dir site
+
+# the thesis's chapters 7-9 at full settings, resumable (REPRO_FLAGS=--small for the CI size) -> out/reproduction
+reproduce: $(STAMP)
+	$(BIN)/hbjax reproduce --out out/reproduction $(REPRO_FLAGS)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_duffing.py

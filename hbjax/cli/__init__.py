@@ -11,7 +11,7 @@ import os
 import sys
 
 #: modules under hbjax.cli, each adding one top-level subcommand
-SUBCOMMANDS = ("frf", "demo", "coulomb", "ring", "optimise")
+SUBCOMMANDS = ("frf", "demo", "coulomb", "ring", "optimise", "reproduce")
 
 
 def build_parser() -> argparse.ArgumentParser:
