@@ -87,6 +87,7 @@ nav:
       - Damper design: studies/damper-design.md
       - Nonlinear modes: studies/nonlinear-modes.md
       - Sweeps: studies/sweeps.md
+      - "The thesis reproduced (ch. 7–9)": reproduction/report.md
   - Notebooks:
       - Coulomb oscillator: notebooks/coulomb_oscillator.ipynb
       - Griffin damper: notebooks/griffin_damper.ipynb

@@ -97,7 +97,7 @@ def test_committed_full_report_is_complete_and_its_checks_pass():
     for c in claims:
         if c.check is not None:
             assert c.check_ok, (c.key, c.ours, c.check, c.check_tol)
-            assert c.check_tol <= 5e-3 or c.key in ("8.3-omega-stuck",), c.key
+            assert c.check_tol <= 5e-3, c.key
 
 
 def test_committed_numbers_against_closed_forms():

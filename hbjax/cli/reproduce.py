@@ -42,7 +42,7 @@ def run(args) -> int:
     seconds = time.perf_counter() - t0
     path = rep.write_report(outcomes, d, small=args.small, seconds=seconds)
     claims = [c for o in outcomes for c in o.claims]
-    failed = [c.key for c in claims if c.check_ok is False]
+    failed = [c.key for c in claims if c.check_ok is False] + [o.study.key for o in outcomes if o.error]
     print(f"{path}: {len(claims)} claims, {sum(c.thesis_ok is True for c in claims)} agree with the thesis, "
           f"{sum(c.thesis_ok is False for c in claims)} refuted; independent checks: "
           f"{'all pass' if not failed else 'FAILED ' + ', '.join(failed)} ({seconds:.0f} s)")

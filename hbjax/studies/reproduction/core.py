@@ -99,7 +99,7 @@ class Claim:
         if ok:
             return f"agrees ({stated})"
         miss = self.ours - self.thesis
-        rel = f", {100 * miss / abs(self.thesis):+.0f} %" if self.thesis else ""
+        rel = f", {100 * miss / abs(self.thesis):+.2g} %" if self.thesis else ""
         return f"refuted: thesis {stated}, ours off by {miss:+.3g}{rel}"
 
     @property
@@ -173,8 +173,8 @@ def select(chapters=None, keys=None) -> list[Study]:
 
 
 def _paths(cache: Path, study: Study, small: bool):
-    stem = cache / f"{study.key}-{'small' if small else 'full'}"
-    return stem.with_suffix(".npz"), stem.with_suffix(".json")
+    stem = f"{study.key}-{'small' if small else 'full'}"  # keys hold dots (fig8.7): no with_suffix
+    return cache / (stem + ".npz"), cache / (stem + ".json")
 
 
 def _save(cache: Path, study: Study, small: bool, tables: dict, claims: list[Claim], seconds: float) -> None:
@@ -210,7 +210,9 @@ class Outcome:
     claims: list
     seconds: float
     cached: bool
+    error: str = ""
     files: list = field(default_factory=list)
+    png: str = ""
 
 
 def _write_csv(path: Path, cols: dict) -> None:
@@ -251,7 +253,13 @@ def run(studies, out, *, small: bool = False, force: bool = False, progress=prin
         else:
             progress(f"{tag}: computing ({s.title}) ...")
             t0 = time.perf_counter()
-            tables, claims = s.compute(small)
+            try:
+                tables, claims = s.compute(small)
+            except Exception as err:  # one broken study must not lose the others: reported, not cached
+                sec = time.perf_counter() - t0
+                progress(f"{tag}: FAILED after {sec:.1f} s: {type(err).__name__}: {err}")
+                outcomes.append(Outcome(s, {}, [], sec, False, error=f"{type(err).__name__}: {err}"))
+                continue
             sec = time.perf_counter() - t0
             _save(cache, s, small, tables, claims, sec)
         o = Outcome(s, tables, claims, sec, hit is not None)
@@ -304,7 +312,9 @@ def write_report(outcomes, out, *, small: bool, seconds: float | None = None, he
             lines += [f"### {s.title} {{#{s.key}}}", ""]
             lines += [f"> *Thesis:* {s.caption}" if s.drawn_in_thesis else
                       f"> *Not drawn in the thesis; its words:* {s.caption}", ""]
-            if getattr(o, "png", None):
+            if o.error:
+                lines += [f"**Failed:** `{_md(o.error)}` (rerun `hbjax reproduce --only {s.key}`)", ""]
+            if o.png:
                 lines += [f"![{_md(s.title)}]({o.png})", ""]
             for c in o.claims:
                 lines.append(f"- **{_md(c.quantity)}** = {_fmt(c.ours)}; {_md(c.verdict)}; check: {_md(c.check_text)}"

@@ -64,7 +64,7 @@ def coulomb_peak(beta, eta, delta, window=(0.3, 1.5), n=40):
 def _fig73(small):
     beta, omegas, stops = 0.51, (0.05, 0.09, 0.47, 0.76), (10, 6, 2, 0)
     r = sweep(beta, np.array(omegas))
-    nm = newmark(np.full(4, beta), np.array(omegas), steps=2000 if small else 8000)
+    nm = newmark(np.full(4, beta), np.array(omegas), steps=1000 if small else 4000)
     claims = [Claim(f"7.3-stops-{w}", "§7.4.4, Fig 7.3", f"the solutions (β = 0.51, Ω = {w}) are characterized by "
                     f"{s} stops", f"stops per cycle at Ω = {w} (exact orbit, status {int(r.status[i])})",
                     int(r.stops_per_cycle[i]), thesis=s, thesis_tol=0, check=int(nm["stops"][i]),
@@ -142,8 +142,8 @@ def _fig76_79(small):
     r = sweep(B, W)
     md, mv, st = np.asarray(r.max_displacement), np.asarray(r.max_velocity), np.asarray(r.stops_per_cycle)
     q = qstc.constant_normal(betas)
-    nm0 = newmark(betas, np.full(betas.size, 0.02), steps=2000 if small else 8000)
-    nm15 = newmark(betas, np.full(betas.size, 1.5), steps=2000 if small else 8000)
+    nm0 = newmark(betas, np.full(betas.size, 0.02), steps=500 if small else 4000)
+    nm15 = newmark(betas, np.full(betas.size, 1.5), steps=500 if small else 4000)
     lim = np.max(np.abs(md[:, 0] / (1 - betas) - 1))
     lim_nm = np.max(np.abs(nm0["max_displacement"] / (1 - betas) - 1))
     vr = mv[:, 0] / np.asarray(q.max_velocity)

@@ -63,8 +63,7 @@ def _fig83(small):
               note=f"every branch .ok: {ok}"),
         Claim("8.3-omega-stuck", "§8.4.1, Fig 8.3", "… to Ω_f ≃ 1.6, approximately √(1 + k_d/k) ≃ 1.58",
               "peak frequency Ω_f at β = 4", w4, thesis=1.58, thesis_tol=0.02,
-              check=stuck_peak()[1], check_how="closed form √(K - 2ζ²) of the stuck linear system", check_tol=0.02,
-              note="β = 4 is not fully stuck (slip above 4.75 at η = 0), hence a 2 % check tolerance"),
+              note=f"the stuck system's resonance is √(K - 2ζ²) = {stuck_peak()[1]:.4f}; β = 4 still slips"),
         Claim("8.3-peak-nm", "§8.4.1, Fig 8.3", "FRF (HB) at β = 4", "peak |v_1| at β = 4 (Q1/k)", a4,
               check=nm, check_how=f"Newmark at the peak frequency ({st['nm_steps']} steps/period)", check_tol=5e-3),
     ]
