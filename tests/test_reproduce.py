@@ -31,7 +31,7 @@ def test_claim_verdicts_catch_a_one_percent_regression():
     bad = Claim("k", "§", "w", "q", ours=1.01, thesis=1.0, thesis_tol=0.005, check=1.0, check_tol=5e-3)
     assert bad.check_ok is False and bad.thesis_ok is False
     assert math.isclose(bad.check_error, 0.01, rel_tol=1e-12)
-    assert "refuted" in bad.verdict and "+1 %" in bad.verdict
+    assert "refuted" in bad.verdict and "+1 %" in bad.verdict  # ≈: the miss in per cent
     assert Claim("k", "§", "w", "q", ours=0.69, thesis=0.7, relation="<").thesis_ok
     assert not Claim("k", "§", "w", "q", ours=0.71, thesis=0.7, relation="<").thesis_ok
     absolute = Claim("k", "§", "w", "q", ours=3e-11, check=0.0, check_tol=1e-10, check_abs=True)

@@ -28,7 +28,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Claim", "Study", "STUDIES", "register", "select", "run", "write_report", "CACHE_FORMAT"]
+__all__ = ["Claim", "Study", "STUDIES", "register", "select", "run", "write_report", "CACHE_FORMAT", "figure", "style"]
 
 #: bumped when the cache layout changes (every cached study is then recomputed)
 CACHE_FORMAT = 1
@@ -99,7 +99,7 @@ class Claim:
         if ok:
             return f"agrees ({stated})"
         miss = self.ours - self.thesis
-        rel = f", {100 * miss / abs(self.thesis):+.2g} %" if self.thesis else ""
+        rel = f", {100 * miss / abs(self.thesis):+.2g} %" if self.thesis and self.relation == "≈" else ""
         return f"refuted: thesis {stated}, ours off by {miss:+.3g}{rel}"
 
     @property
@@ -333,3 +333,27 @@ def finite_or_nan(x) -> float:
     except (TypeError, ValueError):
         return math.nan
     return v if math.isfinite(v) else math.nan
+
+
+def figure(ncols: int = 1, nrows: int = 1, w: float = 6.4, h: float = 4.2):
+    """A bare matplotlib Figure (Agg, no pyplot state) and its axes, flattened: the studies' ``draw`` functions."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(w * ncols, h * nrows))
+    return fig, fig.subplots(nrows, ncols, squeeze=False).ravel()
+
+
+def style(ax, xlabel: str, ylabel: str, title: str | None = None, *, logx: bool = False, logy: bool = False,
+          legend: bool = True, fontsize: float | None = None) -> None:
+    """Labels, scales, legend and grid of one panel of a report figure."""
+    if logx:
+        ax.set_xscale("log")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    if legend:
+        ax.legend(fontsize=fontsize)
+    ax.grid(alpha=0.3)

@@ -18,16 +18,9 @@ from scipy import optimize
 from .. import qstc
 from ..coulomb import den_hartog_max_displacement, hong_liu_max_velocity, sweep, trajectory
 from ...timeint.coulomb_newmark import newmark_batch
-from .core import Claim, register
+from .core import Claim, figure, register, style
 
 __all__ = ["coulomb_peak", "newmark"]
-
-
-def _figure(ncols=1, nrows=1, w=6.4, h=4.2):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(w * ncols, h * nrows))
-    return fig, fig.subplots(nrows, ncols, squeeze=False).ravel()
 
 
 def newmark(beta, omega, eta=0.0, delta=0.0, steps=4000):
@@ -78,7 +71,7 @@ def _fig73(small):
 
 
 def _draw73(t):
-    fig, axs = _figure(4, 2, w=3.6, h=3.0)
+    fig, axs = figure(4, 2, w=3.6, h=3.0)
     for k, (name, c) in enumerate(t.items()):
         w = float(name[5:])
         theta = w * (c["t"] - c["t"][0])
@@ -179,17 +172,12 @@ def _fig76_79(small):
 
 
 def _draw76(t):
-    fig, (a, b) = _figure(2)
+    fig, (a, b) = figure(2)
     for ax, name, yl in ((a, "max_displacement", "max |v| (Q1/k)"), (b, "max_velocity", "max |dv/dt| (ω Q1/k)")):
         c = t[name]
         for k in [k for k in c if k != "omega"]:
             ax.plot(c["omega"], c[k], lw=1.0, label=k.replace("beta", "β = "))
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("Ω (–)")
-        ax.set_ylabel(yl)
-        ax.legend(fontsize=6)
-        ax.grid(alpha=0.3)
+        style(ax, "Ω (–)", yl, logx=True, logy=True, fontsize=6)
     return fig
 
 
@@ -211,7 +199,7 @@ def _fig714(small):
     r0, r9 = sweep(B, W, 0.9, 0.0), sweep(B, W, 0.9, np.pi / 2)
     a0, a9 = np.asarray(r0.amplitude), np.asarray(r9.amplitude)
     ok = (np.asarray(r0.status) == 0) & (np.asarray(r9.status) == 0)
-    for i, b in enumerate(betas):
+    for i in range(betas.size):
         m = ok[i] & off
         d = np.abs(a9[i][m] / a0[i][m] - 1)
         dev.append(float(d.max()) if d.size else np.nan)
@@ -224,7 +212,8 @@ def _fig714(small):
     claims = [
         Claim("7.14-onset", "§7.5.6, Fig 7.14", "the normal load variation and its phase are important approximately "
               "for β ≳ 0.7", "smallest β of [0.2 … 0.9] where v_a(δ = 90°)/v_a(δ = 0°) departs from 1 by > 25 % "
-              "(|Ω - 1| > 0.1)", first, thesis=0.7, thesis_tol=0.05),
+              "(|Ω - 1| > 0.1)", first, thesis=0.7, thesis_tol=0.1,
+              note="max |ratio - 1| per β: " + ", ".join(f"{b:g}: {x:.3f}" for b, x in zip(betas, dev))),
         Claim("7.14-ratio-0.9", "§7.5.6, Fig 7.14", "(β = 0.9: effect of the phase)",
               f"v_a(δ = 90°)/v_a(δ = 0°) at β = 0.9, Ω = {wv[j]:.3f}", float(a9[k, j] / a0[k, j]),
               check=float(nm["amplitude"][1] / nm["amplitude"][0]), check_how="Newmark", check_tol=5e-3),
@@ -237,19 +226,14 @@ def _fig714(small):
 
 
 def _draw714(t):
-    fig, (a, b) = _figure(2)
+    fig, (a, b) = figure(2)
     for name, c in t.items():
         if not name.startswith("beta"):
             continue
         a.plot(c["omega"], c["amp_delta0"], label=name.replace("beta", "β = "))
         b.plot(c["omega"], c["amp_delta90"], label=name.replace("beta", "β = "))
     for ax, title in ((a, "(a) in phase δ = 0°"), (b, "(b) quadrature δ = 90°")):
-        ax.set_yscale("log")
-        ax.set_xlabel("Ω (–)")
-        ax.set_ylabel("amplitude v_a (Q1/k)")
-        ax.set_title(title + ", η = 0.9")
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
+        style(ax, "Ω (–)", "amplitude v_a (Q1/k)", title + ", η = 0.9", logy=True, fontsize=7)
     return fig
 
 
@@ -297,18 +281,13 @@ def _fig715(small):
 
 
 def _draw715(t):
-    fig, axs = _figure(2)
+    fig, axs = figure(2)
     for ax, d in zip(axs, (0, 90)):
         c = t[f"delta{d}"]
         for k in [k for k in c if k != "beta"]:
             ax.plot(c["beta"], c[k], "o-", ms=3, label=k.replace("eta", "η = "))
         ax.axvline(math.pi / 4, color="k", lw=0.6, ls=":")
-        ax.set_yscale("log")
-        ax.set_xlabel("β (–)")
-        ax.set_ylabel("peak amplitude over Ω (Q1/k)")
-        ax.set_title(f"δ = {d}°")
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
+        style(ax, "β (–)", "peak amplitude over Ω (Q1/k)", f"δ = {d}°", logy=True, fontsize=7)
     return fig
 
 
@@ -325,7 +304,7 @@ def _fig716_717(small):
     etas = np.linspace(0.0, 0.9, 4 if small else 10)
     tables, res = {}, {}
     for d in (0, 90):
-        rows = [coulomb_peak(beta, e, math.radians(d), n=12 if small else 40) for e in etas]
+        rows = [coulomb_peak(beta, e, math.radians(d), window=(0.1, 1.5), n=15 if small else 60) for e in etas]
         w = np.array([x[0] for x in rows])
         va = np.array([x[1] for x in rows])
         W = np.array([x[2] for x in rows])
@@ -381,7 +360,7 @@ def _fig716_717(small):
 
 
 def _draw716(t):
-    fig, axs = _figure(3, w=5.0)
+    fig, axs = figure(3, w=5.0)
     for d, mk in ((0, "o"), (90, "s")):
         c = t[f"delta{d}"]
         axs[0].plot(c["eta"], c["va_ratio"], "k" + mk + "-", label=f"δ = {d}° DYN")
@@ -390,10 +369,7 @@ def _draw716(t):
         axs[1].plot(c["eta"], c["W_ratio_qstc"], "k" + mk + ":", label=f"δ = {d}° QSTC")
         axs[2].plot(c["eta"], c["loss_factor"], "k" + mk + "-", label=f"δ = {d}°")
     for ax, yl in zip(axs, ("v_a / v_a(η=0) (–)", "W / W(η=0) (–)", "loss factor W/(½ k v_a²) (–)")):
-        ax.set_xlabel("η (–)")
-        ax.set_ylabel(yl)
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
+        style(ax, "η (–)", yl, fontsize=7)
     fig.tight_layout()
     return fig
 

@@ -13,7 +13,7 @@ from scipy import optimize
 
 from ...models.griffin import griffin
 from ..._solve import solve
-from .core import Claim, register
+from .core import Claim, figure, register, style
 from .griffin_peaks import (curve_minimum, griffin_beta_opt, newmark_h1, peak_at, peak_scan, ratio_extremum,
                             stuck_peak)
 
@@ -27,13 +27,6 @@ def settings(small: bool) -> dict:
     if small:
         return {"H": 3, "n_beta": 7, "kds": (10.0,), "n_beta10": 6, "nm_steps": 512}
     return {"H": 5, "n_beta": 40, "kds": (0.1, 0.3, 1.0, 3.0, 10.0), "n_beta10": 24, "nm_steps": 1024}
-
-
-def _figure(ncols=1, nrows=1, w=6.4, h=4.2):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(w * ncols, h * nrows))
-    return fig, fig.subplots(nrows, ncols, squeeze=False).ravel()
 
 
 def _nm_ratio(beta, wa, wb, kw_a, kw_b, steps):
@@ -71,15 +64,12 @@ def _fig83(small):
 
 
 def _draw83(t):
-    fig, (ax,) = _figure()
+    fig, (ax,) = figure()
     c = t["frf"]
     for k in [k for k in c if k.startswith("omega_")]:
         b = k.split("_", 1)[1]
         ax.plot(c[k], c[f"h1_{b}"], label=f"β = {b}")
-    ax.set_xlabel(r"$\Omega_f = \omega/\sqrt{k/m}$ (–)")
-    ax.set_ylabel(r"$\tilde v = |v_1| k/Q_1$ (–)")
-    ax.legend()
-    ax.grid(alpha=0.3)
+    style(ax, r"$\Omega_f = \omega/\sqrt{k/m}$ (–)", r"$\tilde v = |v_1| k/Q_1$ (–)")
     return fig
 
 
@@ -135,7 +125,7 @@ def _fig84_86(small):
     }
     ref = dict(eta=0.0, delta=0.0)
     ext = {}
-    for name, (label, params) in cases.items():
+    for name, (_label, params) in cases.items():
         fam, (mref, bref) = _ratio_family(params, ref, H)
         cols = {}
         for p, (m, br) in zip(params, fam):
@@ -184,18 +174,14 @@ def _fig84_86(small):
 
 
 def _draw84_86(t):
-    fig, axs = _figure(3, 1, w=5.2)
+    fig, axs = figure(3, 1, w=5.2)
     for ax, (name, title) in zip(axs, [("fig84", "Fig 8.4b: δ sweep, η = 0.9"), ("fig85", "Fig 8.5b: η, δ = 0°"),
                                        ("fig86", "Fig 8.6b: η, δ = 90°")]):
         c = t[name]
         for k in [k for k in c if k != "omega"]:
             ax.plot(c["omega"], c[k], label=k.replace("eta", "η=").replace("_delta", ", δ=") + "°")
         ax.axhline(1.0, color="k", lw=0.6, ls=":")
-        ax.set_xlabel(r"$\Omega_f$ (–)")
-        ax.set_ylabel(r"$\tilde v/\tilde v_{\eta=0}$ (–)")
-        ax.set_title(title + ", β = 1.1")
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
+        style(ax, r"$\Omega_f$ (–)", r"$\tilde v/\tilde v_{\eta=0}$ (–)", title + ", β = 1.1", fontsize=7)
     return fig
 
 
@@ -301,7 +287,7 @@ def _fig87(small):
 
 
 def _draw87(t):
-    fig, (a, b) = _figure(2)
+    fig, (a, b) = figure(2)
     c, e = t["curves"], t["extrema"]
     for key, lab, mk in (("peak_eta0", "η = 0", "^-"), ("peak_inphase", "η = 0.9, δ = 0°", "*-"),
                          ("peak_quad", "η = 0.9, δ = 90°", "o-")):
@@ -310,11 +296,7 @@ def _draw87(t):
             b.plot(c["beta"], c[key] / c["peak_eta0"], mk, ms=4, label=lab)
     b.plot(e["beta"], e["ratio"], "kx", ms=9, label="extrema (Brent)")
     for ax, yl in ((a, r"peak $\tilde v$ (–)"), (b, r"$\tilde v/\tilde v_{\eta=0}$ (–)")):
-        ax.set_xscale("log")
-        ax.set_xlabel(r"$\beta = fN_0/Q_1$ (–)")
-        ax.set_ylabel(yl)
-        ax.legend()
-        ax.grid(alpha=0.3)
+        style(ax, r"$\beta = fN_0/Q_1$ (–)", yl, logx=True)
     return fig
 
 
@@ -350,7 +332,7 @@ def _fig88(small):
 
 
 def _draw88(t):
-    fig, axs = _figure(2, 2, w=5.5, h=3.4)
+    fig, axs = figure(2, 2, w=5.5, h=3.4)
     for col, d in enumerate((0, 90)):
         c = t[f"delta{d}"]
         axs[col].plot(c["t"], c["v"], lw=0.6)
@@ -400,16 +382,12 @@ def _fig89(small):
 
 
 def _draw89(t):
-    fig, (ax,) = _figure()
+    fig, (ax,) = figure()
     c = t["quasi_static"]
     for (name, _, _), mk in zip(LOADS, ("^-", "*-", "o-")):
         ax.plot(c["beta"], c[name], mk, ms=4, label=name)
     ax.axhline(0.4, color="k", lw=0.6, ls=":", label="stuck 1/(1 + k_d/k)")
-    ax.set_xscale("log")
-    ax.set_xlabel(r"$\beta$ (–)")
-    ax.set_ylabel(r"$\tilde v$ at $\Omega_f = 0.05$ (–)")
-    ax.legend()
-    ax.grid(alpha=0.3)
+    style(ax, r"$\beta$ (–)", r"$\tilde v$ at $\Omega_f = 0.05$ (–)", logx=True)
     return fig
 
 
@@ -462,16 +440,12 @@ def _fig810(small):
 
 
 def _draw810(t):
-    fig, (ax,) = _figure()
+    fig, (ax,) = figure()
     c = t["extrema"]
     ax.plot(c["kd_over_k"], c["max_ratio_quad"], "ro-", label="δ = 90°, max")
     ax.plot(c["kd_over_k"], c["min_ratio_inphase"], "bs-", label="δ = 0°, min")
     ax.axhline(1.0, color="k", lw=0.6, ls=":")
-    ax.set_xscale("log")
-    ax.set_xlabel(r"$k_d/k$ (–)")
-    ax.set_ylabel(r"$(\tilde v/\tilde v_{\eta=0})_{max/min}$ (–)")
-    ax.legend()
-    ax.grid(alpha=0.3)
+    style(ax, r"$k_d/k$ (–)", r"$(\tilde v/\tilde v_{\eta=0})_{max/min}$ (–)", logx=True)
     return fig
 
 

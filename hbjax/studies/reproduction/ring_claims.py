@@ -16,16 +16,9 @@ from __future__ import annotations
 import numpy as np
 
 from ...models.ring import ring
-from .core import Claim, register
+from .core import Claim, figure, register, style
 
 THESIS_OMEGA = (1.0, 1.001, 1.005, 1.010, 1.015, 1.019, 1.020)
-
-
-def _figure(ncols=1, nrows=1, w=6.4, h=4.2):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(w * ncols, h * nrows))
-    return fig, fig.subplots(nrows, ncols, squeeze=False).ravel()
 
 
 def _linear(small):
@@ -76,21 +69,14 @@ def _single(small):
 
 
 def _draw_single(t):
-    fig, (a, b) = _figure(2)
+    fig, (a, b) = figure(2)
     c = t["force"]
     for k in [k for k in c if k != "velocity"]:
         a.plot(c["velocity"], c[k], label=k.replace("xi1", "ξ1"))
-    a.set_xlabel("dimensionless velocity (–)")
-    a.set_ylabel("velocity-dependent force (–)")
-    a.set_title("Fig 9.3a")
-    a.legend(fontsize=7)
-    a.grid(alpha=0.3)
+    style(a, "dimensionless velocity (–)", "velocity-dependent force (–)", "Fig 9.3a", fontsize=7)
     br = t["branch"]
     b.plot(br["xi1"], br["U_max"], "-")
-    b.set_xlabel("ξ1 (–)")
-    b.set_ylabel("U_max = ½ x_max² (–)")
-    b.set_title("Fig 9.3b: single oscillator, HB (H = 1)")
-    b.grid(alpha=0.3)
+    style(b, "ξ1 (–)", "U_max = ½ x_max² (–)", "Fig 9.3b: single oscillator, HB (H = 1)", legend=False)
     return fig
 
 
