@@ -91,6 +91,8 @@ def _committed():
 def test_committed_full_report_is_complete_and_its_checks_pass():
     stored = _committed()
     assert set(stored) == {s.key for s in rep.STUDIES}, "docs/reproduction is not a full run of every study"
+    for s in rep.STUDIES:  # the stored data is that of the registered code (its version), at full settings
+        assert stored[s.key]["version"] == s.version and stored[s.key]["small"] is False, s.key
     report = (DOCS / "report.md").read_text()
     claims = [Claim(**c) for o in stored.values() for c in o["claims"]]
     assert len(_rows(report)) == len(claims)
@@ -115,6 +117,7 @@ def test_committed_numbers_against_closed_forms():
     assert p[1] < p[0] and p[1] < p[2]
     assert abs(by["8.7-peak-opt-H1"].ours / p[1] - 1) < 1e-8
     # the in-phase extremum at k_d/k = 1.5 and 10 lies inside its β grid, with its Newmark check within 0.5 %
+    assert abs(by["8.7-inphase-min-beta"].ours / (1.5 * A) - 1) < 1e-4  # the η = 0 curve's kink into full stick
     for key in ("8.7-inphase-min", "8.7-quad-max", "8.10-quad-kd10", "8.10-inphase-kd10"):
         c = by[key]
         assert c.check is not None and abs(c.ours / c.check - 1) < 5e-3, key

@@ -287,7 +287,15 @@ def _md(s: str) -> str:
 def write_report(outcomes, out, *, small: bool, seconds: float | None = None, header: str = "") -> Path:
     """``out/report.md``: the table of every claim, then one section per study (figure, caption, files)."""
     out = Path(out)
-    lines = ["# The thesis reproduced: chapters 7–9", ""]
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["# The thesis reproduced: chapters 7–9", "",
+             "Written by `hbjax reproduce` (`hbjax.studies.reproduction`). Each row is one quantitative statement of "
+             "the thesis (chapters 7–9 of `thesis-part2`): its words and place, the quantity we computed, **our "
+             "number**, an **independent check** of that number (a closed form, a time integration or a refined "
+             "solve; Δ is the relative difference unless stated, against the tolerance the tests assert), and the "
+             "**verdict** against the thesis's words, read as ≈ its number ± the precision of the statement "
+             "(\"≃ 3\": ± 0.5, \"about 0.25\": ± 10 %) or as the inequality it states. \"not checkable\": "
+             "the statement has no number (our own exactness checks are listed the same way).", ""]
     if header:
         lines += [header, ""]
     lines += [f"Settings: **{'small (CI)' if small else 'full'}**."

@@ -16,7 +16,7 @@ import numpy as np
 from scipy import optimize
 
 from .. import qstc
-from ..coulomb import den_hartog_max_displacement, hong_liu_max_velocity, sweep, trajectory
+from ..coulomb import den_hartog_max_displacement, hong_liu_max_velocity, one_stop_band_widths, sweep, trajectory
 from ...timeint.coulomb_newmark import newmark_batch
 from .core import Claim, figure, register, style
 
@@ -123,6 +123,62 @@ def _orbit(small):
 register("orbits", 7, "Exact periodic orbits of slowly settling cases (periodicity and energy balance)",
          "the steady state is reached when … (the thesis marches until a periodicity test; here the orbit is solved "
          "by shooting on the exact period map)", drawn_in_thesis=False)(_orbit)
+
+
+# ------------------------------------------------------------------------------------------ Fig 7.5
+
+
+def _fig75(small):
+    betas = np.array([0.2, 0.4, 0.6, 0.8]) if small else np.round(np.arange(0.1, 0.91, 0.1), 2)
+    wv = np.linspace(0.3, 1.5, 61 if small else 241)
+    B, W = np.meshgrid(betas, wv, indexing="ij")
+    st = np.asarray(sweep(B, W).stops_per_cycle)
+    lo, hi = [], []
+    for i in range(betas.size):  # bracket: the last 2-stop Ω below the first 0-stop Ω
+        j0 = int(np.argmax(st[i] == 0))
+        j2 = int(np.flatnonzero(st[i, :j0] == 2)[-1])
+        lo.append(wv[j2])
+        hi.append(wv[j0])
+    w21, w10, width = one_stop_band_widths(betas, np.array(lo), np.array(hi), tol=1e-7)
+    # either side of the band: the orbit's stop count against a Newmark march from rest
+    side = np.concatenate([w21 - 2e-3, w10 + 2e-3])
+    bb = np.concatenate([betas, betas])
+    nm = newmark(bb, side, steps=1000 if small else 4000)["stops"]
+    orb = np.asarray(sweep(bb, side).stops_per_cycle)
+    claims = [Claim("7.5-one-stop", "§7.4.4, Fig 7.5b", "we always find a continuous transition in number of stops — "
+                    "from 0 stop … to 2 stops per cycle", f"widest one-stop band in Ω between the 2- and 0-stop "
+                    f"regions over β = {betas.min():g} … {betas.max():g} (bisection on the orbits' stop count, 1e-7)",
+                    float(width.max()), thesis=0.0, relation=">", note="edges 2→1, 1→0: " + ", ".join(
+                        f"β = {b:g}: [{a:.6f}, {c:.6f}]" for b, a, c in zip(betas, w21, w10))
+                    + ". Where a one-stop orbit coexists with the 2- or 0-stop one (see hb.studies.coulomb."
+                      "one_stop_band_widths) the shooting reaches the one its marched guess approaches"),
+              Claim("7.5-sides", "§7.4.4, Fig 7.5b", "(2 stops just below the transition, 0 just above)",
+                    "points Ω_edge ∓ 0.002 (2 per β) where the orbit has 2 resp. 0 stops",
+                    int(np.sum(orb[: betas.size] == 2) + np.sum(orb[betas.size:] == 0)), thesis=2 * betas.size,
+                    thesis_tol=0, check=int(np.sum(nm[: betas.size] == 2) + np.sum(nm[betas.size:] == 0)),
+                    check_how="Newmark stop counts (march from rest) at the same points", check_tol=0,
+                    check_abs=True)]
+    tables = {"stops": {"omega": wv, **{f"beta{b:g}": st[i] for i, b in enumerate(betas)}},
+              "bands": {"beta": betas, "omega_2to1": w21, "omega_1to0": w10, "width": width}}
+    return tables, claims
+
+
+def _draw75(t):
+    fig, (a,) = figure()
+    c = t["stops"]
+    for k in [k for k in c if k != "omega"]:
+        a.step(c["omega"], c[k], where="mid", label=k.replace("beta", "β = "))
+    b = t["bands"]
+    a.plot(b["omega_2to1"], np.full(b["beta"].size, 1.0), "k|", ms=12, label="band edges (bisection)")
+    a.plot(b["omega_1to0"], np.full(b["beta"].size, 1.0), "k|", ms=12)
+    style(a, "Ω (–)", "stops per cycle", "one-stop bands between the 2- and 0-stop regions", fontsize=7)
+    a.set_ylim(-0.3, 6.3)
+    return fig
+
+
+register("fig7.5", 7, "Fig 7.5b: the one-stop bands between the zero- and two-stop regions",
+         "Number of stops of the solution as a function of β and Ω. We set for β, 50 points ranging from 0.02 to "
+         "0.98; on the right side Ω ∈ [0.1, 1.5].", draw=_draw75)(_fig75)
 
 
 # ------------------------------------------------------------------------------------------ Figs 7.6-7.9

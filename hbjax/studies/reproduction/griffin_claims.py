@@ -262,7 +262,8 @@ def _fig87(small):
               f"min over β of P(η=0.9, δ=0°)/P(η=0) (status {mn['status']}, interior {mn['interior']})", mn["ratio"],
               thesis=0.70, relation="<", check=nm_mn, check_how=how),
         Claim("8.7-inphase-min-beta", "§8.4.1, Fig 8.7b; Fig 8.8", "… for β around 5",
-              "β of that minimum", mn["beta"], thesis=5.0, thesis_tol=1.0),
+              "β of that minimum", mn["beta"], thesis=5.0, thesis_tol=1.0, check=1.5 * A_st,
+              check_how="k_d·A_stuck, where the η = 0 peak enters full stick (the ratio's kink)", check_tol=1e-4),
         Claim("8.7-quad-max", "§8.4.1, Fig 8.7b", "for quadrature loading the vibration amplitude increases near the "
               "minimum, with an increment that is around the 25%",
               f"max over β of P(η=0.9, δ=90°)/P(η=0) (status {mx['status']}, interior {mx['interior']})", mx["ratio"],
@@ -302,7 +303,7 @@ def _draw87(t):
 
 register("fig8.7", 8, "Fig 8.7: peak amplitude against β (k_d/k = 1.5) and its ratio to η = 0",
          "(a) Displacement amplitude against β for k_d/k = 1.5 (b) v/v_{η=0} plotted versus β",
-         draw=_draw87)(_fig87)
+         draw=_draw87, version=2)(_fig87)
 
 
 # ------------------------------------------------------------------------------------------ Fig 8.8
