@@ -130,15 +130,19 @@ register("orbits", 7, "Exact periodic orbits of slowly settling cases (periodici
 
 def _fig75(small):
     betas = np.array([0.2, 0.4, 0.6, 0.8]) if small else np.round(np.arange(0.1, 0.91, 0.1), 2)
-    wv = np.linspace(0.3, 1.5, 61 if small else 241)
+    wv = np.linspace(0.2, 1.5, 66 if small else 261)
     B, W = np.meshgrid(betas, wv, indexing="ij")
     st = np.asarray(sweep(B, W).stops_per_cycle)
-    lo, hi = [], []
-    for i in range(betas.size):  # bracket: the last 2-stop Ω below the first 0-stop Ω
-        j0 = int(np.argmax(st[i] == 0))
-        j2 = int(np.flatnonzero(st[i, :j0] == 2)[-1])
-        lo.append(wv[j2])
-        hi.append(wv[j0])
+    keep, lo, hi = [], [], []
+    for i in range(betas.size):  # bracket: the last 2-stop Ω below the first 0-stop Ω (skip β without one)
+        zero = np.flatnonzero(st[i] == 0)
+        two = np.flatnonzero(st[i, : zero[0]] == 2) if zero.size else zero
+        if two.size:
+            keep.append(i)
+            lo.append(wv[two[-1]])
+            hi.append(wv[zero[0]])
+    all_betas, betas = betas, betas[keep]
+    st_all = st
     w21, w10, width = one_stop_band_widths(betas, np.array(lo), np.array(hi), tol=1e-7)
     # either side of the band: the orbit's stop count against a Newmark march from rest
     side = np.concatenate([w21 - 2e-3, w10 + 2e-3])
@@ -147,7 +151,8 @@ def _fig75(small):
     orb = np.asarray(sweep(bb, side).stops_per_cycle)
     claims = [Claim("7.5-one-stop", "§7.4.4, Fig 7.5b", "we always find a continuous transition in number of stops — "
                     "from 0 stop … to 2 stops per cycle", f"widest one-stop band in Ω between the 2- and 0-stop "
-                    f"regions over β = {betas.min():g} … {betas.max():g} (bisection on the orbits' stop count, 1e-7)",
+                    f"regions over β = {betas.min():g} … {betas.max():g} (bisection on the orbits' stop count, 1e-7; "
+                    f"{all_betas.size - betas.size} β without a 2→0 transition on the Ω grid)",
                     float(width.max()), thesis=0.0, relation=">", note="edges 2→1, 1→0: " + ", ".join(
                         f"β = {b:g}: [{a:.6f}, {c:.6f}]" for b, a, c in zip(betas, w21, w10))
                     + ". Where a one-stop orbit coexists with the 2- or 0-stop one (see hb.studies.coulomb."
@@ -158,7 +163,7 @@ def _fig75(small):
                     thesis_tol=0, check=int(np.sum(nm[: betas.size] == 2) + np.sum(nm[betas.size:] == 0)),
                     check_how="Newmark stop counts (march from rest) at the same points", check_tol=0,
                     check_abs=True)]
-    tables = {"stops": {"omega": wv, **{f"beta{b:g}": st[i] for i, b in enumerate(betas)}},
+    tables = {"stops": {"omega": wv, **{f"beta{b:g}": st_all[i] for i, b in enumerate(all_betas)}},
               "bands": {"beta": betas, "omega_2to1": w21, "omega_1to0": w10, "width": width}}
     return tables, claims
 

@@ -321,7 +321,9 @@ def _fig88(small):
         a_nm, W, _ = newmark_h1(5.0, w, eta=0.9, delta=np.radians(d), steps_per_period=st["nm_steps"])
         sol = solve(m, w, st["H"], warn=False)
         amp[d], diss[d] = (a_nm, float(sol.harmonic_amplitude(0, 1))), W
-        tables[f"delta{d}"] = {"t": np.asarray(hist.t), "v": np.asarray(hist.x[:, 0]), "T": np.asarray(hist.T[:, 0])}
+        t, v, T = np.asarray(hist.t), np.asarray(hist.x[:, 0]), np.asarray(hist.T[:, 0])
+        tables[f"delta{d}"] = {"t": t[::4], "v": v[::4]}  # the transient, 64 samples per period
+        tables[f"loop{d}"] = {"v": v[-256:], "T": T[-256:]}  # the last period, 256 samples
     claims += [
         Claim("8.8-amp", "§8.4.1, Fig 8.8a-b", "the mass reaches a steady state with a higher amplitude for δ = 90°",
               "|v_1|(δ = 90°)/|v_1|(δ = 0°), β = 5, η = 0.9, Ω_f = 1.5 (HB)", amp[90][1] / amp[0][1], thesis=1.0,
@@ -335,12 +337,11 @@ def _fig88(small):
 def _draw88(t):
     fig, axs = figure(2, 2, w=5.5, h=3.4)
     for col, d in enumerate((0, 90)):
-        c = t[f"delta{d}"]
+        c, loop = t[f"delta{d}"], t[f"loop{d}"]
         axs[col].plot(c["t"], c["v"], lw=0.6)
         axs[col].set_title(f"δ = {d}°: mass displacement v (Q1/k)")
         axs[col].set_xlabel("time (√(m/k))")
-        n = 256
-        axs[2 + col].plot(c["v"][-n:], c["T"][-n:])
+        axs[2 + col].plot(loop["v"], loop["T"])
         axs[2 + col].set_xlabel("v (Q1/k)")
         axs[2 + col].set_ylabel("damper force (Q1)")
         axs[2 + col].set_title("last period")
@@ -350,7 +351,7 @@ def _draw88(t):
 
 register("fig8.8", 8, "Fig 8.8: Newmark transients and damper loops, β = 5, η = 0.9 (Ω_f = 1.5)",
          "(a-b) Dimensionless displacement of the mass against the time for k_d/k = 1.5, η = 0.9, β = 5, δ = 0° and "
-         "δ = 90°. (c-d) For the same simulations, phase plot for the damper.", draw=_draw88)(_fig88)
+         "δ = 90°. (c-d) For the same simulations, phase plot for the damper.", draw=_draw88, version=2)(_fig88)
 
 
 # ------------------------------------------------------------------------------------------ Fig 8.9
@@ -454,3 +455,41 @@ register("fig8.10", 8, "Fig 8.10: extreme peak ratios against k_d/k (η = 0.9)",
          "The ratio v/v_{η=0} is plotted versus the ratio k_d/k. The red solid line (circle markers) refers to δ = 90° "
          "and reports (v/v_{η=0})_max, the blue solid line (square markers) refers to δ = 0° and reports "
          "(v/v_{η=0})_min.", draw=_draw810)(_fig810)
+
+
+# ------------------------------------------------------------------------ one harmonic (the thesis's HB)
+
+
+def _single_harmonic(small):
+    """The extremal ratios of Figs 8.4b/8.6b and 8.7b with one harmonic, the thesis's HB (§8.3.2)."""
+    H = 1
+    ref, quad, inph = dict(eta=0.0, delta=0.0), dict(eta=0.9, delta=np.pi / 2), dict(eta=0.9, delta=0.0)
+    (fam,), (mref, bref) = _ratio_family([quad], ref, H)
+    m, br = fam
+    w_hi, r_hi, grid, r = ratio_over_omega(br, bref, m, mref, H, "max")
+    w_lo, r_lo, _, _ = ratio_over_omega(br, bref, m, mref, H, "min")
+    betas = np.geomspace(0.2, 12.0, 8 if small else 24)
+    kw0, kwq, kwi = ({"kd_over_k": 1.5, **p} for p in (ref, quad, inph))
+    p0 = peak_scan(betas, harmonics=H, **kw0)[0]
+    mx = ratio_extremum(betas, peak_scan(betas, harmonics=H, **kwq)[0], p0, "max", harmonics=H, kw_a=kwq, kw_b=kw0)
+    mn = ratio_extremum(betas, peak_scan(betas, harmonics=H, **kwi)[0], p0, "min", harmonics=H, kw_a=kwi, kw_b=kw0)
+    note = "H = 1 is the thesis's method; its truncation error is the gap to the H = 5 value, which Newmark confirms"
+    claims = [
+        Claim("8.4-quad-max-H1", "§8.4.1, Fig 8.4b/8.6b", "for quadrature loading the displacement increment is "
+              "around 60%", f"max over Ω of ṽ/ṽ(η=0), δ = 90°, η = 0.9, β = 1.1, H = 1 (Ω_f = {w_hi:.3f})", r_hi,
+              thesis=1.60, thesis_tol=0.1, note=note),
+        Claim("8.4-quad-min-H1", "§8.4.1, Fig 8.4b", "the decrement after the peak is only of the 10%",
+              f"min over Ω, H = 1 (Ω_f = {w_lo:.3f})", r_lo, thesis=0.90, thesis_tol=0.05, note=note),
+        Claim("8.7-quad-max-H1", "§8.4.1, Fig 8.7b", "an increment that is around the 25%",
+              f"max over β of P(δ=90°)/P(η=0), H = 1 (β* = {mx['beta']:.3g})", mx["ratio"], thesis=1.25,
+              thesis_tol=0.05, note=note),
+        Claim("8.7-inphase-min-H1", "§8.4.1, Fig 8.7b", "the decrement can be larger than 30% for β around 5",
+              f"min over β of P(δ=0°)/P(η=0), H = 1 (β* = {mn['beta']:.3g})", mn["ratio"], thesis=0.70,
+              relation="<", note=note),
+    ]
+    return {"ratio_h1": {"omega": grid, "quad_eta0.9": r}}, claims
+
+
+register("h1", 8, "Figs 8.4b, 8.7b with one harmonic (the thesis's HB)",
+         "the first order harmonic balance formulation (§8.3.2): all responses harmonic, only the first Fourier "
+         "component of the non-linear force", drawn_in_thesis=False)(_single_harmonic)
