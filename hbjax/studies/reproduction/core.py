@@ -139,6 +139,7 @@ class Study:
     draw: Callable | None = None
     version: int = 1
     drawn_in_thesis: bool = True
+    remark: str = ""
 
 
 #: every registered study, in report order
@@ -146,13 +147,13 @@ STUDIES: list[Study] = []
 
 
 def register(key: str, chapter: int, title: str, caption: str, *, draw: Callable | None = None, version: int = 1,
-             drawn_in_thesis: bool = True):
+             drawn_in_thesis: bool = True, remark: str = ""):
     """Decorator: register ``compute(small) -> (tables, claims)`` as a :class:`Study`."""
 
     def deco(fn):
         if any(s.key == key for s in STUDIES):
             raise ValueError(f"key: study {key!r} registered twice")
-        STUDIES.append(Study(key, chapter, title, caption, fn, draw, version, drawn_in_thesis))
+        STUDIES.append(Study(key, chapter, title, caption, fn, draw, version, drawn_in_thesis, remark))
         return fn
 
     return deco
@@ -320,6 +321,8 @@ def write_report(outcomes, out, *, small: bool, seconds: float | None = None, he
             lines += [f"### {s.title} {{#{s.key}}}", ""]
             lines += [f"> *Thesis:* {s.caption}" if s.drawn_in_thesis else
                       f"> *Not drawn in the thesis; its words:* {s.caption}", ""]
+            if s.remark:
+                lines += [f"**Remark.** {s.remark}", ""]
             if o.error:
                 lines += [f"**Failed:** `{_md(o.error)}` (rerun `hbjax reproduce --only {s.key}`)", ""]
             if o.png:

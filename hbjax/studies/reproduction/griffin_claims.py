@@ -376,6 +376,10 @@ def _fig89(small):
         Claim("8.9-stuck", "§8.4.2, Fig 8.9", "near β = 1 all the curves approach ṽ = 0.4, the static solution when "
               "the damper sticks", f"max over the three loadings of |ṽ/0.4 - 1| at Ω_f = 0.05, β = {betas[k1]:.3g}",
               spread, thesis=0.05, relation="<"),
+        Claim("8.9-same", "§8.4.2, Fig 8.9", "the β dependence towards the stick quasi-static value is the same for "
+              "constant normal load and in-phase loading", "max over β of |ṽ(η = 0.9, δ = 0°)/ṽ(η = 0) - 1|, "
+              "Ω_f = 0.05", float(np.nanmax(np.abs(cols["η = 0.9, δ = 0°"] / cols["η = 0"] - 1))), thesis=0.05,
+              relation="<"),
         Claim("8.9-nm", "§8.4.2, Fig 8.9", "quasi-static response, in-phase loading",
               f"ṽ at Ω_f = 0.05, β = {betas[k1]:.3g}, η = 0.9, δ = 0° (HB)", cols["η = 0.9, δ = 0°"][k1], check=nm,
               check_how="Newmark at Ω_f = 0.05", check_tol=5e-3),
@@ -395,7 +399,7 @@ def _draw89(t):
 
 register("fig8.9", 8, "Fig 8.9: quasi-static displacement against β (Ω_f = 0.05)",
          "Quasi-static displacement as a function of β. Triangle marker for η = 0, asterisk marker for in-phase "
-         "loading η = 0.9, dot marker for quadrature loading η = 0.9.", draw=_draw89)(_fig89)
+         "loading η = 0.9, dot marker for quadrature loading η = 0.9.", draw=_draw89, version=2)(_fig89)
 
 
 # ------------------------------------------------------------------------------------------ Fig 8.10
@@ -454,7 +458,16 @@ def _draw810(t):
 register("fig8.10", 8, "Fig 8.10: extreme peak ratios against k_d/k (η = 0.9)",
          "The ratio v/v_{η=0} is plotted versus the ratio k_d/k. The red solid line (circle markers) refers to δ = 90° "
          "and reports (v/v_{η=0})_max, the blue solid line (square markers) refers to δ = 0° and reports "
-         "(v/v_{η=0})_min.", draw=_draw810)(_fig810)
+         "(v/v_{η=0})_min.", draw=_draw810,
+         remark="Open (not resolved in this run). At k_d/k = 10 the extrema over β are not those of the main "
+                "resonance: for δ = 90° the highest FRF peak near β ≈ 0.95 is a superharmonic resonance at "
+                "Ω_f ≈ 0.56-0.58 (2Ω_f near the free natural frequency, driven by the varying normal load), which "
+                "single-harmonic HB cannot show and which is not converged at H = 5 (peak 0.9867 at Ω_f = 0.558; "
+                "H = 9: 0.9973 at 0.584; Newmark at 0.558: 0.9393), hence the failed check; for δ = 0° the minimum "
+                "lies at β ≈ 12.8, where the η = 0 peak is still large and the in-phase one small (Newmark agrees "
+                "to 5e-5). Three of the five k_d/k values (0.1, 3, 10) have a continuation or peak that failed "
+                "(column ok of the CSV; claim 8.10-ok counts k_d/k values, not cells). Restricting the extremum to the main resonance, and H ≥ 9 at "
+                "k_d/k ≥ 3, are the next steps.")(_fig810)
 
 
 # ------------------------------------------------------------------------ one harmonic (the thesis's HB)
