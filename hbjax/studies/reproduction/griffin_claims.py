@@ -459,15 +459,19 @@ register("fig8.10", 8, "Fig 8.10: extreme peak ratios against k_d/k (η = 0.9)",
          "The ratio v/v_{η=0} is plotted versus the ratio k_d/k. The red solid line (circle markers) refers to δ = 90° "
          "and reports (v/v_{η=0})_max, the blue solid line (square markers) refers to δ = 0° and reports "
          "(v/v_{η=0})_min.", draw=_draw810,
-         remark="Open (not resolved in this run). At k_d/k = 10 the extrema over β are not those of the main "
-                "resonance: for δ = 90° the highest FRF peak near β ≈ 0.95 is a superharmonic resonance at "
-                "Ω_f ≈ 0.56-0.58 (2Ω_f near the free natural frequency, driven by the varying normal load), which "
-                "single-harmonic HB cannot show and which is not converged at H = 5 (peak 0.9867 at Ω_f = 0.558; "
-                "H = 9: 0.9973 at 0.584; Newmark at 0.558: 0.9393), hence the failed check; for δ = 0° the minimum "
-                "lies at β ≈ 12.8, where the η = 0 peak is still large and the in-phase one small (Newmark agrees "
-                "to 5e-5). Three of the five k_d/k values (0.1, 3, 10) have a continuation or peak that failed "
-                "(column ok of the CSV; claim 8.10-ok counts k_d/k values, not cells). Restricting the extremum to the main resonance, and H ≥ 9 at "
-                "k_d/k ≥ 3, are the next steps.")(_fig810)
+         remark="Open (not resolved in this run): the k_d/k = 10 numbers are not trustworthy. (1) δ = 0°: the "
+                "minimum 0.070 at β ≈ 12.8 is a wrong peak. hb.studies.peak returned a converged local maximum "
+                "|v_1| = 0.0864 at Ω_f = 0.997 although the same continuation has maxima 0.855 (Ω_f = 3.165) and "
+                "0.826 (3.459), whose extended-system refinement fails at the stick-slip kinks; the true ratio there "
+                "is ≈ 0.855/1.294 = 0.66. The Newmark check passes because it is taken at the reported Ω_f, not "
+                "maximised over Ω_f. (2) δ = 90°: the highest FRF peak near β ≈ 0.95 is a superharmonic resonance "
+                "at Ω_f ≈ 0.56-0.58 (2Ω_f near the free natural frequency, driven by the varying normal load), which "
+                "single-harmonic HB cannot show and which is not converged at H = 5 (0.9867 at Ω_f = 0.558; H = 9: "
+                "0.9973 at 0.584; Newmark at 0.558: 0.9393), hence the failed check. Three of the five k_d/k values "
+                "(0.1, 3, 10) have a continuation or peak that failed (column ok of the CSV; claim 8.10-ok counts "
+                "k_d/k values). Next steps: flag a refined peak below the branch maximum (and fall back to a bounded "
+                "maximisation over Ω_f of exact solves), restrict the extremum to the main resonance, H ≥ 9 at "
+                "k_d/k ≥ 3; then rerun this study.")(_fig810)
 
 
 # ------------------------------------------------------------------------ one harmonic (the thesis's HB)
