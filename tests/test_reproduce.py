@@ -120,10 +120,11 @@ def test_committed_numbers_against_closed_forms():
     p = [griffin_single_harmonic_peak(b1 * f)[0] for f in (0.99, 1.0, 1.01)]
     assert p[1] < p[0] and p[1] < p[2]
     assert abs(by["8.7-peak-opt-H1"].ours / p[1] - 1) < 1e-8
-    # the extremal ratios at k_d/k = 1.5 against their Newmark checks, within 0.5 %
+    # the extremal ratios at k_d/k = 1.5 and the in-phase one at 10 against their Newmark checks, within 0.5 %
     assert abs(by["8.7-inphase-min-beta"].ours / (1.5 * A) - 1) < 1e-4  # the η = 0 curve's kink into full stick
-    for key in ("8.7-inphase-min", "8.7-quad-max"):
+    for key in ("8.7-inphase-min", "8.7-quad-max", "8.10-inphase-kd10"):
         c = by[key]
         assert c.check is not None and abs(c.ours / c.check - 1) < 5e-3, key
+    assert by["8.10-ok"].ours == 0  # every continuation and peak of Fig 8.10 converged
     q = np.array([by["7.41-qstc-W0"].ours, by["7.41-qstc-W0"].thesis])
     assert abs(q[0] / q[1] - 1) < 1e-9

@@ -303,7 +303,7 @@ def _draw87(t):
 
 register("fig8.7", 8, "Fig 8.7: peak amplitude against β (k_d/k = 1.5) and its ratio to η = 0",
          "(a) Displacement amplitude against β for k_d/k = 1.5 (b) v/v_{η=0} plotted versus β",
-         draw=_draw87, version=2)(_fig87)
+         draw=_draw87, version=3)(_fig87)
 
 
 # ------------------------------------------------------------------------------------------ Fig 8.8
@@ -458,20 +458,16 @@ def _draw810(t):
 register("fig8.10", 8, "Fig 8.10: extreme peak ratios against k_d/k (η = 0.9)",
          "The ratio v/v_{η=0} is plotted versus the ratio k_d/k. The red solid line (circle markers) refers to δ = 90° "
          "and reports (v/v_{η=0})_max, the blue solid line (square markers) refers to δ = 0° and reports "
-         "(v/v_{η=0})_min.", draw=_draw810,
-         remark="Open (not resolved in this run): the k_d/k = 10 numbers are not trustworthy. (1) δ = 0°: the "
-                "minimum 0.070 at β ≈ 12.8 is a wrong peak. hb.studies.peak returned a converged local maximum "
-                "|v_1| = 0.0864 at Ω_f = 0.997 although the same continuation has maxima 0.855 (Ω_f = 3.165) and "
-                "0.826 (3.459), whose extended-system refinement fails at the stick-slip kinks; the true ratio there "
-                "is ≈ 0.855/1.294 = 0.66. The Newmark check passes because it is taken at the reported Ω_f, not "
-                "maximised over Ω_f. (2) δ = 90°: the highest FRF peak near β ≈ 0.95 is a superharmonic resonance "
-                "at Ω_f ≈ 0.56-0.58 (2Ω_f near the free natural frequency, driven by the varying normal load), which "
-                "single-harmonic HB cannot show and which is not converged at H = 5 (0.9867 at Ω_f = 0.558; H = 9: "
-                "0.9973 at 0.584; Newmark at 0.558: 0.9393), hence the failed check. Three of the five k_d/k values "
-                "(0.1, 3, 10) have a continuation or peak that failed (column ok of the CSV; claim 8.10-ok counts "
-                "k_d/k values). Next steps: flag a refined peak below the branch maximum (and fall back to a bounded "
-                "maximisation over Ω_f of exact solves), restrict the extremum to the main resonance, H ≥ 9 at "
-                "k_d/k ≥ 3; then rerun this study.")(_fig810)
+         "(v/v_{η=0})_min.", draw=_draw810, version=2,
+         remark="Open: the δ = 90° maximum at k_d/k = 10. The highest FRF peak near β ≈ 0.95 is a superharmonic "
+                "resonance at Ω_f ≈ 0.56-0.58 (2Ω_f near the free natural frequency, driven by the varying normal "
+                "load), which single-harmonic HB cannot show and which is not converged at H = 5 (0.9867 at "
+                "Ω_f = 0.558; H = 9: 0.9973 at 0.584; Newmark at 0.558: 0.9393), hence the failed check and the "
+                "ratio 3.09 instead of the thesis's ≈ 1.4; the extremum should be restricted to the main resonance "
+                "and H ≥ 9 used at k_d/k ≥ 3. Peaks are guarded (griffin_peaks.highest_peak): where the "
+                "extended-system refinement converged to a lower local maximum than the branch's highest point (at "
+                "a stick-slip kink, e.g. k_d/k = 10, δ = 0°, β = 12.8: 0.086 at Ω_f = 0.997 instead of 0.855 at "
+                "3.165), the branch maximum is refined by bounded Brent over Ω_f on exact solves.")(_fig810)
 
 
 # ------------------------------------------------------------------------ one harmonic (the thesis's HB)
@@ -509,4 +505,4 @@ def _single_harmonic(small):
 
 register("h1", 8, "Figs 8.4b, 8.7b with one harmonic (the thesis's HB)",
          "the first order harmonic balance formulation (§8.3.2): all responses harmonic, only the first Fourier "
-         "component of the non-linear force", drawn_in_thesis=False)(_single_harmonic)
+         "component of the non-linear force", drawn_in_thesis=False, version=2)(_single_harmonic)

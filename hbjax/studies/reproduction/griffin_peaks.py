@@ -21,15 +21,17 @@ r"""Peaks of the Griffin damper's FRF against β, their extrema, and the indepen
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize
 
+from ..._solve import solve
 from ...models.griffin import griffin
 from ...timeint.newmark import newmark_steady
 from ..peak import peak
 
-__all__ = ["peak_scan", "peak_at", "ratio_extremum", "curve_minimum", "griffin_describing", "griffin_single_harmonic_peak",
+__all__ = ["peak_scan", "peak_at", "highest_peak", "BranchPeak", "ratio_extremum", "curve_minimum", "griffin_describing", "griffin_single_harmonic_peak",
            "griffin_beta_opt", "newmark_h1", "stuck_peak"]
 
 
@@ -45,18 +47,57 @@ def peak_at(beta, *, harmonics, kd_over_k=1.5, zeta=0.1, eta=0.0, delta=0.0, see
         return peak(m, omega=_omega_range(kd_over_k), harmonics=harmonics, measure="h1", seed=seed, warn=False)
 
 
+@dataclass
+class BranchPeak:
+    """The highest point of a continuation refined by bounded Brent on exact HB solves (used where the
+    extended-system Newton of :func:`hbjax.studies.peak` missed it, e.g. at a stick-slip kink)."""
+
+    amplitude: float
+    omega: float
+    status: int
+    branch: object
+
+
+def highest_peak(beta, *, harmonics, kd_over_k=1.5, zeta=0.1, eta=0.0, delta=0.0):
+    """The highest FRF peak from a fresh continuation, guarded: where the refined peak lies below the branch's
+    highest point (the refinement converged to a lower local maximum), the branch maximum is refined by bounded
+    Brent over Ω on exact solves (Newton at fixed Ω from the nearest branch point) instead."""
+    kw = dict(kd_over_k=kd_over_k, zeta=zeta, eta=eta, delta=delta)
+    p = peak_at(beta, harmonics=harmonics, **kw)
+    br = p.branch
+    a = np.asarray(br.harmonic_amplitude(0, 1))
+    k = int(np.argmax(a))
+    if int(p.status) == 0 and float(p.amplitude) >= a[k] * (1 - 1e-7):
+        return p
+    m = griffin(beta=float(beta), **kw)
+    w = np.asarray(br.omega)
+
+    def h1(x):
+        i = int(np.argmin(np.abs(w - x)))
+        s = solve(m, x, harmonics, guess=br.X[i], warn=False)
+        return float(s.harmonic_amplitude(0, 1)) if int(s.status) == 0 else -np.inf
+
+    lo, hi = sorted((w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]))
+    res = optimize.minimize_scalar(lambda x: -h1(x), bounds=(lo, hi), method="bounded", options={"xatol": 1e-8})
+    A = -float(res.fun)
+    return BranchPeak(A, float(res.x), 0 if np.isfinite(A) else 1, br)
+
+
 def peak_scan(betas, *, harmonics, kd_over_k=1.5, zeta=0.1, eta=0.0, delta=0.0):
-    """Peaks at each β of a grid, each from a fresh continuation: ``(peaks, omega, amplitude, ok)``."""
-    pks = [peak_at(b, harmonics=harmonics, kd_over_k=kd_over_k, zeta=zeta, eta=eta, delta=delta) for b in betas]
+    """Highest peaks (:func:`highest_peak`) at each β of a grid, each from a fresh continuation:
+    ``(peaks, omega, amplitude, ok)``."""
+    pks = [highest_peak(b, harmonics=harmonics, kd_over_k=kd_over_k, zeta=zeta, eta=eta, delta=delta) for b in betas]
     ok = np.array([int(p.status) == 0 and (p.branch is None or p.branch.ok) for p in pks])
     return pks, np.array([float(p.omega) for p in pks]), np.array([float(p.amplitude) for p in pks]), ok
 
 
 def _warm(pks, betas, beta, **kw):
     k = int(np.argmin(np.abs(np.log(np.asarray(betas) / beta))))
+    if isinstance(pks[k], BranchPeak):  # a kinked peak: no smooth seed to track
+        return highest_peak(beta, **kw)
     p = peak_at(beta, seed=pks[k], **kw)
     if int(p.status) != 0:  # fall back to a fresh continuation
-        p = peak_at(beta, **kw)
+        p = highest_peak(beta, **kw)
     return p
 
 
