@@ -51,6 +51,10 @@ def test_notebook_runs_and_shows_its_figures(path, tmp_path, monkeypatch):
 
     out = tmp_path / "out"
     monkeypatch.setenv("HBJAX_NOTEBOOK_OUT", str(out))
+    # no live sliders under nbclient: a widget's Output messages can leave the client waiting for a kernel that
+    # is already idle (jupyter/nbclient#312; griffin_damper hung so until pytest's timeout, in CI and here).
+    # The slider code itself is exercised by tests/test_plot.py.
+    monkeypatch.setenv("HBJAX_WIDGETS", "0")
     monkeypatch.setenv("PYTHONPATH", str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     nb.cells.insert(0, nbformat.v4.new_code_cell("import hbjax; print('HBJAX_FILE', hbjax.__file__)"))
     client = NotebookClient(nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}})

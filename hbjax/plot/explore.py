@@ -1,10 +1,14 @@
 """Interactive exploration of precomputed results in a notebook: a slider over the members of a family
 (β of Figs 8.3/8.7, ξ1 of the ring catalogue) redraws the figure from stored arrays, with no new
 computation. Needs the optional extra ``hbjax[widgets]`` (ipywidgets) and a running kernel; without
-them :func:`explore` says so and returns None (the static figure stays for readers of the stored notebook).
+them, or with ``HBJAX_WIDGETS=0`` in the environment (headless execution, where a widget's output messages
+can stall the executing client: jupyter/nbclient#312), :func:`explore` says so and returns None (the static
+figure stays for readers of the stored notebook).
 """
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 
@@ -16,7 +20,10 @@ from ._style import finish, new_axes
 def explore(values, draw, *, name: str = "value", start: int = 0):
     """A slider over ``values``; moving it calls ``draw(i)`` (a function returning a figure of member i)
     and shows that figure. Returns the widget (display it as a cell's last expression), or None
-    without ipywidgets."""
+    without ipywidgets or with ``HBJAX_WIDGETS=0``."""
+    if os.environ.get("HBJAX_WIDGETS", "1") == "0":
+        print("hbjax.plot.explore: sliders switched off (HBJAX_WIDGETS=0); the static figure shows the whole family")
+        return None
     try:
         import ipywidgets as widgets
     except ImportError:
