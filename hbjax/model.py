@@ -63,7 +63,7 @@ class Model(Pytree):
             if not isinstance(e, Element):
                 raise ValueError(f"elements[{i}]: expected an hbjax element, got {type(e).__name__}")
             w = getattr(e, "w", None)
-            if w is not None and jnp.shape(w) != (n,):
+            if w is not None and (jnp.ndim(w) not in (1, 2) or jnp.shape(w)[-1] != n):   # (n,) or one row per contact
                 raise ValueError(f"elements[{i}].w: must have length n_dof = {n}, got shape {jnp.shape(w)}")
         if is_concrete(M, C, K, fc, fs):
             _check_matrices(np.asarray(M), np.asarray(C), np.asarray(K), np.asarray(fc), np.asarray(fs))

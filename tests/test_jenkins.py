@@ -2,7 +2,8 @@
 
 References: Griffin's closed-form describing function (derived in
 ``hbjax.elements.jenkins.griffin_describing_function``), a time-marched hysteresis sampled at 2^16
-points per period (AFT), a sequential event march (scan), central finite differences.
+points per period (AFT), a sequential event march with quadrature (``tests/helpers.py``), the
+sequential sampled march, central finite differences, separate one-contact elements.
 """
 
 import jax
@@ -11,7 +12,9 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax.elements.jenkins import _march, griffin_describing_function
+from hbjax.elements.jenkins import griffin_describing_function
+
+from helpers import reference_aft, reference_jenkins
 
 KD, S0 = 1.5, 1.0
 BASIS = hb.HarmonicBasis(tuple(range(0, 6)), 1, 64)
@@ -91,16 +94,80 @@ def test_multiharmonic_matches_aft_2_16(eta, delta):
 
 
 def test_vectorised_march_equals_sequential_scan():
-    """Second, independent event search (sequential scan over grid intervals) gives the same
-    coefficients to 1e-11 on loops without grazing slips shorter than its grid interval (the scan
-    can miss those; the vectorised search cannot, it uses the analytic local maxima)."""
+    """Second, independent event search (sequential march over grid intervals, Brent roots, quadrature of
+    each segment: ``tests/helpers.py``) gives the same coefficients to 1e-11 on loops without grazing
+    slips shorter than its grid interval (the march can miss those; the loop search cannot, it uses
+    the analytic local maxima)."""
     ex = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=0.5, delta=0.0)
     for seed in (1, 2):
         X = random_X(seed, scale=3.0)
         c = np.asarray(ex.scalar_coefficients(BASIS, X))
-        cs, _ = ex._coefficients(BASIS, X, march=_march)
+        U, S, _ = ex.trig_coeffs(BASIS, X)
+        cs, _ = reference_jenkins(BASIS, U[0], S[0], KD)
         assert int(ex.events(BASIS, X).count) == 6
         assert np.max(np.abs(c - np.asarray(cs))) < 1e-11 * np.max(np.abs(c))
+
+
+@pytest.mark.parametrize("eta,delta", CASES)
+def test_same_coefficients_as_the_sequential_reference_1e12(eta, delta):
+    """Every existing load case, small to large multi-harmonic amplitudes (full stick, few and many
+    events): the coefficients equal the sequential reference march to 1e-12 (relative to max(1, |c|)),
+    including the full-stick convention (centre of the admissible range)."""
+    ex = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=eta, delta=delta)
+    f = jax.jit(lambda X: ex.scalar_coefficients(BASIS, X))
+    counts = set()
+    for seed, scale in [(0, 0.05), (1, 0.3), (2, 1.0), (3, 3.0), (4, 10.0), (5, 3.0)]:
+        X = random_X(seed, scale=scale)
+        U, S, _ = ex.trig_coeffs(BASIS, X)
+        ref, n_ev = reference_jenkins(BASIS, U[0], S[0], KD)
+        counts.add(n_ev)
+        c = np.asarray(f(X))
+        assert int(ex.events(BASIS, X).count) == n_ev
+        assert np.max(np.abs(c - ref)) < 1e-12 * max(1.0, np.max(np.abs(ref))), (seed, scale)
+    assert 0 in counts and max(counts) >= 6
+
+
+def test_several_contacts_equal_separate_elements():
+    """One element with 4 contacts (different directions, stiffnesses, loads, a wedge coupling) equals the
+    sum of 4 one-contact elements to 1e-12, forces and Jacobians, under jit; events per contact too."""
+    basis = hb.HarmonicBasis(tuple(range(0, 5)), 3, 32)
+    W = np.array([[1.0, 0, 0], [0, 1.0, -1.0], [0.5, 0, 1.0], [1.0, -1.0, 0]])
+    kd, sf = np.array([1.5, 2.0, 0.7, 1.1]), np.array([1.0, 0.4, 0.9, 0.6])
+    eta, delta = np.array([0.0, 0.5, 0.9, 0.3]), np.array([0.0, 1.0, np.pi / 2, -2.0])
+    wn = np.array([[0, 0, 0.0], [0, 0, 1.0], [1.0, 0, 0], [0, 1.0, 0]])
+    kn = np.array([0.0, 0.3, 0.2, 0.1])
+    many = hb.elements.jenkins(W, kd=kd, slip_force=sf, eta=eta, delta=delta, normal_coupling=(wn, kn), mu=0.5)
+    ones = [hb.elements.jenkins(W[i], kd=kd[i], slip_force=sf[i], eta=eta[i], delta=delta[i],
+                                normal_coupling=(wn[i] if kn[i] else [1.0, 0, 0], kn[i]), mu=0.5) for i in range(4)]
+    rng = np.random.default_rng(3)
+    X = jnp.asarray(rng.normal(size=(basis.n_rows, 3)) * 2.0 / (1 + basis.row_harmonic[:, None]) ** 2)
+    F = lambda e: jax.jit(lambda v: e.fourier_force(basis, v.reshape(basis.n_rows, 3), None, 1.0).reshape(-1))
+    Fm = F(many)(X.reshape(-1))
+    Fs = sum(F(e)(X.reshape(-1)) for e in ones)
+    assert np.max(np.abs(np.asarray(Fm - Fs))) < 1e-12 * np.max(np.abs(np.asarray(Fs)))
+    Jm = jax.jit(jax.jacfwd(F(many)))(X.reshape(-1))
+    Js = sum(jax.jit(jax.jacfwd(F(e)))(X.reshape(-1)) for e in ones)
+    assert np.max(np.abs(np.asarray(Jm - Js))) < 1e-12 * np.max(np.abs(np.asarray(Js)))
+    ev = many.events(basis, X)
+    counts = [int(e.events(basis, X).count) for e in ones]
+    assert [int(c) for c in ev.count] == counts and max(counts) >= 2
+    assert np.asarray(many.scalar_coefficients(basis, X)).shape == (4, basis.n_rows)
+
+
+@pytest.mark.parametrize("N", [64, 256, 1024, 4096])
+def test_aft_associative_scan_equals_sequential_march(N):
+    """The parallel-prefix AFT equals the sequential sampled march (same full-stick convention) to 1e-12,
+    with slipping, full-stick and varying-load loops."""
+    for eta, delta, scale, seed in [(0.0, 0.0, 3.0, 1), (0.9, np.pi / 2, 3.0, 2), (0.5, 1.0, 0.05, 3), (0.95, -2.5, 10.0, 4)]:
+        af = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=eta, delta=delta, method="aft", n_samples=N)
+        X = random_X(seed, scale=scale)
+        th, u, T = (np.asarray(a) for a in af.hysteresis(BASIS, X))
+        S = np.asarray(af.slip_force_samples(BASIS, X, th))
+        Tr = reference_aft(u, S, KD)
+        assert np.max(np.abs(T - Tr)) < 1e-12 * max(1.0, np.max(np.abs(Tr)))
+        c = np.asarray(af.scalar_coefficients(BASIS, X))
+        cr = BASIS.synthesis(th).T @ Tr * np.where(BASIS.row_harmonic == 0, 1.0, 2.0) / N
+        assert np.max(np.abs(c - cr)) < 1e-12 * max(1.0, np.max(np.abs(cr)))
 
 
 def test_aft_converges_second_order():

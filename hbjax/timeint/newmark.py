@@ -33,7 +33,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._pytree import Pytree
-from ..elements.jenkins import Jenkins
+from ..elements.jenkins_base import AbstractJenkins
 from ..model import Model
 
 __all__ = ["newmark_steady", "newmark_transient", "NewmarkResult", "NewmarkHistory"]
@@ -42,18 +42,14 @@ __all__ = ["newmark_steady", "newmark_transient", "NewmarkResult", "NewmarkHisto
 def _dampers(model: Model):
     els = model.elements
     for i, e in enumerate(els):
-        if not isinstance(e, Jenkins):
+        if not isinstance(e, AbstractJenkins):
             raise ValueError(f"elements[{i}]: Newmark here handles Jenkins friction elements only, got {type(e).__name__}")
     if not els:
         raise ValueError("model: no Jenkins element; use a linear or smooth integrator")
-    W = jnp.stack([e.w for e in els])                        # (m, n)
-    kd = jnp.stack([e.kd for e in els])
-    S0 = jnp.stack([e.slip_force for e in els])
-    Hn = max(int(e.load_cos.shape[0]) for e in els)
-    pad = lambda a: jnp.pad(a, (0, Hn - a.shape[0]))
-    A = jnp.stack([pad(e.load_cos) for e in els]) if Hn else jnp.zeros((len(els), 0))
-    B = jnp.stack([pad(e.load_sin) for e in els]) if Hn else jnp.zeros((len(els), 0))
-    Cp = jnp.stack([e.coupling for e in els])                # (m, n)
+    parts = [e.contact_arrays() for e in els]               # each (W, kd, S0, A, B, coupling), one row per contact
+    Hn = max(int(p[3].shape[1]) for p in parts)
+    pad = lambda a: jnp.pad(a, ((0, 0), (0, Hn - a.shape[1])))
+    W, kd, S0, A, B, Cp = (jnp.concatenate([pad(p[k]) if k in (3, 4) else p[k] for p in parts]) for k in range(6))
     return W, kd, S0, A, B, Cp
 
 
