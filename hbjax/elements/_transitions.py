@@ -61,20 +61,18 @@ _REL_TOL = 1e-13   # relative tolerance on slider positions (grazing re-touches 
 
 
 class Loop(NamedTuple):
-    """The steady loop of one contact. Per stop c (C = 2(P+1) slots, ``valid`` marks the real ones):
-    stop angle ``theta`` in [0, 2π), its direction ``direction`` (±1), slip start ``sigma`` and next
-    stop ``tau`` (absolute, θ < σ < τ), slip direction ``slip_dir``, ``on`` (on the loop); and
-    ``start`` (a stop on the loop), ``full_stick``, ``range_ends`` (angles of the ends of the
-    full-stick admissible range), ``has_stops``, ``overflow``, ``separated``."""
+    """The steady loop of one contact, its stops in L = 2P lanes (``on`` marks the used ones, in no
+    particular order): stop angle ``theta`` in [0, 2π), its direction ``direction`` (±1), the slip
+    start ``sigma`` and the next stop ``tau`` (absolute, θ < σ < τ ≤ θ + 2π), the slip direction
+    ``slip_dir``; ``full_stick``, ``range_ends`` (angles of the ends of the full-stick admissible
+    range), ``has_stops`` (both range ends exist), ``overflow``, ``separated``."""
 
     theta: jax.Array
     direction: jax.Array
-    valid: jax.Array
     sigma: jax.Array
     tau: jax.Array
     slip_dir: jax.Array
     on: jax.Array
-    start: jax.Array
     full_stick: jax.Array
     range_ends: jax.Array
     has_stops: jax.Array
@@ -94,7 +92,7 @@ def find_loop(U, S, kd, P: int, n_grid: int) -> Loop:
 
     Written as a few elementwise stages (a lane per root) and small reductions, without loops.
     """
-    n, K = int(n_grid), 2 * P + 2
+    n, K = int(n_grid), 2 * P                     # a degree-P trig polynomial has at most 2P zeros
     C = 2 * K
     dth = 2 * np.pi / n
     h, s = full_layout(P)
@@ -160,38 +158,47 @@ def find_loop(U, S, kd, P: int, n_grid: int) -> Loop:
     beyond = dirc[:, None] * (ys[:, None] - ys[None, :])                              # > 0: c' on the far side
     A = v_stop[None, :] & ~same & (beyond > tol)
     B = v_stop[None, :] & same & (beyond < tol)
-    on = v_stop & (jnp.min(jnp.where(A, back, jnp.inf), 1) < jnp.min(jnp.where(B, back, jnp.inf), 1))
-    full_stick = ~jnp.any(on)
+    on_all = v_stop & (jnp.min(jnp.where(A, back, jnp.inf), 1) < jnp.min(jnp.where(B, back, jnp.inf), 1))
+    full_stick = ~jnp.any(on_all)
+
+    # compact the loop's stops (at most P of each direction) into L = 2P lanes
+    L = 2 * P
+    sel = compact(on_all[None], L)
+    pick = (sel[0][0][:, None] == jnp.arange(C)[None, :]) & sel[1][0][:, None]        # (L, C) one-hot
+    on = sel[1][0]
+    th = jnp.sum(jnp.where(pick, r_stop[None], 0.0), 1)
+    d_l, ys_l = jnp.sum(jnp.where(pick, dirc[None], 0.0), 1), jnp.sum(jnp.where(pick, ys[None], 0.0), 1)
+    th, d_l, ys_l = materialize((th, d_l, ys_l))
 
     # each loop stop's successor: the next loop stop (angle τ, direction d', slider y'); the slip
     # towards it starts after the last critical point of d'·f before it (or θ_c)
-    fwd = jnp.where(on[None, :], back.T, jnp.inf)                                      # from c forward to c'
+    fwd = jnp.where(on[None, :], _rel(th[:, None], th[None, :]), jnp.inf)             # (L, L) from c forward to c'
     span = jnp.min(fwd, 1)
-    succ = materialize((fwd == span[:, None]) & on[None, :])
-    slip_dir = jnp.sum(jnp.where(succ, dirc[None, :], 0.0), 1)
-    ys_next = jnp.sum(jnp.where(succ, ys[None, :], 0.0), 1)
-    rc = _rel(r_stop[:, None, None], r_crit[None, :, :])                              # (C, 2, K)
+    succ = (fwd == span[:, None]) & on[None, :]
+    slip_dir = jnp.sum(jnp.where(succ, d_l[None, :], 0.0), 1)
+    ys_next = jnp.sum(jnp.where(succ, ys_l[None, :], 0.0), 1)
+    rc = _rel(th[:, None, None], r_crit[None, :, :])                                  # (L, 2, K)
     low = jnp.max(jnp.where(v_crit[None] & (rc < span[:, None, None]), rc, 0.0), 2)
     low = jnp.where(slip_dir > 0, low[:, 0], low[:, 1])
     span = jnp.where(on, span, low + 1.0)
 
-    # slip starts: roots of d'·k_d(u − y_c) − S on [θ_c + low, θ_c + span] (C lanes); the slope
+    # slip starts: roots of d'·k_d(u − y_c) − S on [θ_c + low, θ_c + span] (L lanes); the slope
     # vanishes at the upper end (a stop) and at a critical lower end
     sd = jnp.where(on, slip_dir, 1.0)[:, None]
-    coef_s = (sd * kd * U[None, :] - S[None, :]).at[:, 0].add(-sd[:, 0] * kd * ys)
-    lo, hi = r_stop + low, r_stop + span
+    coef_s = (sd * kd * U[None, :] - S[None, :]).at[:, 0].add(-sd[:, 0] * kd * ys_l)
+    lo, hi = th + low, th + span
     f_lo, df_lo = trig_eval(coef_s, lo, P)
-    f_hi = sd[:, 0] * kd * (ys_next - ys)
+    f_hi = sd[:, 0] * kd * (ys_next - ys_l)
     d_lo = jnp.where(low > 0, 0.0, df_lo) * (hi - lo)
     t0 = hermite_root(f_lo, jnp.maximum(d_lo, 0.0), f_hi, jnp.zeros_like(f_hi))
     sigma = materialize(refine_roots(coef_s, lo, hi, lo + t0 * (hi - lo), _STEPS_SLIP, P))
     consistent = ~on | ((f_lo <= tol) & (f_hi >= -tol))
 
     # full stick: the admissible slider range [max(u − S/kd), min(u + S/kd)] ends at extreme stops
-    start = jnp.argmax(jnp.where(v_stop & (dirc > 0), ys, -jnp.inf))
+    i_hi = jnp.argmax(jnp.where(v_stop & (dirc > 0), ys, -jnp.inf))
     i_lo = jnp.argmin(jnp.where(v_stop & (dirc < 0), ys, jnp.inf))
     has_ends = jnp.any(v_stop & (dirc > 0)) & jnp.any(v_stop & (dirc < 0))
-    overflow = jnp.any(over) | ~jnp.all(consistent)
-    return Loop(theta=r_stop, direction=dirc, valid=v_stop, sigma=sigma, tau=hi, slip_dir=slip_dir, on=on,
-                start=start, full_stick=full_stick, range_ends=jnp.stack([r_stop[start], r_stop[i_lo]]),
-                has_stops=has_ends, overflow=overflow, separated=jnp.min(S_g) <= 0)
+    overflow = jnp.any(over) | ~jnp.all(consistent) | sel[2][0]
+    return Loop(theta=th, direction=d_l, sigma=sigma, tau=hi, slip_dir=slip_dir, on=on, full_stick=full_stick,
+                range_ends=jnp.stack([r_stop[i_hi], r_stop[i_lo]]), has_stops=has_ends, overflow=overflow,
+                separated=jnp.min(S_g) <= 0)

@@ -190,7 +190,7 @@ class ProductIntegrals:
         return ds @ self.alpha0.T + dc @ self.beta0.T + dt[..., None] * self.zeta0
 
 
-UNROLL = False
+UNROLL = True
 
 
 def _loop(n, body, state):

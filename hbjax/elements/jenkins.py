@@ -114,16 +114,19 @@ class JenkinsEvents(NamedTuple):
 
 def _loop_coefficients(pint: ProductIntegrals, rows, U, S, kd, loop: Loop, P: int):
     """Scalar force coefficients (n_rows,) of one contact from the loop angles (held fixed) and the
-    live coefficients U, S, kd (the closed form of the module notes)."""
+    live coefficients U, S, kd (the closed form of the module notes).
+
+    The slip arcs end at loop stops, Σ_c w_c F(τ_c) = Σ_c' ±_c' F(θ_c') up to the θ-linear part of
+    F, so only the multiples of θ_c and σ_c are needed."""
     th, sig, tau = (jax.lax.stop_gradient(a) for a in (loop.theta, loop.sigma, loop.tau))
     on = loop.on.astype(float)
-    cm, sm = multiples(jnp.stack([th, sig, tau]), pint.M)                # (3, C, M+1)
+    cm, sm = multiples(jnp.stack([th, sig]), pint.M)                      # (2, L, M+1)
     d_st, c_st, l_st = sm[1] - sm[0], cm[1] - cm[0], sig - th            # stick arcs [θ, σ]
-    w_sl = on * loop.slip_dir
+    w_end, w_sl = on * loop.direction, on * loop.slip_dir                # slips end at stops of their direction
     q_stick = pint.interval_sum(on @ d_st, on @ c_st, on @ l_st)
-    q_slip = pint.interval_sum(w_sl @ (sm[2] - sm[1]), w_sl @ (cm[2] - cm[1]), w_sl @ (tau - sig))
-    G = pint.interval_columns(d_st, c_st, l_st) * on[:, None]             # (C, n_rows): ∫ φ_k over each stick
-    Phi = layout_values(cm[0], sm[0], P)                                  # (C, n_full): φ_p(θ_c)
+    q_slip = pint.interval_sum(w_end @ sm[0] - w_sl @ sm[1], w_end @ cm[0] - w_sl @ cm[1], w_sl @ (tau - sig))
+    G = pint.interval_columns(d_st, c_st, l_st) * on[:, None]             # (L, n_rows): ∫ φ_k over each stick
+    Phi = layout_values(cm[0], sm[0], P)                                  # (L, n_full): φ_p(θ_c)
     GP = G.T @ jnp.concatenate([Phi, loop.direction[:, None] * Phi], 1)
     nf = Phi.shape[1]
     coef = pint.norm * (kd * ((q_stick - GP[:, :nf]) @ U) + (GP[:, nf:] + q_slip) @ S)
@@ -138,7 +141,7 @@ def _loop_coefficients(pint: ProductIntegrals, rows, U, S, kd, loop: Loop, P: in
 def _events(loop: Loop, max_events: int) -> JenkinsEvents:
     """The loop's events in order from its first stop (one contact)."""
     two_pi = 2 * np.pi
-    th0 = loop.theta[loop.start]
+    th0 = jnp.min(jnp.where(loop.on, loop.theta, jnp.inf))
     rel = jnp.mod(loop.theta - th0, two_pi)
     order = jnp.argsort(jnp.where(loop.on, rel, jnp.inf))
     base = rel[order]
@@ -152,7 +155,7 @@ def _events(loop: Loop, max_events: int) -> JenkinsEvents:
     used = jnp.arange(max_events) < count
     return JenkinsEvents(angles=jnp.where(used, ang[:max_events], jnp.nan), modes=jnp.where(used, modes[:max_events], 0),
                          count=jnp.minimum(count, max_events), overflow=loop.overflow | (count > max_events),
-                         separated=loop.separated, full_stick=loop.full_stick, theta0=th0)
+                         separated=loop.separated, full_stick=loop.full_stick, theta0=jnp.where(loop.full_stick, 0.0, th0))
 
 
 class Jenkins(AbstractJenkins):
