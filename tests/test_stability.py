@@ -1,14 +1,13 @@
 """Floquet stability by Hill's method, checked against closed forms, Liouville's formula and monodromy."""
 
-import importlib
 
 import numpy as np
 import pytest
 
 import hbjax as hb
 
-st = importlib.import_module("hbjax.stability")  # (hb.stability is the function)
-mono = importlib.import_module("hbjax.monodromy")
+from hbjax import _stability as st
+from hbjax import _monodromy as mono
 
 ZETA, GAMMA, FORCE = 0.05, 0.5, 0.1
 
@@ -23,7 +22,7 @@ def duffing_branch():
     model = hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=FORCE)
     branch = hb.frf(model, omega=(0.8, 1.5), harmonics=9)
     assert branch.ok
-    return st.stability(branch)
+    return hb.stability(branch)
 
 
 @pytest.mark.parametrize("omega", [0.6, 0.999, 1.0, 1.7])
@@ -33,7 +32,7 @@ def test_linear_damped_multipliers_equal_exp_lambda_T(omega, sorting):
     zeta = 0.05
     model = hb.Model(M=1.0, C=2 * zeta, K=1.0, force=0.1)
     sol = hb.solve(model, omega=omega, harmonics=4)
-    f = st.floquet(sol, sorting=sorting)
+    f = hb.floquet(sol, sorting=sorting)
     lam = np.array([-zeta + 1j * np.sqrt(1 - zeta**2), -zeta - 1j * np.sqrt(1 - zeta**2)])
     expected = np.exp(lam * 2 * np.pi / omega)
     got = np.asarray(f.multipliers)
@@ -125,7 +124,7 @@ def test_autonomous_rayleigh_trivial_exponent_removed_and_liouville():
     guess[basis.cos_row(1)] = 2.0
     sol = hb.solve(model, omega=1.0, harmonics=9, guess=guess)
     assert int(sol.status) == 0
-    f = st.floquet(sol)
+    f = hb.floquet(sol)
     assert np.asarray(f.multipliers).shape == (1,)  # 2n - 1: the trivial multiplier is removed
     # Liouville: μ_trivial · μ = exp(∮ tr A dt), tr A = ε(1 - ẋ²); μ_trivial = 1
     t = np.linspace(0, 2 * np.pi / float(sol.omega), 4096, endpoint=False)
@@ -144,8 +143,8 @@ def test_hill_with_more_harmonics_than_the_solution_and_odd_sets():
     model = hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=FORCE)
     sol_odd = hb.solve(model, omega=0.9, harmonics=(1, 3, 5, 7))
     sol_full = hb.solve(model, omega=0.9, harmonics=7)
-    a = np.sort_complex(np.asarray(st.floquet(sol_odd).multipliers))
-    b = np.sort_complex(np.asarray(st.floquet(sol_full, harmonics=12).multipliers))
+    a = np.sort_complex(np.asarray(hb.floquet(sol_odd).multipliers))
+    b = np.sort_complex(np.asarray(hb.floquet(sol_full, harmonics=12).multipliers))
     assert np.max(np.abs(a - b)) < 1e-8
 
 
@@ -153,9 +152,9 @@ def test_invalid_arguments_raise():
     model = hb.Model(M=1.0, C=0.1, K=1.0, force=0.1)
     sol = hb.solve(model, omega=1.0, harmonics=2)
     with pytest.raises(ValueError, match="sorting"):
-        st.floquet(sol, sorting="largest")
+        hb.floquet(sol, sorting="largest")
     with pytest.raises(ValueError, match="tol"):
-        st.floquet(sol, tol=-1.0)
+        hb.floquet(sol, tol=-1.0)
     with pytest.raises(ValueError, match="method"):
         mono.monodromy(sol, method="euler")
 
@@ -173,7 +172,7 @@ def test_griffin_damper_hill_classification_agrees_with_newmark_fd_monodromy():
     res = nm.newmark_steady(model, w, steps_per_period=1024)
     assert bool(res.steady)
     u0 = np.concatenate([np.asarray(res.x[-1]), np.asarray(res.v[-1]), np.asarray(res.y[-1])])
-    fd = mono.fd_monodromy(mono.newmark_period_map(model, w, steps_per_period=1024), u0, eps=1e-6)
+    fd = mono.fd_monodromy(nm.newmark_period_map(model, w, steps_per_period=1024), u0, eps=1e-6)
     assert float(fd.defect) < 1e-3  # the Newmark steady state is periodic
     mu_fd = np.asarray(fd.multipliers)
     assert bool(f.stable) and np.all(np.abs(mu_fd) < 1)  # same classification: stable
@@ -188,11 +187,23 @@ def test_plots_stable_solid_unstable_dashed(duffing_branch, tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
-    from hbjax import plot_stability
-
     fig = hb.plot.frf(duffing_branch, dof=0)
     styles = {line.get_linestyle() for ax in fig.axes for line in ax.get_lines()}
     assert "-" in styles and "--" in styles
-    ax = plot_stability.multipliers(duffing_branch)
+    ax = hb.plot.multipliers(duffing_branch)
     ax.figure.savefig(tmp_path / "mu.png")
     assert (tmp_path / "mu.png").stat().st_size > 1000
+
+
+def test_orbit_monodromy_method_equals_the_time_domain_monodromy_and_hill(duffing_branch):
+    """hb.Monodromy (the variational equation along the HB orbit, Magnus steps): its multipliers equal those of
+    the nonlinear equations integrated in time from the HB state (diffrax, 1e-7) and Hill's (H = 9, 1e-6),
+    and it classifies every point of the Duffing branch as Hill does."""
+    b = duffing_branch
+    m = hb.stability(b, method=hb.Monodromy(), locate=False)
+    assert np.array_equal(m.stable, b.stable)
+    for i in (3, len(b) // 2, len(b) - 3):
+        ref = np.sort_complex(np.asarray(mono.monodromy(_solution(b, i), method="dopri8").multipliers))
+        got = np.sort_complex(np.asarray(m.multipliers[i]))
+        assert np.max(np.abs(got - ref)) < 1e-7
+        assert np.max(np.abs(got - np.sort_complex(np.asarray(b.multipliers[i])))) < 1e-6

@@ -1,9 +1,7 @@
 r"""Chapter 8 studies: the Griffin damper with varying normal load (FRF families, peak-vs-β curves).
 
-All FRFs are pseudo-arclength continuations (:mod:`hbjax.continuation`), traced as vmapped batches
-(one compiled call per family). Start points come from :func:`hbjax.solve` (damped Newton with a
-line search) at ``omega[0]``, because the friction force makes the undamped Newton of a
-continuation start from the linear guess unreliable.
+All FRFs are pseudo-arclength continuations (:func:`hbjax.frf`), traced as batches
+(one compiled call per family).
 
 Amplitudes are in units of Q1/k: ``measure="h1"`` is the first-harmonic amplitude
 :math:`\sqrt{c_1^2 + s_1^2}` of the mass (the thesis's :math:`\tilde v = |v_1^*|/v_{QSTC}`, from a
@@ -15,58 +13,64 @@ from __future__ import annotations
 import csv
 import os
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
-import jax
 import numpy as np
 
-from ..continuation import ContinuationOptions, run, step_settings
+from .._branch import Branch
+from .._continuation import frf
+from .._results import RESULTS
+from .._solve import solve
 from ..models.griffin import griffin
-from ..residual import Problem
-from ..solve import solve
+from .peak import local_maxima, peak
 
 __all__ = ["frf_family", "peak_of", "peak_curve", "fig83_family", "FamilyResult", "THESIS_FIG83_BETAS"]
 
 THESIS_FIG83_BETAS = (0.2, 0.6, 1.5, 2.5, 4.0)
 
 
-def frf_family(models, omega=(0.2, 2.5), harmonics=5, *, max_points=400, ds_max=None, warn=True, batch=None):
-    """FRFs of a list of models sharing one structure, as one vmapped continuation call.
+def frf_family(models, omega=(0.2, 2.5), harmonics=5, *, max_points=None, ds_max=None, warn=True, batch=None):
+    """FRFs of a list of models sharing one structure, as one batched continuation (:func:`hbjax.frf`)
+    from the converged solutions at ``omega[0]`` (:func:`hbjax.solve`), so every point of the branch,
+    the first included, is a continuation step.
 
     ``batch``: pad the batch to this size (repeats of the last model) so that families of
-    different sizes reuse one compiled program. Returns a list of :class:`hbjax.branch.Branch`.
+    different sizes reuse one compiled program. Returns a list of :class:`hbjax.Branch`.
     """
     models = list(models)
     n_real = len(models)
     if batch is not None and batch > n_real:
         models = models + [models[-1]] * (batch - n_real)
     a, b = float(omega[0]), float(omega[1])
-    sols = [solve(m, a, harmonics) for m in models]
-    problems = [Problem(m, s.basis, "omega", a) for m, s in zip(models, sols)]
-    z0s = [np.asarray(s.X) for s in sols]
-    span = b - a
-    steps = step_settings(span, (a, b), ds=span / 100, ds_max=ds_max or span / 25)
-    opts = ContinuationOptions(max_points=max_points)
-    return run(problems, z0s, [a] * len(models), [1.0] * len(models), steps, opts, warn=warn)[:n_real]
+    starts = [solve(m, a, harmonics) for m in models]
+    return frf(models, omega=(a, b), harmonics=harmonics, start=starts, ds_max=ds_max, max_points=max_points,
+               warn=warn)[:n_real]
 
 
-def peak_of(branch, measure="h1", dof=0):
-    """(ω, amplitude) of the highest point of a branch, refined by a parabola through the 3 best points
-    (in the branch's point index, which is fine for a smooth peak sampled by small steps)."""
+def peak_of(branch: Branch, measure: str = "h1", dof: int = 0) -> tuple[float, float]:
+    """(ω, amplitude) of the highest peak of a branch, exact: :func:`hbjax.studies.peak` seeded at the
+    branch's local maxima (Newton on the extended system ``R = 0, dA/ds = 0``, no continuation).
+
+    ``measure``: ``"h1"`` (first-harmonic amplitude) or ``"max"`` (max_t |v|). The highest branch point is
+    returned instead where the largest value lies at an end of the branch (no interior maximum: that end
+    is the maximum over the traced range), and, with a warning, where the extended-system Newton does not
+    converge (a residual that is not smooth in X, e.g. the AFT friction element).
+    """
     amp = np.asarray(branch.harmonic_amplitude(dof, 1) if measure == "h1" else branch.amplitude(dof))
-    om = np.asarray(branch.omega)
     k = int(np.argmax(amp))
-    if 0 < k < len(amp) - 1:
-        y0, y1, y2 = amp[k - 1], amp[k], amp[k + 1]
-        den = y0 - 2 * y1 + y2
-        if den < 0:
-            t = 0.5 * (y0 - y2) / den
-            if abs(t) < 1:
-                a = y1 - 0.25 * (y0 - y2) * t
-                w = om[k] + t * (0.5 * (om[k + 1] - om[k - 1])) if t else om[k]
-                return float(w), float(a)
-    return float(om[k]), float(amp[k])
+    if local_maxima(amp).size == 0:
+        return float(branch.omega[k]), float(amp[k])
+    pk = peak(branch.problem.model, omega=(float(np.min(branch.omega)), float(np.max(branch.omega))),
+              harmonics=branch.basis.harmonics, n_time=branch.basis.n_time, dof=dof, measure=measure,
+              branch=branch, locate=False, warn=False)
+    if not bool(pk.converged):
+        warnings.warn(f"peak_of: the exact peak did not converge ({RESULTS(int(pk.status)).message}); "
+                      f"returning the highest branch point, omega = {branch.omega[k]:.6g}", RuntimeWarning,
+                      stacklevel=2)
+        return float(branch.omega[k]), float(amp[k])
+    return float(pk.omega), float(pk.amplitude)
 
 
 @dataclass
@@ -80,7 +84,7 @@ class FamilyResult:
     ok: bool
 
 
-def family(param, values, *, omega=(0.2, 2.5), harmonics=5, measure="h1", max_points=400, batch=None, **fixed):
+def family(param, values, *, omega=(0.2, 2.5), harmonics=5, measure="h1", max_points=None, batch=None, **fixed):
     """FRFs of ``hb.models.griffin(**fixed, param=value)`` for each value (vmapped batches of ``batch``)."""
     models = [griffin(**{**fixed, param: float(v)}) for v in values]
     t0 = time.perf_counter()
@@ -96,7 +100,7 @@ def family(param, values, *, omega=(0.2, 2.5), harmonics=5, measure="h1", max_po
 
 
 def peak_curve(betas, *, eta=0.0, delta=0.0, kd_over_k=1.5, zeta=0.1, harmonics=5, omega=(0.2, 2.6),
-               measure="h1", max_points=400, batch=None):
+               measure="h1", max_points=None, batch=None):
     """Peak amplitude of the FRF against β (thesis Fig 8.7): vmapped batches over β. The upper
     frequency bound is raised to 1.6·√(1 + k_d/k) so that the stuck resonance is inside."""
     omega = (omega[0], max(omega[1], 1.6 * np.sqrt(1 + kd_over_k)))
@@ -121,21 +125,13 @@ def fig83_family(out=None, *, betas=THESIS_FIG83_BETAS, harmonics=5, omega=(0.2,
                 for w, a1, am in zip(br.omega, br.harmonic_amplitude(0, 1), br.amplitude(0)):
                     wr.writerow([f"{beta:.6g}", f"{w:.8g}", f"{a1:.8g}", f"{am:.8g}"])
         if plot:
-            import matplotlib
+            from .. import plot as hbplot
 
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
-
-            fig, ax = plt.subplots(figsize=(6, 4))
-            for beta, br in zip(res.values, res.branches):
-                ax.plot(br.omega, br.harmonic_amplitude(0, 1), label=f"β = {beta:g}")
-            ax.set_xlabel(r"$\Omega_f = \omega/\sqrt{k/m}$")
-            ax.set_ylabel(r"$\tilde v = |v_1|k/Q_1$")
-            ax.set_title(f"Griffin damper, k_d/k = {kd_over_k:g}, η = {eta:g}, δ = {np.degrees(delta):.0f}°, "
-                         f"ζ = {zeta:g}, H = {harmonics}", fontsize=9)
-            ax.legend()
+            fig = hbplot.family(res.branches, res.values, r"$\beta = fN_0/Q_1$ (–)", measure="h1",
+                                xlabel=r"$\Omega_f = \omega/\sqrt{k/m}$ (–)", ylabel=r"$\tilde v = |v_1|k/Q_1$ (–)",
+                                title=f"Griffin damper, k_d/k = {kd_over_k:g}, η = {eta:g}, δ = {np.degrees(delta):.0f}°, "
+                                      f"ζ = {zeta:g}, H = {harmonics}")
             fig.savefig(d / "griffin_fig83.png", dpi=130, bbox_inches="tight")
-            plt.close(fig)
     return res
 
 
@@ -149,4 +145,3 @@ def small() -> bool:
     return bool(os.environ.get("HBJAX_SMALL"))
 
 
-del jax
