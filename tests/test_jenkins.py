@@ -19,6 +19,15 @@ from helpers import reference_aft, reference_jenkins
 KD, S0 = 1.5, 1.0
 BASIS = hb.HarmonicBasis(tuple(range(0, 6)), 1, 64)
 
+# one compiled program per element structure, shared by every test and load case (the element is an
+# argument, not a constant): compiling the exact element dominates this file's run time
+coef_of = jax.jit(lambda e, basis, X: e.scalar_coefficients(basis, X), static_argnums=1)
+events_of = jax.jit(lambda e, basis, X: e.events(basis, X), static_argnums=1)
+force_of = jax.jit(lambda e, basis, v: e.fourier_force(basis, v.reshape(basis.n_rows, -1), None, 1.0).reshape(-1),
+                   static_argnums=1)
+force_jac = jax.jit(jax.jacfwd(force_of, argnums=2), static_argnums=1)
+hysteresis_of = jax.jit(lambda e, basis, X: e.hysteresis(basis, X), static_argnums=1)
+
 
 def coeffs_X(c1=0.0, s1=0.0, basis=BASIS, extra=None):
     X = np.zeros((basis.n_rows, 1))
@@ -38,10 +47,9 @@ def random_X(seed, scale=2.0, basis=BASIS):
 def test_griffin_closed_form_1e12():
     """Constant N, u = A cos θ: c1, s1 equal the closed form to 1e-12 from 1.001× to 100× the stick limit."""
     e = hb.elements.jenkins([1.0], kd=KD, slip_force=S0)
-    f = jax.jit(jax.vmap(lambda X: e.scalar_coefficients(BASIS, X)))
     A_stick = S0 / KD
     A = A_stick * np.geomspace(1.001, 100.0, 25)
-    C = np.asarray(f(jnp.stack([coeffs_X(a) for a in A])))
+    C = np.stack([np.asarray(coef_of(e, BASIS, coeffs_X(a))) for a in A])
     c1, s1 = griffin_describing_function(A, KD, S0)
     scale = KD * A
     assert np.max(np.abs(C[:, BASIS.cos_row(1)] - c1) / scale) < 1e-12
@@ -58,8 +66,8 @@ def test_full_stick_is_linear_spring_and_full_slip_is_4S_over_pi():
     e = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=0.5, delta=0.3)
     # small multi-harmonic u: full stick, T = kd (u - y_s): every harmonic h >= 1 is kd times u's
     X = 0.05 * random_X(3)
-    c = np.asarray(e.scalar_coefficients(BASIS, X))
-    ev = e.events(BASIS, X)
+    c = np.asarray(coef_of(e, BASIS, X))
+    ev = events_of(e, BASIS, X)
     assert bool(ev.full_stick) and int(ev.count) == 0
     np.testing.assert_allclose(c[1:], KD * np.asarray(X[1:, 0]), rtol=0, atol=1e-14)
     # centre-of-range convention: y_s = ½[max(u - S/kd) + min(u + S/kd)] (checked on a fine grid)
@@ -71,7 +79,7 @@ def test_full_stick_is_linear_spring_and_full_slip_is_4S_over_pi():
     # huge amplitude, constant N: the fundamental tends to 4S/π (error S/(kd A) relative)
     e0 = hb.elements.jenkins([1.0], kd=KD, slip_force=S0)
     A = 1e4
-    c = np.asarray(e0.scalar_coefficients(BASIS, coeffs_X(A)))
+    c = np.asarray(coef_of(e0, BASIS, coeffs_X(A)))
     amp = np.hypot(c[BASIS.cos_row(1)], c[BASIS.sin_row(1)])
     assert abs(amp / (4 * S0 / np.pi) - 1) < 2 * S0 / (KD * A)
 
@@ -86,10 +94,10 @@ def test_multiharmonic_matches_aft_2_16(eta, delta):
     af = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=eta, delta=delta, method="aft", n_samples=2**16)
     for seed in range(3):
         X = random_X(seed, scale=3.0)
-        ev = ex.events(BASIS, X)
+        ev = events_of(ex, BASIS, X)
         assert int(ev.count) >= 2 and not bool(ev.overflow)
-        c = np.asarray(ex.scalar_coefficients(BASIS, X))
-        ca = np.asarray(af.scalar_coefficients(BASIS, X))
+        c = np.asarray(coef_of(ex, BASIS, X))
+        ca = np.asarray(coef_of(af, BASIS, X))
         assert np.max(np.abs(c - ca)) < 1e-6 * max(1.0, np.max(np.abs(c)))
 
 
@@ -101,10 +109,10 @@ def test_vectorised_march_equals_sequential_scan():
     ex = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=0.5, delta=0.0)
     for seed in (1, 2):
         X = random_X(seed, scale=3.0)
-        c = np.asarray(ex.scalar_coefficients(BASIS, X))
+        c = np.asarray(coef_of(ex, BASIS, X))
         U, S, _ = ex.trig_coeffs(BASIS, X)
         cs, _ = reference_jenkins(BASIS, U[0], S[0], KD)
-        assert int(ex.events(BASIS, X).count) == 6
+        assert int(events_of(ex, BASIS, X).count) == 6
         assert np.max(np.abs(c - np.asarray(cs))) < 1e-11 * np.max(np.abs(c))
 
 
@@ -114,15 +122,14 @@ def test_same_coefficients_as_the_sequential_reference_1e12(eta, delta):
     events): the coefficients equal the sequential reference march to 1e-12 (relative to max(1, |c|)),
     including the full-stick convention (centre of the admissible range)."""
     ex = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=eta, delta=delta)
-    f = jax.jit(lambda X: ex.scalar_coefficients(BASIS, X))
     counts = set()
     for seed, scale in [(0, 0.05), (1, 0.3), (2, 1.0), (3, 3.0), (4, 10.0), (5, 3.0)]:
         X = random_X(seed, scale=scale)
         U, S, _ = ex.trig_coeffs(BASIS, X)
         ref, n_ev = reference_jenkins(BASIS, U[0], S[0], KD)
         counts.add(n_ev)
-        c = np.asarray(f(X))
-        assert int(ex.events(BASIS, X).count) == n_ev
+        c = np.asarray(coef_of(ex, BASIS, X))
+        assert int(events_of(ex, BASIS, X).count) == n_ev
         assert np.max(np.abs(c - ref)) < 1e-12 * max(1.0, np.max(np.abs(ref))), (seed, scale)
     assert 0 in counts and max(counts) >= 6
 
@@ -141,17 +148,17 @@ def test_several_contacts_equal_separate_elements():
                                 normal_coupling=(wn[i] if kn[i] else [1.0, 0, 0], kn[i]), mu=0.5) for i in range(4)]
     rng = np.random.default_rng(3)
     X = jnp.asarray(rng.normal(size=(basis.n_rows, 3)) * 2.0 / (1 + basis.row_harmonic[:, None]) ** 2)
-    F = lambda e: jax.jit(lambda v: e.fourier_force(basis, v.reshape(basis.n_rows, 3), None, 1.0).reshape(-1))
-    Fm = F(many)(X.reshape(-1))
-    Fs = sum(F(e)(X.reshape(-1)) for e in ones)
+    v = X.reshape(-1)
+    Fm = force_of(many, basis, v)
+    Fs = sum(force_of(e, basis, v) for e in ones)
     assert np.max(np.abs(np.asarray(Fm - Fs))) < 1e-12 * np.max(np.abs(np.asarray(Fs)))
-    Jm = jax.jit(jax.jacfwd(F(many)))(X.reshape(-1))
-    Js = sum(jax.jit(jax.jacfwd(F(e)))(X.reshape(-1)) for e in ones)
+    Jm = force_jac(many, basis, v)
+    Js = sum(force_jac(e, basis, v) for e in ones)
     assert np.max(np.abs(np.asarray(Jm - Js))) < 1e-12 * np.max(np.abs(np.asarray(Js)))
-    ev = many.events(basis, X)
-    counts = [int(e.events(basis, X).count) for e in ones]
+    ev = events_of(many, basis, X)
+    counts = [int(events_of(e, basis, X).count) for e in ones]
     assert [int(c) for c in ev.count] == counts and max(counts) >= 2
-    assert np.asarray(many.scalar_coefficients(basis, X)).shape == (4, basis.n_rows)
+    assert np.asarray(coef_of(many, basis, X)).shape == (4, basis.n_rows)
 
 
 @pytest.mark.parametrize("N", [64, 256, 1024, 4096])
@@ -161,11 +168,11 @@ def test_aft_associative_scan_equals_sequential_march(N):
     for eta, delta, scale, seed in [(0.0, 0.0, 3.0, 1), (0.9, np.pi / 2, 3.0, 2), (0.5, 1.0, 0.05, 3), (0.95, -2.5, 10.0, 4)]:
         af = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=eta, delta=delta, method="aft", n_samples=N)
         X = random_X(seed, scale=scale)
-        th, u, T = (np.asarray(a) for a in af.hysteresis(BASIS, X))
+        th, u, T = (np.asarray(a) for a in hysteresis_of(af, BASIS, X))
         S = np.asarray(af.slip_force_samples(BASIS, X, th))
         Tr = reference_aft(u, S, KD)
         assert np.max(np.abs(T - Tr)) < 1e-12 * max(1.0, np.max(np.abs(Tr)))
-        c = np.asarray(af.scalar_coefficients(BASIS, X))
+        c = np.asarray(coef_of(af, BASIS, X))
         cr = BASIS.synthesis(th).T @ Tr * np.where(BASIS.row_harmonic == 0, 1.0, 2.0) / N
         assert np.max(np.abs(c - cr)) < 1e-12 * max(1.0, np.max(np.abs(cr)))
 
@@ -174,12 +181,12 @@ def test_aft_converges_second_order():
     """AFT error vs the exact element falls as N^-2 (fitted slope in [-2.4, -1.6])."""
     ex = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=0.8, delta=0.4)
     X = random_X(7, scale=3.0)
-    c = np.asarray(ex.scalar_coefficients(BASIS, X))
+    c = np.asarray(coef_of(ex, BASIS, X))
     Ns = [2**8, 2**10, 2**12, 2**14]
     errs = []
     for n in Ns:
         af = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=0.8, delta=0.4, method="aft", n_samples=n)
-        errs.append(np.max(np.abs(np.asarray(af.scalar_coefficients(BASIS, X)) - c)))
+        errs.append(np.max(np.abs(np.asarray(coef_of(af, BASIS, X)) - c)))
     slope = np.polyfit(np.log(Ns), np.log(errs), 1)[0]
     assert -2.4 < slope < -1.6, (errs, slope)
 
@@ -192,13 +199,13 @@ def test_energy_per_period(eta, delta):
     af = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=eta, delta=delta, method="aft", n_samples=2**16)
     for seed in (11, 12):
         X = random_X(seed, scale=3.0)
-        c = np.asarray(ex.scalar_coefficients(BASIS, X))
+        c = np.asarray(coef_of(ex, BASIS, X))
         U = np.asarray(X[:, 0])
         W_coef = 0.0
         for h in BASIS.harmonics[1:]:
             ci, si = BASIS.cos_row(h), BASIS.sin_row(h)
             W_coef += np.pi * h * (U[si] * c[ci] - U[ci] * c[si])
-        th, u, T = (np.asarray(a) for a in af.hysteresis(BASIS, X))
+        th, u, T = (np.asarray(a) for a in hysteresis_of(af, BASIS, X))
         du = np.diff(np.concatenate([u, u[:1]]))
         Tm = 0.5 * (T + np.roll(T, -1))
         W_loop = np.sum(Tm * du)
@@ -206,12 +213,16 @@ def test_energy_per_period(eta, delta):
         assert abs(W_loop - W_coef) < 1e-6 * max(1.0, W_coef)
 
 
+coef_jacfwd = jax.jit(jax.jacfwd(lambda e, v: e.scalar_coefficients(BASIS, v[:, None]), argnums=1))
+coef_jacrev = jax.jit(jax.jacrev(lambda e, v: e.scalar_coefficients(BASIS, v[:, None]), argnums=1))
+
+
 @pytest.mark.parametrize("eta,delta", [(0.0, 0.0), (0.9, np.pi / 2), (0.95, 0.7)])
 def test_jacobian_matches_central_differences(eta, delta):
     ex = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=eta, delta=delta)
-    f = jax.jit(lambda v: ex.scalar_coefficients(BASIS, v[:, None]))
-    J = np.asarray(jax.jit(jax.jacfwd(f))(random_X(21, 3.0)[:, 0]))
-    Jr = np.asarray(jax.jit(jax.jacrev(f))(random_X(21, 3.0)[:, 0]))
+    f = lambda v: coef_of(ex, BASIS, v[:, None])
+    J = np.asarray(coef_jacfwd(ex, random_X(21, 3.0)[:, 0]))
+    Jr = np.asarray(coef_jacrev(ex, random_X(21, 3.0)[:, 0]))
     x0 = np.asarray(random_X(21, 3.0)[:, 0])
     eps = 1e-6
     Jfd = np.stack([(np.asarray(f(jnp.asarray(x0 + eps * e))) - np.asarray(f(jnp.asarray(x0 - eps * e)))) / (2 * eps)
@@ -228,9 +239,9 @@ def test_solution_dependent_normal_load_and_two_dofs():
     af = hb.elements.jenkins([1.0, -1.0], method="aft", n_samples=2**16, **kw)
     rng = np.random.default_rng(5)
     X = jnp.asarray(rng.normal(size=(basis.n_rows, 2)) * np.array([[1.5, 0.6]]) / (1 + basis.row_harmonic[:, None]) ** 2)
-    F = np.asarray(ex.fourier_force(basis, X, None, 1.0))
-    Fa = np.asarray(af.fourier_force(basis, X, None, 1.0))
-    assert int(ex.events(basis, X).count) >= 2
+    F = np.asarray(force_of(ex, basis, X.reshape(-1))).reshape(X.shape)
+    Fa = np.asarray(force_of(af, basis, X.reshape(-1))).reshape(X.shape)
+    assert int(events_of(ex, basis, X).count) >= 2
     np.testing.assert_allclose(F[:, 0], -F[:, 1], rtol=0, atol=1e-15)
     assert np.max(np.abs(F - Fa)) < 1e-6
 
@@ -238,8 +249,8 @@ def test_solution_dependent_normal_load_and_two_dofs():
 def test_vmap_equals_loop_and_bad_inputs():
     ex = hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=0.9, delta=0.3)
     Xs = jnp.stack([random_X(s) for s in range(4)])
-    batched = np.asarray(jax.vmap(lambda X: ex.scalar_coefficients(BASIS, X))(Xs))
-    loop = np.stack([np.asarray(ex.scalar_coefficients(BASIS, X)) for X in Xs])
+    batched = np.asarray(jax.jit(jax.vmap(lambda X: ex.scalar_coefficients(BASIS, X)))(Xs))
+    loop = np.stack([np.asarray(coef_of(ex, BASIS, X)) for X in Xs])
     assert np.max(np.abs(batched - loop)) < 1e-13
     with pytest.raises(ValueError, match="eta"):
         hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=1.0)

@@ -1,0 +1,188 @@
+"""Jenkins friction element benchmark (issue 12), every number against a peer measured in the same run.
+
+1. **One evaluation**: the compiled HB residual and its forward-mode Jacobian at H = 7 (one DOF, a slipping
+   point of the Griffin damper k_d/k = 1, ζ = 0.01, β = 1 at ω = 1.2), exact element (η = 0 and η = 0.9) and
+   AFT (N = 256), against the Duffing residual + Jacobian at H = 7 (µs; median of 7 blocks of 50 calls).
+2. **FRF cost per point**: warm ``hb.frf`` of the Griffin damper (η = 0, ω 0.7 → 1.8, H = 7, β = 0.4, 1, 2;
+   exact and AFT N = 256) against the Duffing FRF at H = 7 (ζ = 0.05, γ = 0.5, F = 0.1, ω 0.5 → 2):
+   whole-FRF seconds (best of ``--repeat`` warm calls), points, ms/point, and the ratio of per-point costs.
+3. **NLvib** (Krack & Gross, MATLAB, run under GNU Octave) for the same three FRFs (AFT, N = 2^8, its own
+   arc-length continuation; ``benchmarks/peers/nlvib_frf_driver.py``, needs ``$NLVIB_DIR``): warm seconds,
+   points, and NLvib / hbjax for the whole FRF.
+4. **Compile time of a Griffin branch program**: a fresh process with JAX's persistent cache off; first
+   ``hb.frf`` call minus a warm one (tracing + lowering + XLA compilation of every program of the branch).
+5. **``hbjax demo``** (the thesis Fig 8.3 family) twice with one fresh ``HBJAX_CACHE_DIR``: the second run is
+   the filled-cache time.
+
+Usage: ``python benchmarks/bench_jenkins.py [--repeat 2] [--no-nlvib] [--no-demo]``. Prints a table and writes
+``benchmarks/results/jenkins.json``. Report the machine load (``uptime``) with the numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import hbjax as hb
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+H = 7
+OMEGA = (0.7, 1.8)
+BETAS = (0.4, 1.0, 2.0)
+
+
+def griffin(beta=1.0, eta=0.0, method="exact"):
+    return hb.models.griffin(kd_over_k=1.0, zeta=0.01, beta=beta, eta=eta, delta=np.pi / 2, method=method,
+                             n_samples=256 if method == "aft" else None)
+
+
+def duffing():
+    return hb.models.duffing(0.05, 0.5, 0.1)
+
+
+def eval_cost(model, omega=1.2):
+    """(µs residual, µs residual + Jacobian) of one compiled call at the HB solution at ω."""
+    basis = hb.make_basis(model, H)
+    x = jnp.asarray(hb.solve(model, omega, H).X)
+    R = lambda v: hb.hb_residual(model, basis, v, omega)
+    out = []
+    for f in (jax.jit(R), jax.jit(lambda v: (R(v), jax.jacfwd(R)(v)))):
+        jax.block_until_ready(f(x))
+        ts = []
+        for _ in range(7):
+            t0 = time.perf_counter()
+            for _ in range(50):
+                r = f(x)
+            jax.block_until_ready(r)
+            ts.append((time.perf_counter() - t0) / 50)
+        out.append(float(np.median(ts)) * 1e6)
+    return out
+
+
+def frf_cost(model, omega, repeat):
+    """(best warm seconds, points, first-call seconds) of one whole FRF at H = 7."""
+    t0 = time.perf_counter()
+    b = hb.frf(model, omega=omega, harmonics=H, warn=False)
+    first = time.perf_counter() - t0
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        b = hb.frf(model, omega=omega, harmonics=H, warn=False)
+        best = min(best, time.perf_counter() - t0)
+    return best, int(len(b.omega)), first, str(b.status.name)
+
+
+COMPILE_SCRIPT = r"""
+import time, jax
+jax.config.update("jax_enable_compilation_cache", False)
+import numpy as np, hbjax as hb
+m = hb.models.griffin(kd_over_k=1.0, zeta=0.01, beta=1.0, eta=0.0)
+hb.frf(hb.models.duffing(), omega=(0.5, 2.0), harmonics=1, warn=False)    # the engine's own first-call costs
+t0 = time.perf_counter(); hb.frf(m, omega=(0.7, 1.8), harmonics=7, warn=False); t1 = time.perf_counter()
+hb.frf(m, omega=(0.7, 1.8), harmonics=7, warn=False); t2 = time.perf_counter()
+print((t1 - t0) - (t2 - t1), t2 - t1)
+"""
+
+
+def compile_time():
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    out = subprocess.run([sys.executable, "-c", COMPILE_SCRIPT], capture_output=True, text=True, env=env)
+    if out.returncode:
+        return {"error": out.stderr[-800:]}
+    c, w = (float(v) for v in out.stdout.split()[-2:])
+    return {"compile_s": c, "warm_s": w}
+
+
+def demo_time():
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    with tempfile.TemporaryDirectory() as tmp:
+        env["HBJAX_CACHE_DIR"] = str(Path(tmp) / "cache")
+        walls = []
+        for k in range(2):
+            t0 = time.perf_counter()
+            out = subprocess.run([sys.executable, "-m", "hbjax.cli", "demo", "--out", str(Path(tmp) / f"out{k}")],
+                                 capture_output=True, text=True, env=env)
+            walls.append(time.perf_counter() - t0)
+            if out.returncode:
+                return {"error": out.stderr[-800:]}
+    return {"first_s": walls[0], "filled_cache_s": walls[1]}
+
+
+def nlvib(beta, ds):
+    if not os.environ.get("NLVIB_DIR"):
+        return {"error": "NLVIB_DIR not set"}
+    out = subprocess.run([sys.executable, str(HERE / "peers" / "nlvib_frf_driver.py"), str(H), str(OMEGA[0]),
+                          str(OMEGA[1]), str(ds), "1", str(beta), "0.01"], capture_output=True, text=True)
+    try:
+        res = json.loads(out.stdout.strip().splitlines()[-1])
+    except (IndexError, json.JSONDecodeError):
+        return {"error": out.stderr[-800:]}
+    return {k: res[k] for k in ("points", "seconds", "first_s")} if "error" not in res else res
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--nlvib-ds", type=float, default=0.05)
+    ap.add_argument("--no-nlvib", action="store_true")
+    ap.add_argument("--no-demo", action="store_true")
+    ap.add_argument("--no-compile", action="store_true")
+    a = ap.parse_args()
+    res = {"load_before": os.getloadavg()}
+
+    ev = {"duffing": eval_cost(duffing()), "exact": eval_cost(griffin()), "exact_eta0.9": eval_cost(griffin(eta=0.9)),
+          "aft256": eval_cost(griffin(method="aft"))}
+    res["eval_us"] = ev
+    print(f"one evaluation at H = {H} (µs)          residual   residual+Jacobian   ×Duffing (R+J)")
+    for k, (r, rj) in ev.items():
+        print(f"  {k:14s}                    {r:8.1f}   {rj:8.1f}            {rj / ev['duffing'][1]:6.1f}")
+
+    dw, dn, _, _ = frf_cost(duffing(), (0.5, 2.0), a.repeat)
+    res["duffing_frf"] = {"seconds": dw, "points": dn}
+    print(f"\nDuffing FRF H = {H}: {dw:.3f} s, {dn} points, {1e3 * dw / dn:.3f} ms/point")
+    rows = []
+    for beta in BETAS:
+        row = {"beta": beta}
+        for method in ("exact", "aft"):
+            w, n, first, status = frf_cost(griffin(beta, method=method), OMEGA, a.repeat)
+            row[method] = {"seconds": w, "points": n, "first_s": first, "status": status,
+                           "per_point_vs_duffing": (w / n) / (dw / dn)}
+        if not a.no_nlvib:
+            row["nlvib"] = nlvib(beta, a.nlvib_ds)
+        rows.append(row)
+    res["griffin_frf"] = rows
+    print(f"\nGriffin FRF (k_d/k = 1, ζ = 0.01, H = {H}, ω {OMEGA[0]} → {OMEGA[1]}), warm, best of {a.repeat}")
+    print("  β    method  seconds  points  ms/point  ×Duffing/point   NLvib s (points)   NLvib/hbjax")
+    for row in rows:
+        nl = row.get("nlvib", {})
+        for method in ("exact", "aft"):
+            r = row[method]
+            nls = f"{nl['seconds']:8.2f} ({nl['points']:4d})   {nl['seconds'] / r['seconds']:8.1f}" if "seconds" in nl else ""
+            print(f"  {row['beta']:<4} {method:6s} {r['seconds']:8.3f} {r['points']:7d} {1e3 * r['seconds'] / r['points']:9.3f}"
+                  f"  {r['per_point_vs_duffing']:10.2f}       {nls}")
+    if not a.no_compile:
+        res["compile"] = compile_time()
+        print(f"\nGriffin branch program, first call minus warm (cache off): {res['compile']}")
+    if not a.no_demo:
+        res["demo"] = demo_time()
+        print(f"hbjax demo: {res['demo']}")
+    res["load_after"] = os.getloadavg()
+    print(f"load average before {res['load_before']}, after {res['load_after']}")
+    d = HERE / "results"
+    d.mkdir(exist_ok=True)
+    (d / "jenkins.json").write_text(json.dumps(res, indent=1))
+
+
+if __name__ == "__main__":
+    main()
