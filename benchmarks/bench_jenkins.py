@@ -2,7 +2,8 @@
 
 1. **One evaluation**: the compiled HB residual and its forward-mode Jacobian at H = 7 (one DOF, a slipping
    point of the Griffin damper k_d/k = 1, ζ = 0.01, β = 1 at ω = 1.2), exact element (η = 0 and η = 0.9) and
-   AFT (N = 256), against the Duffing residual + Jacobian at H = 7 (µs; median of 7 blocks of 50 calls).
+   AFT (N = 256), against the Duffing residual + Jacobian at H = 7 (µs per evaluation inside one compiled
+   loop of 100, median of 7).
 2. **FRF cost per point**: warm ``hb.frf`` of the Griffin damper (η = 0, ω 0.7 → 1.8, H = 7, β = 0.4, 1, 2;
    exact and AFT N = 256) against the Duffing FRF at H = 7 (ζ = 0.05, γ = 0.5, F = 0.1, ω 0.5 → 2):
    whole-FRF seconds (best of ``--repeat`` warm calls), points, ms/point, and the ratio of per-point costs.
@@ -51,21 +52,22 @@ def duffing():
     return hb.models.duffing(0.05, 0.5, 0.1)
 
 
-def eval_cost(model, omega=1.2):
-    """(µs residual, µs residual + Jacobian) of one compiled call at the HB solution at ω."""
+def eval_cost(model, omega=1.2, n=100):
+    """(µs residual, µs residual + Jacobian) of one evaluation at the HB solution at ω, inside one compiled
+    sequential loop over n slightly different points (``lax.map``), so Python dispatch is not counted."""
     basis = hb.make_basis(model, H)
     x = jnp.asarray(hb.solve(model, omega, H).X)
+    xs = x[None] * (1.0 + 1e-9 * jnp.arange(n))[:, None]
     R = lambda v: hb.hb_residual(model, basis, v, omega)
     out = []
-    for f in (jax.jit(R), jax.jit(lambda v: (R(v), jax.jacfwd(R)(v)))):
-        jax.block_until_ready(f(x))
+    for f in (R, lambda v: (R(v), jax.jacfwd(R)(v))):
+        g = jax.jit(lambda xs, f=f: jax.lax.map(f, xs))
+        jax.block_until_ready(g(xs))
         ts = []
         for _ in range(7):
             t0 = time.perf_counter()
-            for _ in range(50):
-                r = f(x)
-            jax.block_until_ready(r)
-            ts.append((time.perf_counter() - t0) / 50)
+            jax.block_until_ready(g(xs))
+            ts.append((time.perf_counter() - t0) / n)
         out.append(float(np.median(ts)) * 1e6)
     return out
 

@@ -56,6 +56,7 @@ __all__ = [
     "PALC", "ContinuationOptions", "continue_branch", "continuation", "frf",
     "Floquet", "Hill", "Monodromy", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
     "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy",
+    "Saltation",
 ]
 
 _LAZY = {
@@ -63,6 +64,7 @@ _LAZY = {
     "timeint": ("hbjax.timeint", None),
     "monodromy": ("hbjax._monodromy", "monodromy"),
     "fd_monodromy": ("hbjax._monodromy", "fd_monodromy"),
+    "Saltation": ("hbjax._piecewise_monodromy", "Saltation"),
 }
 
 

@@ -6,7 +6,7 @@ element with a time-domain law) and Jenkins contacts i (:mod:`hbjax.elements.jen
 spring force :math:`T_i = k_i(w_i\cdot x - y_i)`, :math:`|T_i| \le S_i = S_{0,i}s_i(\theta) + c_i\cdot x`.
 
 **State.** :math:`z = (x, v, y) \in \mathbb R^{2n+m}` (displacements, velocities, slider positions),
-the state of the Newmark stick/slip integrator (:func:`hbjax.monodromy.newmark_period_map`), at
+the state of the Newmark stick/slip integrator (:func:`hbjax.timeint.newmark.newmark_period_map`), at
 θ ≡ 0 (mod 2π). The monodromy matrix is the derivative of the period map :math:`z(0) \mapsto z(T)`,
 :math:`T = 2\pi/\omega`, along the HB orbit.
 
@@ -56,6 +56,7 @@ so this is exact up to the HB truncation of the orbit and the round-off of :math
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import jax
@@ -65,8 +66,10 @@ import numpy as np
 from .elements import AbstractJenkins, Jenkins
 from .fourier import HarmonicBasis
 from .model import Model
+from ._stability import Floquet
 
-__all__ = ["FrictionMonodromy", "friction_monodromy", "orbit_state", "STATUS_OK", "STATUS_EVENTS", "STATUS_NONFINITE"]
+__all__ = ["Saltation", "FrictionMonodromy", "friction_monodromy", "orbit_state", "STATUS_OK", "STATUS_EVENTS",
+           "STATUS_NONFINITE"]
 
 STATUS_OK, STATUS_EVENTS, STATUS_NONFINITE = 0, 1, 2
 
@@ -99,7 +102,7 @@ def _contacts(model: Model):
         else:
             smooth.append(e)
     if not fr:
-        raise ValueError("model: no Jenkins element; use hbjax.monodromy.monodromy for smooth systems")
+        raise ValueError("model: no Jenkins element; use hbjax.Monodromy or hbjax.Hill for smooth systems")
     return fr, smooth
 
 
@@ -295,3 +298,35 @@ def _flow_smooth(A, smooth, model, basis, Xm, omega, t0, dt, n_sub):
         return Phi
 
     return jax.vmap(one)(A, t0, dt)
+
+
+@dataclass(frozen=True)
+class Saltation:
+    """Floquet method for models with exact Jenkins friction contacts (``hb.stability(branch,
+    method=hb.Saltation())``, beside :class:`hbjax.Hill`, which is approximate for hysteresis): the
+    monodromy of the piecewise-smooth orbit from the phase flows and the saltation at every stick/slip
+    transition (:func:`friction_monodromy`, module notes). ``n_sub``: RK4 steps per phase when the model
+    has smooth nonlinear elements; ``tol``: margin of the stability test ``|μ| > 1 + tol``. A failed
+    transition search (:data:`STATUS_EVENTS`) or a non-finite Φ gives NaN multipliers and ``stable`` False."""
+
+    n_sub: int = 64
+    tol: float = 1e-6
+
+    def __post_init__(self):
+        if not (isinstance(self.n_sub, int) and self.n_sub >= 1):
+            raise ValueError(f"n_sub: must be an integer >= 1, got {self.n_sub!r}")
+        if not (isinstance(self.tol, (int, float)) and np.isfinite(self.tol) and self.tol >= 0):
+            raise ValueError(f"tol: must be a finite number >= 0, got {self.tol!r}")
+
+    def check(self, problem) -> None:
+        _contacts(problem.model)
+
+    def floquet_point(self, problem, y) -> Floquet:
+        X, omega, model = problem.split(y[:-1], y[-1])
+        fm = friction_monodromy(model, problem.basis, X, omega, n_sub=self.n_sub, autonomous=problem.autonomous)
+        ok = fm.status == STATUS_OK
+        mu = jnp.where(ok, fm.multipliers, jnp.nan)
+        T = 2.0 * jnp.pi / omega
+        n_unstable = jnp.sum(jnp.abs(mu) > 1.0 + self.tol)
+        return Floquet(exponents=jnp.log(mu.astype(complex)) / T, multipliers=mu, n_unstable=n_unstable,
+                       stable=ok & (n_unstable == 0), centroid=jnp.zeros(mu.shape[0]), period=T)

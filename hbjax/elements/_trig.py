@@ -190,7 +190,7 @@ class ProductIntegrals:
         return ds @ self.alpha0.T + dc @ self.beta0.T + dt[..., None] * self.zeta0
 
 
-UNROLL = True
+UNROLL = False   # unrolled steps compile 2-3x slower on CPU and run no faster
 
 
 def _loop(n, body, state):
@@ -250,7 +250,7 @@ def refine_roots(coefs, lo, hi, x0, n_steps: int, P: int):
 
     def step(_, st):
         x, lo, hi = st
-        g, dg = horner_eval(coefs, x, P)
+        g, dg = trig_eval(coefs, x, P)
         lo = jnp.where(g <= 0, x, lo)
         hi = jnp.where(g > 0, x, hi)
         xn = x - g / jnp.where(dg == 0, 1.0, dg)
@@ -264,9 +264,12 @@ def compact(mask, size: int):
     """Indices of the first ``size`` True entries of each row of ``mask`` (k, n), in order.
 
     Returns (indices (k, size), valid (k, size), overflow (k,)). A one-hot reduction over a
-    running count (no scatter, so it vectorises and differentiates trivially).
+    running count (no scatter, so it vectorises and differentiates trivially); the count is a product
+    with a constant triangular matrix (exact in float64 for n < 2^53), which compiles to half the
+    program of ``cumsum`` on CPU.
     """
-    rank = jnp.cumsum(mask, axis=-1)
+    n = mask.shape[-1]
+    rank = (mask.astype(float) @ jnp.asarray(np.triu(np.ones((n, n))))).astype(jnp.int32)
     sel = mask[:, None, :] & (rank[:, None, :] == jnp.arange(1, size + 1)[None, :, None])   # (k, size, n)
     idx = jnp.sum(jnp.where(sel, jnp.arange(mask.shape[-1]), 0), axis=-1)
     return idx, jnp.any(sel, axis=-1), rank[:, -1] > size
