@@ -37,8 +37,8 @@ and refined by safeguarded Newton on the exact polynomial (:func:`._trig.refine_
 angle enters the coefficients only to second order (T is continuous at every event and the
 slider velocity vanishes at stops), so round-off accuracy needs few steps.
 
-Failures (more stops than P + 1 per kind on the grid, or a loop that does not close over 2π)
-set ``overflow``.
+Failures (more sign changes of g±' on the grid than a degree-P polynomial can have, more than 2P loop
+stops, or a loop that does not close over 2π) set ``overflow``.
 """
 
 from __future__ import annotations

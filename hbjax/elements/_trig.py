@@ -22,7 +22,7 @@ import numpy as np
 
 from ..fourier import HarmonicBasis
 
-__all__ = ["full_layout", "phi", "dmat", "embed_matrix", "sincos", "materialize", "multiples", "layout_values", "trig_eval", "horner_eval",
+__all__ = ["full_layout", "phi", "dmat", "embed_matrix", "sincos", "materialize", "multiples", "layout_values", "trig_eval",
            "ProductIntegrals", "hermite_root", "refine_roots", "compact"]
 
 
@@ -120,19 +120,6 @@ def trig_eval(coefs, x, P: int):
     c, s = sincos(x[..., None] * hh)
     a, b = coefs[..., 1::2], coefs[..., 2::2]
     return coefs[..., 0] + jnp.sum(a * c + b * s, -1), jnp.sum(hh * (b * c - a * s), -1)
-
-
-def horner_eval(coefs, x, P: int):
-    r""":func:`trig_eval` by Horner in :math:`z = e^{i\theta}` on :math:`\sum_h (a_h - i b_h) z^h` (value) and
-    :math:`\sum_h h(b_h + i a_h) z^h` (derivative): one :func:`sincos` per angle instead of P, for
-    loop bodies (traced once) where the flops count."""
-    c1, s1 = sincos(x)
-    vr = vi = dr = di = 0.0
-    for hh in range(P, 0, -1):
-        a, b = coefs[..., 2 * hh - 1], coefs[..., 2 * hh]
-        vr, vi = vr * c1 - vi * s1 + a, vr * s1 + vi * c1 - b
-        dr, di = dr * c1 - di * s1 + hh * b, dr * s1 + di * c1 + hh * a
-    return coefs[..., 0] + vr * c1 - vi * s1, dr * c1 - di * s1
 
 
 class ProductIntegrals:
