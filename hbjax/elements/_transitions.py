@@ -53,9 +53,14 @@ from ._trig import compact, dmat, full_layout, hermite_root, materialize, phi, r
 
 __all__ = ["Loop", "find_loop"]
 
-_STEPS_GRID = 2    # exact Newton steps after the Hermite start: extrema of g± in a grid interval
-_STEPS_ROOT = 7    # ... roots of g± between extrema
-_STEPS_SLIP = 7    # ... slip starts (7 and 7 reach 1e-14 of the reference march on 750 test loops, 6 and 6 1e-11)
+# safeguarded Newton steps after the Hermite start. Newton usually converges in 3-5, but a step that would
+# leave the bracket bisects, and on the sigmoid rises of long brackets (a slip start up to 2π after its stop)
+# that can repeat: the counts bound the worst case, bisection to ~1e-9 of the bracket (the angles enter the
+# coefficients to second order). With 7 steps a slip start 2.4 rad into its bracket was 0.04 rad off (a
+# coefficient error of 1e-4; tests/test_engine.py's random Griffin lane 19 near ω = 0.284).
+_STEPS_GRID = 12   # extrema of g± in a grid interval (width 2π/n_grid)
+_STEPS_ROOT = 30   # roots of g± between extrema
+_STEPS_SLIP = 30   # slip starts
 _EPS = 1e-9        # angles closer than this count as equal when ordering stops
 _REL_TOL = 1e-13   # relative tolerance on slider positions (grazing re-touches are not slips)
 
