@@ -134,6 +134,21 @@ def test_same_coefficients_as_the_sequential_reference_1e12(eta, delta):
     assert 0 in counts and max(counts) >= 6
 
 
+def test_slip_start_far_into_its_bracket():
+    """A slip+ start 1.03 rad after its stop, in a bracket 2.4 rad long (sigmoid rise of k_d(u - y_c) - S):
+    the coefficients equal the sequential reference march to 1e-12 (7 safeguarded Newton steps left it
+    0.04 rad off, a coefficient error of 3e-5; the point is on the FRF of test_engine's random Griffin lane 19)."""
+    ex = hb.elements.jenkins([1.0], kd=2.3536190897580935, slip_force=0.1359502521857372,
+                             load=([0.6095741063800373], [-0.4812612553232544]))
+    X = jnp.asarray([[-0.010124951189790302], [-0.1588821253428441], [1.0100886565414209], [-0.14910032500178458],
+                     [0.03230771271201351], [-0.054074462308806207], [0.09765373708663923], [-0.1281906264197351],
+                     [-0.029763080605010313], [-0.02708643518177736], [-0.009653181921318765]])
+    U, S, _ = ex.trig_coeffs(BASIS, X)
+    ref, n_ev = reference_jenkins(BASIS, U[0], S[0], ex.kd)
+    assert n_ev == 8 and int(events_of(ex, BASIS, X).count) == 8
+    assert np.max(np.abs(np.asarray(coef_of(ex, BASIS, X)) - ref)) < 1e-12 * max(1.0, np.max(np.abs(ref)))
+
+
 def test_several_contacts_equal_separate_elements():
     """One element with 4 contacts (different directions, stiffnesses, loads, a wedge coupling) equals the
     sum of 4 one-contact elements to 1e-12, forces and Jacobians, under jit; events per contact too."""
