@@ -229,22 +229,28 @@ def refine_roots(coefs, lo, hi, x0, n_steps: int, P: int):
     Safeguarded Newton: each step keeps the bracket (``g(lo) ≤ 0 < g(hi)``), takes the Newton step
     when it lands inside it and otherwise bisects. Used only where the bracket holds exactly one
     simple root and the caller's result depends on the root to second order (event angles of the
-    Jenkins element), so a few steps from a good start ``x0`` give round-off accuracy. A
-    ``fori_loop`` (one compiled body; the loop carry also keeps XLA from re-fusing the steps).
+    Jenkins element). A ``while_loop`` that stops once no lane with a valid bracket moves by more
+    than 4 ulp (Newton from a good start ``x0``: 3–6 steps), or after ``n_steps`` (the bisection
+    worst case); lanes with an invalid bracket do not hold it up. Call it on ``stop_gradient``-ed
+    inputs (it is not differentiated).
     """
     shape = jnp.broadcast_shapes(lo.shape, hi.shape, x0.shape)
     lo, hi, x0 = (jnp.broadcast_to(a, shape) for a in (lo, hi, x0))
+    valid = (trig_eval(coefs, lo, P)[0] <= 0) & (trig_eval(coefs, hi, P)[0] > 0)
 
-    def step(_, st):
-        x, lo, hi = st
+    def step(st):
+        i, x, lo, hi, _ = st
         g, dg = trig_eval(coefs, x, P)
         lo = jnp.where(g <= 0, x, lo)
         hi = jnp.where(g > 0, x, hi)
         xn = x - g / jnp.where(dg == 0, 1.0, dg)
         ok = (xn >= lo) & (xn <= hi) & (dg > 0)
-        return jnp.where(ok, xn, 0.5 * (lo + hi)), lo, hi
+        xn = jnp.where(ok, xn, 0.5 * (lo + hi))
+        moving = jnp.any(valid & (jnp.abs(xn - x) > 8.9e-16 * (1.0 + jnp.abs(x))))
+        return i + 1, xn, lo, hi, moving
 
-    return _loop(n_steps, step, (x0, lo, hi))[0]
+    st = (jnp.int32(0), x0, lo, hi, jnp.bool_(True))
+    return jax.lax.while_loop(lambda st: st[4] & (st[0] < n_steps), step, st)[1]
 
 
 def compact(mask, size: int):
