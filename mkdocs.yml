@@ -87,11 +87,14 @@ nav:
       - Damper design: studies/damper-design.md
       - Nonlinear modes: studies/nonlinear-modes.md
       - Sweeps: studies/sweeps.md
+      - "The thesis reproduced (ch. 7–9)": reproduction/report.md
   - Notebooks:
       - Coulomb oscillator: notebooks/coulomb_oscillator.ipynb
       - Griffin damper: notebooks/griffin_damper.ipynb
       - Damper optimisation: notebooks/damper_optimisation.ipynb
+      - Nonlinear modes: notebooks/nonlinear_modes.ipynb
       - Ring snaking: notebooks/ring_snaking.ipynb
+      - Robust design: notebooks/robust_design.ipynb
   - Figure gallery: gallery.md
   - API reference:
       - hbjax: api/hbjax.md
@@ -101,6 +104,7 @@ nav:
       - hb.timeint: api/timeint.md
       - hb.io: api/io.md
       - hb.plot: api/plot.md
+      - hb.sweep: api/sweep.md
   - Command line: cli.md
   - Benchmarks: benchmarks.md
   - Changelog: changelog.md
