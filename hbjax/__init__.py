@@ -66,6 +66,7 @@ __all__ = [
     "synthesise_frf", "synthesised_peak", "SynthesisedFRF", "SynthesisedPeak",
     "truncation_error", "TruncationError", "auto_harmonics", "AutoHarmonics",
     "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy", "sweep",
+    "Saltation",
 ]
 
 _LAZY = {
@@ -74,6 +75,7 @@ _LAZY = {
     "sweep": ("hbjax.sweep", None),
     "monodromy": ("hbjax._monodromy", "monodromy"),
     "fd_monodromy": ("hbjax._monodromy", "fd_monodromy"),
+    "Saltation": ("hbjax._piecewise_monodromy", "Saltation"),
 }
 
 
