@@ -15,3 +15,15 @@ os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "-1")
 import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
+
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _release_compiled_programs():
+    """Drop every in-memory executable after each test module: a worker otherwise holds all the programs of
+    every module it ran (GBs of JIT code by the end of the run); later modules that need one again load it
+    from the run's persistent cache above."""
+    yield
+    jax.clear_caches()
