@@ -10,13 +10,9 @@ normalised fundamental, as hbjax), started at the stuck linear mode.
 """
 
 import json
-import os
-import re
-import shutil
-import subprocess
 import sys
-import tempfile
-from pathlib import Path
+
+import nlvib
 
 SCRIPT = r"""
 addpath('{src}'); addpath('{src}/MechanicalSystems');
@@ -40,30 +36,13 @@ printf('A %s\n', sprintf('%.12g ', a)); printf('W %s\n', sprintf('%.12g ', w)); 
 
 def main(argv):
     H, la, lb, ds, kd, beta, zeta = argv[1:8]
-    src0 = Path(os.environ.get("NLVIB_DIR", "")) / "SRC"
-    if not src0.is_dir():
-        print(json.dumps({"error": "NLVIB_DIR does not point at an NLvib checkout"}))
+    r = nlvib.run(SCRIPT, "run_epmc", ("A", "W", "D"), H=H, la=la, lb=lb, ds=ds, kd=kd, beta=beta, zeta=zeta)
+    if "error" in r:
+        print(json.dumps(r))
         return 1
-    if shutil.which("octave") is None:
-        print(json.dumps({"error": "octave not found"}))
-        return 1
-    with tempfile.TemporaryDirectory() as tmp:
-        src = Path(tmp) / "SRC"
-        shutil.copytree(src0, src)
-        sc = src / "solve_and_continue.m"
-        sc.write_text(sc.read_text().replace("optimset(@fsolve)", "optimset('fsolve')"))
-        script = Path(tmp) / "run_epmc.m"
-        script.write_text(SCRIPT.format(src=src, H=H, la=la, lb=lb, ds=ds, kd=kd, beta=beta, zeta=zeta))
-        out = subprocess.run(["octave", "--no-gui", "--quiet", str(script)], capture_output=True, text=True, cwd=tmp)
-    text = out.stdout
-    m = re.search(r"RESULT (\d+) ([\d.eE+-]+) ([\d.eE+-]+) ([\d.eE+-]+)", text)
-    if not m:
-        print(json.dumps({"error": "octave failed", "stderr": out.stderr[-2000:], "stdout": text[-2000:]}))
-        return 1
-    arr = {k: [float(v) for v in re.search(rf"^{k} (.*)$", text, re.M).group(1).split()] for k in ("A", "W", "D")}
-    print(json.dumps({"points": int(m.group(1)), "seconds": float(m.group(2)), "first_s": float(m.group(3)),
-                      "cpu_s": float(m.group(4)),
-                      "a": arr["A"], "omega": arr["W"], "D": arr["D"]}))
+    n, t_warm, t_first, cpu = r["result"]
+    print(json.dumps({"points": int(n), "seconds": t_warm, "first_s": t_first, "cpu_s": cpu,
+                      "a": r["A"], "omega": r["W"], "D": r["D"]}))
     return 0
 
 

@@ -13,13 +13,9 @@ stuck response at OM_START.
 """
 
 import json
-import os
-import re
-import shutil
-import subprocess
 import sys
-import tempfile
-from pathlib import Path
+
+import nlvib
 
 SCRIPT = r"""
 addpath('{src}'); addpath('{src}/MechanicalSystems');
@@ -42,30 +38,13 @@ printf('W %s\n', sprintf('%.12g ', w)); printf('A %s\n', sprintf('%.12g ', a));
 def main(argv):
     H, om_s, om_e, ds, kd, beta, zeta = argv[1:8]
     ntd = argv[8] if len(argv) > 8 else "256"
-    src0 = Path(os.environ.get("NLVIB_DIR", "")) / "SRC"
-    if not src0.is_dir():
-        print(json.dumps({"error": "NLVIB_DIR does not point at an NLvib checkout"}))
+    r = nlvib.run(SCRIPT, "run_frf", ("W", "A"), H=H, ntd=ntd, kd=kd, beta=beta, zeta=zeta, om_s=om_s,
+                  om_e=om_e, ds=ds)
+    if "error" in r:
+        print(json.dumps(r))
         return 1
-    if shutil.which("octave") is None:
-        print(json.dumps({"error": "octave not found"}))
-        return 1
-    with tempfile.TemporaryDirectory() as tmp:
-        src = Path(tmp) / "SRC"
-        shutil.copytree(src0, src)
-        sc = src / "solve_and_continue.m"
-        sc.write_text(sc.read_text().replace("optimset(@fsolve)", "optimset('fsolve')"))
-        script = Path(tmp) / "run_frf.m"
-        script.write_text(SCRIPT.format(src=src, H=H, ntd=ntd, kd=kd, beta=beta, zeta=zeta, om_s=om_s, om_e=om_e,
-                                        ds=ds))
-        out = subprocess.run(["octave", "--no-gui", "--quiet", str(script)], capture_output=True, text=True, cwd=tmp)
-    text = out.stdout
-    m = re.search(r"RESULT (\d+) ([\d.eE+-]+) ([\d.eE+-]+)", text)
-    if not m:
-        print(json.dumps({"error": "octave failed", "stderr": out.stderr[-2000:], "stdout": text[-2000:]}))
-        return 1
-    arr = {k: [float(v) for v in re.search(rf"^{k} (.*)$", text, re.M).group(1).split()] for k in ("W", "A")}
-    print(json.dumps({"points": int(m.group(1)), "seconds": float(m.group(2)), "first_s": float(m.group(3)),
-                      "omega": arr["W"], "a": arr["A"]}))
+    n, t_warm, t_first = r["result"]
+    print(json.dumps({"points": int(n), "seconds": t_warm, "first_s": t_first, "omega": r["W"], "a": r["A"]}))
     return 0
 
 
