@@ -378,10 +378,8 @@ def peak(
     # forward and one backward program, where the un-jitted core would compile op by op (6x slower for friction)
     out = _track_jit(model, seed_obj, basis, dof, measure, options, locate)
 
-    if is_concrete(out.amplitude) and out.amplitude.shape[0] > 1:
+    if is_concrete(out.amplitude) and out.amplitude.shape[0] > 1:  # traced: keep all, the selection is differentiable
         out = _dedupe_sort(out)
-    elif not is_concrete(out.amplitude) and seed is None and out.amplitude.shape[0] > 1:
-        pass  # traced (eager grad): keep all; the selection below is differentiable
     i = jnp.argmax(jnp.where(out.status == RESULTS.CONVERGED, out.amplitude, -jnp.inf))
     i = jnp.where(jnp.any(out.status == RESULTS.CONVERGED), i, 0)
     result = Peak(amplitude=out.amplitude[i], omega=out.omega[i], X=out.X[i], status=out.status[i], peaks=out,
