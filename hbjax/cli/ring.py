@@ -21,8 +21,9 @@ def register(sub) -> None:
     q.add_argument("--harmonics", default="1", help="odd harmonic set, e.g. 1 or 1,3 (default 1)")
     q.add_argument("--small", action="store_true", help="few seeds, short settling (CI size)")
     q.add_argument("--switch", action="store_true", help="switch onto branches at located branch points")
-    q.add_argument("--max-switches", type=int, default=64,
-                   help="branch switches at most, each side of a branch point counting one (default 64)")
+    q.add_argument("--max-switches", type=int, default=None,
+                   help="safety cap on branch switches, each side of a branch point counting one (default: none, "
+                        "switch until every located branch point is followed or lies on a known branch)")
     q.add_argument("--max-points", type=int, default=800, help="points per direction and branch (default 800)")
     q.add_argument("--batch", type=int, default=16, help="branches per compiled batch call (default 16)")
     add_output_options(q, "out/ring")

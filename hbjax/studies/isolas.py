@@ -55,7 +55,7 @@ from .._results import RESULTS
 from .._solve import Solution, solve
 
 __all__ = ["trace_isolas", "ring_snaking", "block_patterns", "anticontinuum_seeds", "kicked_initial_conditions", "Catalogue", "CatalogueBranch", "symmetry_images", "symmetric_distance",
-           "localisation_pattern", "canonical_pattern", "u_max"]
+           "localisation_pattern", "canonical_pattern", "u_max", "ti_multipliers"]
 
 
 # -- symmetry ------------------------------------------------------------------------------------
@@ -284,6 +284,8 @@ class Catalogue:
     seeds_skipped: dict = field(default_factory=dict)
     seconds: float = 0.0
     points: int = 0
+    switches: list = field(default_factory=list)
+    switches_pending: int = 0
 
     @property
     def unique(self) -> list:
@@ -294,23 +296,32 @@ class Catalogue:
         return {"branches_raw": len(self.branches), "branches_unique": len(self.unique),
                 "closed_unique": sum(b.closed for b in self.unique), "points": int(self.points),
                 "seconds": float(self.seconds), "seeds_done": len(self.seeds_done),
-                "seeds_skipped": len(self.seeds_skipped)}
+                "seeds_skipped": len(self.seeds_skipped),
+                "switches": {k: sum(s["outcome"] == k for s in self.switches) for k in ("followed", "known", "failed")},
+                "switches_pending": int(self.switches_pending)}
 
-    def save(self, directory) -> Path:
+    def save(self, directory, *, stride: int = 1, dtype=np.float64) -> Path:
+        """Write ``catalogue.json`` and one ``branch_XXXX.npz`` per branch (existing branch files are kept).
+
+        ``stride``/``dtype``: a thinned copy for storage (every ``stride``-th point and the last, in ``dtype``;
+        the JSON's counts, ranges and event indices stay those of the full branches); not for resuming."""
+        if not isinstance(stride, int) or stride < 1:
+            raise ValueError(f"stride: must be an integer >= 1, got {stride!r}")
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
         for b in self.branches:
             f = d / f"branch_{b.id:04d}.npz"
             if not f.exists():
                 tmp = d / f"branch_{b.id:04d}.tmp.npz"
-                np.savez(tmp, y=b.y, U_max=b.U_max,
-                         stable=np.array([]) if b.stable is None else np.asarray(b.stable, dtype=bool))
+                keep = np.unique(np.append(np.arange(0, len(b.y), stride), len(b.y) - 1))
+                np.savez(tmp, y=np.asarray(b.y[keep], dtype=dtype), U_max=np.asarray(b.U_max[keep], dtype=dtype),
+                         stable=np.array([]) if b.stable is None else np.asarray(b.stable, dtype=bool)[keep])
                 tmp.replace(f)
         meta = {"param": self.param, "harmonics": list(self.basis.harmonics), "n_dof": self.basis.n_dof,
                 "n_time": self.basis.n_time, "layout": "y = [X (harmonic-major), omega, param]",
                 "summary": self.summary(), "seeds_done": self.seeds_done,
                 "seeds_skipped": {str(k): v for k, v in self.seeds_skipped.items()},
-                "branches": [b.record() for b in self.branches]}
+                "switches": self.switches, "branches": [b.record() for b in self.branches]}
         tmp = d / "catalogue.json.tmp"
         tmp.write_text(json.dumps(meta, indent=1))
         tmp.replace(d / "catalogue.json")
@@ -323,12 +334,15 @@ class Catalogue:
         basis = HarmonicBasis(tuple(meta["harmonics"]), int(meta["n_dof"]), int(meta["n_time"]))
         cat = cls(basis=basis, param=meta["param"], seeds_done=list(meta["seeds_done"]),
                   seeds_skipped={int(k): v for k, v in meta["seeds_skipped"].items()},
-                  seconds=float(meta["summary"]["seconds"]), points=int(meta["summary"]["points"]))
+                  seconds=float(meta["summary"]["seconds"]), points=int(meta["summary"]["points"]),
+                  switches=list(meta.get("switches", [])),
+                  switches_pending=int(meta["summary"].get("switches_pending", 0)))
         for r in meta["branches"]:
             a = np.load(d / f"branch_{r['id']:04d}.npz")
             stable = a["stable"] if a["stable"].size else None
             cat.branches.append(CatalogueBranch(
-                id=r["id"], y=a["y"], U_max=a["U_max"], stable=stable, status=r["status"], closed=r["closed"],
+                id=r["id"], y=np.asarray(a["y"], dtype=float), U_max=np.asarray(a["U_max"], dtype=float),
+                stable=stable, status=r["status"], closed=r["closed"],
                 origin=r["origin"], duplicate_of=r["duplicate_of"], symmetry=r["symmetry"],
                 patterns=r["patterns"], n_vibrating=tuple(r["n_vibrating"]), events=r["events"]))
         return cat
@@ -415,7 +429,7 @@ def trace_isolas(
     max_points: int = 800,
     batch: int = 16,
     switch: bool = True,
-    max_switches: int = 64,
+    max_switches: int | None = None,
     stability: bool = True,
     match_tol: float | None = None,
     vib_tol: float = 0.05,
@@ -429,7 +443,11 @@ def trace_isolas(
       ``(X, ω)`` pairs on the basis of ``harmonics``, at the model's current ``param`` value.
     - ``bounds``: the λ interval; ``ds``/``ds_max``: arclength steps; ``max_points`` per direction.
     - ``batch``: seeds advanced together in one vmapped compiled call.
-    - ``switch``: follow the crossing branch at each located branch point (at most ``max_switches``).
+    - ``switch``: follow the crossing branch at each located branch point, both sides, until every located
+      branch point of every symmetry-unique branch has been followed or its crossing branch identified as a
+      catalogued one (``Catalogue.switches`` logs each side: ``followed``, ``known`` or ``failed``);
+      ``max_switches`` (``None``: no cap) is an optional safety cap, each side counting one; the branch
+      points left unvisited by the cap are counted in ``Catalogue.switches_pending``.
     - ``match_tol``: distance below which a point counts as lying on a branch (default ``0.75·ds_max``).
     - ``out``: catalogue directory, written after every branch and read back to resume.
     - ``progress``: callable receiving one line per branch (``None`` for silence).
@@ -591,25 +609,34 @@ def trace_isolas(
                 switch_queue += [(entry.id, sb, e) for e in sb.events if e.kind == "branch_point" and e.converged]
         save()
 
-    # 3. branch switching at located branch points: `batch` switches per batched continuation
+    # 3. branch switching at located branch points, `batch` switches per batched continuation, until every
+    #    located branch point of every unique branch has been followed (both sides) or its crossing branch
+    #    identified as a catalogued one; `max_switches` is only a safety cap
     n_sw = 0
-    while switch and switch_queue and n_sw < max_switches:
+    cap = np.inf if max_switches is None else max_switches
+
+    def log(bid, ev, side, outcome, target=None):
+        cat.switches.append({"branch": int(bid), "param": float(ev.param), "side": int(side), "outcome": outcome,
+                             "target": None if target is None else int(target)})
+
+    while switch and switch_queue and n_sw < cap:
         starts = []
-        while switch_queue and len(starts) < batch and n_sw < max_switches:
+        while switch_queue and len(starts) < batch and n_sw < cap:
             bid, sb, ev = switch_queue.pop(0)
             for side in (1.0, -1.0):
-                if n_sw >= max_switches:
-                    break
                 n_sw += 1
                 where = f"switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f})"
                 try:
                     st = switch_start(sb, ev, side=side, bounds=(lo, hi))
                 except (RuntimeError, ValueError) as err:
                     say(f"  {where} failed: {err}")
+                    log(bid, ev, side, "failed")
                     continue
                 # the crossing branch may be catalogued already (e.g. traced through its other branch point)
-                if lies_on_any(st.y1[None, :-2], st.y1[-1:]) is not None:
-                    say(f"  {where}: known branch")
+                known = lies_on_any(st.y1[None, :-2], st.y1[-1:])
+                if known is not None:
+                    say(f"  {where}: known branch {known}")
+                    log(bid, ev, side, "known", known)
                     continue
                 starts.append((bid, ev, side, st))
         if not starts:
@@ -619,12 +646,16 @@ def trace_isolas(
         for (bid, ev, side, _), nb in zip(starts, traced):
             y = np.asarray(nb.y)
             probe = y[min(3, len(y) - 1)]
-            if lies_on_any(probe[None, :-2], probe[-1:]) is not None:
-                say(f"  switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f}): known branch")
+            known = lies_on_any(probe[None, :-2], probe[-1:])
+            if known is not None:
+                say(f"  switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f}): known branch {known}")
+                log(bid, ev, side, "known", known)
                 continue
             entry, sb2 = finish([nb], f"switch from {bid} at {param}={ev.param:.5f} side {side:+.0f}")
+            log(bid, ev, side, "followed", entry.id)
             if entry.duplicate_of is None:
                 switch_queue += [(entry.id, sb2, e) for e in sb2.events if e.kind == "branch_point" and e.converged]
+    cat.switches_pending = len(switch_queue)
     save()
     return cat
 
@@ -671,7 +702,7 @@ def block_patterns(n: int, kinds=("alternating", "in_phase", "pairs", "travellin
 
 def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, small: bool = False,
                  t_settle: float | None = None, n_random: int | None = None, kinds=None, switch: bool = False,
-                 max_switches: int = 64, max_points: int = 800, batch: int = 16, progress=print) -> dict:
+                 max_switches: int | None = None, max_points: int = 800, batch: int = 16, progress=print) -> dict:
     """Chapter 9 pipeline: time-integration seeds at ξ1, anti-continuum seeds, isola tracing, TI check.
 
     1. time integration (:func:`hbjax.timeint.smooth.steady_state`, harmonics (1, 3, 5) for the guess)
@@ -762,19 +793,26 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
     return summary
 
 
-def _ti_mu_max(model, ss):
-    """Largest non-trivial |Floquet multiplier| of each periodic steady state (monodromy over its
-    own period; the trivial multiplier 1 of the autonomous orbit removed); NaN where not periodic."""
+def ti_multipliers(model, ss):
+    """Floquet multipliers (m, 2n − 1) of each periodic steady state ``ss`` of
+    :func:`hbjax.timeint.smooth.steady_state`, from the monodromy matrix of the time integration over its own
+    period (:func:`hbjax.timeint.smooth.monodromy`), the trivial multiplier 1 of the autonomous orbit (the one
+    nearest 1) removed, ordered by decreasing |μ|; NaN rows where the state is not periodic."""
     from ..timeint import smooth
 
     n = model.n_dof
-    mu_max = np.full(len(ss.period), np.nan)
+    mus = np.full((len(ss.period), 2 * n - 1), np.nan + 0j)
     for i in np.flatnonzero(ss.periodic):  # one state per call (same shapes: one compilation)
         Mi = np.asarray(smooth.monodromy(model, ss.y[i:i + 1, :n], ss.y[i:i + 1, n:], period=float(ss.period[i]))[0])
         ev = np.linalg.eigvals(Mi)
-        k = np.argmin(np.abs(ev - 1.0))
-        mu_max[i] = np.abs(np.delete(ev, k)).max()
-    return mu_max
+        ev = np.delete(ev, np.argmin(np.abs(ev - 1.0)))
+        mus[i] = ev[np.argsort(-np.abs(ev))]
+    return mus
+
+
+def _ti_mu_max(model, ss):
+    """Largest non-trivial |Floquet multiplier| of each periodic steady state (:func:`ti_multipliers`)."""
+    return np.abs(ti_multipliers(model, ss))[:, 0]
 
 
 def hb_stable_states_by_ti(model, cat, value: float, *, t_settle: float = 2000.0, energy_tol: float = 0.1,

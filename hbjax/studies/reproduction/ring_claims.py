@@ -8,15 +8,29 @@ r"""Chapter 9 (the self-excited ring): the statements with numbers that need no 
   maximum over A is ξ1 = 9ξ3²/(40ξ5) at ω0² A² = 3ξ3/(5ξ5).
 * Fig 9.3a (not drawn before): the velocity-dependent force F = -2ξ1 ẋ + 2ξ3 ω0² x0² ẋ³ - 2ξ5 ω0⁴ x0⁴ ẋ⁵.
 
-The isola catalogue, the 53 branches and the 12 steps are issue 13's item 3 (``hbjax ring isolas``).
+* §9.4.4, Figs 9.5, 9.8, 9.9 (``isolas``): the harmonics-(1, 3) catalogue of the 12-ring with branch switching
+  run to exhaustion, counted raw and modulo the ring's symmetry group, against the thesis's "53 isolas and
+  connecting branches". The catalogue is stored thinned (every 5th point, float32) in ``docs/reproduction/ring-h13/``
+  and loaded from there by a full run (``hbjax ring isolas --harmonics 1,3 --switch`` recomputes it); a small
+  run traces a 3-mass ring.
+* §9.4.3, Figs 9.5–9.7 (``steps``): the twelve steps by time integration from k adjacent kicked masses
+  (:func:`hbjax.studies.snaking_steps.snaking_steps`), their monodromy against Hill's method (1, 3), their U_max
+  against a refined solve (1, 3, 5, 7) and their place on the stored catalogue.
 """
 
 from __future__ import annotations
+
+import json
+import tempfile
+from pathlib import Path
 
 import numpy as np
 
 from ...models.ring import ring
 from .core import Claim, figure, register, style
+
+#: the stored harmonics-(1, 3) catalogue of the 12-ring (thinned copy, JSON + NPZ)
+CATALOGUE_DIR = Path(__file__).resolve().parents[3] / "docs" / "reproduction" / "ring-h13"
 
 THESIS_OMEGA = (1.0, 1.001, 1.005, 1.010, 1.015, 1.019, 1.020)
 
@@ -84,3 +98,291 @@ register("fig9.3", 9, "Fig 9.3: force law (a, not drawn before) and single-oscil
          "(a) Dimensionless velocity dependent force plotted versus the velocity for ξ1 = [-0.4, -0.25, -0.1, ..., "
          "0.6], ξ3 = 0.3, ξ5 = 0.1, ω0 = 2π, x0 = 1. (b) Maximum potential energy of one single oscillator plotted "
          "against the bifurcation parameter ξ1.", draw=_draw_single)(_single)
+
+
+# ------------------------------------------------------------------------------------------------ the catalogue
+
+
+def full_catalogue(progress=print):
+    """The harmonics-(1, 3) catalogue of the 12-ring and its run summary: loaded from :data:`CATALOGUE_DIR`, or
+    computed by :func:`hbjax.studies.isolas.ring_snaking` (switching to exhaustion) and stored there, thinned."""
+    from ..isolas import Catalogue, ring_snaking
+
+    if not (CATALOGUE_DIR / "catalogue.json").exists():
+        with tempfile.TemporaryDirectory() as tmp:
+            res = ring_snaking(n=12, xi1=0.1, harmonics=(1, 3), out=tmp, switch=True, max_switches=None,
+                               progress=progress)
+            res.pop("catalogue").save(CATALOGUE_DIR, stride=5, dtype=np.float32)
+            (CATALOGUE_DIR / "summary.json").write_text((Path(tmp) / "summary.json").read_text())
+    return Catalogue.load(CATALOGUE_DIR), json.loads((CATALOGUE_DIR / "summary.json").read_text())
+
+
+def small_catalogue(progress=None):
+    """A 3-mass ring, harmonics (1, 3), the anti-continuum seeds ``+00``, ``+-0``, ``+-+``, at most 300 points per
+    branch, switching to exhaustion (CI size: ~20 CPU s)."""
+    from ..isolas import anticontinuum_seeds, block_patterns, trace_isolas
+
+    m = ring(n=3, xi1=0.1)
+    seeds = anticontinuum_seeds(m, block_patterns(3, ("alternating",)), (1, 3))
+    cat = trace_isolas(m, seeds, harmonics=(1, 3), switch=True, max_switches=None, max_points=300, batch=4,
+                       progress=progress)
+    return cat, {"seconds": cat.seconds}
+
+
+def recount_unique(cat, tol: float | None = None) -> int:
+    """Symmetry-unique branches recounted from scratch: a branch is new unless its samples lie on a kept branch
+    or a kept branch's samples lie on it (both directions, every kept branch; the tracing's own bookkeeping is
+    one-directional and incremental)."""
+    from ..isolas import _on_branch  # noqa: PLC2701 (the same polyline test, applied independently)
+
+    tol = 0.015 if tol is None else tol
+    kept = []
+    for b in cat.branches:
+        si = np.unique(np.linspace(0, len(b.y) - 1, min(8, len(b.y))).astype(int))
+        same = False
+        for k in kept:
+            sk = np.unique(np.linspace(0, len(k.y) - 1, min(8, len(k.y))).astype(int))
+            if (_on_branch(cat.basis, b.X[si], b.param[si], k.X, k.param, tol)[0]
+                    or _on_branch(cat.basis, k.X[sk], k.param[sk], b.X, b.param, tol)[0]):
+                same = True
+                break
+        if not same:
+            kept.append(b)
+    return len(kept)
+
+
+def _branch_points(cat) -> int:
+    return sum(sum(e["kind"] == "branch_point" and e["converged"] for e in b.events) for b in cat.unique)
+
+
+def _curves(cat, branches=None):
+    """Branches as NaN-separated polylines: id, xi1, U_max, stable (1/0/NaN), closed."""
+    cols = {k: [] for k in ("id", "xi1", "U_max", "stable", "closed")}
+    for b in (cat.unique if branches is None else branches):
+        st = np.full(len(b.y), np.nan) if b.stable is None else np.asarray(b.stable, float)
+        for k, v in (("id", np.full(len(b.y), b.id)), ("xi1", b.param), ("U_max", b.U_max), ("stable", st),
+                     ("closed", np.full(len(b.y), float(b.closed)))):
+            cols[k] += list(v) + [np.nan]
+    return {k: np.asarray(v, float) for k, v in cols.items()}
+
+
+def _isolas(small):
+    cat, summary = small_catalogue() if small else full_catalogue()
+    s = cat.summary()
+    n_bp = _branch_points(cat)
+    log = cat.switches
+    followed = [e for e in log if e["outcome"] == "followed"]
+    # Fig 9.9's "ladder": the unique isola with the most branches switched from it, and those branches
+    src = {}
+    for e in followed:
+        src.setdefault(e["branch"], []).append(e["target"])
+    ids = {b.id: b for b in cat.branches}
+    ladder = max(src, key=lambda k: len(src[k])) if src else None
+    ladder_set = [] if ladder is None else [ids[ladder]] + [ids[t] for t in src[ladder]]
+    counts = {"raw": s["branches_raw"], "unique": s["branches_unique"], "closed": s["closed_unique"],
+              "open": s["branches_unique"] - s["closed_unique"], "branch_points": n_bp, "followed": len(followed),
+              "known": sum(e["outcome"] == "known" for e in log), "failed": sum(e["outcome"] == "failed" for e in log),
+              "pending": s["switches_pending"], "seconds": float(summary.get("seconds", s["seconds"]))}
+    nv = {"id": np.array([b.id for b in cat.unique], float),
+          "closed": np.array([b.closed for b in cat.unique], float),
+          "n_vib_min": np.array([b.n_vibrating[0] for b in cat.unique], float),
+          "n_vib_max": np.array([b.n_vibrating[1] for b in cat.unique], float),
+          "xi1_min": np.array([b.param.min() for b in cat.unique]), "xi1_max": np.array([b.param.max() for b in cat.unique]),
+          "origin_switch": np.array([b.origin.startswith("switch") for b in cat.unique], float)}
+    tables = {"counts": {k: np.array([float(v)]) for k, v in counts.items()}, "branches": nv,
+              "diagram": _curves(cat), "ladder": _curves(cat, ladder_set)}
+    size = "3-mass ring (CI size)" if small else "12-mass ring"
+    where = "§9.4.4 (Fig 9.8)"
+    claims = [
+        Claim("9.8-branches", where, "In obtaining the snaking picture we found and plotted 53 isolas and connecting "
+              "branches", f"symmetry-unique branches, {size}, harmonics (1, 3), switching to exhaustion", s["branches_unique"],
+              thesis=None if small else 53, thesis_tol=0, check=recount_unique(cat), check_abs=True, check_tol=0,
+              check_how="recount from scratch, both directions against every kept branch",
+              note="the thesis's 53 are one-harmonic branches counted without a symmetry reduction (see the remark)"),
+        Claim("9.8-raw", where, "53 isolas and connecting branches", f"branches traced (raw, images included), {size}",
+              s["branches_raw"]),
+        Claim("9.8-closed", where, "we will refer to these branches as isolas, since they are isolated",
+              f"closed symmetry-unique branches (isolas), {size}", s["closed_unique"]),
+        Claim("9.9-exhausted", "§9.4.4 (Fig 9.9)", "further bifurcations and interlinking solutions and connecting "
+              "branches", "branch-point sides left unvisited (0: switching ran to exhaustion)", counts["pending"] * 2,
+              check=2 * n_bp - len(log), check_abs=True, check_tol=0,
+              check_how="2 × located branch points of the unique branches − sides logged (followed, known, failed)"),
+    ]
+    return tables, claims
+
+
+def _draw_isolas(t):
+    fig, (a, b, c) = figure(3, w=5.2, h=4.2)
+    d = t["diagram"]
+    st = d["stable"] == 1
+    for ax in (a, b, c):
+        ax.plot(d["xi1"], d["U_max"], color="0.8", lw=0.5)
+    a.plot(d["xi1"], np.where(st, d["U_max"], np.nan), color="tab:blue", lw=0.9)
+    style(a, "ξ1 (–)", "U_max (–)", f"Fig 9.5: {int(t['counts']['unique'][0])} unique branches (stable blue)", legend=False)
+    cl = d["closed"] == 1
+    b.plot(d["xi1"], np.where(cl, d["U_max"], np.nan), color="tab:red", lw=0.8)
+    style(b, "ξ1 (–)", "U_max (–)", f"Fig 9.8: {int(t['counts']['closed'][0])} closed isolas", legend=False)
+    lad = t["ladder"]
+    ids = lad["id"]
+    first = ids[np.isfinite(ids)][0] if np.isfinite(ids).any() else np.nan
+    c.plot(lad["xi1"], np.where(ids == first, lad["U_max"], np.nan), "k-", lw=1.2, label="isola")
+    c.plot(lad["xi1"], np.where(ids != first, lad["U_max"], np.nan), "--", color="tab:orange", lw=1.2,
+           label="connecting branches")
+    style(c, "ξ1 (–)", "U_max (–)", "Fig 9.9: an isola and the branches switched from it", fontsize=7)
+    return fig
+
+
+register("isolas", 9, "Figs 9.5, 9.8, 9.9: the harmonics-(1, 3) catalogue of isolas and connecting branches",
+         "Left: bifurcation diagram for the non-linear oscillator chain [...] the complex snaking pattern linking "
+         "the spatially homogeneous stationary static state with the state where all oscillators are vibrating fills "
+         "the zone of bistability (Fig 9.5). In obtaining the snaking picture we found and plotted 53 isolas and "
+         "connecting branches (§9.4.4).", draw=_draw_isolas,
+         remark=("What the thesis counted: 53 one-harmonic branches \"found and plotted\", with no statement of a "
+                 "symmetry reduction (a branch and its rotated copy plotted in the (ξ1, U_max) plane fall on the same "
+                 "curve and cannot be told apart there). What we count: harmonics (1, 3) (the truncation that agrees "
+                 "with the monodromy on stability), seeds from time integration and the anti-continuum limit, "
+                 "branch switching until every located branch point of every unique branch was followed on both sides "
+                 "or its crossing branch recognised as catalogued, deduplicated modulo D_12 × time shift × sign. "
+                 "The counts, the switch log and the branches are in ring-h13/catalogue.json."))(_isolas)
+
+
+# ------------------------------------------------------------------------------------------------ the 12 steps
+
+_STEP_COLS = ("k", "alternating", "persists", "settled", "n_vibrating", "stable_ti", "stable_hill", "U_max_ti",
+              "U_max_hb", "U_max_ref", "mu_ti", "mu_hill", "mu_ref", "omega_ti", "omega_hb", "omega_ref", "t_end",
+              "branch", "branch_stable_hill")
+
+
+def _steps(small):
+    from ..snaking_steps import snaking_steps
+
+    if small:
+        res = snaking_steps(ks=(1, 2), t_chunk=300.0, t_max=600.0, progress=None)
+        cat = None
+    else:
+        cat, _ = full_catalogue()
+        res = snaking_steps(catalogue=cat, progress=None)
+    st = res["states"]
+
+    def col(name):
+        out = []
+        for s in st:
+            if name == "alternating":
+                v = s["kind"] == "alternating"
+            elif name == "branch":
+                v = -1 if s["on_catalogue"] is None else s["on_catalogue"]["branch"]
+            elif name == "branch_stable_hill":
+                oc = s["on_catalogue"]
+                v = np.nan if oc is None or oc["stable_hill"] is None else oc["stable_hill"]
+            else:
+                v = s[name]
+            out.append(np.nan if v is None else float(v))
+        return np.array(out)
+
+    tables = {"states": {c: col(c) for c in _STEP_COLS}}
+    u = np.array([np.asarray(s["x_max_ti"]) ** 2 / max(max(s["x_max_ti"]) ** 2, 1e-300) for s in st])  # eq 9.14
+    tables["shapes"] = {f"u{i + 1}": u[:, i] for i in range(res["n"])}
+    if cat is not None:
+        tables["diagram"] = _curves(cat)
+    n_k = len(res["ks"])
+    found_hb = sum(any(s["k"] == k and s["settled"] and s["persists"] and s["hb_converged"] and s["n_vibrating_hb"] == k
+                       for s in st) for k in res["ks"])
+    stable_hill = sum(any(s["k"] == k and s["settled"] and s["persists"] and s["stable_hill"] for s in st)
+                      for k in res["ks"])
+    where = "§9.4.3 (Fig 9.5)"
+    claims = [
+        Claim("9.5-steps", where, "twelve 'steps' (corresponding to the number of oscillators) can be identified [...] "
+              "at the first step one mass is moving [...] at the second step two masses are moving and so on up to the "
+              "twelfth", f"block lengths k of {n_k} whose kicked state (in phase or antiphase) settles on a periodic "
+              "orbit with k vibrating masses (time integration)", res["steps_found"], thesis=n_k, thesis_tol=0,
+              check=found_hb, check_abs=True, check_tol=0,
+              check_how="the same count from the Newton-polished HB (1, 3) states' vibrating masses"),
+        Claim("9.5-steps-stable", where, "twelve 'steps' [...] each step can be easily related to the number of masses "
+              "on which the vibration is localised", "steps with a state stable by its monodromy",
+              res["steps_stable"], check=stable_hill, check_abs=True, check_tol=0,
+              check_how="the same count by Hill's method, harmonics (1, 3)"),
+        Claim("9.5-persist", where, "each step can be easily related to the number of masses on which the vibration "
+              "is localised", f"kicked states (of {len(st)}) still localised on the k kicked masses at the end",
+              res["persisting"]),
+        Claim("9.5-settled", where, "the 12 equilibrium solutions", f"kicked states (of {len(st)}) settled on a "
+              f"periodic localised orbit within τ = {max(s['t_end'] for s in st):g}", res["settled"]),
+    ]
+    if cat is not None:
+        claims.append(Claim("9.5-on-catalogue", where, "Each step is labelled with a red circle [on the snaking "
+                            "pattern]", "polished step states found on a branch of the stored (1, 3) catalogue",
+                            res["on_catalogue"], check=sum(s["hb_converged"] for s in st), check_abs=True,
+                            check_tol=0, check_how="polished (converged) states: every one should lie on a branch"))
+    for s in st:
+        if not (s["settled"] and s["persists"] and s["hb_converged"]):
+            continue
+        lab = s["label"].replace(" ", "-")
+        claims.append(Claim(f"9.5-U-{lab}", "§9.4.3 (Fig 9.7)", "the low-order approximation causes only a very small "
+                            "reduction in the potential energy of each mass", f"U_max of the settled state from "
+                            f"{s['label']} kicked masses (time integration)", s["U_max_ti"], check=s["U_max_ref"],
+                            check_tol=2e-3, check_how="refined HB solve, harmonics (1, 3, 5, 7)",
+                            note=f"HB (1, 3): {s['U_max_hb']:.6g}"))
+        claims.append(Claim(f"9.5-mu-{lab}", "§9.4.4 (Fig 9.8)", "points obtained via time integration are denoted "
+                            "as red stars to show which branch of the isola is stable", f"largest non-trivial |μ|, "
+                            f"monodromy of the settled state from {s['label']} kicked masses", s["mu_ti"],
+                            check=s["mu_hill"], check_abs=True, check_tol=3e-3,
+                            check_how="Hill's method on the polished HB (1, 3) state",
+                            note=f"Hill (1, 3, 5, 7): {s['mu_ref']:.6g}"))
+    last = [s for s in st if s["k"] == res["n"] and s["kind"] == "alternating" and s["hb_converged"]]
+    if last:
+        from ...models.ring import linear_modes
+
+        Phi, p = linear_modes(res["n"])
+        phi = Phi[:, list(p).index(res["n"] // 2)]
+        X = np.asarray(last[0]["X_hb"]).reshape(-1, res["n"])
+        corr = max(abs(X[r] @ phi) / np.linalg.norm(phi) for r in (0, 1)) / np.linalg.norm(X[:2])
+        claims.append(Claim("9.7-last-mode", "§9.4.3 (Fig 9.7)", "the shape of the solution with all the masses "
+                            "vibrating corresponds very well to the last mode of the linearised system, in which the "
+                            "motion is out-of-phase", "|⟨first harmonic, mode p = N/2⟩| / norms (1 = that mode)", corr,
+                            thesis=1.0, thesis_tol=0.02))
+    return tables, claims
+
+
+def _draw_steps(t):
+    from matplotlib.figure import Figure
+
+    s = t["states"]
+    fig = Figure(figsize=(13, 5.2))
+    gs = fig.add_gridspec(3, 7, width_ratios=[3.2, 1, 1, 1, 1, 0.01, 0.01])
+    a = fig.add_subplot(gs[:, 0])
+    if "diagram" in t:
+        d = t["diagram"]
+        a.plot(d["xi1"], d["U_max"], color="0.8", lw=0.5)
+        a.plot(d["xi1"], np.where(d["stable"] == 1, d["U_max"], np.nan), color="0.45", lw=0.7)
+    ok = (s["settled"] == 1) & (s["persists"] == 1)
+    x = np.full(ok.sum(), 0.1)
+    stab = s["stable_ti"][ok] == 1
+    a.plot(x[stab], s["U_max_hb"][ok][stab], "o", color="tab:red", ms=6, label="stable (monodromy)")
+    a.plot(x[~stab], s["U_max_hb"][ok][~stab], "o", mfc="none", color="tab:red", ms=6, label="unstable (monodromy)")
+    for k, u, alt in zip(s["k"][ok], s["U_max_hb"][ok], s["alternating"][ok]):
+        a.annotate(f"{int(k)}{'−' if alt else '+'}", (0.1, u), xytext=(5 if alt else -16, 0), textcoords="offset points",
+                   fontsize=6)
+    style(a, "ξ1 (–)", "U_max (–), HB (1, 3)", "Fig 9.5: the steps at ξ1 = 0.1 (k kicked, + in phase, − antiphase)",
+          fontsize=7)
+    # bar plots: per k the first settled state (the stable one when there is one)
+    u = np.stack([t["shapes"][f"u{i + 1}"] for i in range(len(t["shapes"]))], axis=1)
+    ks = sorted({int(k) for k in s["k"][ok]})
+    for j, k in enumerate(ks[:12]):
+        rows = np.flatnonzero(ok & (s["k"] == k))
+        pick = next((r for r in rows if s["stable_ti"][r] == 1), rows[0])
+        ax = fig.add_subplot(gs[j // 4, 1 + j % 4])
+        ax.bar(np.arange(1, u.shape[1] + 1), u[pick], color="tab:blue" if s["stable_ti"][pick] == 1 else "0.6")
+        ax.set_title(f"step {k} ({'−' if s['alternating'][pick] else '+'})", fontsize=7)
+        ax.set_ylim(0, 1.05)
+        ax.tick_params(labelsize=5)
+    return fig
+
+
+register("steps", 9, "Figs 9.5–9.7: the twelve steps by time integration from k kicked masses",
+         "Middle and Right: the average dimensionless energy of each mass for the 12 equilibrium solutions which are "
+         "marked with a red circle in the snaking pattern (Fig 9.5); bar height ũ_i = x̃²_max,i / max x̃²_max (eq 9.14).",
+         draw=_draw_steps,
+         remark=("Time integration (Dopri8) at ξ1 = 0.1 from k = 1…12 adjacent masses displaced by ±0.3 (in phase and "
+                 "in antiphase, 23 initial conditions), in chunks of τ = 4000 up to τ = 16000. Bars: the normalised "
+                 "energy per mass of the time integration, eq 9.14; blue: stable by its monodromy, grey: "
+                 "unstable. Initial conditions symmetric under a reflection keep that symmetry in time integration, so "
+                 "some settle on unstable symmetric states (μ slightly above 1): the monodromy tells them apart."))(_steps)

@@ -1,0 +1,125 @@
+"""Chapter 9 to the end (issue 13 item 3): the harmonics-(1, 3) isola catalogue switched to exhaustion and the
+twelve steps of the snaking diagram.
+
+* The stored full results (``docs/reproduction/ring-h13/`` and the ``isolas``/``steps`` cache of the committed
+  report) are asserted from the files: counts raw and modulo symmetry recounted from the stored branches,
+  switching exhausted (every side of every located branch point logged), every step's monodromy against Hill's
+  method (1, 3) and its U_max against a refined solve (1, 3, 5, 7).
+* A small catalogue (3-mass ring) is recomputed and checked the same way, its branches against the HB residual.
+* A small version of the steps (k = 1, 2, short integration) is recomputed: its persistence, settling and
+  stability equal the stored full run's, its U_max and multipliers agree with it.
+"""
+
+import json
+from pathlib import Path
+
+import jax
+import numpy as np
+import pytest
+
+import hbjax as hb
+from hbjax.studies.isolas import Catalogue
+from hbjax.studies.reproduction.ring_claims import CATALOGUE_DIR, _branch_points, recount_unique, small_catalogue
+from hbjax.studies.snaking_steps import snaking_steps
+
+ROOT = Path(__file__).resolve().parent.parent
+CACHE = ROOT / "docs" / "reproduction" / "cache"
+
+
+def teardown_module():
+    jax.clear_caches()
+
+
+def _stored(key):
+    meta = json.loads((CACHE / f"{key}-full.json").read_text())
+    with np.load(CACHE / f"{key}-full.npz") as z:
+        tables = {t: {c: z[f"{t}/{c}"] for c in cols} for t, cols in meta["tables"].items()}
+    return {c["key"]: c for c in meta["claims"]}, tables
+
+
+def _exhausted(cat):
+    """Every side of every located branch point of every unique branch was followed, found known or failed;
+    a followed side produced the branch it names."""
+    assert cat.switches_pending == 0
+    assert len(cat.switches) == 2 * _branch_points(cat)
+    ids = {b.id: b for b in cat.branches}
+    for e in cat.switches:
+        assert e["outcome"] in ("followed", "known", "failed")
+        if e["outcome"] == "followed":
+            assert ids[e["target"]].origin.startswith(f"switch from {e['branch']} ")
+        if e["outcome"] == "known":
+            assert e["target"] in ids
+
+
+def test_stored_catalogue_counts_and_exhaustion():
+    cat = Catalogue.load(CATALOGUE_DIR)
+    claims, tables = _stored("isolas")
+    s = cat.summary()
+    assert (s["branches_raw"], s["branches_unique"], s["closed_unique"]) == (
+        claims["9.8-raw"]["ours"], claims["9.8-branches"]["ours"], claims["9.8-closed"]["ours"])
+    assert cat.basis.harmonics == (1, 3) and cat.basis.n_dof == 12
+    _exhausted(cat)
+    # modulo symmetry, recounted from the stored (thinned) branches, both directions
+    assert recount_unique(cat) == s["branches_unique"]
+    assert claims["9.8-branches"]["thesis"] == 53
+    assert int(tables["counts"]["unique"][0]) == s["branches_unique"]
+
+
+def test_small_catalogue_switched_to_exhaustion():
+    cat, _ = small_catalogue()
+    _exhausted(cat)
+    s = cat.summary()
+    assert s["branches_unique"] >= 5 and s["switches"]["followed"] >= 3
+    assert recount_unique(cat) == s["branches_unique"]
+    m = hb.models.ring(n=3, xi1=0.1)
+    for b in cat.unique:  # every traced point solves the HB equations (harmonics (1, 3)) at its own xi1
+        for y in b.y[:: max(1, len(b.y) // 5)]:
+            r = hb.hb_residual(m.with_params(xi1=float(y[-1])), cat.basis, y[:-2], float(y[-2]))
+            assert float(np.max(np.abs(np.asarray(r)))) < 1e-8
+
+
+def test_stored_steps():
+    claims, tables = _stored("steps")
+    st = tables["states"]
+    assert len(st["k"]) == 23  # k = 1..12 in phase, k = 2..12 in antiphase
+    ok = (st["settled"] == 1) & (st["persists"] == 1)
+    # the counts of the report, from the table
+    found = len({int(k) for k in st["k"][ok]})
+    assert claims["9.5-steps"]["ours"] == found == claims["9.5-steps"]["check"]
+    stable = len({int(k) for k in st["k"][ok & (st["stable_ti"] == 1)]})
+    assert claims["9.5-steps-stable"]["ours"] == stable == claims["9.5-steps-stable"]["check"]
+    assert claims["9.5-persist"]["ours"] == int(st["persists"].sum())
+    assert claims["9.5-settled"]["ours"] == int(ok.sum())
+    # monodromy vs Hill (1, 3): same verdict, |μ| within 3e-3; (1, 3, 5, 7) within 1e-4; U_max vs (1, 3, 5, 7)
+    assert np.all(st["stable_ti"][ok] == st["stable_hill"][ok])
+    assert np.max(np.abs(st["mu_ti"][ok] - st["mu_hill"][ok])) < 3e-3
+    assert np.max(np.abs(st["mu_ti"][ok] - st["mu_ref"][ok])) < 1e-4
+    assert np.max(np.abs(st["U_max_ti"][ok] / st["U_max_ref"][ok] - 1)) < 2e-3
+    # every polished state lies on a branch of the stored catalogue
+    assert np.all(st["branch"][ok] >= 0)
+    # the one-mass state is stable; the 12-mass antiphase state is the last linear mode
+    one = np.flatnonzero(st["k"] == 1)[0]
+    assert ok[one] and st["stable_ti"][one] == 1
+    assert claims["9.7-last-mode"]["ours"] > 0.98
+
+
+def test_steps_small_recompute_matches_stored():
+    _, tables = _stored("steps")
+    st = tables["states"]
+    res = snaking_steps(ks=(1, 2), t_chunk=300.0, t_max=600.0, progress=None)
+    assert res["steps_found"] == 2
+    for s in res["states"]:
+        i = np.flatnonzero((st["k"] == s["k"]) & (st["alternating"] == (s["kind"] == "alternating")))[0]
+        assert (s["persists"], s["settled"], s["stable_ti"], s["stable_hill"]) == (
+            bool(st["persists"][i]), bool(st["settled"][i]), bool(st["stable_ti"][i]), bool(st["stable_hill"][i]))
+        assert abs(s["U_max_ti"] / st["U_max_ti"][i] - 1) < 1e-3
+        assert abs(s["mu_ti"] - st["mu_ti"][i]) < 1e-3
+        # the independent references of this run: Hill (1, 3) and the refined solve
+        assert abs(s["mu_ti"] - s["mu_hill"]) < 3e-3 and abs(s["mu_ti"] - s["mu_ref"]) < 1e-4
+        assert abs(s["U_max_ti"] / s["U_max_ref"] - 1) < 2e-3
+
+
+@pytest.mark.parametrize("bad", [dict(ks=(0,)), dict(t_chunk=10.0, t_max=5.0), dict(n=1)])
+def test_snaking_steps_validates(bad):
+    with pytest.raises(ValueError):
+        snaking_steps(**bad)
