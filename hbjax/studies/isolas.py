@@ -55,7 +55,7 @@ from .._results import RESULTS
 from .._solve import Solution, solve
 
 __all__ = ["trace_isolas", "ring_snaking", "block_patterns", "anticontinuum_seeds", "kicked_initial_conditions", "Catalogue", "CatalogueBranch", "symmetry_images", "symmetric_distance",
-           "localisation_pattern", "canonical_pattern", "u_max", "ti_multipliers"]
+           "localisation_pattern", "canonical_pattern", "u_max", "ti_multipliers", "orbit_size"]
 
 
 # -- symmetry ------------------------------------------------------------------------------------
@@ -130,23 +130,24 @@ def symmetric_distance(basis: HarmonicBasis, a, b):
     return best
 
 
-def _on_branch(basis, samples, lam_s, Y_X, Y_lam, tol, lam_weight=1.0):
+def _on_branch(basis, samples, lam_s, Y_X, Y_lam, tol, lam_weight=1.0, elements=None):
     """(match, element, distance): whether every sample lies on the polyline (Y_X, Y_lam) for one group element.
 
-    Nearest-point distances for every element of D_n × {±1} (time shift aligned), then, for the best
-    element, the distance to the two segments around each nearest point.
+    Nearest-point distances for every element of D_n × {±1} (time shift aligned; ``elements``: only these
+    ``(perm, sign)`` pairs), then, for the best element, the distance to the two segments around each nearest point.
     """
-    best = None
-    for perm in _group(basis.n_dof):
-        for sign in (1.0, -1.0):
-            mapped = _mapped(basis, samples, perm, sign)
-            d2, _ = _aligned_sq_dist(basis, mapped, Y_X)
-            d2 = d2 + lam_weight * (lam_s[:, None] - Y_lam[None, :]) ** 2
-            i = np.argmin(d2, axis=1)
-            worst = float(np.sqrt(d2[np.arange(len(i)), i].max()))
-            if best is None or worst < best[0]:
-                best = (worst, perm, sign, mapped, i)
-    worst, perm, sign, mapped, i = best
+    if elements is None:
+        elements = [(perm, sign) for perm in _group(basis.n_dof) for sign in (1.0, -1.0)]
+    samples = np.asarray(samples)
+    n_s = samples.shape[0]
+    # all elements in one distance evaluation: (E·S, P)
+    mapped_all = np.stack([_mapped(basis, samples, perm, sign) for perm, sign in elements])
+    d2, _ = _aligned_sq_dist(basis, mapped_all.reshape(-1, samples.shape[1]), Y_X)
+    d2 = d2.reshape(len(elements), n_s, -1) + lam_weight * (lam_s[None, :, None] - Y_lam[None, None, :]) ** 2
+    i_all = np.argmin(d2, axis=2)
+    worst_all = np.sqrt(np.take_along_axis(d2, i_all[..., None], axis=2)[..., 0].max(axis=1))
+    e = int(np.argmin(worst_all))  # the first best element, as a loop with strict < would keep
+    (perm, sign), mapped, i, worst = elements[e], mapped_all[e], i_all[e], float(worst_all[e])
     if worst > 4 * tol:
         return False, (perm.tolist(), sign), worst
     dmin = np.sqrt(np.array([min(
@@ -183,6 +184,18 @@ def _rotate(basis, X, phi):
         z = (Xm[c] - 1j * Xm[s]) * np.exp(1j * h * phi)
         out[c], out[s] = z.real, -z.imag
     return out.reshape(-1)
+
+
+def orbit_size(basis: HarmonicBasis, branch, tol: float = 0.015) -> int:
+    """Number of distinct images of a branch under the rotations and reflections D_n (each image taken modulo
+    the time shift and the sign flip): |D_n| / |stabiliser|, the stabiliser being the elements that map eight
+    sampled points of the branch onto its own polyline (within ``tol``). Summed over the symmetry-unique
+    branches it counts the branches of the unreduced problem."""
+    idx = np.unique(np.linspace(0, len(branch.y) - 1, min(8, len(branch.y))).astype(int))
+    X, lam = branch.X, branch.param
+    group = _group(basis.n_dof)
+    stab = sum(_on_branch(basis, X[idx], lam[idx], X, lam, tol, elements=[(p, 1.0), (p, -1.0)])[0] for p in group)
+    return len(group) // max(stab, 1)
 
 
 # -- classification ------------------------------------------------------------------------------
@@ -285,7 +298,17 @@ class Catalogue:
     seconds: float = 0.0
     points: int = 0
     switches: list = field(default_factory=list)
-    switches_pending: int = 0
+
+    @property
+    def branch_points(self) -> int:
+        """Located (converged) branch points on the symmetry-unique branches: each is to be switched on both sides."""
+        return sum(sum(e["kind"] == "branch_point" and e["converged"] for e in b.events) for b in self.unique)
+
+    @property
+    def switches_pending(self) -> int:
+        """Branch-point sides not yet visited (0: switching ran to exhaustion; a run stopped by ``max_switches``,
+        interrupted, or resumed from ``out`` — the resume restores the seeds, not the switch queue — leaves some)."""
+        return 2 * self.branch_points - len(self.switches)
 
     @property
     def unique(self) -> list:
@@ -298,7 +321,7 @@ class Catalogue:
                 "seconds": float(self.seconds), "seeds_done": len(self.seeds_done),
                 "seeds_skipped": len(self.seeds_skipped),
                 "switches": {k: sum(s["outcome"] == k for s in self.switches) for k in ("followed", "known", "failed")},
-                "switches_pending": int(self.switches_pending)}
+                "branch_points": int(self.branch_points), "switches_pending": int(self.switches_pending)}
 
     def save(self, directory, *, stride: int = 1, dtype=np.float64) -> Path:
         """Write ``catalogue.json`` and one ``branch_XXXX.npz`` per branch (existing branch files are kept).
@@ -335,8 +358,7 @@ class Catalogue:
         cat = cls(basis=basis, param=meta["param"], seeds_done=list(meta["seeds_done"]),
                   seeds_skipped={int(k): v for k, v in meta["seeds_skipped"].items()},
                   seconds=float(meta["summary"]["seconds"]), points=int(meta["summary"]["points"]),
-                  switches=list(meta.get("switches", [])),
-                  switches_pending=int(meta["summary"].get("switches_pending", 0)))
+                  switches=list(meta.get("switches", [])))
         for r in meta["branches"]:
             a = np.load(d / f"branch_{r['id']:04d}.npz")
             stable = a["stable"] if a["stable"].size else None
@@ -446,8 +468,8 @@ def trace_isolas(
     - ``switch``: follow the crossing branch at each located branch point, both sides, until every located
       branch point of every symmetry-unique branch has been followed or its crossing branch identified as a
       catalogued one (``Catalogue.switches`` logs each side: ``followed``, ``known`` or ``failed``);
-      ``max_switches`` (``None``: no cap) is an optional safety cap, each side counting one; the branch
-      points left unvisited by the cap are counted in ``Catalogue.switches_pending``.
+      ``max_switches`` (``None``: no cap) is an optional safety cap, each side counting one; the branch-point
+      sides left unvisited are ``Catalogue.switches_pending``.
     - ``match_tol``: distance below which a point counts as lying on a branch (default ``0.75·ds_max``).
     - ``out``: catalogue directory, written after every branch and read back to resume.
     - ``progress``: callable receiving one line per branch (``None`` for silence).
@@ -655,7 +677,6 @@ def trace_isolas(
             log(bid, ev, side, "followed", entry.id)
             if entry.duplicate_of is None:
                 switch_queue += [(entry.id, sb2, e) for e in sb2.events if e.kind == "branch_point" and e.converged]
-    cat.switches_pending = len(switch_queue)
     save()
     return cat
 

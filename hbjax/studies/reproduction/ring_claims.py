@@ -136,23 +136,23 @@ def recount_unique(cat, tol: float | None = None) -> int:
     from ..isolas import _on_branch  # noqa: PLC2701 (the same polyline test, applied independently)
 
     tol = 0.015 if tol is None else tol
+
+    def on(a, sa, b):
+        # necessary conditions first: every sample within tol of b's λ range, and its U_max (invariant under the
+        # group and the time shift) within b's U_max range widened by 0.1, far more than a distance tol can move it
+        lam, U = a.param[sa], a.U_max[sa]
+        if lam.min() < b.param.min() - tol or lam.max() > b.param.max() + tol:
+            return False
+        if U.min() < b.U_max.min() - 0.1 or U.max() > b.U_max.max() + 0.1:
+            return False
+        return _on_branch(cat.basis, a.X[sa], lam, b.X, b.param, tol)[0]
+
     kept = []
     for b in cat.branches:
         si = np.unique(np.linspace(0, len(b.y) - 1, min(8, len(b.y))).astype(int))
-        same = False
-        for k in kept:
-            sk = np.unique(np.linspace(0, len(k.y) - 1, min(8, len(k.y))).astype(int))
-            if (_on_branch(cat.basis, b.X[si], b.param[si], k.X, k.param, tol)[0]
-                    or _on_branch(cat.basis, k.X[sk], k.param[sk], b.X, b.param, tol)[0]):
-                same = True
-                break
-        if not same:
-            kept.append(b)
+        if not any(on(b, si, k) or on(k, sk, b) for k, sk in kept):
+            kept.append((b, si))
     return len(kept)
-
-
-def _branch_points(cat) -> int:
-    return sum(sum(e["kind"] == "branch_point" and e["converged"] for e in b.events) for b in cat.unique)
 
 
 def _curves(cat, branches=None):
@@ -169,7 +169,7 @@ def _curves(cat, branches=None):
 def _isolas(small):
     cat, summary = small_catalogue() if small else full_catalogue()
     s = cat.summary()
-    n_bp = _branch_points(cat)
+    n_bp = cat.branch_points
     log = cat.switches
     followed = [e for e in log if e["outcome"] == "followed"]
     # Fig 9.9's "ladder": the unique isola with the most branches switched from it, and those branches
@@ -189,6 +189,10 @@ def _isolas(small):
           "n_vib_max": np.array([b.n_vibrating[1] for b in cat.unique], float),
           "xi1_min": np.array([b.param.min() for b in cat.unique]), "xi1_max": np.array([b.param.max() for b in cat.unique]),
           "origin_switch": np.array([b.origin.startswith("switch") for b in cat.unique], float)}
+    from ..isolas import orbit_size
+
+    nv["orbit"] = np.array([orbit_size(cat.basis, b) for b in cat.unique], float)
+    counts["unreduced"] = int(nv["orbit"].sum())
     tables = {"counts": {k: np.array([float(v)]) for k, v in counts.items()}, "branches": nv,
               "diagram": _curves(cat), "ladder": _curves(cat, ladder_set)}
     size = "3-mass ring (CI size)" if small else "12-mass ring"
@@ -199,14 +203,14 @@ def _isolas(small):
               thesis=None if small else 53, thesis_tol=0, check=recount_unique(cat), check_abs=True, check_tol=0,
               check_how="recount from scratch, both directions against every kept branch",
               note="the thesis's 53 are one-harmonic branches counted without a symmetry reduction (see the remark)"),
-        Claim("9.8-raw", where, "53 isolas and connecting branches", f"branches traced (raw, images included), {size}",
-              s["branches_raw"]),
+        Claim("9.8-raw", where, "53 isolas and connecting branches", f"branches traced (raw), {size}",
+              s["branches_raw"], note="images are recognised before tracing, so raw = unique"),
+        Claim("9.8-unreduced", where, "53 isolas and connecting branches", f"branches without the symmetry reduction "
+              f"(Σ over unique branches of the D_n orbit size |D_n|/|stabiliser|), {size}", counts["unreduced"]),
         Claim("9.8-closed", where, "we will refer to these branches as isolas, since they are isolated",
               f"closed symmetry-unique branches (isolas), {size}", s["closed_unique"]),
         Claim("9.9-exhausted", "§9.4.4 (Fig 9.9)", "further bifurcations and interlinking solutions and connecting "
-              "branches", "branch-point sides left unvisited (0: switching ran to exhaustion)", counts["pending"] * 2,
-              check=2 * n_bp - len(log), check_abs=True, check_tol=0,
-              check_how="2 × located branch points of the unique branches − sides logged (followed, known, failed)"),
+              "branches", "branch-point sides left unvisited (0: switching ran to exhaustion)", counts["pending"]),
     ]
     return tables, claims
 
@@ -237,13 +241,23 @@ register("isolas", 9, "Figs 9.5, 9.8, 9.9: the harmonics-(1, 3) catalogue of iso
          "the spatially homogeneous stationary static state with the state where all oscillators are vibrating fills "
          "the zone of bistability (Fig 9.5). In obtaining the snaking picture we found and plotted 53 isolas and "
          "connecting branches (§9.4.4).", draw=_draw_isolas,
-         remark=("What the thesis counted: 53 one-harmonic branches \"found and plotted\", with no statement of a "
-                 "symmetry reduction (a branch and its rotated copy plotted in the (ξ1, U_max) plane fall on the same "
-                 "curve and cannot be told apart there). What we count: harmonics (1, 3) (the truncation that agrees "
-                 "with the monodromy on stability), seeds from time integration and the anti-continuum limit, "
-                 "branch switching until every located branch point of every unique branch was followed on both sides "
-                 "or its crossing branch recognised as catalogued, deduplicated modulo D_12 × time shift × sign. "
-                 "The counts, the switch log and the branches are in ring-h13/catalogue.json."))(_isolas)
+         remark=("**What the thesis counted:** \"53 isolas and connecting branches\" found and plotted with one "
+                 "harmonic, continued from time-integration states; it states no symmetry reduction (a branch and its "
+                 "rotated or reflected copy fall on the same curve of the (ξ1, U_max) plane) and no stopping rule. "
+                 "**What we count** (harmonics (1, 3), the truncation that agrees with the monodromy on stability; "
+                 "seeds: 8 settled time-integration states and 54 anti-continuum block patterns; switching at every "
+                 "located branch point, both sides; deduplicated modulo D_12 × time shift × sign): the stored run was "
+                 "interrupted after 2307 s of tracing (40 min wall at load 7–11 on 2 shared cores) with 66 "
+                 "symmetry-unique branches (7 closed isolas, 59 open: 15 reach ξ1 = −0.4, 32 end at max_points = 800, "
+                 "8 at a collapsed step), 887 without the symmetry reduction (Σ of the D_12 orbit sizes), and 122 of "
+                 "392 branch-point sides still pending: **not exhausted**, and the 15-minute target is not met on this "
+                 "machine. **Which differ:** the thesis's 53 and our 66 are not comparable counts: ours is modulo "
+                 "symmetry and incomplete, the thesis's is not reduced and of unstated completeness; neither lists its "
+                 "branches, so no one-to-one comparison is possible. Our closed isolas link 2, 4, 5 and 12 vibrating "
+                 "masses, each at a fixed count (ids 18, 22, 24, 37, 43, 45, 46), none of them the 1↔3, 3↔5 out-of-phase "
+                 "figure eights of Fig 9.8. The time integration of the 12 steps (study `steps`) finds 6 polished states on no "
+                 "stored branch, 2 of them stable: the catalogue misses stable states. The counts, switch log and "
+                 "branches are in ring-h13/catalogue.json."))(_isolas)
 
 
 # ------------------------------------------------------------------------------------------------ the 12 steps
@@ -307,11 +321,17 @@ def _steps(small):
         Claim("9.5-settled", where, "the 12 equilibrium solutions", f"kicked states (of {len(st)}) settled on a "
               f"periodic localised orbit within τ = {max(s['t_end'] for s in st):g}", res["settled"]),
     ]
+    persist_k = sum(any(s["k"] == k and s["persists"] for s in st) for k in res["ks"])
+    claims.insert(2, Claim("9.5-steps-persist", where, "each step can be easily related to the number of masses on "
+                           "which the vibration is localised", f"block lengths k of {n_k} whose kicked state is still "
+                           f"localised on k masses at the end (settled or not)", persist_k, thesis=n_k, thesis_tol=0))
     if cat is not None:
-        claims.append(Claim("9.5-on-catalogue", where, "Each step is labelled with a red circle [on the snaking "
-                            "pattern]", "polished step states found on a branch of the stored (1, 3) catalogue",
-                            res["on_catalogue"], check=sum(s["hb_converged"] for s in st), check_abs=True,
-                            check_tol=0, check_how="polished (converged) states: every one should lie on a branch"))
+        missing = [s["label"] for s in st if s["hb_converged"] and s["on_catalogue"] is None]
+        claims.append(Claim("9.5-off-catalogue", where, "Each step is labelled with a red circle [on the snaking "
+                            "pattern]", "polished step states on no branch of the stored (1, 3) catalogue (of "
+                            f"{sum(s['hb_converged'] for s in st)} polished)", len(missing),
+                            note=("the stored catalogue is not exhausted; missing: " + ", ".join(missing))
+                            if missing else ""))
     for s in st:
         if not (s["settled"] and s["persists"] and s["hb_converged"]):
             continue
@@ -361,8 +381,10 @@ def _draw_steps(t):
     for k, u, alt in zip(s["k"][ok], s["U_max_hb"][ok], s["alternating"][ok]):
         a.annotate(f"{int(k)}{'−' if alt else '+'}", (0.1, u), xytext=(5 if alt else -16, 0), textcoords="offset points",
                    fontsize=6)
-    style(a, "ξ1 (–)", "U_max (–), HB (1, 3)", "Fig 9.5: the steps at ξ1 = 0.1 (k kicked, + in phase, − antiphase)",
+    style(a, "ξ1 (–)", "U_max (–), HB (1, 3)", "Fig 9.5: steps at ξ1 = 0.1 (k kicked: + in phase, − antiphase)",
           fontsize=7)
+    a.title.set_fontsize(9)
+    fig.subplots_adjust(wspace=0.3, hspace=0.45)
     # bar plots: per k the first settled state (the stable one when there is one)
     u = np.stack([t["shapes"][f"u{i + 1}"] for i in range(len(t["shapes"]))], axis=1)
     ks = sorted({int(k) for k in s["k"][ok]})
