@@ -95,11 +95,17 @@ def test_stored_steps():
     assert claims["9.5-steps-stable"]["ours"] == stable == claims["9.5-steps-stable"]["check"]
     assert claims["9.5-persist"]["ours"] == int(st["persists"].sum())
     assert claims["9.5-settled"]["ours"] == int(ok.sum())
-    # monodromy vs Hill (1, 3): same verdict, |μ| within 3e-3 (measured 7e-4); vs Hill (1, 3, 5, 7) within 1e-3
+    # monodromy vs Hill (1, 3): same verdict, |μ| within 3e-3 (measured 1.8e-3); vs Hill (1, 3, 5, 7) within 1e-3
     # (measured 7e-4: the slowest states settle to ~1e-4 in amplitude); U_max vs the (1, 3, 5, 7) solve
     assert np.all(st["stable_ti"][ok] == st["stable_hill"][ok])
     assert np.max(np.abs(st["mu_ti"][ok] - st["mu_hill"][ok])) < 3e-3
     assert np.max(np.abs(st["mu_ti"][ok] - st["mu_ref"][ok])) < 1e-3
+    # one harmonic (the thesis's truncation) misclassifies some of them; (1, 3) none
+    h1 = ok & np.isfinite(st["stable_coarse"])
+    wrong = int(np.sum(st["stable_coarse"][h1] != st["stable_ti"][h1]))
+    assert claims["9.8-hill-h1"]["ours"] == wrong >= 1
+    assert claims["9.8-hill-h13"]["ours"] == 0
+    assert 0 < claims["9.7-h1-energy"]["ours"] == pytest.approx(np.max(1 - st["U_max_coarse"][h1] / st["U_max_ti"][h1]))
     # placed states: the catalogue's Hill verdict at the crossing is that of the polished state
     placed = ok & (st["branch"] >= 0) & np.isfinite(st["branch_stable_hill"])
     assert placed.sum() >= 10 and np.all(st["branch_stable_hill"][placed] == st["stable_hill"][placed])

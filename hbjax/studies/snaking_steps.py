@@ -83,7 +83,7 @@ def place_on_catalogue(model, cat: Catalogue, X, omega: float, *, value: float |
 
 def snaking_steps(n: int = 12, xi1: float = 0.1, *, ks=None, kinds=("in_phase", "alternating"),
                   amplitude: float = 0.3, t_chunk: float = 4000.0, t_max: float = 16000.0, harmonics=(1, 3),
-                  refine=(1, 3, 5, 7),
+                  refine=(1, 3, 5, 7), coarse=(1,),
                   catalogue: Catalogue | None = None, vib_tol: float = 0.05, mu_tol: float = 1e-3,
                   progress=print) -> dict:
     """Time integration from k adjacent kicked masses of ``hb.models.ring(n, xi1)`` (see the module docstring).
@@ -92,7 +92,9 @@ def snaking_steps(n: int = 12, xi1: float = 0.1, *, ks=None, kinds=("in_phase", 
     ``amplitude``: initial displacement of the kicked masses (units of x0); ``t_chunk``/``t_max``: integration
     chunk and total time (τ = ω0 t) before a state still drifting is called not settled; ``harmonics``: the
     HB basis of the polish, the Hill check and the ``catalogue``; ``refine``: a larger odd set on which the
-    polished state is solved again (``U_max_ref``, ``omega_ref``, ``mu_ref``; ``None``: skipped).
+    polished state is solved again (``U_max_ref``, ``omega_ref``, ``mu_ref``; ``None``: skipped); ``coarse``: a
+    smaller set (default one harmonic, the thesis's) polished from the same period, with Hill's verdict there
+    (``U_max_coarse``, ``mu_coarse``, ``stable_coarse``; ``None``: skipped).
 
     **Returns:** ``{"states": [per initial condition: label, k, kind, status, t_end, n_vibrating, persists,
     settled, pattern, U_max_ti, mu_ti (largest non-trivial |μ| of the monodromy), stable_ti, hb_converged,
@@ -149,7 +151,7 @@ def snaking_steps(n: int = 12, xi1: float = 0.1, *, ks=None, kinds=("in_phase", 
                "U_max_ti": float(0.5 * np.sum(amp**2)), "x_max_ti": amp.tolist(), "mu_ti": np.nan, "stable_ti": None, "hb_converged": False,
                "n_vibrating_hb": 0, "U_max_hb": np.nan, "mu_hill": np.nan, "stable_hill": None, "omega_ti":
                float(ss.omega[j]), "omega_hb": np.nan, "on_catalogue": None, "U_max_ref": np.nan, "omega_ref": np.nan,
-               "mu_ref": np.nan}
+               "mu_ref": np.nan, "U_max_coarse": np.nan, "mu_coarse": np.nan, "stable_coarse": None}
         states.append(rec)
     # 2. monodromy of the settled states (one batch per distinct steady-state call)
     by_call = {}
@@ -177,6 +179,13 @@ def snaking_steps(n: int = 12, xi1: float = 0.1, *, ks=None, kinds=("in_phase", 
         mu = float(np.max(np.abs(np.asarray(fl.multipliers))))
         states[i].update(hb_converged=True, n_vibrating_hb=len(pat) - pat.count("0"), U_max_hb=float(u_max(basis_hb, X)),
                          mu_hill=mu, stable_hill=bool(fl.stable), omega_hb=float(sol.omega), X_hb=X.tolist())
+        if coarse:
+            # the thesis's truncation: Newton on `coarse` from the same last period, Hill's method there
+            cs = smooth.to_solutions(model, ss, harmonics=coarse, only_periodic=False)[j]
+            if cs is not None and int(cs.status) == RESULTS.CONVERGED:
+                fc = floquet(cs)
+                states[i].update(U_max_coarse=float(u_max(cs.basis, np.asarray(cs.X))), stable_coarse=bool(fc.stable),
+                                 mu_coarse=float(np.max(np.abs(np.asarray(fc.multipliers)))))
         if refine:
             # the refined solve: the same state on the larger basis (U_max and ω converge to the time integration's)
             fine = make_basis(model, refine)
