@@ -30,7 +30,8 @@ from hbjax.studies.isolas import ring_snaking
 cfg = json.loads(sys.argv[1])
 t0 = time.perf_counter()
 res = ring_snaking(n=12, xi1=0.1, harmonics=tuple(cfg["harmonics"]), out=cfg["out"], switch=cfg["switch"],
-                   batch=cfg["batch"], progress=lambda line: print(line, file=sys.stderr, flush=True))
+                   max_switches=cfg["max_switches"], batch=cfg["batch"],
+                   progress=lambda line: print(line, file=sys.stderr, flush=True))
 wall = time.perf_counter() - t0
 keys = ("branches_raw", "branches_unique", "closed_unique", "points", "trace_seconds", "points_per_second",
         "ti_stable_checked", "ti_stable_on_branch", "ti_stable_on_stable_point", "hb_stable_states",
@@ -58,9 +59,11 @@ def main(argv=None) -> int:
     ap.add_argument("--harmonics", default="1", help="odd harmonic set, e.g. 1 or 1,3 (default 1)")
     ap.add_argument("--no-switch", action="store_true", help="no branch switching")
     ap.add_argument("--compare", action="store_true", help="also batch=1 and vmapped batches")
+    ap.add_argument("--max-switches", type=int, default=64,
+                    help="cap on branch switches (default 64, the cap of the README's table; 0: none, to exhaustion)")
     args = ap.parse_args(argv)
     hs = [int(h) for h in args.harmonics.split(",")]
-    base = {"harmonics": hs, "switch": not args.no_switch}
+    base = {"harmonics": hs, "switch": not args.no_switch, "max_switches": args.max_switches or None}
     configs = [{**base, "batch": 16, "batching": "auto"}]
     if args.compare:
         configs += [{**base, "batch": 16, "batching": "vmap"}, {**base, "batch": 1, "batching": "auto"}]
