@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax.studies.isolas import Catalogue
-from hbjax.studies.reproduction.ring_claims import CATALOGUE_DIR, recount_unique, small_catalogue
+from hbjax.studies.isolas import Catalogue, recount_unique
+from hbjax.studies.reproduction.ring_claims import CATALOGUE_DIR, small_catalogue
 from hbjax.studies.snaking_steps import snaking_steps
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -55,7 +55,7 @@ from .._results import RESULTS
 from .._solve import Solution, solve
 
 __all__ = ["trace_isolas", "ring_snaking", "block_patterns", "anticontinuum_seeds", "kicked_initial_conditions", "Catalogue", "CatalogueBranch", "symmetry_images", "symmetric_distance",
-           "localisation_pattern", "canonical_pattern", "u_max", "ti_multipliers", "orbit_size"]
+           "localisation_pattern", "canonical_pattern", "u_max", "ti_multipliers", "orbit_size", "recount_unique"]
 
 
 # -- symmetry ------------------------------------------------------------------------------------
@@ -196,6 +196,30 @@ def orbit_size(basis: HarmonicBasis, branch, tol: float = 0.015) -> int:
     group = _group(basis.n_dof)
     stab = sum(_on_branch(basis, X[idx], lam[idx], X, lam, tol, elements=[(p, 1.0), (p, -1.0)])[0] for p in group)
     return len(group) // max(stab, 1)
+
+
+def recount_unique(cat, tol: float | None = None) -> int:
+    """Symmetry-unique branches recounted from scratch: a branch is new unless its samples lie on a kept branch
+    or a kept branch's samples lie on it (both directions, every kept branch; the tracing's own bookkeeping is
+    one-directional and incremental)."""
+    tol = 0.015 if tol is None else tol
+
+    def on(a, sa, b):
+        # necessary conditions first: every sample within tol of b's λ range, and its U_max (invariant under the
+        # group and the time shift) within b's U_max range widened by 0.1, far more than a distance tol can move it
+        lam, U = a.param[sa], a.U_max[sa]
+        if lam.min() < b.param.min() - tol or lam.max() > b.param.max() + tol:
+            return False
+        if U.min() < b.U_max.min() - 0.1 or U.max() > b.U_max.max() + 0.1:
+            return False
+        return _on_branch(cat.basis, a.X[sa], lam, b.X, b.param, tol)[0]
+
+    kept = []
+    for b in cat.branches:
+        si = np.unique(np.linspace(0, len(b.y) - 1, min(8, len(b.y))).astype(int))
+        if not any(on(b, si, k) or on(k, sk, b) for k, sk in kept):
+            kept.append((b, si))
+    return len(kept)
 
 
 # -- classification ------------------------------------------------------------------------------

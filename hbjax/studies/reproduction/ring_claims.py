@@ -129,32 +129,6 @@ def small_catalogue(progress=None):
     return cat, {"seconds": cat.seconds}
 
 
-def recount_unique(cat, tol: float | None = None) -> int:
-    """Symmetry-unique branches recounted from scratch: a branch is new unless its samples lie on a kept branch
-    or a kept branch's samples lie on it (both directions, every kept branch; the tracing's own bookkeeping is
-    one-directional and incremental)."""
-    from ..isolas import _on_branch  # noqa: PLC2701 (the same polyline test, applied independently)
-
-    tol = 0.015 if tol is None else tol
-
-    def on(a, sa, b):
-        # necessary conditions first: every sample within tol of b's λ range, and its U_max (invariant under the
-        # group and the time shift) within b's U_max range widened by 0.1, far more than a distance tol can move it
-        lam, U = a.param[sa], a.U_max[sa]
-        if lam.min() < b.param.min() - tol or lam.max() > b.param.max() + tol:
-            return False
-        if U.min() < b.U_max.min() - 0.1 or U.max() > b.U_max.max() + 0.1:
-            return False
-        return _on_branch(cat.basis, a.X[sa], lam, b.X, b.param, tol)[0]
-
-    kept = []
-    for b in cat.branches:
-        si = np.unique(np.linspace(0, len(b.y) - 1, min(8, len(b.y))).astype(int))
-        if not any(on(b, si, k) or on(k, sk, b) for k, sk in kept):
-            kept.append((b, si))
-    return len(kept)
-
-
 def _curves(cat, branches=None):
     """Branches as NaN-separated polylines: id, xi1, U_max, stable (1/0/NaN), closed."""
     cols = {k: [] for k in ("id", "xi1", "U_max", "stable", "closed")}
@@ -187,6 +161,8 @@ def _shapes(cat, branches, per_branch: int = 4):
 
 
 def _isolas(small):
+    from ..isolas import recount_unique
+
     cat, summary = small_catalogue() if small else full_catalogue()
     s = cat.summary()
     n_bp = cat.branch_points
