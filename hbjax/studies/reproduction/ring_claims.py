@@ -195,7 +195,9 @@ def _isolas(small):
     where = "§9.4.4 (Fig 9.8)"
     claims = [
         Claim("9.8-branches", where, "In obtaining the snaking picture we found and plotted 53 isolas and connecting "
-              "branches", f"symmetry-unique branches, {size}, harmonics (1, 3), switching to exhaustion", s["branches_unique"],
+              "branches", f"symmetry-unique branches, {size}, harmonics (1, 3), switching at every located branch point "
+              + ("to exhaustion" if counts["pending"] == 0 else f"({counts['pending']} sides pending: not exhausted)"),
+              s["branches_unique"],
               thesis=None if small else 53, thesis_tol=0, check=recount_unique(cat), check_abs=True, check_tol=0,
               check_how="recount from scratch, both directions against every kept branch",
               note="the thesis's 53 are one-harmonic branches counted without a symmetry reduction (see the remark)"),
