@@ -55,7 +55,7 @@ from .._results import RESULTS
 from .._solve import Solution, solve
 
 __all__ = ["trace_isolas", "ring_snaking", "block_patterns", "anticontinuum_seeds", "kicked_initial_conditions", "Catalogue", "CatalogueBranch", "symmetry_images", "symmetric_distance",
-           "localisation_pattern", "canonical_pattern", "u_max"]
+           "localisation_pattern", "canonical_pattern", "u_max", "ti_multipliers", "orbit_size", "recount_unique"]
 
 
 # -- symmetry ------------------------------------------------------------------------------------
@@ -130,23 +130,24 @@ def symmetric_distance(basis: HarmonicBasis, a, b):
     return best
 
 
-def _on_branch(basis, samples, lam_s, Y_X, Y_lam, tol, lam_weight=1.0):
+def _on_branch(basis, samples, lam_s, Y_X, Y_lam, tol, lam_weight=1.0, elements=None):
     """(match, element, distance): whether every sample lies on the polyline (Y_X, Y_lam) for one group element.
 
-    Nearest-point distances for every element of D_n × {±1} (time shift aligned), then, for the best
-    element, the distance to the two segments around each nearest point.
+    Nearest-point distances for every element of D_n × {±1} (time shift aligned; ``elements``: only these
+    ``(perm, sign)`` pairs), then, for the best element, the distance to the two segments around each nearest point.
     """
-    best = None
-    for perm in _group(basis.n_dof):
-        for sign in (1.0, -1.0):
-            mapped = _mapped(basis, samples, perm, sign)
-            d2, _ = _aligned_sq_dist(basis, mapped, Y_X)
-            d2 = d2 + lam_weight * (lam_s[:, None] - Y_lam[None, :]) ** 2
-            i = np.argmin(d2, axis=1)
-            worst = float(np.sqrt(d2[np.arange(len(i)), i].max()))
-            if best is None or worst < best[0]:
-                best = (worst, perm, sign, mapped, i)
-    worst, perm, sign, mapped, i = best
+    if elements is None:
+        elements = [(perm, sign) for perm in _group(basis.n_dof) for sign in (1.0, -1.0)]
+    samples = np.asarray(samples)
+    n_s = samples.shape[0]
+    # all elements in one distance evaluation: (E·S, P)
+    mapped_all = np.stack([_mapped(basis, samples, perm, sign) for perm, sign in elements])
+    d2, _ = _aligned_sq_dist(basis, mapped_all.reshape(-1, samples.shape[1]), Y_X)
+    d2 = d2.reshape(len(elements), n_s, -1) + lam_weight * (lam_s[None, :, None] - Y_lam[None, None, :]) ** 2
+    i_all = np.argmin(d2, axis=2)
+    worst_all = np.sqrt(np.take_along_axis(d2, i_all[..., None], axis=2)[..., 0].max(axis=1))
+    e = int(np.argmin(worst_all))  # the first best element, as a loop with strict < would keep
+    (perm, sign), mapped, i, worst = elements[e], mapped_all[e], i_all[e], float(worst_all[e])
     if worst > 4 * tol:
         return False, (perm.tolist(), sign), worst
     dmin = np.sqrt(np.array([min(
@@ -183,6 +184,42 @@ def _rotate(basis, X, phi):
         z = (Xm[c] - 1j * Xm[s]) * np.exp(1j * h * phi)
         out[c], out[s] = z.real, -z.imag
     return out.reshape(-1)
+
+
+def orbit_size(basis: HarmonicBasis, branch, tol: float = 0.015) -> int:
+    """Number of distinct images of a branch under the rotations and reflections D_n (each image taken modulo
+    the time shift and the sign flip): |D_n| / |stabiliser|, the stabiliser being the elements that map eight
+    sampled points of the branch onto its own polyline (within ``tol``). Summed over the symmetry-unique
+    branches it counts the branches of the unreduced problem."""
+    idx = np.unique(np.linspace(0, len(branch.y) - 1, min(8, len(branch.y))).astype(int))
+    X, lam = branch.X, branch.param
+    group = _group(basis.n_dof)
+    stab = sum(_on_branch(basis, X[idx], lam[idx], X, lam, tol, elements=[(p, 1.0), (p, -1.0)])[0] for p in group)
+    return len(group) // max(stab, 1)
+
+
+def recount_unique(cat, tol: float | None = None) -> int:
+    """Symmetry-unique branches recounted from scratch: a branch is new unless its samples lie on a kept branch
+    or a kept branch's samples lie on it (both directions, every kept branch; the tracing's own bookkeeping is
+    one-directional and incremental)."""
+    tol = 0.015 if tol is None else tol
+
+    def on(a, sa, b):
+        # necessary conditions first: every sample within tol of b's λ range, and its U_max (invariant under the
+        # group and the time shift) within b's U_max range widened by 0.1, far more than a distance tol can move it
+        lam, U = a.param[sa], a.U_max[sa]
+        if lam.min() < b.param.min() - tol or lam.max() > b.param.max() + tol:
+            return False
+        if U.min() < b.U_max.min() - 0.1 or U.max() > b.U_max.max() + 0.1:
+            return False
+        return _on_branch(cat.basis, a.X[sa], lam, b.X, b.param, tol)[0]
+
+    kept = []
+    for b in cat.branches:
+        si = np.unique(np.linspace(0, len(b.y) - 1, min(8, len(b.y))).astype(int))
+        if not any(on(b, si, k) or on(k, sk, b) for k, sk in kept):
+            kept.append((b, si))
+    return len(kept)
 
 
 # -- classification ------------------------------------------------------------------------------
@@ -284,6 +321,18 @@ class Catalogue:
     seeds_skipped: dict = field(default_factory=dict)
     seconds: float = 0.0
     points: int = 0
+    switches: list = field(default_factory=list)
+
+    @property
+    def branch_points(self) -> int:
+        """Located (converged) branch points on the symmetry-unique branches: each is to be switched on both sides."""
+        return sum(sum(e["kind"] == "branch_point" and e["converged"] for e in b.events) for b in self.unique)
+
+    @property
+    def switches_pending(self) -> int:
+        """Branch-point sides not yet visited (0: switching ran to exhaustion; a run stopped by ``max_switches``,
+        interrupted, or resumed from ``out`` — the resume restores the seeds, not the switch queue — leaves some)."""
+        return 2 * self.branch_points - len(self.switches)
 
     @property
     def unique(self) -> list:
@@ -294,23 +343,32 @@ class Catalogue:
         return {"branches_raw": len(self.branches), "branches_unique": len(self.unique),
                 "closed_unique": sum(b.closed for b in self.unique), "points": int(self.points),
                 "seconds": float(self.seconds), "seeds_done": len(self.seeds_done),
-                "seeds_skipped": len(self.seeds_skipped)}
+                "seeds_skipped": len(self.seeds_skipped),
+                "switches": {k: sum(s["outcome"] == k for s in self.switches) for k in ("followed", "known", "failed")},
+                "branch_points": int(self.branch_points), "switches_pending": int(self.switches_pending)}
 
-    def save(self, directory) -> Path:
+    def save(self, directory, *, stride: int = 1, dtype=np.float64) -> Path:
+        """Write ``catalogue.json`` and one ``branch_XXXX.npz`` per branch (existing branch files are kept).
+
+        ``stride``/``dtype``: a thinned copy for storage (every ``stride``-th point and the last, in ``dtype``;
+        the JSON's counts, ranges and event indices stay those of the full branches); not for resuming."""
+        if not isinstance(stride, int) or stride < 1:
+            raise ValueError(f"stride: must be an integer >= 1, got {stride!r}")
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
         for b in self.branches:
             f = d / f"branch_{b.id:04d}.npz"
             if not f.exists():
                 tmp = d / f"branch_{b.id:04d}.tmp.npz"
-                np.savez(tmp, y=b.y, U_max=b.U_max,
-                         stable=np.array([]) if b.stable is None else np.asarray(b.stable, dtype=bool))
+                keep = np.unique(np.append(np.arange(0, len(b.y), stride), len(b.y) - 1))
+                np.savez(tmp, y=np.asarray(b.y[keep], dtype=dtype), U_max=np.asarray(b.U_max[keep], dtype=dtype),
+                         stable=np.array([]) if b.stable is None else np.asarray(b.stable, dtype=bool)[keep])
                 tmp.replace(f)
         meta = {"param": self.param, "harmonics": list(self.basis.harmonics), "n_dof": self.basis.n_dof,
                 "n_time": self.basis.n_time, "layout": "y = [X (harmonic-major), omega, param]",
                 "summary": self.summary(), "seeds_done": self.seeds_done,
                 "seeds_skipped": {str(k): v for k, v in self.seeds_skipped.items()},
-                "branches": [b.record() for b in self.branches]}
+                "switches": self.switches, "branches": [b.record() for b in self.branches]}
         tmp = d / "catalogue.json.tmp"
         tmp.write_text(json.dumps(meta, indent=1))
         tmp.replace(d / "catalogue.json")
@@ -323,12 +381,14 @@ class Catalogue:
         basis = HarmonicBasis(tuple(meta["harmonics"]), int(meta["n_dof"]), int(meta["n_time"]))
         cat = cls(basis=basis, param=meta["param"], seeds_done=list(meta["seeds_done"]),
                   seeds_skipped={int(k): v for k, v in meta["seeds_skipped"].items()},
-                  seconds=float(meta["summary"]["seconds"]), points=int(meta["summary"]["points"]))
+                  seconds=float(meta["summary"]["seconds"]), points=int(meta["summary"]["points"]),
+                  switches=list(meta.get("switches", [])))
         for r in meta["branches"]:
             a = np.load(d / f"branch_{r['id']:04d}.npz")
             stable = a["stable"] if a["stable"].size else None
             cat.branches.append(CatalogueBranch(
-                id=r["id"], y=a["y"], U_max=a["U_max"], stable=stable, status=r["status"], closed=r["closed"],
+                id=r["id"], y=np.asarray(a["y"], dtype=float), U_max=np.asarray(a["U_max"], dtype=float),
+                stable=stable, status=r["status"], closed=r["closed"],
                 origin=r["origin"], duplicate_of=r["duplicate_of"], symmetry=r["symmetry"],
                 patterns=r["patterns"], n_vibrating=tuple(r["n_vibrating"]), events=r["events"]))
         return cat
@@ -415,7 +475,7 @@ def trace_isolas(
     max_points: int = 800,
     batch: int = 16,
     switch: bool = True,
-    max_switches: int = 64,
+    max_switches: int | None = None,
     stability: bool = True,
     match_tol: float | None = None,
     vib_tol: float = 0.05,
@@ -429,7 +489,11 @@ def trace_isolas(
       ``(X, ω)`` pairs on the basis of ``harmonics``, at the model's current ``param`` value.
     - ``bounds``: the λ interval; ``ds``/``ds_max``: arclength steps; ``max_points`` per direction.
     - ``batch``: seeds advanced together in one vmapped compiled call.
-    - ``switch``: follow the crossing branch at each located branch point (at most ``max_switches``).
+    - ``switch``: follow the crossing branch at each located branch point, both sides, until every located
+      branch point of every symmetry-unique branch has been followed or its crossing branch identified as a
+      catalogued one (``Catalogue.switches`` logs each side: ``followed``, ``known`` or ``failed``);
+      ``max_switches`` (``None``: no cap) is an optional safety cap, each side counting one; the branch-point
+      sides left unvisited are ``Catalogue.switches_pending``.
     - ``match_tol``: distance below which a point counts as lying on a branch (default ``0.75·ds_max``).
     - ``out``: catalogue directory, written after every branch and read back to resume.
     - ``progress``: callable receiving one line per branch (``None`` for silence).
@@ -591,25 +655,34 @@ def trace_isolas(
                 switch_queue += [(entry.id, sb, e) for e in sb.events if e.kind == "branch_point" and e.converged]
         save()
 
-    # 3. branch switching at located branch points: `batch` switches per batched continuation
+    # 3. branch switching at located branch points, `batch` switches per batched continuation, until every
+    #    located branch point of every unique branch has been followed (both sides) or its crossing branch
+    #    identified as a catalogued one; `max_switches` is only a safety cap
     n_sw = 0
-    while switch and switch_queue and n_sw < max_switches:
+    cap = np.inf if max_switches is None else max_switches
+
+    def log(bid, ev, side, outcome, target=None):
+        cat.switches.append({"branch": int(bid), "param": float(ev.param), "side": int(side), "outcome": outcome,
+                             "target": None if target is None else int(target)})
+
+    while switch and switch_queue and n_sw < cap:
         starts = []
-        while switch_queue and len(starts) < batch and n_sw < max_switches:
+        while switch_queue and len(starts) < batch and n_sw < cap:
             bid, sb, ev = switch_queue.pop(0)
             for side in (1.0, -1.0):
-                if n_sw >= max_switches:
-                    break
                 n_sw += 1
                 where = f"switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f})"
                 try:
                     st = switch_start(sb, ev, side=side, bounds=(lo, hi))
                 except (RuntimeError, ValueError) as err:
                     say(f"  {where} failed: {err}")
+                    log(bid, ev, side, "failed")
                     continue
                 # the crossing branch may be catalogued already (e.g. traced through its other branch point)
-                if lies_on_any(st.y1[None, :-2], st.y1[-1:]) is not None:
-                    say(f"  {where}: known branch")
+                known = lies_on_any(st.y1[None, :-2], st.y1[-1:])
+                if known is not None:
+                    say(f"  {where}: known branch {known}")
+                    log(bid, ev, side, "known", known)
                     continue
                 starts.append((bid, ev, side, st))
         if not starts:
@@ -619,10 +692,13 @@ def trace_isolas(
         for (bid, ev, side, _), nb in zip(starts, traced):
             y = np.asarray(nb.y)
             probe = y[min(3, len(y) - 1)]
-            if lies_on_any(probe[None, :-2], probe[-1:]) is not None:
-                say(f"  switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f}): known branch")
+            known = lies_on_any(probe[None, :-2], probe[-1:])
+            if known is not None:
+                say(f"  switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f}): known branch {known}")
+                log(bid, ev, side, "known", known)
                 continue
             entry, sb2 = finish([nb], f"switch from {bid} at {param}={ev.param:.5f} side {side:+.0f}")
+            log(bid, ev, side, "followed", entry.id)
             if entry.duplicate_of is None:
                 switch_queue += [(entry.id, sb2, e) for e in sb2.events if e.kind == "branch_point" and e.converged]
     save()
@@ -671,7 +747,7 @@ def block_patterns(n: int, kinds=("alternating", "in_phase", "pairs", "travellin
 
 def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, small: bool = False,
                  t_settle: float | None = None, n_random: int | None = None, kinds=None, switch: bool = False,
-                 max_switches: int = 64, max_points: int = 800, batch: int = 16, progress=print) -> dict:
+                 max_switches: int | None = None, max_points: int = 800, batch: int = 16, progress=print) -> dict:
     """Chapter 9 pipeline: time-integration seeds at ξ1, anti-continuum seeds, isola tracing, TI check.
 
     1. time integration (:func:`hbjax.timeint.smooth.steady_state`, harmonics (1, 3, 5) for the guess)
@@ -762,19 +838,26 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
     return summary
 
 
-def _ti_mu_max(model, ss):
-    """Largest non-trivial |Floquet multiplier| of each periodic steady state (monodromy over its
-    own period; the trivial multiplier 1 of the autonomous orbit removed); NaN where not periodic."""
+def ti_multipliers(model, ss):
+    """Floquet multipliers (m, 2n − 1) of each periodic steady state ``ss`` of
+    :func:`hbjax.timeint.smooth.steady_state`, from the monodromy matrix of the time integration over its own
+    period (:func:`hbjax.timeint.smooth.monodromy`), the trivial multiplier 1 of the autonomous orbit (the one
+    nearest 1) removed, ordered by decreasing |μ|; NaN rows where the state is not periodic."""
     from ..timeint import smooth
 
     n = model.n_dof
-    mu_max = np.full(len(ss.period), np.nan)
+    mus = np.full((len(ss.period), 2 * n - 1), np.nan + 0j)
     for i in np.flatnonzero(ss.periodic):  # one state per call (same shapes: one compilation)
         Mi = np.asarray(smooth.monodromy(model, ss.y[i:i + 1, :n], ss.y[i:i + 1, n:], period=float(ss.period[i]))[0])
         ev = np.linalg.eigvals(Mi)
-        k = np.argmin(np.abs(ev - 1.0))
-        mu_max[i] = np.abs(np.delete(ev, k)).max()
-    return mu_max
+        ev = np.delete(ev, np.argmin(np.abs(ev - 1.0)))
+        mus[i] = ev[np.argsort(-np.abs(ev))]
+    return mus
+
+
+def _ti_mu_max(model, ss):
+    """Largest non-trivial |Floquet multiplier| of each periodic steady state (:func:`ti_multipliers`)."""
+    return np.abs(ti_multipliers(model, ss))[:, 0]
 
 
 def hb_stable_states_by_ti(model, cat, value: float, *, t_settle: float = 2000.0, energy_tol: float = 0.1,
