@@ -30,15 +30,21 @@ its slip start σ, the next stop τ (unwrapped, τ > σ > θ_c) and whether it l
 coefficient integrals are then sums over the loop's stick [θ_c, σ_c] and slip [σ_c, τ_c] arcs
 in any order.
 
-**Brackets.** The zeros of :math:`g_\pm` are bracketed on ``n_grid`` equal intervals per period
-(no root-count bound can certify a coarser grid: two zeros closer than the spacing, a grazing stop,
-are missed, as by any sampled search; the default ``16·P`` intervals resolve the thesis's loops)
-and refined by safeguarded Newton on the exact polynomial (:func:`._trig.refine_roots`). Every
-angle enters the coefficients only to second order (T is continuous at every event and the
-slider velocity vanishes at stops), so round-off accuracy needs few steps.
+**Brackets from one grid.** u, S and their first two derivatives are evaluated on ``n_grid`` equal
+intervals per period (one matrix product). In each interval the cubic Hermite interpolant of g±
+(values and slopes at its ends, error O(h⁴)) decides: one zero where g± changes sign; a grazing
+pair where it does not but its slope does and the interpolant's extremum has the other sign (the
+pair is bracketed by that extremum and kept only if the exact g± there confirms it). Each zero is
+refined by safeguarded Newton on the exact polynomial (:func:`._trig.refine_roots`) from the
+interpolant's root, so two steps usually reach round-off. A slip start is bracketed the same way,
+by the grid points of its monotone window where f changes sign. No root-count bound can certify a
+grid: two zeros closer than the spacing with no sign change of the slope at the grid points (a
+stop grazing more finely than the grid) are missed, as by any sampled search; the default
+``16·P`` intervals resolve the thesis's loops. Every angle enters the coefficients only to second
+order (T is continuous at every event and the slider velocity vanishes at stops).
 
-Failures (more sign changes of g±' on the grid than a degree-P polynomial can have, more than 2P loop
-stops, or a loop that does not close over 2π) set ``overflow``.
+Failures (more zeros of g± than a degree-P polynomial can have, a slip-start window whose ends
+do not bracket, or more than 2P loop stops) set ``overflow``.
 """
 
 from __future__ import annotations
@@ -53,13 +59,11 @@ from ._trig import compact, dmat, full_layout, hermite_root, materialize, phi, r
 
 __all__ = ["Loop", "find_loop"]
 
-# safeguarded Newton steps after the Hermite start. Newton usually converges in 3-5, but a step that would
-# leave the bracket bisects, and on the sigmoid rises of long brackets (a slip start up to 2π after its stop)
-# that can repeat: the counts bound the worst case, bisection to ~1e-9 of the bracket (the angles enter the
-# coefficients to second order). With 7 steps a slip start 2.4 rad into its bracket was 0.04 rad off (a
-# coefficient error of 1e-4; tests/test_engine.py's random Griffin lane 19 near ω = 0.284).
-_STEPS_GRID = 12   # extrema of g± in a grid interval (width 2π/n_grid)
-_STEPS_ROOT = 30   # roots of g± between extrema
+# upper bounds of safeguarded Newton steps after the Hermite start (usually 2-3 are taken). A step that would
+# leave the bracket bisects, so the bounds are the worst case (bisection to ~1e-9 of the bracket; the angles
+# enter the coefficients to second order). With 7 steps and a smoothstep start, a slip start 2.4 rad into its
+# bracket was once 0.04 rad off (tests/test_engine.py's random Griffin lane 19 near ω = 0.284).
+_STEPS_ROOT = 30   # zeros of g± in a grid interval (width 2π/n_grid)
 _STEPS_SLIP = 30   # slip starts
 _EPS = 1e-9        # angles closer than this count as equal when ordering stops
 _REL_TOL = 1e-13   # relative tolerance on slider positions (grazing re-touches are not slips)
@@ -91,6 +95,31 @@ def _rel(a, b):
     return d - 2 * np.pi * jnp.floor(d / (2 * np.pi)) + _EPS
 
 
+def _cubic_extremum(d0, a2, a3):
+    """The root in [0, 1] of p'(t) = d0 + 2 a2 t + 3 a3 t² (elementwise; meaningful where p'(0)·p'(1) < 0,
+    which makes it unique), by the cancellation-free quadratic formula."""
+    A, B = 3 * a3, 2 * a2
+    disc = jnp.sqrt(jnp.maximum(B * B - 4 * A * d0, 0.0))
+    q = -0.5 * (B + jnp.where(B >= 0, disc, -disc))
+    r1 = jnp.where(A != 0, q / jnp.where(A != 0, A, 1.0), 2.0)
+    r2 = jnp.where(q != 0, d0 / jnp.where(q != 0, q, 1.0), 2.0)
+    inside = lambda r: (r >= 0) & (r <= 1)
+    return jnp.clip(jnp.where(inside(r1), r1, jnp.where(inside(r2), r2, 0.5)), 0.0, 1.0)
+
+
+def _lanes(count, size: int):
+    """Spread the roots of each row's intervals (``count`` (k, n): 0, 1 or 2 roots per interval) over
+    ``size`` lanes in order: interval index, root slot in its interval, valid, overflow (k,). The
+    running count is a product with a constant triangular matrix, as in :func:`._trig.compact`."""
+    n = count.shape[-1]
+    upto = count @ jnp.asarray(np.triu(np.ones((n, n))))                              # roots in intervals ≤ j
+    k = np.arange(size, dtype=float)[None, :, None]
+    sel = ((upto - count)[:, None, :] <= k) & (k < upto[:, None, :])                   # (k, size, n)
+    j = jnp.sum(jnp.where(sel, jnp.arange(n), 0), -1)
+    slot = (k[..., 0] - jnp.sum(jnp.where(sel, (upto - count)[:, None, :], 0.0), -1)).astype(jnp.int32)
+    return j, slot, jnp.any(sel, -1), upto[:, -1] > size
+
+
 def find_loop(U, S, kd, P: int, n_grid: int) -> Loop:
     """The steady loop of a contact with full-layout u-coefficients ``U``, slip force ``S`` (2P+1,),
     stiffness ``kd`` (no gradients: call with ``stop_gradient``-ed inputs).
@@ -104,46 +133,48 @@ def find_loop(U, S, kd, P: int, n_grid: int) -> Loop:
     Dm = dmat(P)
     Pg = phi(dth * np.arange(n), h, s)
     rows = [Pg]
-    for _ in range(3):
+    for _ in range(2):
         rows.append(rows[-1] @ Dm)
-    grid = jnp.asarray(np.concatenate(rows)) @ jnp.stack([U, S], 1)                  # (4n, 2): u, S and 3 derivatives
-    d = [grid[k * n:(k + 1) * n].T for k in range(4)]
+    grid = jnp.asarray(np.concatenate(rows)) @ jnp.stack([U, S], 1)                  # (3n, 2): u, S and 2 derivatives
+    d = [grid[k * n:(k + 1) * n].T for k in range(3)]
     u_g, S_g = d[0]
     tol = _REL_TOL * (kd * jnp.max(jnp.abs(u_g)) + jnp.max(jnp.abs(S_g)))
     sgn = np.array([1.0, -1.0])[:, None]
-    # g± = k_d u' ∓ S' (rows) and their first two derivatives on the grid, and as trig polynomials
-    G = [kd * d[k][0][None] - sgn * d[k][1][None] for k in (1, 2, 3)]                # 3 × (2, n)
+    # g± = k_d u' ∓ S' (rows) and their derivative on the grid, and as trig polynomials
+    G = [kd * d[k][0][None] - sgn * d[k][1][None] for k in (1, 2)]                   # 2 × (2, n)
     cg = kd * (Dm @ U)[None] - sgn * (Dm @ S)[None]                                   # (2, n_full)
 
-    # extrema of g±: sign changes of g' on the grid (in order), refined as roots of ±g'
-    rise = G[1] > 0
-    change = rise != jnp.roll(rise, -1, axis=1)
-    idx, val, over = compact(change, K)                                                # (2, K) in grid order
-    nxt = (idx + 1) % n
+    # roots of g±, bracketed per grid interval by the cubic Hermite interpolant p(t) of the grid
+    # values and slopes: one root where g± changes sign; two where it does not but g±' does and p's
+    # extremum has the other sign (a grazing pair, bracketed by that extremum; a pair whose exact
+    # g± at the extremum does not confirm the bracket is dropped after the refinement)
+    roll = lambda a: jnp.roll(a, -1, axis=1)
+    f0, f1, d0, d1 = G[0], roll(G[0]), dth * G[1], roll(dth * G[1])                    # (2, n) per interval
+    a2, a3 = 3 * (f1 - f0) - 2 * d0 - d1, 2 * (f0 - f1) + d0 + d1
+    tm = _cubic_extremum(d0, a2, a3)
+    pm_est = f0 + tm * (d0 + tm * (a2 + tm * a3))
+    pos0 = f0 > 0
+    pair = (pos0 == (f1 > 0)) & (d0 * d1 < 0) & (pos0 != (pm_est > 0))
+    single = pos0 != (f1 > 0)
+    # lanes (interval, slot): slot 0 = the root in [0, t_m] of a pair or the single root, slot 1 = [t_m, 1]
+    j, slot, has, over = _lanes(single.astype(float) + 2.0 * pair, K)                  # (2, K) in angle order
     take = lambda a, i: jnp.take_along_axis(a, i, axis=1)
-    orient = jnp.where(take(rise, nxt), 1.0, -1.0)
-    t = hermite_root(orient * take(G[1], idx), orient * dth * take(G[2], idx),
-                     orient * take(G[1], nxt), orient * dth * take(G[2], nxt))
-    a = dth * idx
-    ext = refine_roots(orient[..., None] * (cg @ Dm.T)[:, None, :], a, a + dth, a + t * dth, _STEPS_GRID, P)
-    ext = materialize(jnp.where(val, ext, 0.0))
-    g_ext = trig_eval(cg[:, None, :], ext, P)[0]                               # (2, K)
-
-    # g± is monotone between consecutive extrema: each such piece holds at most one root, in a
-    # bracket with zero slope at both ends (classes: g+ > 0 / ≤ 0, g− < 0 / ≥ 0, so that the
-    # + stops and the minima of f+ alternate, and the − stops and the maxima of f−)
-    cnt = jnp.sum(val, axis=1, keepdims=True)
-    k = jnp.arange(K)[None, :]
-    j = jnp.where(k + 1 < cnt, k + 1, 0)
-    e1 = take(ext, j) + jnp.where(k + 1 < cnt, 0.0, 2 * np.pi)
-    g0, g1 = g_ext, take(g_ext, j)
-    cls0 = jnp.where(sgn > 0, g0 > 0, g0 < 0)
-    cls1 = jnp.where(sgn > 0, g1 > 0, g1 < 0)
-    has = val & (cls0 != cls1)
-    up = g1 > g0                                                                       # rising piece
+    tj = take(tm, j)
+    is_pair = take(pair, j)
+    # the lane's bracket [t_lo, t_hi] ⊂ [0, 1] and p's values and slopes (d/dt) at its ends
+    t_lo = jnp.where(is_pair & (slot == 1), tj, 0.0)
+    t_hi = jnp.where(is_pair & (slot == 0), tj, 1.0)
+    cubic = lambda t: take(f0, j) + t * (take(d0, j) + t * (take(a2, j) + t * take(a3, j)))
+    slope = lambda t: take(d0, j) + t * (2 * take(a2, j) + 3 * t * take(a3, j))
+    p_lo, p_hi = cubic(t_lo), cubic(t_hi)
+    up = jnp.where(is_pair, jnp.where(slot == 0, ~take(pos0, j), take(pos0, j)), ~take(pos0, j))  # g rises through the root
     o = jnp.where(up, 1.0, -1.0)
-    t = hermite_root(o * g0, 0.0 * g0, o * g1, 0.0 * g1)
-    roots = refine_roots(o[..., None] * cg[:, None, :], ext, e1, ext + t * (e1 - ext), _STEPS_ROOT, P)
+    w = t_hi - t_lo
+    t = hermite_root(o * p_lo, o * w * slope(t_lo), o * p_hi, o * w * slope(t_hi))
+    lo = dth * (j + t_lo)
+    roots, bracketed = refine_roots(o[..., None] * cg[:, None, :], lo, dth * (j + t_hi), lo + t * w * dth,
+                                    _STEPS_ROOT, P, has)
+    has = has & (bracketed | ~is_pair)                  # single zeros: the grid's signs bracket them
     roots = materialize(jnp.where(roots >= 2 * np.pi, roots - 2 * np.pi, roots))
     # + stops: g+ falls; minima of f+: g+ rises; − stops: g− rises; maxima of f−: g− falls
     stop_piece = jnp.where(sgn > 0, ~up, up)
@@ -187,16 +218,30 @@ def find_loop(U, S, kd, P: int, n_grid: int) -> Loop:
     low = jnp.where(slip_dir > 0, low[:, 0], low[:, 1])
     span = jnp.where(on, span, low + 1.0)
 
-    # slip starts: roots of d'·k_d(u − y_c) − S on [θ_c + low, θ_c + span] (L lanes); the slope
-    # vanishes at the upper end (a stop) and at a critical lower end
+    # slip starts: roots of f = d'·k_d(u − y_c) − S on [θ_c + low, θ_c + span] (L lanes), where f
+    # rises monotonically; the slope vanishes at the upper end (a stop) and at a critical lower end.
+    # Bracketed by the window's last grid point with f ≤ 0 and its first with f > 0 (or the ends).
     sd = jnp.where(on, slip_dir, 1.0)[:, None]
     coef_s = (sd * kd * U[None, :] - S[None, :]).at[:, 0].add(-sd[:, 0] * kd * ys_l)
     lo, hi = th + low, th + span
     f_lo, df_lo = trig_eval(coef_s, lo, P)
     f_hi = sd[:, 0] * kd * (ys_next - ys_l)
-    d_lo = jnp.where(low > 0, 0.0, df_lo) * (hi - lo)
-    t0 = hermite_root(f_lo, jnp.maximum(d_lo, 0.0), f_hi, jnp.zeros_like(f_hi))
-    sigma = materialize(refine_roots(coef_s, lo, hi, lo + t0 * (hi - lo), _STEPS_SLIP, P))
+    f_g = sd * kd * (u_g[None, :] - ys_l[:, None]) - S_g[None, :]                        # (L, n)
+    df_g = jnp.where(sd > 0, G[0][0][None, :], -G[0][1][None, :])
+    rel = jnp.mod(dth * jnp.arange(n)[None, :] - lo[:, None], 2 * np.pi)
+    inside = rel < (hi - lo)[:, None]
+    r_a = jnp.where(inside & (f_g <= 0), rel, -1.0)
+    r_b = jnp.where(inside & (f_g > 0), rel, jnp.inf)
+    i_a, i_b = jnp.argmax(r_a, 1)[:, None], jnp.argmin(r_b, 1)[:, None]
+    grid_a, grid_b = take(r_a, i_a)[:, 0] >= 0, jnp.isfinite(take(r_b, i_b)[:, 0])
+    a = jnp.where(grid_a, lo + take(r_a, i_a)[:, 0], lo)
+    b = jnp.where(grid_b, lo + take(r_b, i_b)[:, 0], hi)
+    fa = jnp.where(grid_a, take(f_g, i_a)[:, 0], f_lo)
+    da = jnp.where(grid_a, take(df_g, i_a)[:, 0], jnp.where(low > 0, 0.0, jnp.maximum(df_lo, 0.0)))
+    fb = jnp.where(grid_b, take(f_g, i_b)[:, 0], f_hi)
+    db = jnp.where(grid_b, take(df_g, i_b)[:, 0], 0.0)
+    t0 = hermite_root(fa, da * (b - a), fb, db * (b - a))
+    sigma = materialize(refine_roots(coef_s, a, b, a + t0 * (b - a), _STEPS_SLIP, P, on)[0])
     consistent = ~on | ((f_lo <= tol) & (f_hi >= -tol))
 
     # full stick: the admissible slider range [max(u − S/kd), min(u + S/kd)] ends at extreme stops

@@ -177,17 +177,6 @@ class ProductIntegrals:
         return ds @ self.alpha0.T + dc @ self.beta0.T + dt[..., None] * self.zeta0
 
 
-UNROLL = False   # unrolled steps compile 2-3x slower on CPU and run no faster
-
-
-def _loop(n, body, state):
-    if not UNROLL:
-        return jax.lax.fori_loop(0, n, body, state)
-    for i in range(n):
-        state = materialize(body(i, state))
-    return state
-
-
 def hermite_root(f0, d0, f1, d1, n_steps: int = 4):
     r"""Root t ∈ [0, 1] of the cubic Hermite interpolant with values f0 ≤ 0 < f1 and slopes d0, d1
     (d/dt) at t = 0, 1: a start for :func:`refine_roots` that costs no trig evaluation.
@@ -196,7 +185,7 @@ def hermite_root(f0, d0, f1, d1, n_steps: int = 4):
     :math:`a_3 = 2(f_0 - f_1) + d_0 + d_1`. Near a flat end (a root close to a critical point, e.g.
     a slip that starts right after a stop) Newton from the secant point only halves the distance
     per step, so the start is the root of p's quadratic Taylor polynomial at the nearer end;
-    then safeguarded Newton on p. Elementwise.
+    then safeguarded Newton on p. Elementwise and unrolled, so the steps fuse into one kernel.
     """
     a2 = 3 * (f1 - f0) - 2 * d0 - d1
     a3 = 2 * (f0 - f1) + d0 + d1
@@ -219,24 +208,32 @@ def hermite_root(f0, d0, f1, d1, n_steps: int = 4):
         tn = t - p / jnp.where(dp > 0, dp, 1.0)
         return jnp.where((dp > 0) & (tn >= lo) & (tn <= hi), tn, 0.5 * (lo + hi)), lo, hi
 
-    return _loop(n_steps, step, (t, jnp.zeros_like(t), jnp.ones_like(t)))[0]
+    st = (t, jnp.zeros_like(t), jnp.ones_like(t))
+    for i in range(n_steps):
+        st = step(i, st)
+    return st[0]
 
 
-def refine_roots(coefs, lo, hi, x0, n_steps: int, P: int):
+def refine_roots(coefs, lo, hi, x0, n_steps: int, P: int, active=None):
     r"""Roots of trig polynomials ``coefs`` (…, 2P+1; broadcast against the lanes ``lo`` …) that
     *increase* through zero in ``[lo, hi]``.
 
     Safeguarded Newton: each step keeps the bracket (``g(lo) ≤ 0 < g(hi)``), takes the Newton step
     when it lands inside it and otherwise bisects. Used only where the bracket holds exactly one
     simple root and the caller's result depends on the root to second order (event angles of the
-    Jenkins element). A ``while_loop`` that stops once no lane with a valid bracket moves by more
-    than 4 ulp (Newton from a good start ``x0``: 3–6 steps), or after ``n_steps`` (the bisection
-    worst case); lanes with an invalid bracket do not hold it up. Call it on ``stop_gradient``-ed
-    inputs (it is not differentiated).
+    Jenkins element). A ``while_loop`` that stops once every lane with a valid bracket has settled
+    (Newton from a good start ``x0``: 2–3 steps), or after ``n_steps`` (the bisection
+    worst case). The lanes that must settle are ``active`` (a mask from the caller, who knows the
+    brackets from elsewhere: exact evaluation at a bracket end can have the wrong sign by round-off
+    where the root sits on it), by default those whose bracket is valid. A lane has settled after a Newton step shorter than 1e-7 (its error is
+    then ~1e-14 by quadratic convergence) or a bisection shorter than 4 ulp. Returns the roots and
+    whether each lane's bracket was valid. Call it on ``stop_gradient``-ed inputs (it is not
+    differentiated).
     """
     shape = jnp.broadcast_shapes(lo.shape, hi.shape, x0.shape)
     lo, hi, x0 = (jnp.broadcast_to(a, shape) for a in (lo, hi, x0))
     valid = (trig_eval(coefs, lo, P)[0] <= 0) & (trig_eval(coefs, hi, P)[0] > 0)
+    hold = valid if active is None else active
 
     def step(st):
         i, x, lo, hi, _ = st
@@ -246,11 +243,13 @@ def refine_roots(coefs, lo, hi, x0, n_steps: int, P: int):
         xn = x - g / jnp.where(dg == 0, 1.0, dg)
         ok = (xn >= lo) & (xn <= hi) & (dg > 0)
         xn = jnp.where(ok, xn, 0.5 * (lo + hi))
-        moving = jnp.any(valid & (jnp.abs(xn - x) > 8.9e-16 * (1.0 + jnp.abs(x))))
+        # a Newton step of < 1e-7 leaves an error ~ (1e-7)²·|g''/g'| (quadratic convergence): done
+        settled = jnp.where(ok, 1e-7, 8.9e-16) * (1.0 + jnp.abs(x))
+        moving = jnp.any(hold & (jnp.abs(xn - x) > settled))
         return i + 1, xn, lo, hi, moving
 
     st = (jnp.int32(0), x0, lo, hi, jnp.bool_(True))
-    return jax.lax.while_loop(lambda st: st[4] & (st[0] < n_steps), step, st)[1]
+    return jax.lax.while_loop(lambda st: st[4] & (st[0] < n_steps), step, st)[1], valid
 
 
 def compact(mask, size: int):
