@@ -104,10 +104,8 @@ def multiples(theta, M: int):
 
 def layout_values(cos_m, sin_m, P: int):
     """Full-layout function values ``(…, 2P+1)`` from multiples ``cos mθ, sin mθ`` (…, ≥ P+1)."""
-    cols = [cos_m[..., 0]]
-    for hh in range(1, P + 1):
-        cols += [cos_m[..., hh], sin_m[..., hh]]
-    return jnp.stack(cols, -1)
+    pairs = jnp.stack([cos_m[..., 1:P + 1], sin_m[..., 1:P + 1]], -1)                # (…, P, 2): one interleave,
+    return jnp.concatenate([cos_m[..., :1], pairs.reshape(pairs.shape[:-2] + (2 * P,))], -1)  # not 2P slices
 
 
 def trig_eval(coefs, x, P: int):
