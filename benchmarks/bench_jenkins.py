@@ -1,6 +1,7 @@
 """Jenkins friction element benchmark (issue 12), every number against a peer measured in the same run.
 
-1. **One evaluation**: the compiled HB residual and its forward-mode Jacobian at H = 7 (one DOF, a slipping
+1. **One evaluation**: the compiled HB residual, and the residual with its forward-mode Jacobian from one
+   forward pass (``jacfwd(..., has_aux=True)``, as ``hb.Newton`` evaluates them) at H = 7 (one DOF, a slipping
    point of the Griffin damper k_d/k = 1, ζ = 0.01, β = 1 at ω = 1.2), exact element (η = 0 and η = 0.9) and
    AFT (N = 256), against the Duffing residual + Jacobian at H = 7 (µs per evaluation inside one compiled
    loop of 100, median of 7).
@@ -14,6 +15,9 @@
    ``hb.frf`` call minus a warm one (tracing + lowering + XLA compilation of every program of the branch).
 5. **``hbjax demo``** (the thesis Fig 8.3 family) twice with one fresh ``HBJAX_CACHE_DIR``: the second run is
    the filled-cache time.
+6. **Thesis Fig 8.7 as one batched call**: 60 β (0.1 → 10, log-spaced) × 3 loading cases (η = 0; η = 0.9 in
+   phase, δ = 0; η = 0.9 in quadrature, δ = 90°), k_d/k = 1.5, ζ = 0.1, H = 5, full FRFs ω 0.2 → 2.5 as one
+   ``hb.studies.griffin.frf_family`` call (180 lanes): first call and warm call, seconds and points.
 
 Usage: ``python benchmarks/bench_jenkins.py [--repeat 2] [--no-nlvib] [--no-demo]``. Prints a table and writes
 ``benchmarks/results/jenkins.json``. Report the machine load (``uptime``) with the numbers.
@@ -60,7 +64,11 @@ def eval_cost(model, omega=1.2, n=100):
     xs = x[None] * (1.0 + 1e-9 * jnp.arange(n))[:, None]
     R = lambda v: hb.hb_residual(model, basis, v, omega)
     out = []
-    for f in (R, lambda v: (R(v), jax.jacfwd(R)(v))):
+    def value_and_jacobian(v):                    # as hb.Newton takes them: one forward pass gives both
+        J, r = jax.jacfwd(lambda u: (lambda q: (q, q))(R(u)), has_aux=True)(v)
+        return r, J
+
+    for f in (R, value_and_jacobian):
         g = jax.jit(lambda xs, f=f: jax.lax.map(f, xs))
         jax.block_until_ready(g(xs))
         ts = []
@@ -121,6 +129,20 @@ def demo_time():
     return {"first_s": walls[0], "filled_cache_s": walls[1]}
 
 
+def fig87_batched():
+    from hbjax.studies.griffin import frf_family
+    cases = ((0.0, 0.0), (0.9, 0.0), (0.9, np.pi / 2))
+    models = [hb.models.griffin(kd_over_k=1.5, zeta=0.1, beta=b, eta=e, delta=d)
+              for e, d in cases for b in np.geomspace(0.1, 10.0, 60)]
+    walls = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        branches = frf_family(models, (0.2, 2.5), 5, warn=False)
+        walls.append(time.perf_counter() - t0)
+    return {"lanes": len(models), "first_s": walls[0], "warm_s": walls[1],
+            "points": int(sum(len(b.omega) for b in branches)), "ok": int(sum(bool(b.ok) for b in branches))}
+
+
 def nlvib(beta, ds):
     if not os.environ.get("NLVIB_DIR"):
         return {"error": "NLVIB_DIR not set"}
@@ -140,6 +162,7 @@ def main():
     ap.add_argument("--no-nlvib", action="store_true")
     ap.add_argument("--no-demo", action="store_true")
     ap.add_argument("--no-compile", action="store_true")
+    ap.add_argument("--no-fig87", action="store_true")
     a = ap.parse_args()
     res = {"load_before": os.getloadavg()}
 
@@ -179,6 +202,9 @@ def main():
     if not a.no_demo:
         res["demo"] = demo_time()
         print(f"hbjax demo: {res['demo']}")
+    if not a.no_fig87:
+        res["fig87_batched"] = fig87_batched()
+        print(f"Fig 8.7 as one batched call (60 β × 3 loads, H = 5): {res['fig87_batched']}")
     res["load_after"] = os.getloadavg()
     print(f"load average before {res['load_before']}, after {res['load_after']}")
     d = HERE / "results"
