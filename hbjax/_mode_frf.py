@@ -41,10 +41,11 @@ from ._pytree import Pytree, is_concrete
 from ._results import report
 from .model import Model
 
-__all__ = ["SynthesisedFRF", "SynthesisedPeak", "synthesise_frf", "synthesised_peak"]
+__all__ = ["SynthesisedFRF", "SynthesisedPeak", "synthesise_frf", "synthesised_peak", "synthesised_peak_residual",
+           "modal_forcing"]
 
 
-def _forcing(model: Model, force, force_sin):
+def modal_forcing(model: Model, force, force_sin):
     """The forcing (f_c, f_s), validated when concrete (the model's own unless given)."""
     n = model.n_dof
     if not is_concrete(model.force, model.force_sin, force, force_sin):
@@ -148,7 +149,7 @@ def synthesise_frf(mode: ModeBranch, force=None, force_sin=None) -> SynthesisedF
     if mode.n_points < 2:
         raise ValueError("mode: the branch needs at least two points")
     P = mode.problem
-    fc, fs = _forcing(P.model, force, force_sin)
+    fc, fs = modal_forcing(P.model, force, force_sin)
     N = P.basis.n_coef
     y = mode.y
     a, omega, xi = 10.0 ** y[:, -1], y[:, N], y[:, N + 1]
@@ -176,7 +177,9 @@ def synthesise_frf(mode: ModeBranch, force=None, force_sin=None) -> SynthesisedF
     return SynthesisedFRF(mode=mode, omega=Om, modal_amplitude=a[idx], index=idx, peak=pk)
 
 
-def _peak_residual(v, args):
+def synthesised_peak_residual(v, args):
+    """The peak system of :func:`synthesised_peak` in ``v = [Ψ, ω, ξ, log₁₀ a, Ω]`` (``args = (problem, f_c,
+    f_s)``): the mode's equations at a, ``∂h/∂Ω = 0`` (scaled by ω³) and ``(a² h − |ψ₁ᴴf̂|²)/|ψ₁ᴴf̂|²``."""
     problem, fc, fs = args
     N = problem.basis.n_coef
     z, lam, Om = v[: N + 2], v[N + 2], v[N + 3]
@@ -192,8 +195,9 @@ def _peak_residual(v, args):
 @partial(jax.jit, static_argnames=("solver",))
 def _peak_solve(problem, v0, fc, fs, solver: Newton):
     args = (problem, fc, fs)
-    res = newton(lambda v: _peak_residual(v, jax.lax.stop_gradient(args)), jax.lax.stop_gradient(v0), solver)
-    v = implicit_root(_peak_residual, res.y, args)
+    res = newton(lambda v: synthesised_peak_residual(v, jax.lax.stop_gradient(args)), jax.lax.stop_gradient(v0),
+                 solver)
+    v = implicit_root(synthesised_peak_residual, res.y, args)
     N = problem.basis.n_coef
     a = 10.0 ** v[N + 2]
     return SynthesisedPeak(modal_amplitude=a, omega=v[N + 3], mode_omega=v[N], xi=v[N + 1], X=a * v[:N],
@@ -214,7 +218,7 @@ def synthesised_peak(model: Model, *, guess, force=None, force_sin=None, solver:
         raise ValueError(f"model: expected hb.Model, got {type(model).__name__}")
     solver = solver or Newton()
     if isinstance(guess, ModeBranch):
-        g, Om = _g_on_branch(guess, *_forcing(guess.problem.model, force, force_sin))
+        g, Om = _g_on_branch(guess, *modal_forcing(guess.problem.model, force, force_sin))
         ok = np.isfinite(g)
         k = [i for i in range(len(g) - 1) if ok[i] and ok[i + 1] and g[i] <= 0 < g[i + 1]]
         if not k:
@@ -232,7 +236,7 @@ def synthesised_peak(model: Model, *, guess, force=None, force_sin=None, solver:
         problem = guess.problem.replace(model=model)
     else:
         raise ValueError(f"guess: expected a hb.ModeBranch or a SynthesisedPeak, got {type(guess).__name__}")
-    fc, fs = _forcing(model, force, force_sin)
+    fc, fs = modal_forcing(model, force, force_sin)
     pk = _peak_solve(problem, jnp.asarray(v0), jnp.asarray(fc, dtype=float), jnp.asarray(fs, dtype=float), solver)
     if is_concrete(pk.status) and (warn or throw):
         report(int(pk.status), "hb.synthesised_peak", throw=throw)

@@ -6,6 +6,10 @@ k peaks, :class:`Design`) → their aggregate ``F`` (smooth max or mean). :func:
 first and second derivatives of the residual; :func:`objective` (for
 the L-BFGS) and :func:`kkt_residual` (for the KKT Newton) hand the optimistix solvers these derivatives
 through :func:`attach_derivative`, so a solver's own autodiff does not trace the peak solve a second time.
+
+With a modal ``target`` (:mod:`hbjax.studies.modal_design`) the entries ``v`` are the values of roots of square
+systems (a mode at fixed levels, the synthesised peak) instead of FRF peaks; their derivatives are those of an
+implicit function (:func:`root_derivatives`), and all the rest (aggregation, KKT system) is shared.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from .._results import RESULTS
 from .peak import PeakSeed, measure_function, track
 
 __all__ = ["smooth_max", "aggregate", "ParamMap", "param_map", "Design", "Evaluation", "peak_values",
-           "peak_derivatives", "peak_gradients", "second_order", "aggregate_derivatives", "evaluation", "objective", "kkt_residual",
+           "peak_derivatives", "peak_gradients", "root_derivatives", "next_seeds", "FD_STEP", "second_order", "aggregate_derivatives", "evaluation", "objective", "kkt_residual",
            "attach_derivative", "objective_structs", "kkt_structs"]
 
 
@@ -84,12 +88,14 @@ class Design(Pytree):
     """What is minimised: ``v(u)`` (m scenarios × k peaks) and its aggregate ``F(u)``.
 
     Either the tracked peaks of ``model`` (``measure`` of DOF ``dof``) at ``p·scenarios[j]`` from seeds,
-    or a user function ``fn(p) -> scalar`` (then ``model`` is None). ``kind``: ``"worst"`` (smooth max
-    over all entries) or ``"mean"`` (mean over scenarios of the smooth max over peaks).
+    or a user function ``fn(p) -> scalar`` (then ``model`` is None), or the entries of a modal ``target``
+    (:class:`hbjax.studies.modal_design.ModalDamping` or ``SynthesisedPeakLoss``; None: FRF peaks) from
+    :class:`hbjax.studies.modal_design.ModeSeed` seeds. ``kind``: ``"worst"`` (smooth max over all entries)
+    or ``"mean"`` (mean over scenarios of the smooth max over peaks).
     """
 
     _data = ("model", "scenarios", "pmap")
-    _static = ("names", "basis", "dof", "measure", "options", "kind", "fn")
+    _static = ("names", "basis", "dof", "measure", "options", "kind", "fn", "target")
 
     def model_at(self, p, scenario) -> Model:
         p = p * scenario
@@ -101,6 +107,10 @@ def peak_values(u, design: Design, seeds: PeakSeed | None, locate: bool = False)
     p = design.pmap.to_p(u)
     if design.fn is not None:
         return jnp.reshape(design.fn(p), (1, 1)), None
+    if design.target is not None:
+        pts = jax.vmap(lambda sc, seed: design.target.solve(design.model_at(p, sc), seed, design.basis,
+                                                            design.options))(design.scenarios, seeds)
+        return pts.value, pts
 
     def one(scenario, seed):
         return track(design.model_at(p, scenario), seed, design.basis, design.dof, design.measure,
@@ -149,6 +159,76 @@ def _peak_derivatives(design: Design, u, scenario, y, b, second: bool):
     return g, Luu + Lyu.T @ Y - Ru.T @ Lam
 
 
+def root_derivatives(R, q, y, u, second: bool):
+    r"""Gradient (and Hessian) of ``P(u) = q(y(u))`` where ``R(y(u), u) = 0`` (R square, regular at y).
+
+    Adjoint ``λ = R_y^{-T}∇q``; with ``ℒ(y, u) = q(y) − λᵀR(y, u)`` (λ held fixed, ℒ = P on the solution set
+    and ``ℒ_y = 0`` at y): ``∇P = ℒ_u = −λᵀR_u`` and ``∇²P = Tᵀ ∇²ℒ T`` with ``T = [Y; I]``,
+    ``Y = dy/du = −R_y^{-1}R_u`` (second-order adjoint sensitivity). First and second derivatives of R by
+    autodiff, none of the solve.
+    """
+    Ry, Ru = jax.jacfwd(R, argnums=(0, 1))(y, u)
+    lam = jnp.linalg.solve(Ry.T, jax.grad(q)(y))
+    g = -lam @ Ru
+    if not second:
+        return g, None
+    n1 = y.shape[0]
+    HL = jax.hessian(lambda z: q(z[:n1]) - lam @ R(z[:n1], z[n1:]))(jnp.concatenate([y, u]))
+    T = jnp.vstack([-jnp.linalg.solve(Ry, Ru), jnp.eye(u.shape[0])])
+    return g, T.T @ HL @ T
+
+
+#: step (in the scaled variables u) of the central differences of the exact gradient that give the Hessian of
+#: a modal entry of a hysteretic model
+FD_STEP = 1e-4
+
+
+def _target_derivatives(u, design: Design, seeds, second: bool):
+    """``(v, G, H, points)`` of a modal target's entries (:func:`root_derivatives` per entry).
+
+    The exact Jenkins element differentiates its closed forms with the transition angles held fixed, which is
+    exact to first order only; so for a hysteretic model the Hessian is the central difference (step
+    :data:`FD_STEP`) of the exact gradient (each side re-solved by Newton from the same seeds), elsewhere the
+    exact second-order adjoint.
+    """
+    tgt = design.target
+    exact = not design.model.hysteretic
+
+    def values_and_gradients(w, second_exact):
+        v, pts = peak_values(w, design, seeds)
+
+        def one(scenario, seed, ys):
+            def entry(i, y):
+                def R(yy, ww):
+                    return tgt.residual(design.model_at(design.pmap.to_p(ww), scenario), seed, design.basis, yy, i)
+
+                return root_derivatives(R, lambda yy: tgt.value(yy, design.basis), y, w, second_exact)
+
+            return jax.vmap(entry)(jnp.arange(ys.shape[0]), ys)
+
+        G, H = jax.vmap(one)(design.scenarios, seeds, pts.y)
+        return v, G, H, pts
+
+    if not second or exact:
+        return values_and_gradients(u, second)
+    n = u.shape[0]
+    steps = FD_STEP * jnp.eye(n)
+    # one vmapped trace over u, u + h e_j, u - h e_j
+    vs, Gs, _, ptss = jax.vmap(lambda w: values_and_gradients(w, False))(u + jnp.concatenate([jnp.zeros((1, n)),
+                                                                                            steps, -steps]))
+    H = jnp.moveaxis((Gs[1:n + 1] - Gs[n + 1:]) / (2.0 * FD_STEP), 0, -1)    # (m, k, n, n)
+    H = 0.5 * (H + jnp.swapaxes(H, -1, -2))
+    return vs[0], Gs[0], H, jax.tree_util.tree_map(lambda x: x[0], ptss)
+
+
+def next_seeds(design: Design, seeds, tracked):
+    """``(seeds, valid)``: warm starts from the converged entries and where they may be reused (an FRF peak
+    must still be a maximum, ``d²A/ds² < 0``); re-seeding from a continuation is needed elsewhere."""
+    if design.target is None:
+        return PeakSeed(y=tracked.y, b=tracked.b), tracked.second < 0
+    return seeds.replace(y=tracked.y), jnp.ones(tracked.status.shape, bool)
+
+
 def peak_derivatives(u, design: Design, seeds: PeakSeed | None, second: bool = False):
     """``(v, G, H, tracked)``: the tracked peak values (m, k), their exact gradients dv/du (m, k, n), their
     exact Hessians (m, k, n, n; None unless ``second``) and the :class:`hbjax.studies.peak.Tracked` peaks
@@ -160,6 +240,8 @@ def peak_derivatives(u, design: Design, seeds: PeakSeed | None, second: bool = F
             return peak_values(w, design, None)[0]
 
         return f(u), jax.jacfwd(f)(u), jax.hessian(f)(u) if second else None, None
+    if design.target is not None:
+        return _target_derivatives(u, design, seeds, second)
     v, tr = peak_values(u, design, seeds)
     y = jnp.concatenate([tr.X, tr.omega[..., None]], axis=-1)
     per_peak = jax.vmap(lambda yy, bb, s: _peak_derivatives(design, u, s, yy, bb, second), in_axes=(0, 0, None))
@@ -217,9 +299,9 @@ def evaluation(u, design: Design, seeds, tau):
 
 
 def objective(u, args):
-    """``F(u)`` for optimistix, with aux ``(v, ∇F, y, b, status, second)`` (values, gradient, and what
-    re-seeding needs; :func:`objective_structs`); its derivative is the envelope gradient. +inf where a tracked peak
-    did not converge (the line search then shortens the step)."""
+    """``F(u)`` for optimistix, with aux ``(v, ∇F, seeds, status, valid)`` (values, gradient, and what
+    re-seeding needs: :func:`next_seeds`; :func:`objective_structs`); its derivative is the envelope gradient.
+    +inf where a tracked entry did not converge (the line search then shortens the step)."""
     design, seeds, tau = args
     v, G, _, tr = peak_derivatives(u, design, seeds)
     val = aggregate(v, design.kind, tau)
@@ -227,9 +309,10 @@ def objective(u, args):
     g = jnp.einsum("mk,mkn->n", jax.grad(lambda vv: aggregate(vv, design.kind, tau))(v), G)
     if tr is not None:
         ok = ok & jnp.all(tr.status == RESULTS.CONVERGED)
-        aux = (v, g, tr.y, tr.b, tr.status.astype(jnp.int32), tr.second)
+        new, valid = next_seeds(design, seeds, tr)
+        aux = (v, g, new, tr.status.astype(jnp.int32), valid)
     else:
-        aux = (v, g, None, None, None, None)
+        aux = (v, g, None, None, None)
     return attach_derivative(u, jnp.where(ok, val, jnp.inf), g), aux
 
 
@@ -246,10 +329,10 @@ def objective_structs(design: Design, seeds):
     f = jax.ShapeDtypeStruct((), jnp.float64)
     g = jax.ShapeDtypeStruct((n,), jnp.float64)
     if design.fn is not None:
-        return f, (jax.ShapeDtypeStruct((1, 1), jnp.float64), g, None, None, None, None)
-    a = (jax.ShapeDtypeStruct((m, k), jnp.float64), g, jax.ShapeDtypeStruct((m, k, n1), jnp.float64),
-         jax.ShapeDtypeStruct((m, k, n1), jnp.float64), jax.ShapeDtypeStruct((m, k), jnp.int32),
-         jax.ShapeDtypeStruct((m, k), jnp.float64))
+        return f, (jax.ShapeDtypeStruct((1, 1), jnp.float64), g, None, None, None)
+    seed_structs = jax.tree_util.tree_map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype), seeds)
+    a = (jax.ShapeDtypeStruct((m, k), jnp.float64), g, seed_structs, jax.ShapeDtypeStruct((m, k), jnp.int32),
+         jax.ShapeDtypeStruct((m, k), jnp.bool_))
     return f, a
 
 

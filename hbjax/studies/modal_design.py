@@ -1,18 +1,26 @@
-r"""Damper design by nonlinear modes: differentiable objectives on the modal damping, for optax.
+r"""Damper design by nonlinear modes: the modal objectives of :func:`hbjax.studies.optimise`.
 
-A nonlinear mode (:func:`hbjax.nonlinear_mode`) gives the damping ratio D(a) of a friction-damped structure
-at every vibration level a, so a damper can be designed without any forced response:
+A nonlinear mode (:func:`hbjax.nonlinear_mode`) gives the damping ratio D(a) of a friction-damped structure at
+every vibration level a, so a damper can be designed without any forced response. Two objectives, passed as
+``hb.studies.optimise(model, objective=...)`` (by name with ``amplitude=``, or as these objects):
 
-- :class:`ModalDamping`: the (soft) minimum of D over design levels :math:`a_1..a_m`,
-  :math:`\min_i D(a_i) ≈ -τ\log\sum_i e^{-D(a_i)/τ}` (τ → 0: the minimum; one level: D there) — to be
-  *maximised* (``loss`` is its negative);
-- :class:`SynthesisedPeakLoss`: the peak of the forced response synthesised from the mode
-  (:func:`hbjax.synthesised_peak`, single nonlinear mode theory) — to be minimised.
+- :class:`ModalDamping` (``objective="modal_damping"``): maximise the smallest modal damping measure over the
+  design levels :math:`a_1..a_m`, :math:`\max_p \min_i m(a_i; p)` with :math:`m = D = ξ/(2ω)` (``"ratio"``) or
+  :math:`m = Dω^2 = ξω/2` (``"dissipation"``: :math:`= W/(2π a^2)` for a one-harmonic mode, the energy
+  dissipated per cycle over :math:`2πa^2`). The optimiser minimises the entries :math:`v_i = -m(a_i)`: their
+  maximum through the smooth maximum :math:`τ\log\sum_i e^{v_i/τ}`, i.e. the *soft minimum*
+  :math:`-τ\log\sum_i e^{-m_i/τ}` of the measures (τ → 0 stage by stage), then exactly by the epigraph KKT
+  polish (equal damping at the active levels), as for several FRF peaks.
+- :class:`SynthesisedPeakLoss` (``objective="synthesised_peak"``): minimise the peak modal amplitude of the
+  forced response synthesised from the mode (:func:`hbjax.synthesised_peak`, single nonlinear mode theory).
 
-Both are functions of a dict of named model parameters (``build(**params) -> Model``), differentiable by the
-implicit function theorem (:func:`hbjax.nonlinear_mode_at`, :func:`hbjax.synthesised_peak`), and keep a warm
-start: ``value_and_grad(params)`` solves from the last converged points and stores the new ones, so an optax
-loop costs a few Newton iterations per step. Parameters may be optimised in log (``log=("beta",)``).
+Each entry is the value :math:`q(y(p))` of a root :math:`R(y, p) = 0` of a square system: the EPMC equations
+(:class:`hbjax.NonlinearMode`) at the fixed level :math:`\log_{10} a_i` with :math:`y = [Ψ, ω, ξ]`, or the
+synthesised-peak system (:func:`hbjax._mode_frf.synthesised_peak_residual`) with :math:`y = [Ψ, ω, ξ, \log_{10} a, Ω]`.
+Its exact gradient and Hessian (:func:`hbjax.studies.design.root_derivatives`) feed the optimistix L-BFGS, the
+preconditioning and the KKT Newton. Each point is solved by Newton from the last converged one (warm start);
+the seeds come from a continuation of the mode (:func:`hbjax.nonlinear_mode`), counted in
+``frf_evaluations``.
 
 Why the two optima differ (thesis Fig 8.7, ``notebooks/nonlinear_modes.ipynb``): at the forced peak of a
 friction damper the input balances the dissipation, :math:`|F| = a\,ξ(a)\,ω(a) = 2D(a)\,ω(a)^2 a`
@@ -24,131 +32,137 @@ moves with β).
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from dataclasses import dataclass, field
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._modes import ModeBranch, nonlinear_mode, nonlinear_mode_at
-from .._mode_frf import synthesised_peak
+from .._modes import NonlinearMode, nonlinear_mode
+from .._mode_frf import modal_forcing, synthesised_peak, synthesised_peak_residual
+from .._newton import Newton, newton
+from .._pytree import Pytree
+from .._solve import correct
+from ..fourier import HarmonicBasis
 from ..model import Model
 
-__all__ = ["ModalDamping", "SynthesisedPeakLoss", "soft_min"]
+__all__ = ["ModalDamping", "SynthesisedPeakLoss", "ModeSeed", "ModePoints", "MODAL_OBJECTIVES"]
 
 
-def soft_min(v, tau):
-    """``-τ log Σ exp(-v_i/τ)``: ≤ min v, within τ·log(len v) of it, smooth."""
-    v = jnp.asarray(v)
-    return -tau * jax.scipy.special.logsumexp(-v / tau)
+class ModeSeed(Pytree):
+    """Warm start of the modal entries: ``y`` (k, n1) the last converged points, ``phi``, ``phase`` the phase
+    convention of the mode (:class:`hbjax.NonlinearMode`, fixed at the seeding continuation)."""
+
+    _data = ("y", "phi", "phase")
 
 
-class _Objective:
-    def __init__(self, build: Callable[..., Model], params0: dict, log: Sequence[str]):
-        if not callable(build):
-            raise ValueError("build: expected a function (**params) -> hb.Model")
-        if not isinstance(params0, dict) or not params0:
-            raise ValueError("params0: expected a non-empty dict of parameter values")
-        unknown = set(log) - set(params0)
-        if unknown:
-            raise ValueError(f"log: {sorted(unknown)} are not among the parameters {sorted(params0)}")
-        for k in log:
-            if not params0[k] > 0:
-                raise ValueError(f"params0[{k!r}]: a log-parametrised parameter must be > 0, got {params0[k]}")
-        self.build, self.names, self.log = build, tuple(params0), tuple(log)
-        self.evaluations = 0
+class ModePoints(Pytree):
+    """The solved entries: ``value`` (k,) the minimised entries v, ``omega`` (k,) the mode's frequency (or the
+    forcing frequency at the synthesised peak), ``y`` (k, n1) the points, ``status`` (k,) :class:`hbjax.RESULTS`."""
 
-    def to_vector(self, params: dict):
-        """The optimiser's variable u (log of the log-parametrised parameters)."""
-        return jnp.stack([jnp.log(params[k]) if k in self.log else jnp.asarray(params[k], dtype=float)
-                          for k in self.names])
-
-    def to_params(self, u) -> dict:
-        return {k: (jnp.exp(u[i]) if k in self.log else u[i]) for i, k in enumerate(self.names)}
-
-    def value_and_grad(self, u):
-        """``(value, gradient)`` at the variable ``u`` (:meth:`to_vector`), warm-started; updates the warm start."""
-        (v, aux), g = jax.value_and_grad(self._value, has_aux=True)(jnp.asarray(u, dtype=float))
-        self._store(aux)
-        self.evaluations += 1
-        return v, g
-
-    def __call__(self, u):
-        v, aux = self._value(jnp.asarray(u, dtype=float))
-        return v
+    _data = ("value", "omega", "y", "status")
 
 
-class ModalDamping(_Objective):
-    """``loss(u) = -soft_min_τ(m(a_i))``: maximise the smallest modal damping measure over ``amplitudes``;
-    ``measure="ratio"``: m = D (default), ``"dissipation"``: m = Dω² (= W/(2πa²) for a one-harmonic mode: the
-    energy dissipated per cycle over 2π a², which the forced peak depends on, see the module notes).
-
-    ``build(**params)``: the model; ``params0``: the start (its mode, traced by :func:`hbjax.nonlinear_mode`
-    over the amplitudes, seeds the points); ``tau``: temperature of the soft minimum (default 1e-3; ignored for
-    one level); ``mode``, ``harmonics`` as in :func:`hbjax.nonlinear_mode`; ``log``: names optimised in log.
-    ``D(u)`` returns the measures themselves (and the points).
-    """
-
-    def __init__(self, build, params0: dict, amplitudes, *, harmonics=1, mode: int = 1, tau: float = 1e-3,
-                 measure: str = "ratio", log: Sequence[str] = ()):
-        super().__init__(build, params0, log)
-        if measure not in ("ratio", "dissipation"):
-            raise ValueError(f"measure: expected 'ratio' or 'dissipation', got {measure!r}")
-        self.measure = measure
-        a = np.atleast_1d(np.asarray(amplitudes, dtype=float))
-        if a.ndim != 1 or not np.all(np.isfinite(a)) or np.any(a <= 0):
-            raise ValueError(f"amplitudes: expected modal amplitudes > 0, got {amplitudes!r}")
-        if not (np.isfinite(tau) and tau > 0):
-            raise ValueError(f"tau: must be a number > 0, got {tau!r}")
-        self.amplitudes, self.tau = a, float(tau)
-        span = (0.9 * a.min(), 1.1 * a.max())
-        self.branch: ModeBranch = nonlinear_mode(build(**params0), mode=mode, amplitude=span, harmonics=harmonics,
-                                                 throw=True)
-        self._guesses = [self._point_guess(x) for x in a]
-
-    def _point_guess(self, amplitude):
-        row = self.branch.interpolate(amplitude)
-        p = self.branch.point(0)
-        N = self.branch.basis.n_coef
-        a = 10.0 ** row[-1]
-        return p.replace(X=jnp.asarray(a * row[:N]), omega=jnp.asarray(row[N]), xi=jnp.asarray(row[N + 1]),
-                         amplitude=jnp.asarray(a))
-
-    def D(self, u):
-        model = self.build(**self.to_params(u))
-        pts = [nonlinear_mode_at(model, float(a), guess=g, warn=False) for a, g in zip(self.amplitudes, self._guesses)]
-        w = 1.0 if self.measure == "ratio" else None
-        return jnp.stack([p.modal_damping * (p.omega**2 if w is None else w) for p in pts]), pts
-
-    def _value(self, u):
-        D, pts = self.D(u)
-        v = -D[0] if D.shape[0] == 1 else -soft_min(D, self.tau)
-        return v, [jax.lax.stop_gradient(p) for p in pts]
-
-    def _store(self, pts):
-        for i, p in enumerate(pts):
-            if int(p.status) == 0:
-                self._guesses[i] = p
+def _check_mode(mode) -> int:
+    if not isinstance(mode, (int, np.integer)) or isinstance(mode, bool) or mode < 1:
+        raise ValueError(f"mode: must be an integer >= 1 (1 = lowest linear frequency), got {mode!r}")
+    return int(mode)
 
 
-class SynthesisedPeakLoss(_Objective):
-    """``loss(u)`` = the peak modal amplitude of the forced response synthesised from the mode
-    (:func:`hbjax.synthesised_peak`); the mode of ``build(**params0)`` over ``amplitude`` seeds it."""
+def _seed_mode(model: Model, basis: HarmonicBasis, mode: int, span, kwargs):
+    return nonlinear_mode(model, mode=mode, amplitude=span, harmonics=basis.harmonics, n_time=basis.n_time,
+                          throw=True, **kwargs)
 
-    def __init__(self, build, params0: dict, amplitude=(1e-2, 1e2), *, harmonics=1, mode: int = 1,
-                 log: Sequence[str] = ()):
-        super().__init__(build, params0, log)
-        model = build(**params0)
-        self.branch = nonlinear_mode(model, mode=mode, amplitude=amplitude, harmonics=harmonics, throw=True)
-        self._guess = synthesised_peak(model, guess=self.branch)
 
-    def peak(self, u):
-        return synthesised_peak(self.build(**self.to_params(u)), guess=self._guess, warn=False)
+@dataclass(frozen=True)
+class ModalDamping:
+    """Maximise ``min_i m(a_i)`` over the modal amplitudes ``amplitudes`` (module notes); ``measure``:
+    ``"ratio"`` (m = D = ξ/(2ω), default) or ``"dissipation"`` (m = Dω² = ξω/2); ``mode``: 1 = lowest;
+    ``span``: the amplitude range of the seeding continuation (default 0.9·min a .. 1.1·max a)."""
 
-    def _value(self, u):
-        pk = self.peak(u)
-        return pk.modal_amplitude, jax.lax.stop_gradient(pk)
+    amplitudes: tuple
+    measure: str = "ratio"
+    mode: int = 1
+    span: tuple | None = None
+    name: str = field(default="modal_damping", init=False)
+    sign: float = field(default=-1.0, init=False)  # reported value = sign · (minimised value)
 
-    def _store(self, pk):
-        if int(pk.status) == 0:
-            self._guess = pk
+    def __post_init__(self):
+        a = np.atleast_1d(np.asarray(self.amplitudes, dtype=float))
+        if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)) or np.any(a <= 0):
+            raise ValueError(f"amplitude: expected one or more modal amplitudes > 0, got {self.amplitudes!r}")
+        if self.measure not in ("ratio", "dissipation"):
+            raise ValueError(f"measure: expected 'ratio' or 'dissipation', got {self.measure!r}")
+        _check_mode(self.mode)
+        span = (0.9 * a.min(), 1.1 * a.max()) if self.span is None else tuple(float(s) for s in self.span)
+        if len(span) != 2 or not (0 < span[0] <= a.min() and a.max() <= span[1]):
+            raise ValueError(f"span: must be (lo, hi) with 0 < lo <= min(amplitudes) and max(amplitudes) <= hi, "
+                             f"got {self.span!r}")
+        object.__setattr__(self, "amplitudes", tuple(float(x) for x in a))
+        object.__setattr__(self, "span", span)
+
+    def seed(self, model: Model, basis: HarmonicBasis, kwargs) -> ModeSeed:
+        branch = _seed_mode(model, basis, self.mode, self.span, kwargs)
+        rows = np.stack([branch.interpolate(a)[:-1] for a in self.amplitudes])
+        return ModeSeed(y=jnp.asarray(rows), phi=branch.problem.phi, phase=branch.problem.phase)
+
+    def residual(self, model: Model, seed: ModeSeed, basis: HarmonicBasis, y, i):
+        """EPMC equations at the level a_i, ``y = [Ψ, ω, ξ]``."""
+        lam = jnp.log10(jnp.asarray(self.amplitudes))[i]
+        return NonlinearMode(model, basis, seed.phi, seed.phase).residual(y, lam, y)
+
+    def value(self, y, basis: HarmonicBasis):
+        N = basis.n_coef
+        omega, xi = y[N], y[N + 1]
+        return -(xi / (2.0 * omega) if self.measure == "ratio" else 0.5 * xi * omega)
+
+    def solve(self, model: Model, seed: ModeSeed, basis: HarmonicBasis, options: Newton) -> ModePoints:
+        problem = NonlinearMode(model, basis, seed.phi, seed.phase)
+        lams = jnp.log10(jnp.asarray(self.amplitudes))
+        res = jax.vmap(lambda z0, lam: correct(problem, z0, lam, solver=options))(seed.y, lams)
+        y = jax.lax.stop_gradient(res.y)
+        return ModePoints(value=jax.vmap(lambda r: self.value(r, basis))(y), omega=y[:, basis.n_coef], y=y,
+                          status=res.status)
+
+
+@dataclass(frozen=True)
+class SynthesisedPeakLoss:
+    """Minimise the peak modal amplitude of the forced response synthesised from mode ``mode``
+    (:func:`hbjax.synthesised_peak`); the mode over ``amplitude = (a_min, a_max)`` seeds it (the peak must lie
+    inside)."""
+
+    amplitude: tuple = (1e-2, 1e2)
+    mode: int = 1
+    name: str = field(default="synthesised_peak", init=False)
+    sign: float = field(default=1.0, init=False)
+
+    def __post_init__(self):
+        a = tuple(np.asarray(self.amplitude, dtype=float).reshape(-1))
+        if len(a) != 2 or not (np.all(np.isfinite(a)) and 0 < a[0] < a[1]):
+            raise ValueError(f"amplitude: expected the mode's range (a_min, a_max) with 0 < a_min < a_max, "
+                             f"got {self.amplitude!r}")
+        _check_mode(self.mode)
+        object.__setattr__(self, "amplitude", (float(a[0]), float(a[1])))
+
+    def seed(self, model: Model, basis: HarmonicBasis, kwargs) -> ModeSeed:
+        pk = synthesised_peak(model, guess=_seed_mode(model, basis, self.mode, self.amplitude, kwargs), throw=True)
+        return ModeSeed(y=jnp.asarray(pk.y)[None], phi=pk.problem.phi, phase=pk.problem.phase)
+
+    def residual(self, model: Model, seed: ModeSeed, basis: HarmonicBasis, y, i):
+        """The synthesised-peak system, ``y = [Ψ, ω, ξ, log₁₀ a, Ω]``."""
+        fc, fs = modal_forcing(model, None, None)
+        return synthesised_peak_residual(y, (NonlinearMode(model, basis, seed.phi, seed.phase), fc, fs))
+
+    def value(self, y, basis: HarmonicBasis):
+        return 10.0 ** y[basis.n_coef + 2]
+
+    def solve(self, model: Model, seed: ModeSeed, basis: HarmonicBasis, options: Newton) -> ModePoints:
+        res = jax.vmap(lambda y0: newton(lambda v: self.residual(model, seed, basis, v, 0), y0, options))(
+            jax.lax.stop_gradient(seed.y))
+        y = jax.lax.stop_gradient(res.y)
+        return ModePoints(value=jax.vmap(lambda r: self.value(r, basis))(y), omega=y[:, basis.n_coef + 3], y=y,
+                          status=res.status)
+
+
+#: objective names of :func:`hbjax.studies.optimise` answered by this module
+MODAL_OBJECTIVES = {"modal_damping": ModalDamping, "synthesised_peak": SynthesisedPeakLoss}

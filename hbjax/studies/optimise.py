@@ -1,7 +1,22 @@
-r"""Gradient-based design of FRF peaks: nominal, min–max (several peaks) and robust.
+r"""Gradient-based design of FRF peaks and of nonlinear modes: nominal, min–max (several peaks) and robust.
 
 ``hb.studies.optimise(model, params=("beta",), omega=(a, b), harmonics=H, ...)`` minimises the tracked
 FRF peak (:mod:`hbjax.studies.peak`) over named model parameters.
+
+**Objectives** (``objective=``, :mod:`hbjax.studies.modal_design` for the modal ones):
+
+- ``"peak"`` (default): the largest tracked FRF peak :math:`\max_k A_k(p)` of ``measure`` at ``dof`` over
+  ``omega``, minimised;
+- ``"modal_damping"`` with ``amplitude=[a_1, ...]``: the smallest modal damping ratio of the nonlinear mode
+  (:func:`hbjax.nonlinear_mode`) over the levels, :math:`\min_i D(a_i; p)`, :math:`D = ξ/(2ω)`,
+  *maximised* (the entries minimised are :math:`-D(a_i)`; ``result.value`` is min D);
+- ``"synthesised_peak"`` with ``amplitude=(a_min, a_max)``: the peak modal amplitude of the forced response
+  synthesised from the mode (:func:`hbjax.synthesised_peak`), minimised;
+- a :class:`~hbjax.studies.modal_design.ModalDamping` or
+  :class:`~hbjax.studies.modal_design.SynthesisedPeakLoss` object (measure ``"dissipation"`` = Dω², another
+  mode, the seeding range).
+
+All share the machinery below (smooth max, L-BFGS, KKT polish, robust scenarios, exact Hessians).
 
 **Parametrisation and bounds.** Each parameter ``p`` is mapped from an unconstrained ``u``: with bounds
 ``(lo, hi)``, ``p = lo + (hi − lo)·σ(s)`` (σ the logistic function), in ``log p`` when the parameter is
@@ -65,14 +80,16 @@ from ..model import Model
 from .._residual import make_basis
 from .._newton import Newton
 from .._results import RESULTS
-from .design import (Design, Evaluation, aggregate, kkt_residual, kkt_structs, objective, objective_structs, param_map,
+from .design import (Design, Evaluation, aggregate, kkt_residual, kkt_structs, objective_structs, param_map,
                      smooth_max)
+from .design import objective as loss
+from .modal_design import MODAL_OBJECTIVES, ModalDamping, SynthesisedPeakLoss
 from .peak import PeakSeed, peak
 
 # closed-form references of the classic test problem, kept importable here for the damper notebook
 from ..models.tmd import den_hartog, nishihara_asami, receptance_peaks, tuned_mass_damper  # noqa: F401
 
-__all__ = ["optimise", "OptimiseResult", "smooth_max", "evaluate", "kkt_polish", "LOG_PARAMS"]
+__all__ = ["optimise", "OptimiseResult", "smooth_max", "evaluate", "kkt_polish", "LOG_PARAMS", "OBJECTIVES"]
 
 #: parameters log-parametrised by default (positive scales)
 LOG_PARAMS = ("beta", "kd_over_k", "zeta", "f", "mu", "force", "gamma_pos")
@@ -80,11 +97,16 @@ LOG_PARAMS = ("beta", "kd_over_k", "zeta", "f", "mu", "force", "gamma_pos")
 #: L-BFGS gradients in forward mode: n_params directions through the envelope custom_jvp
 _LBFGS_OPTIONS = {"autodiff_mode": "fwd"}
 
+#: admissible ``objective`` names
+OBJECTIVES = ("peak", *MODAL_OBJECTIVES)
+
 
 @dataclass
 class OptimiseResult:
     """``params`` (dict name → value), ``x`` (array, same order as ``names``), ``value`` (objective at x:
-    largest peak, or the robust aggregate), ``peaks`` (tracked peak values at x, flattened over scenarios),
+    largest peak, or the robust aggregate; for ``objective="modal_damping"`` the smallest damping ratio),
+    ``peaks`` (the entries at x, flattened over scenarios: tracked peak values, or D(a_i), or the synthesised
+    peak), ``objective`` (its name),
     ``history`` (dict of arrays: ``iteration, value, grad_norm, n_evaluations, tau`` and one column per
     parameter; ``grad_norm`` in the scaled variables, 0 after the KKT polish),
     ``n_evaluations`` (compiled peak evaluations), ``frf_evaluations`` (continuations), ``converged``,
@@ -103,13 +125,15 @@ class OptimiseResult:
     check: float | None = None
     peak_omegas: np.ndarray | None = None
     info: dict = field(default_factory=dict)
+    objective: str = "peak"
 
     @property
     def params(self) -> dict[str, float]:
         return {k: float(v) for k, v in zip(self.names, self.x)}
 
     def summary(self) -> dict:
-        return {"params": self.params, "value": float(self.value), "peaks": [float(v) for v in self.peaks],
+        return {"objective": self.objective, "params": self.params, "value": float(self.value),
+                "peaks": [float(v) for v in self.peaks],
                 "n_evaluations": int(self.n_evaluations), "frf_evaluations": int(self.frf_evaluations),
                 "converged": bool(self.converged), "message": self.message, "seconds": float(self.seconds),
                 "check": None if self.check is None else float(self.check)}
@@ -120,7 +144,8 @@ class OptimiseResult:
 # ---------------------------------------------------------------------------------------------
 @dataclass
 class _Seeder:
-    """Seeds of the tracked peaks from full continuations (:func:`hbjax.studies.peak`), counted."""
+    """Seeds of the tracked peaks from full continuations (:func:`hbjax.studies.peak`), or of a modal
+    target's entries from a continuation of the mode; counted in ``frf_evaluations``."""
 
     design: Design
     omega: tuple[float, float]
@@ -130,6 +155,10 @@ class _Seeder:
 
     def one(self, p) -> PeakSeed:
         d = self.design
+        if d.target is not None:
+            self.frf_evaluations += 1
+            return d.target.seed(d.model.with_params(**{k: float(p[i]) for i, k in enumerate(d.names)}), d.basis,
+                                 self.frf_kwargs)
         pk = peak(d.model.with_params(**{k: float(p[i]) for i, k in enumerate(d.names)}), self.omega,
                   d.basis.harmonics, d.dof, d.measure, n_time=d.basis.n_time, options=d.options, **self.frf_kwargs)
         self.frf_evaluations += pk.frf_evaluations
@@ -146,16 +175,15 @@ class _Seeder:
         return jax.tree_util.tree_map(lambda *a: jnp.stack(a), *seeds)
 
     def refresh(self, p, seeds: PeakSeed, aux) -> PeakSeed:
-        """Warm start from the converged peaks in the objective's ``aux = (v, ∇F, y, b, status, second)``;
-        a fresh continuation where tracking failed or the tracked point is no longer a maximum."""
-        _, _, y, b, status, second = aux
-        if y is None:  # a user function: nothing to seed
+        """Warm start from the converged entries in the objective's ``aux = (v, ∇F, seeds, status, valid)``;
+        a fresh continuation where tracking failed or the tracked point is no longer valid (a peak: a maximum)."""
+        _, _, new, status, valid = aux
+        if new is None:  # a user function: nothing to seed
             return seeds
-        bad = (np.asarray(status) != RESULTS.CONVERGED) | ~(np.asarray(second) < 0)
-        new = PeakSeed(y=y, b=b)
+        bad = (np.asarray(status) != RESULTS.CONVERGED) | ~np.asarray(valid)
         for j in np.unique(np.nonzero(bad)[0]):
             fresh = self.one(np.asarray(p) * np.asarray(self.design.scenarios[j]))
-            new = PeakSeed(y=new.y.at[j].set(fresh.y), b=new.b.at[j].set(fresh.b))
+            new = jax.tree_util.tree_map(lambda a, f: a.at[j].set(f), new, fresh)
         return new
 
 
@@ -172,39 +200,39 @@ def _precondition(design: Design, ev: Evaluation) -> Design:
 
 @eqx.filter_jit
 def _lbfgs_init(solver, u, args, structs):
-    return solver.init(objective, u, args, _LBFGS_OPTIONS, *structs, frozenset())
+    return solver.init(loss, u, args, _LBFGS_OPTIONS, *structs, frozenset())
 
 
 @eqx.filter_jit
 def _lbfgs_step(solver, u, args, state):
-    u, state, aux = solver.step(objective, u, args, _LBFGS_OPTIONS, state, frozenset())
-    done, result = solver.terminate(objective, u, args, _LBFGS_OPTIONS, state, frozenset())
+    u, state, aux = solver.step(loss, u, args, _LBFGS_OPTIONS, state, frozenset())
+    done, result = solver.terminate(loss, u, args, _LBFGS_OPTIONS, state, frozenset())
     return u, state, aux, done, result
 
 
 @jax.jit
 def _adam_step(u, state, args, learning_rate):
-    (val, aux), g = jax.value_and_grad(objective, has_aux=True)(u, args)
+    (val, aux), g = jax.value_and_grad(loss, has_aux=True)(u, args)
     d, state = optax.adam(learning_rate).update(g, state, u)
     return u + d, state, val, aux
 
 
 class _History:
-    def __init__(self, names):
-        self.names = names
+    def __init__(self, names, sign: float = 1.0):
+        self.names, self.sign = names, sign
         self.cols = {"iteration": [], "value": [], "grad_norm": [], "n_evaluations": [], "tau": [],
                      **{k: [] for k in names}}
 
     def record(self, it, p, val, grad, n_eval, tau, progress):
         """One row; ``grad``: ∇F in the optimiser's (scaled) variables."""
-        row = (("iteration", it), ("value", float(val)), ("grad_norm", float(np.linalg.norm(np.asarray(grad)))),
+        row = (("iteration", it), ("value", self.sign * float(val)), ("grad_norm", float(np.linalg.norm(np.asarray(grad)))),
                ("n_evaluations", n_eval), ("tau", float(tau)))
         for key, x in row:
             self.cols[key].append(x)
         for i, k in enumerate(self.names):
             self.cols[k].append(float(p[i]))
         if progress:
-            print(f"  it {it:3d}  value {float(val):.10g}  evaluations {n_eval}  p {np.asarray(p)}")
+            print(f"  it {it:3d}  value {self.sign * float(val):.10g}  evaluations {n_eval}  p {np.asarray(p)}")
 
     def arrays(self) -> dict:
         return {k: np.asarray(v) for k, v in self.cols.items()}
@@ -337,6 +365,28 @@ def _final_value(v, kind: str) -> float:
 # ---------------------------------------------------------------------------------------------
 # the driver
 # ---------------------------------------------------------------------------------------------
+def _target(objective, amplitude, model):
+    """The modal target of ``objective`` (None for FRF peaks), validated."""
+    if isinstance(objective, (ModalDamping, SynthesisedPeakLoss)):
+        if amplitude is not None:
+            raise ValueError("amplitude: give the levels in the objective object, not both")
+        target = objective
+    elif isinstance(objective, str) and objective in OBJECTIVES:
+        if objective == "peak":
+            if amplitude is not None:
+                raise ValueError("amplitude: only with objective='modal_damping' or 'synthesised_peak'")
+            return None
+        if objective == "modal_damping" and amplitude is None:
+            raise ValueError("amplitude: objective='modal_damping' needs the design levels (modal amplitudes > 0)")
+        target = MODAL_OBJECTIVES[objective](*(() if amplitude is None else (amplitude,)))
+    else:
+        raise ValueError(f"objective: expected one of {OBJECTIVES} or a ModalDamping/SynthesisedPeakLoss object, "
+                         f"got {objective!r}")
+    if model is None:
+        raise ValueError("objective: a modal objective needs an hb.Model, not a callable")
+    return target
+
+
 def _check_args(names, method, max_steps, gtol, bounds):
     if not names:
         raise ValueError("params: give at least one parameter name")
@@ -393,6 +443,8 @@ def optimise(
     objective_or_model: Model | Callable,
     params: Sequence[str] = ("beta",),
     *,
+    objective: str | ModalDamping | SynthesisedPeakLoss = "peak",
+    amplitude=None,
     x0: dict | None = None,
     bounds: dict | None = None,
     log: dict | None = None,
@@ -413,11 +465,18 @@ def optimise(
     progress: bool = False,
     **frf_kwargs,
 ) -> OptimiseResult:
-    """Minimise an FRF peak (or a user objective) over named parameters.
+    """Minimise an FRF peak, maximise a modal damping, minimise a synthesised peak (or a user objective)
+    over named parameters.
 
-    - ``objective_or_model``: an :class:`hbjax.Model` built by a ``@model_constructor`` (its tracked peak of
-      ``measure`` at ``dof`` over ``omega`` is minimised), or a callable ``f(p) -> scalar`` of the parameter
-      array ``p`` (JAX-differentiable twice; then ``x0`` is required).
+    - ``objective_or_model``: an :class:`hbjax.Model` built by a ``@model_constructor``, or a callable
+      ``f(p) -> scalar`` of the parameter array ``p`` (JAX-differentiable twice; then ``x0`` is required).
+    - ``objective`` (with a model; module notes): ``"peak"`` (default: its tracked peak of ``measure`` at
+      ``dof`` over ``omega`` is minimised), ``"modal_damping"`` (``amplitude``: the design level(s) a_i; maximise
+      ``min_i D(a_i)``, D = ξ/(2ω) of mode 1 at ``harmonics``), ``"synthesised_peak"`` (``amplitude``: the mode's
+      range (a_min, a_max), default (1e-2, 1e2); minimise the peak modal amplitude of the synthesised forced
+      response), or a :class:`~hbjax.studies.modal_design.ModalDamping` /
+      :class:`~hbjax.studies.modal_design.SynthesisedPeakLoss` object. For the modal objectives ``omega``,
+      ``dof`` and ``measure`` are unused and extra keywords go to :func:`hbjax.nonlinear_mode` (seeding).
     - ``params``: names; ``x0``: start values (default: the model's); ``bounds``: ``{name: (lo, hi)}``;
       ``log``: ``{name: bool}`` (default True for positive scale parameters, see :data:`LOG_PARAMS`).
     - ``robust``: ``{"param", "rel", "n", "kind"}`` (see the module docstring).
@@ -434,6 +493,8 @@ def optimise(
     bounds = dict(bounds or {})
     _check_args(names, method, max_steps, gtol, bounds)
     model, x0_arr = _start(objective_or_model, names, x0, robust)
+    target = _target(objective, amplitude, model)
+    sign = 1.0 if target is None else target.sign
     logs = {k: (k in LOG_PARAMS and x0_arr[i] > 0) for i, k in enumerate(names)}
     logs.update(log or {})
     pmap = param_map(names, x0_arr, bounds, logs)
@@ -442,7 +503,7 @@ def optimise(
     basis: HarmonicBasis | None = make_basis(model, harmonics, frf_kwargs.pop("n_time", None)) if model else None
     design = Design(model=model, scenarios=jnp.asarray(scen), pmap=pmap, names=names, basis=basis, dof=dof,
                     measure=measure, options=options, kind=kind,
-                    fn=None if model is not None else objective_or_model)
+                    fn=None if model is not None else objective_or_model, target=target)
     seeder = _Seeder(design, tuple(omega), n_peaks, frf_kwargs)
     seeds = seeder.all(x0_arr) if model is not None else None
 
@@ -454,7 +515,7 @@ def optimise(
     ev = evaluate(u, design, seeds, taus[0]) if smooth_needed else ev
     design = _precondition(design, ev)
     counters = {"it": 0, "n_eval": 1}  # the start value with its exact Hessian
-    hist = _History(names)
+    hist = _History(names, sign)
     hist.record(0, x0_arr, ev.F, design.pmap.sigma * ev.g, counters["n_eval"], taus[0], progress)
     converged, message = False, "reached max_steps"
     for tau in taus:
@@ -470,7 +531,7 @@ def optimise(
         u_pol, ev_pol, n_pol, ok, lam = kkt_polish(design, seeds, u, ev, tol, scale)
         counters["n_eval"] += n_pol
         # a KKT point of the wrong active set can be worse: keep the polish only if it does not lose
-        ok = ok and float(np.max(ev_pol.v)) <= float(np.max(ev.v)) * (1 + 1e-7)
+        ok = ok and float(np.max(ev_pol.v)) <= float(np.max(ev.v)) + 1e-7 * abs(float(np.max(ev.v)))
         if ok:
             u, ev, converged = u_pol, ev_pol, True
             message = "KKT polish of the epigraph problem converged"
@@ -481,11 +542,13 @@ def optimise(
     x = np.asarray(design.pmap.to_p(u))
     check = None
     if verify and model is not None:
-        check = _final_value(evaluate(u, design, seeder.all(x), 1.0).v, kind)
+        check = sign * _final_value(evaluate(u, design, seeder.all(x), 1.0).v, kind)
     if not converged:
         warnings.warn(f"hb.studies.optimise: {message}", RuntimeWarning, stacklevel=2)
-    return OptimiseResult(names=names, x=x, value=_final_value(ev.v, kind), peaks=np.asarray(ev.v).reshape(-1),
+    return OptimiseResult(names=names, x=x, value=sign * _final_value(ev.v, kind),
+                          peaks=sign * np.asarray(ev.v).reshape(-1),
                           history=hist.arrays(), n_evaluations=counters["n_eval"],
                           frf_evaluations=seeder.frf_evaluations, converged=converged, message=message,
                           seconds=time.perf_counter() - t_start, check=check,
-                          peak_omegas=None if ev.omega is None else np.asarray(ev.omega).reshape(-1), info=info)
+                          peak_omegas=None if ev.omega is None else np.asarray(ev.omega).reshape(-1), info=info,
+                          objective="peak" if target is None else target.name)
