@@ -1,6 +1,7 @@
 r"""Stability along a branch, the events that need Floquet multipliers, and branch switching.
 
-:func:`stability` runs Hill's method at every point (:mod:`hbjax._stability`, one batched pass) and
+:func:`stability` runs a Floquet method at every point (Hill's, :mod:`hbjax._stability`, or the saltation
+monodromy for exact friction elements, :mod:`hbjax._piecewise_monodromy`; one batched pass) and
 then :func:`locate_events`: the events whose test functions need multipliers (period doubling,
 Neimark–Sacker, :mod:`hbjax._events`) are bracketed by sign changes between consecutive points and
 located by the same Illinois solver as the in-loop events (:mod:`hbjax._bracket`), on the corrected
@@ -32,7 +33,8 @@ from ._newton import Newton, newton
 from ._palc import PALC
 from ._problem import AbstractProblem
 from ._results import RESULTS, HBError
-from ._stability import Hill, floquet_method, floquet_rows
+from ._piecewise_monodromy import checked_floquet_rows, default_floquet_method
+from ._stability import Hill, floquet_method
 
 __all__ = ["stability", "locate_events", "switch_branch", "switch_start", "trace_switches", "SwitchStart",
            "branch_switch_tangent", "FLOQUET_EVENTS"]
@@ -158,7 +160,7 @@ def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None,
                          f"{sorted({'branch_point', *FLOQUET_EVENTS})}")
     solver = options or newton
     hill = floquet_method(method, harmonics, sorting, tol) if (method or harmonics or sorting or tol is not None) \
-        else branch.info.get("floquet_method", Hill())
+        else branch.info.get("floquet_method", default_floquet_method(branch.problem.model))
     problem = branch.problem
     Y = np.asarray(branch.y)
     mu = np.asarray(branch.multipliers)
@@ -166,7 +168,8 @@ def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None,
     ordered = []
     located = [e for e in branch.events if e.kind in ("fold", "branch_point")]
     if located:
-        m_at = floquet_rows(problem, np.stack([np.asarray(e.y) for e in located]), hill).multipliers
+        m_at = checked_floquet_rows(problem, np.stack([np.asarray(e.y) for e in located]), hill,
+                                    "hb.locate_events")[0].multipliers
         bps = [e for e in located if e.kind == "branch_point"]
         nv = {}
         if bps and "branch_point" in kinds:
@@ -182,7 +185,7 @@ def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None,
             if y_new is not None:
                 e = Event(kind=e.kind, index=e.index, omega=float(problem.omega_of(y_new)), param=float(y_new[-1]),
                           X=problem.X_of(y_new), y=y_new, converged=e.converged or extra["refined"], data=e.data)
-                m = floquet_rows(problem, y_new[None], hill).multipliers[0]
+                m = checked_floquet_rows(problem, y_new[None], hill, "hb.locate_events")[0].multipliers[0]
             ordered.append((e.index, 0.5, _with(e, multipliers=m, **extra)))
     ordered += [(e.index, 0.5, e) for e in branch.events if e.kind not in ("fold", "branch_point")
                 and e.kind not in kinds]
@@ -226,17 +229,22 @@ def stability(branch: Branch, *, method=None, harmonics: int | None = None, sort
               tol: float | None = None, locate: bool = True, newton: Newton = Newton()) -> Branch:
     """Stability along a branch and its stability events, as a new :class:`hbjax.Branch`.
 
-    Fills ``stable`` (bool per point) and ``multipliers`` (n_points, m) by the Floquet ``method``
-    (default :class:`hbjax.Hill`, whose fields may also be given as keywords; :class:`hbjax.Monodromy`
-    for smooth models, far cheaper at many harmonics); ``info`` gains ``n_unstable``, ``exponents``,
-    ``floquet_tol`` and ``floquet_method``. With ``locate`` (default) :func:`locate_events` follows.
+    Fills ``stable`` (bool per point) and ``multipliers`` (n_points, m) by the Floquet ``method``.
+    Default: :class:`hbjax.Saltation` (the exact monodromy of the piecewise-smooth orbit) for a model with
+    exact Jenkins friction elements, :class:`hbjax.Hill` elsewhere (:func:`default_floquet_method`); Hill's
+    fields may also be given as keywords (then Hill, also for friction), and :class:`hbjax.Monodromy` is far
+    cheaper for smooth models at many harmonics. Points where the saltation monodromy cannot be built get
+    Hill's multipliers, with a RuntimeWarning, and are listed in ``info["floquet_fallback"]``. ``info`` gains
+    ``n_unstable``, ``exponents``, ``floquet_tol`` and ``floquet_method``. With ``locate`` (default)
+    :func:`locate_events` follows (with the same method).
     """
-    hill = floquet_method(method, harmonics, sorting, tol)
-    fl = floquet_rows(branch.problem, branch.y, hill)
+    given = method is not None or harmonics is not None or sorting is not None or tol is not None
+    hill = floquet_method(method, harmonics, sorting, tol) if given else default_floquet_method(branch.problem.model)
+    fl, fallback = checked_floquet_rows(branch.problem, branch.y, hill)
     info = dict(branch.info)
     info.update(n_unstable=np.asarray(fl.n_unstable), exponents=np.asarray(fl.exponents), floquet_tol=float(hill.tol),
                 floquet_sorting=getattr(hill, "sorting", None), floquet_harmonics=getattr(hill, "harmonics", None),
-                floquet_method=hill)
+                floquet_method=hill, floquet_fallback=fallback)
     out = branch.replace(stable=np.asarray(fl.stable), multipliers=np.asarray(fl.multipliers), info=info)
     return locate_events(out, method=hill, newton=newton) if locate else out
 

@@ -56,6 +56,7 @@ so this is exact up to the HB truncation of the orbit and the round-off of :math
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -66,10 +67,10 @@ import numpy as np
 from .elements import AbstractJenkins, Jenkins
 from .fourier import HarmonicBasis
 from .model import Model
-from ._stability import Floquet
+from ._stability import Floquet, Hill, floquet_rows
 
 __all__ = ["Saltation", "FrictionMonodromy", "friction_monodromy", "orbit_state", "STATUS_OK", "STATUS_EVENTS",
-           "STATUS_NONFINITE"]
+           "STATUS_NONFINITE", "default_floquet_method", "checked_floquet_rows"]
 
 STATUS_OK, STATUS_EVENTS, STATUS_NONFINITE = 0, 1, 2
 
@@ -330,3 +331,40 @@ class Saltation:
         n_unstable = jnp.sum(jnp.abs(mu) > 1.0 + self.tol)
         return Floquet(exponents=jnp.log(mu.astype(complex)) / T, multipliers=mu, n_unstable=n_unstable,
                        stable=ok & (n_unstable == 0), centroid=jnp.zeros(mu.shape[0]), period=T)
+
+
+def default_floquet_method(model: Model):
+    """The Floquet method :func:`hbjax.stability` uses when none is given: :class:`Saltation` (exact) for a
+    model whose hysteretic elements are all exact Jenkins elements (at least one), :class:`hbjax.Hill`
+    elsewhere (smooth models; the AFT Jenkins element, which has no transition angles)."""
+    try:
+        _contacts(model)
+    except ValueError:
+        return Hill()
+    return Saltation()
+
+
+def checked_floquet_rows(problem, Y, method, where: str = "hb.stability"):
+    """:func:`hbjax._stability.floquet_rows` with a fallback: rows where :class:`Saltation` could not build
+    the monodromy (a failed transition search or a non-finite Φ: NaN multipliers) are recomputed by Hill's
+    method (same ``tol``), with a RuntimeWarning naming them. Returns ``(Floquet, fallback indices)``."""
+    fl = floquet_rows(problem, Y, method)
+    if not isinstance(method, Saltation):
+        return fl, np.zeros(0, dtype=int)
+    bad = np.flatnonzero(~np.all(np.isfinite(np.asarray(fl.multipliers)), axis=-1))
+    if bad.size:
+        warnings.warn(f"{where}: the saltation monodromy could not be built at {bad.size} of {len(fl.stable)} "
+                      f"points (indices {bad.tolist()[:10]}{' ...' if bad.size > 10 else ''}: transition search "
+                      "failed or non-finite Φ); Hill's multipliers (approximate for hysteresis) are used there",
+                      RuntimeWarning, stacklevel=3)
+        hill = floquet_rows(problem, np.asarray(Y)[bad], Hill(tol=method.tol))
+        fl = jax.tree_util.tree_map(lambda a, b: _set_rows(a, bad, b), fl, hill)
+        # a point without finite multipliers either way (e.g. a non-finite orbit) is not called stable
+        fl = fl.replace(stable=np.asarray(fl.stable) & np.all(np.isfinite(np.asarray(fl.multipliers)), axis=-1))
+    return fl, bad
+
+
+def _set_rows(a, rows, b):
+    a = np.array(a, dtype=np.result_type(a, b))
+    a[rows] = b
+    return a

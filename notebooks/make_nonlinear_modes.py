@@ -25,9 +25,9 @@ coarse β sweep in §3, in §4 the truncation bound along the branches); the ful
 in §1, H = 3 in §2, the varying normal load in §3, and `harmonics="auto"` on the damper and the ring in §4.""")
 
 nb.setup(r"""
-import jax, jax.numpy as jnp, optax
+import jax, jax.numpy as jnp
 from hbjax.elements import griffin_describing_function
-from hbjax.studies.modal_design import ModalDamping, SynthesisedPeakLoss
+from hbjax.studies.modal_design import ModalDamping
 print("settings:", "small (CI)" if SMALL else "full")""")
 
 md(r"""## 1. The backbone
@@ -80,47 +80,36 @@ save(fig, "synthesis")""", figure=True)
 md(r"""## 3. Design by modes vs by the forced peak (Fig 8.7)
 
 Fig 8.7 of the thesis picks β by the peak of the forced response (ζ = 0.1, one harmonic). Here the same two
-ways, both by gradient (implicit function theorem) with optax L-BFGS on log β:
+ways, both by `hb.studies.optimise` (gradients by the implicit function theorem, optimistix L-BFGS on log β,
+then Newton on the optimality condition):
 
-- **forced peak**: minimise the peak of the response synthesised from the mode (`SynthesisedPeakLoss`);
-- **modal damping**: maximise D at the design level a* (`ModalDamping`), a* = the optimal peak level.
+- **forced peak**: minimise the peak of the response synthesised from the mode (`objective="synthesised_peak"`);
+- **modal damping**: maximise D at the design level a* (`objective="modal_damping"`), a* = the optimal peak level.
 
 They differ. At the peak the input balances the dissipation, $|F| \approx a\,\xi\omega = 2D\omega^2 a$, so the
 smallest peak maximises the dissipation per cycle $D\omega^2$ at the peak level (envelope theorem), not
 $D = \xi/(2\omega)$. More slip (smaller β) lowers ω, and D gains from it at the same dissipation: the modal optimum
 lies at a smaller β, and its forced peak is higher. Maximising $D\omega^2$ (`measure="dissipation"`) at a*
-recovers the forced optimum. Each mode of the sweep is one compiled continuation, each peak one Newton solve.""")
+(`ModalDamping((a*,), measure="dissipation")`) recovers the forced optimum. Each mode of the sweep is one compiled
+continuation, each peak one Newton solve.""")
 
 code(r"""cases = [(0.0, 0.0)] if SMALL else [(0.0, 0.0), (0.9, 0.0), (0.9, np.pi / 2)]
 betas = np.linspace(0.6, 3.0, 5 if SMALL else 25)
-# L-BFGS without a line search (on one variable: secant steps). A zoom line search would trace the objective
-# (a Newton solve with its implicit gradient) into a new lax.while_loop at every step, i.e. compile every step.
-opt = optax.lbfgs(learning_rate=1.0, linesearch=None)
-
-def minimise(obj, u, steps=30):
-    state = opt.init(u)
-    for _ in range(steps):
-        v, g = obj.value_and_grad(u)
-        if float(jnp.linalg.norm(g)) < 1e-10:
-            break
-        upd, state = opt.update(g, state, u)
-        u = optax.apply_updates(u, upd)
-    return u, float(v)
 
 results = {}
 for eta, delta in cases:
     build = lambda beta, eta=eta, delta=delta: griffin(beta=beta, eta=eta, delta=delta)
     modes = [hb.nonlinear_mode(build(b), amplitude=(0.1, 100.0), harmonics=1) for b in betas]
     sweep = np.array([float(hb.synthesised_peak(build(b), guess=m).modal_amplitude) for b, m in zip(betas, modes)])
-    spl = SynthesisedPeakLoss(build, {"beta": 1.0}, amplitude=(0.1, 100.0), log=("beta",))
-    u, a_star = minimise(spl, spl.to_vector({"beta": 1.0}))
-    beta_peak = float(jnp.exp(u[0]))
+    res_peak = hb.studies.optimise(build(1.0), params=("beta",), objective="synthesised_peak", amplitude=(0.1, 100.0),
+                                   harmonics=1)
+    beta_peak, a_star = res_peak.params["beta"], res_peak.value
     D_star = np.array([np.interp(np.log10(a_star), np.log10(m.amplitude()), m.modal_damping) for m in modes])
     opt_modal = {}
     for measure in ("ratio", "dissipation"):
-        md_ = ModalDamping(build, {"beta": beta_peak}, [a_star], measure=measure, log=("beta",))
-        u_m, _ = minimise(md_, md_.to_vector({"beta": beta_peak}))
-        opt_modal[measure] = float(jnp.exp(u_m[0]))
+        res_modal = hb.studies.optimise(build(beta_peak), params=("beta",), objective=ModalDamping((a_star,), measure),
+                                        harmonics=1)
+        opt_modal[measure] = res_modal.params["beta"]
     peak_at_modal = float(hb.synthesised_peak(build(opt_modal["ratio"]), guess=hb.nonlinear_mode(
         build(opt_modal["ratio"]), amplitude=(0.1, 100.0), harmonics=1)).modal_amplitude)
     results[(eta, delta)] = dict(sweep=sweep, a_star=a_star, beta_peak=beta_peak, D_star=D_star, **opt_modal,
@@ -137,7 +126,8 @@ md(r"""**Checks** (η = 0, one harmonic, one DOF): the mode is then Griffin's de
 $\omega^2 = 1 + c_1/a$, $\xi = 2\zeta - s_1/(a\omega)$, and the synthesised response is the one-harmonic HB
 equation $[(1 + c_1/a - \Omega^2)^2 + (2\zeta\Omega - s_1/a)^2]\,a^2 = 1$, whose largest root over Ω is the peak.
 Against these: both objectives' values, their implicit gradients (finite differences of the closed forms) and
-both optima (SciPy on the closed forms).""")
+both optima (SciPy on the closed forms). The values and gradients are those of the core functions the objectives
+are made of (`hb.nonlinear_mode_at`, `hb.synthesised_peak`, differentiated by `jax.grad`).""")
 
 code(r"""from scipy.optimize import brentq, minimize_scalar
 KD, ZETA = 1.5, 0.1
@@ -161,17 +151,19 @@ def peak_cf(beta):
 
 build0 = lambda beta: griffin(beta=beta)
 r, h = results[(0.0, 0.0)], 1e-5
-md_ = ModalDamping(build0, {"beta": 1.0}, [r["a_star"]], log=("beta",))
-v, g = md_.value_and_grad(md_.to_vector({"beta": 1.0}))
-fd = -(D_cf(np.exp(h), r["a_star"]) - D_cf(np.exp(-h), r["a_star"])) / (2 * h)
-spl = SynthesisedPeakLoss(build0, {"beta": 1.2}, amplitude=(0.1, 100.0), log=("beta",))
-vp, gp = spl.value_and_grad(spl.to_vector({"beta": 1.2}))
+mode_b1 = hb.nonlinear_mode(build0(1.0), amplitude=(0.1, 100.0), harmonics=1)
+v, g = jax.value_and_grad(lambda lb: hb.nonlinear_mode_at(build0(jnp.exp(lb)), r["a_star"], guess=mode_b1,
+                                                          warn=False).modal_damping)(0.0)
+fd = (D_cf(np.exp(h), r["a_star"]) - D_cf(np.exp(-h), r["a_star"])) / (2 * h)
+mode_b12 = hb.nonlinear_mode(build0(1.2), amplitude=(0.1, 100.0), harmonics=1)
+vp, gp = jax.value_and_grad(lambda lb: hb.synthesised_peak(build0(1.2 * jnp.exp(lb)), guess=mode_b12,
+                                                           warn=False).modal_amplitude)(0.0)
 fdp = (peak_cf(1.2 * np.exp(h)) - peak_cf(1.2 * np.exp(-h))) / (2 * h)
 b_peak = minimize_scalar(peak_cf, bounds=(0.6, 3.0), method="bounded", options={"xatol": 1e-9}).x
 b_modal = minimize_scalar(lambda b: -D_cf(b, r["a_star"]), bounds=(0.2, 2.0), method="bounded",
                           options={"xatol": 1e-10}).x
-checks = {"D(a*; 1.0)": (float(-v), D_cf(1.0, r["a_star"])), "dD/dlogβ": (float(-g[0]), -fd),
-          "peak(1.2)": (float(vp), peak_cf(1.2)), "dpeak/dlogβ": (float(gp[0]), fdp),
+checks = {"D(a*; 1.0)": (float(v), D_cf(1.0, r["a_star"])), "dD/dlogβ": (float(g), fd),
+          "peak(1.2)": (float(vp), peak_cf(1.2)), "dpeak/dlogβ": (float(gp), fdp),
           "β_peak": (r["beta_peak"], b_peak), "β maximising D(a*)": (r["ratio"], b_modal)}
 for name, (ours, ref) in checks.items():
     print(f"{name:>20}: hbjax {ours:.10f}   closed form {ref:.10f}   rel. diff {abs(ours / ref - 1):.1e}")

@@ -22,7 +22,8 @@ def register(sub) -> None:
         mp.add_argument("--omega-max", type=float, default=2.0)
         mp.add_argument("--max-points", type=int, default=500)
         mp.add_argument("--stability", action="store_true",
-                        help="Floquet stability at every point (Hill) and the stability events")
+                        help="Floquet stability at every point (exact saltation monodromy for Jenkins friction, Hill "
+                             "elsewhere) and the stability events")
         mp.add_argument("--plot", action="store_true", help="also write DIR/frf.png (hb.plot.frf)")
         add_output_options(mp, "out/frf")
 

@@ -1,6 +1,7 @@
 r"""Newmark time integration with a stick/slip state machine for massless Jenkins elements (thesis §8.3.1).
 
-System :math:`M\ddot x + C\dot x + Kx + \sum_j T_j w_j = f_c\cos\omega t + f_s\sin\omega t`, each
+System :math:`M\ddot x + C\dot x + Kx + f_{nl}(x, \dot x, \omega t) + \sum_j T_j w_j = f_c\cos\omega t
++ f_s\sin\omega t`, :math:`f_{nl}` the smooth elements (polynomials: any element with a time-domain law), each
 :math:`T_j` a massless Jenkins element (:class:`hbjax.elements.Jenkins`): spring :math:`k_d` in
 series with a Coulomb slider, slip force :math:`S_j(t) = S_0(1 + \sum_h a_h\cos h\omega t + b_h\sin
 h\omega t) + c_j\cdot x` (prescribed normal load, optional wedge coupling).
@@ -16,7 +17,9 @@ Each step the damper *states* are guessed (the previous ones), the step is solve
 :math:`T = \pm S`), and the guess is checked: a stuck damper whose force exceeds :math:`S` slips
 in the direction of the force; a slipping damper whose slider would move backwards sticks at its
 last position. Until consistent (at most ``n_state_iter`` passes; the count of inconsistent steps
-is reported).
+is reported). With smooth elements each solve is Newton on
+:math:`K_{eff}x_{n+1} + f_{nl}(x_{n+1}, \dot x_{n+1}(x_{n+1})) = r` (``n_newton`` iterations from
+:math:`x_n`; ``∂ẋ_{n+1}/∂x_{n+1} = 2/Δt``).
 
 Steady state (thesis): per cycle, the energy dissipated by the dampers
 :math:`\oint T\,dy`, the RMS of the displacements and the RMS of the slider positions each change
@@ -39,11 +42,29 @@ from ..model import Model
 __all__ = ["newmark_steady", "newmark_transient", "newmark_period_map", "NewmarkResult", "NewmarkHistory"]
 
 
+def _smooth(model: Model):
+    """The elements with a time-domain law (everything but the Jenkins contacts)."""
+    out = []
+    for i, e in enumerate(model.elements):
+        if isinstance(e, AbstractJenkins):
+            continue
+        if e.hysteretic:
+            raise ValueError(f"elements[{i}]: Newmark handles Jenkins friction and smooth elements, got the "
+                             f"hysteretic {type(e).__name__}")
+        out.append(e)
+    return out
+
+
+def _smooth_force(smooth, x, v, theta):
+    """``f_nl(x, ẋ, θ)`` (n,) of the smooth elements at one instant (0 without any)."""
+    if not smooth:
+        return jnp.zeros_like(x)
+    return sum(e.time_force(x[None], v[None], jnp.atleast_1d(theta))[0] for e in smooth)
+
+
 def _dampers(model: Model):
-    els = model.elements
-    for i, e in enumerate(els):
-        if not isinstance(e, AbstractJenkins):
-            raise ValueError(f"elements[{i}]: Newmark here handles Jenkins friction elements only, got {type(e).__name__}")
+    els = [e for e in model.elements if isinstance(e, AbstractJenkins)]
+    _smooth(model)
     if not els:
         raise ValueError("model: no Jenkins element; use a linear or smooth integrator")
     parts = [e.contact_arrays() for e in els]               # each (W, kd, S0, A, B, coupling), one row per contact
@@ -53,8 +74,9 @@ def _dampers(model: Model):
     return W, kd, S0, A, B, Cp
 
 
-def _stepper(model: Model, omega, dt, n_state_iter):
+def _stepper(model: Model, omega, dt, n_state_iter, n_newton: int = 4):
     W, kd, S0, A, B, Cp = _dampers(model)
+    smooth = _smooth(model)
     M, C, K = model.M, model.C, model.K
     hn = jnp.arange(1, A.shape[1] + 1)
     Kbase = 4.0 / dt**2 * M + 2.0 / dt * C + K
@@ -74,7 +96,17 @@ def _stepper(model: Model, omega, dt, n_state_iter):
             sgn = mode.astype(float)
             Keff = Kbase + (W.T * (stick * kd)) @ W + (W.T * sgn) @ Cp
             rhs = base_rhs + W.T @ (stick * kd * ys) - W.T @ (sgn * Sp)
-            return jnp.linalg.solve(Keff, rhs)
+            if not smooth:
+                return jnp.linalg.solve(Keff, rhs)
+
+            def r(x1):  # Newmark's v_{n+1}(x_{n+1}) inside the smooth force
+                return Keff @ x1 + _smooth_force(smooth, x1, 2.0 / dt * (x1 - x) - v, omega * t1) - rhs
+
+            def newton(x1, _):
+                return x1 - jnp.linalg.solve(jax.jacfwd(r)(x1), r(x1)), None
+
+            x1, _ = jax.lax.scan(newton, x, None, length=n_newton)
+            return x1
 
         def check(it_state, _):
             mode_g, ys_g, _, bad = it_state
@@ -108,12 +140,14 @@ def _initial(model: Model, m: int, initial=None):
     """Rest, or ``initial = (x0, v0, y0)`` with every slider stuck at y0; a0 from the equation of motion."""
     n = model.n_dof
     if initial is None:
-        return (jnp.zeros(n), jnp.zeros(n), jnp.linalg.solve(model.M, model.force), jnp.zeros(m, dtype=jnp.int32),
+        f0 = model.force - _smooth_force(_smooth(model), jnp.zeros(n), jnp.zeros(n), 0.0)
+        return (jnp.zeros(n), jnp.zeros(n), jnp.linalg.solve(model.M, f0), jnp.zeros(m, dtype=jnp.int32),
                 jnp.zeros(m), jnp.zeros(m))
     x0, v0, y0 = (jnp.asarray(v, dtype=float) for v in initial)
     W, kd = _dampers(model)[:2]
     T0 = kd * (W @ x0 - y0)
-    a0 = jnp.linalg.solve(model.M, model.force - model.C @ v0 - model.K @ x0 - W.T @ T0)
+    a0 = jnp.linalg.solve(model.M, model.force - model.C @ v0 - model.K @ x0 - W.T @ T0
+                          - _smooth_force(_smooth(model), x0, v0, 0.0))
     return (x0, v0, a0, jnp.zeros(m, dtype=jnp.int32), y0, y0)
 
 
@@ -226,6 +260,7 @@ def newmark_period_map(model: Model, omega, *, steps_per_period: int = 1024, n_s
     dt = 2 * jnp.pi / omega / N
     step, m = _stepper(model, omega, dt, int(n_state_iter))
     W, kd, S0, A, B, Cp = _dampers(model)
+    smooth = _smooth(model)
     n = model.n_dof
 
     @jax.jit
@@ -237,7 +272,8 @@ def newmark_period_map(model: Model, omega, *, steps_per_period: int = 1024, n_s
         mode = jnp.where(slip, jnp.sign(T_trial), 0).astype(jnp.int32)
         T = jnp.where(slip, jnp.sign(T_trial) * S, T_trial)
         y = jnp.where(slip, W @ x - T / kd, y)
-        a = jnp.linalg.solve(model.M, model.force - model.C @ v - model.K @ x - W.T @ T)
+        a = jnp.linalg.solve(model.M, model.force - model.C @ v - model.K @ x - W.T @ T
+                             - _smooth_force(smooth, x, v, 0.0))
         state = (x, v, a, mode, y, y)
         ts = dt * jnp.arange(1, N + 1)
         (x1, v1, _, _, _, y1), _ = jax.lax.scan(step, state, ts)
