@@ -100,3 +100,30 @@ def test_objective_validation(griffin):
         ModalDamping((1.0,), measure="energy")
     with pytest.raises(ValueError, match="objective"):
         hb.studies.optimise(lambda p: p[0] ** 2, x0={"beta": 1.0}, objective="modal_damping", amplitude=1.0)
+
+
+def test_cli_optimise_validates_the_modal_objective(capsys):
+    from hbjax.cli import main
+
+    assert main(["optimise", "griffin", "--objective", "modal_damping", "--out", "unused"]) == 2
+    assert "amplitude" in capsys.readouterr().err
+
+
+def test_root_derivatives_second_order_adjoint_equals_the_closed_form():
+    """P(u) = y(u)³ with y the positive root of y² + u₁y − u₀ = 0: the adjoint gradient and the second-order
+    adjoint Hessian of root_derivatives (used by the modal objectives of smooth models) against the closed-form
+    root differentiated by JAX."""
+    import jax
+    import jax.numpy as jnp
+
+    from hbjax.studies.design import root_derivatives
+
+    def y_of(u):
+        return (-u[1] + jnp.sqrt(u[1] ** 2 + 4 * u[0])) / 2
+
+    u = jnp.array([2.0, 0.7])
+    g, H = root_derivatives(lambda yy, w: yy**2 + w[1] * yy - w[0], lambda yy: yy[0] ** 3,
+                            jnp.atleast_1d(y_of(u)), u, True)
+    g_ref, H_ref = jax.grad(lambda w: y_of(w) ** 3)(u), jax.hessian(lambda w: y_of(w) ** 3)(u)
+    assert np.max(np.abs(np.asarray(g) - np.asarray(g_ref))) < 1e-13
+    assert np.max(np.abs(np.asarray(H) - np.asarray(H_ref))) < 1e-12
