@@ -303,10 +303,10 @@ def _flow_smooth(A, smooth, model, basis, Xm, omega, t0, dt, n_sub):
 
 @dataclass(frozen=True)
 class Saltation:
-    """Floquet method for models with exact Jenkins friction contacts (``hb.stability(branch,
-    method=hb.Saltation())``, beside :class:`hbjax.Hill`, which is approximate for hysteresis): the
-    monodromy of the piecewise-smooth orbit from the phase flows and the saltation at every stick/slip
-    transition (:func:`friction_monodromy`, module notes). ``n_sub``: RK4 steps per phase when the model
+    """Floquet method for models with exact Jenkins friction contacts, the default of :func:`hbjax.stability`
+    for them (:func:`default_floquet_method`; :class:`hbjax.Hill`, approximate for hysteresis, with
+    ``method=hb.Hill()``): the monodromy of the piecewise-smooth orbit from the phase flows and the saltation at
+    every stick/slip transition (:func:`friction_monodromy`, module notes). ``n_sub``: RK4 steps per phase when the model
     has smooth nonlinear elements; ``tol``: margin of the stability test ``|μ| > 1 + tol``. A failed
     transition search (:data:`STATUS_EVENTS`) or a non-finite Φ gives NaN multipliers and ``stable`` False."""
 

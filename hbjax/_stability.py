@@ -59,8 +59,9 @@ response of the periodic force to *periodic* perturbations; the Floquet ansatz `
 not exact for hysteresis (the force depends on the history), so Hill's multipliers are an
 approximation there. Measured on the Griffin damper at ω = 1.2: the dominant multiplier agrees
 with the finite-difference Newmark period map (0.564 vs 0.558) and the classification agrees,
-the second does not (0.094 vs −0.150). Use :func:`hbjax.fd_monodromy` with
-:func:`hbjax.timeint.newmark.newmark_period_map` for friction when the values matter.
+the second does not (0.094 vs −0.150). :func:`hbjax.stability` therefore uses the exact saltation
+monodromy (:class:`hbjax.Saltation`) for models with exact Jenkins elements unless ``method=Hill()`` is
+given; :func:`floquet` (one solution) keeps Hill unless told otherwise.
 
 References: G. W. Hill, Acta Math. 8 (1886); A. Lazarus & O. Thomas, *A harmonic-based method
 for computing the stability of periodic solutions of dynamical systems*, C. R. Mécanique 338
