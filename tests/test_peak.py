@@ -113,6 +113,32 @@ def test_tmd_two_peaks_reported_largest_selected():
     assert float(pk.amplitude) == pytest.approx(float(np.max(np.asarray(pk.peaks.amplitude))), rel=0, abs=0)
 
 
+def test_peak_at_a_stick_slip_kink_is_the_branch_maximum():
+    """Griffin damper, k_d/k = 10, in-phase load (η = 0.9, δ = 0°), β = 12.82, one harmonic: the two highest branch
+    maxima are stick-slip kinks where Newton on the extended system does not converge (it ended at 0.086,
+    Ω = 0.997, which used to be returned instead of the branch's 0.855 at Ω = 3.165). References: the maximum
+    of a dense grid of exact fixed-Ω solves (plain Newton from the nearest branch point), and the Newmark
+    steady state at the reported Ω."""
+    from hbjax.timeint.newmark import newmark_steady
+
+    model = hb.models.griffin(kd_over_k=10.0, zeta=0.1, beta=12.82426833, eta=0.9, delta=0.0)
+    with pytest.warns(RuntimeWarning, match="golden-section"):
+        pk = hb.studies.peak(model, omega=(0.5, 4.0), harmonics=1, measure="h1")
+    assert pk.method == "bracketed" and int(pk.status) == 0
+    w, a = np.asarray(pk.branch.omega), np.asarray(pk.branch.harmonic_amplitude(0, 1))
+    A, W = float(pk.amplitude), float(pk.omega)
+    assert A >= a.max()  # never below a point of the branch
+    k = int(np.argmax(a))
+    dense = []
+    for x in np.linspace(w[k - 1], w[k + 1], 81):
+        s = hb.solve(model, x, 1, guess=pk.branch.X[int(np.argmin(np.abs(w - x)))], warn=False)
+        assert int(s.status) == 0
+        dense.append(float(s.harmonic_amplitude(0, 1)))
+    assert 0 <= A - max(dense) < 2e-5 * A  # the kink's slope times the grid spacing
+    st = newmark_steady(model, W, steps_per_period=1024, max_periods=600, min_periods=20, tol=1e-7)
+    assert abs(A / float(st.harmonic_amplitude(0, 1)) - 1) < 1e-4
+
+
 def test_peak_validation():
     model = hb.models.duffing()
     with pytest.raises(ValueError, match="measure"):

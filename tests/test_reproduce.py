@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs" / "reproduction"
 CHEAP = ("eq9.10", "orbits", "fig7.3")
 #: checks the committed full run fails, each explained in its study's remark (issue 13, open)
-OPEN_CHECKS = {"8.10-quad-kd10"}
+OPEN_CHECKS: set = set()
 
 
 def test_claim_verdicts_catch_a_one_percent_regression():
@@ -122,9 +122,13 @@ def test_committed_numbers_against_closed_forms():
     assert abs(by["8.7-peak-opt-H1"].ours / p[1] - 1) < 1e-8
     # the extremal ratios at k_d/k = 1.5 and the in-phase one at 10 against their Newmark checks, within 0.5 %
     assert abs(by["8.7-inphase-min-beta"].ours / (1.5 * A) - 1) < 1e-4  # the η = 0 curve's kink into full stick
-    for key in ("8.7-inphase-min", "8.7-quad-max", "8.10-inphase-kd10"):
+    for key in ("8.7-inphase-min", "8.7-quad-max", "8.10-inphase-kd10", "8.10-quad-kd10", "8.10-super-kd10"):
         c = by[key]
         assert c.check is not None and abs(c.ours / c.check - 1) < 5e-3, key
+    # Fig 8.10 at k_d/k = 10: converged in H (H = 9 against H = 13), main resonance against the superharmonic
+    for key in ("8.10-quad-kd10-H", "8.10-inphase-kd10-H"):
+        assert abs(by[key].ours / by[key].check - 1) < 5e-3, key
+    assert by["8.10-quad-kd10"].ours < by["8.10-quad-kd10-H1"].ours < 1.5  # the thesis's 1.4 is one harmonic's
     assert by["8.10-ok"].ours == 0  # every continuation and peak of Fig 8.10 converged
     q = np.array([by["7.41-qstc-W0"].ours, by["7.41-qstc-W0"].thesis])
     assert abs(q[0] / q[1] - 1) < 1e-9

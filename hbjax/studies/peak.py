@@ -54,6 +54,7 @@ from .._newton import Newton, implicit_root, newton
 from .._problem import ForcedFRF
 from .._residual import hb_residual, make_basis
 from .._results import RESULTS
+from .._solve import solve
 
 __all__ = ["MEASURES", "measure_function", "branch_measure", "peak", "peak_value", "track", "Peak", "PeakSeed", "peak_function"]
 
@@ -263,11 +264,14 @@ class Peak(Pytree):
     - ``status``: :class:`hbjax.RESULTS` of the selected peak; ``seed``: a :class:`PeakSeed` of all
       peaks, to warm-start :func:`peak` (``seed=pk``) or :func:`peak_function`;
     - ``branch``: the continued branch used for seeding (None when seeded); ``basis``, ``dof``, ``measure``;
-    - ``frf_evaluations``: continuations run to produce this result (0 or 1).
+    - ``frf_evaluations``: continuations run to produce this result (0 or 1);
+    - ``method``: ``"extended"`` (Newton on the extended system), or ``"bracketed"`` where that failed or
+      converged below the branch's highest sampled maximum (golden-section search over ω on exact solves,
+      see :func:`_guard`; ``omega`` then carries no derivative).
     """
 
     _data = ("amplitude", "omega", "X", "status", "peaks", "seed", "model")
-    _static = ("basis", "dof", "measure", "branch", "frf_evaluations")
+    _static = ("basis", "dof", "measure", "branch", "frf_evaluations", "method")
 
     @property
     def n_peaks(self) -> int:
@@ -384,11 +388,91 @@ def peak(
     i = jnp.where(jnp.any(out.status == RESULTS.CONVERGED), i, 0)
     result = Peak(amplitude=out.amplitude[i], omega=out.omega[i], X=out.X[i], status=out.status[i], peaks=out,
                   seed=PeakSeed(y=out.y, b=out.b), model=model, basis=basis, dof=dof, measure=measure,
-                  branch=branch if seed is None else None, frf_evaluations=n_frf)
+                  branch=branch if seed is None else None, frf_evaluations=n_frf, method="extended")
+    if seed is None:
+        result = _guard(result, model, primal, branches, options, warn)
     if warn and is_concrete(result.status) and int(result.status) != RESULTS.CONVERGED:
         warnings.warn(f"hb.studies.peak: extended-system Newton: {RESULTS(int(result.status)).message}",
                       RuntimeWarning, stacklevel=2)
     return result
+
+
+def _highest_sampled(branches, basis, dof, measure):
+    """``(value, branch, index)`` of the highest interior local maximum of the measure over the branches."""
+    best = None
+    for br in branches:
+        A = branch_measure(basis, dof, measure, br.X)
+        for i in local_maxima(A):
+            if best is None or A[i] > best[0]:
+                best = (float(A[i]), br, int(i))
+    return best
+
+
+def golden_max(f, lo: float, hi: float, xatol: float):
+    """Maximise ``f(x) -> (value, payload)`` on [lo, hi] by golden-section search (no smoothness assumed: a
+    maximum at a kink is bracketed like a smooth one); ``(x, value, payload)`` of the best point evaluated."""
+    g = (np.sqrt(5.0) - 1.0) / 2.0
+    a, b = float(lo), float(hi)
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = f(c), f(d)
+    best = max([(c, *fc), (d, *fd)], key=lambda e: e[1])
+    while b - a > xatol:
+        if fc[0] >= fd[0]:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            fc = f(c)
+            best = max(best, (c, *fc), key=lambda e: e[1])
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            fd = f(d)
+            best = max(best, (d, *fd), key=lambda e: e[1])
+    return best
+
+
+def _guard(result: "Peak", model: Model, primal: Model, branches, options: Newton, warn: bool) -> "Peak":
+    """The refined peak, unless the extended-system Newton failed or converged to a peak below the highest
+    interior maximum sampled on the branch (e.g. at a stick-slip kink of a friction element, where the measure
+    is not smooth and Newton on ``dA/ds = 0`` has no root to converge to). Then the highest sampled maximum is
+    refined by golden-section search over ω in ``[ω_{k-1}, ω_{k+1}]`` on exact solves at fixed ω (Newton from the
+    nearest branch point), to 1e-9·(1 + ω); the value is never below the sampled one. The result has
+    ``method = "bracketed"`` (``status`` is that of the exact solve at ω*, whose amplitude stays differentiable
+    by the implicit function theorem of :func:`hbjax.solve`; ``omega`` carries no derivative)."""
+    best = _highest_sampled(branches, result.basis, result.dof, result.measure)
+    amp = jax.lax.stop_gradient(result.amplitude)
+    if best is None or not is_concrete(amp):
+        return result
+    if int(result.status) == RESULTS.CONVERGED and float(amp) >= best[0] * (1.0 - 1e-7):
+        return result
+    basis, dof, measure = result.basis, result.dof, result.measure
+    A_s, br, k = best
+    w = np.asarray(br.omega)
+    near = [j for j in (k - 1, k, k + 1) if 0 <= j < w.size]
+    A = measure_function(basis, dof, measure)
+
+    def f(x):
+        j = min(near, key=lambda i: abs(w[i] - x))
+        s = solve(primal, x, basis.harmonics, n_time=basis.n_time, guess=br.X[j], solver=options, warn=False)
+        ok = int(s.status) == RESULTS.CONVERGED
+        return (float(A(s.X)) if ok else -np.inf), np.asarray(s.X)
+
+    lo, hi = float(w[near].min()), float(w[near].max())
+    x, val, X = golden_max(f, lo, hi, 1e-9 * (1.0 + hi)) if hi > lo else (float(w[k]), -np.inf, None)
+    if not val >= A_s:  # the search found nothing higher than the branch point itself (or no solve converged)
+        x, X = float(w[k]), np.asarray(br.X[k])
+    sol = solve(model, x, basis.harmonics, n_time=basis.n_time, guess=X, solver=options, warn=False)
+    if warn:
+        why = ("did not converge" if int(result.status) != RESULTS.CONVERGED else
+               f"converged to a lower peak ({float(amp):.6g} < {A_s:.6g} sampled on the branch)")
+        warnings.warn(f"hb.studies.peak: the extended-system refinement of the highest peak {why}; located by "
+                      f"golden-section search over omega on exact solves instead (method='bracketed')",
+                      RuntimeWarning, stacklevel=3)
+    y = jnp.concatenate([jnp.asarray(X), jnp.array([x])])
+    t = jnp.asarray(br.tangent[k])
+    seed = PeakSeed(y=jnp.concatenate([y[None], result.seed.y]), b=jnp.concatenate([t[None], result.seed.b]))
+    return Peak(amplitude=A(sol.X), omega=jnp.asarray(x), X=sol.X, status=sol.status, peaks=result.peaks, seed=seed,
+                model=model, basis=basis, dof=dof, measure=measure, branch=result.branch,
+                frf_evaluations=result.frf_evaluations, method="bracketed")
 
 
 def seed_from_branch(branch, dof: int = 0, measure: str = "max", *, max_peaks: int = 8) -> PeakSeed:

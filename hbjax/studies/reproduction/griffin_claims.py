@@ -2,8 +2,9 @@ r"""Chapter 8 (Griffin damper with a varying normal load): the figures and their
 
 Model :func:`hbjax.models.griffin` (m = k = Q1 = 1, ζ = 0.1, k_d/k = 1.5 unless stated); amplitudes are the
 first-harmonic amplitude |v_1| of the mass (the thesis's ṽ, units Q1/k). Full settings balance H = 5 harmonics
-(|v_1| within 2e-4 of a Newmark integration with 2048 steps per period, and of H = 15); small settings H = 3
-and coarser grids. Every extremum is located as an extremum (:mod:`.griffin_peaks`).
+(|v_1| within 2e-4 of a Newmark integration with 2048 steps per period, and of H = 15), H = 9 at k_d/k = 10
+(checked against H = 13); small settings H = 3 and coarser grids. Every extremum is located as an extremum
+(:mod:`.griffin_peaks`); Fig 8.10's on the main resonance (:func:`.griffin_peaks.main_window`).
 """
 
 from __future__ import annotations
@@ -14,8 +15,8 @@ from scipy import optimize
 from ...models.griffin import griffin
 from ..._solve import solve
 from .core import Claim, figure, register, style
-from .griffin_peaks import (curve_minimum, griffin_beta_opt, newmark_h1, peak_at, peak_scan, ratio_extremum,
-                            stuck_peak)
+from .griffin_peaks import (MAIN_FRACTION, curve_minimum, griffin_beta_opt, newmark_h1, peak_at, peak_scan,
+                            ratio_extremum, stuck_peak)
 
 __all__ = ["settings", "ratio_over_omega"]
 
@@ -25,11 +26,13 @@ LOADS = (("η = 0", 0.0, 0.0), ("η = 0.9, δ = 0°", 0.9, 0.0), ("η = 0.9, δ 
 def settings(small: bool) -> dict:
     """Harmonics and grid sizes of chapter 8 (full or small/CI)."""
     if small:
-        return {"H": 3, "n_beta": 7, "kds": (10.0,), "n_beta10": 6, "nm_steps": 512}
-    return {"H": 5, "n_beta": 40, "kds": (0.1, 0.3, 1.0, 3.0, 10.0), "n_beta10": 24, "nm_steps": 1024}
+        return {"H": 3, "n_beta": 7, "kds": (10.0,), "n_beta10": 6, "nm_steps": 512, "H10": 3, "H10_conv": 5}
+    return {"H": 5, "n_beta": 40, "kds": (0.1, 0.3, 1.0, 3.0, 10.0), "n_beta10": 24, "nm_steps": 1024, "H10": 9,
+            "H10_conv": 13}
 
 
 def _nm_ratio(beta, wa, wb, kw_a, kw_b, steps):
+    kw_a, kw_b = ({k: v for k, v in kw.items() if k != "main"} for kw in (kw_a, kw_b))
     a = newmark_h1(beta, wa, steps_per_period=steps, **kw_a)
     b = newmark_h1(beta, wb, steps_per_period=steps, **kw_b)
     return a[0] / b[0]
@@ -194,11 +197,11 @@ register("fig8.4-8.6", 8, "Figs 8.4b, 8.5b, 8.6b: ratio to constant normal load 
 # ------------------------------------------------------------------------------------------ Fig 8.7
 
 
-def _curves(betas, H, kd):
+def _curves(betas, H, kd, main=False):
     out = {}
     for name, eta, delta in LOADS:
-        out[name] = (dict(kd_over_k=kd, eta=eta, delta=delta), *peak_scan(betas, harmonics=H, kd_over_k=kd, eta=eta,
-                                                                          delta=delta))
+        kw = dict(kd_over_k=kd, eta=eta, delta=delta, **({"main": True} if main else {}))
+        out[name] = (kw, *peak_scan(betas, harmonics=H, **kw))
     return out
 
 
@@ -405,13 +408,32 @@ register("fig8.9", 8, "Fig 8.9: quasi-static displacement against β (Ω_f = 0.0
 # ------------------------------------------------------------------------------------------ Fig 8.10
 
 
+#: β of the highest full-range FRF peak at k_d/k = 10, δ = 90° (the superharmonic resonance of the H = 5 run)
+BETA_SUPER = 0.948
+
+
+def _ratio_at(beta, H, kw_a, kw_b):
+    """P_a(β)/P_b(β) from fresh (main-window) peaks at H harmonics."""
+    return float(peak_at(beta, harmonics=H, **kw_a).amplitude) / float(peak_at(beta, harmonics=H, **kw_b).amplitude)
+
+
+def _superharmonic(st):
+    """The highest FRF peak over the whole range at k_d/k = 10, δ = 90°, β = 0.948, at H10 and H10_conv."""
+    kw = dict(kd_over_k=10.0, eta=0.9, delta=np.pi / 2)
+    p, q = (peak_at(BETA_SUPER, harmonics=h, **kw) for h in (st["H10"], st["H10_conv"]))
+    nm = newmark_h1(BETA_SUPER, float(q.omega), steps_per_period=st["nm_steps"], **kw)[0]
+    main = peak_at(BETA_SUPER, harmonics=st["H10"], main=True, **kw)
+    return p, q, nm, main
+
+
 def _fig810(small):
     st = settings(small)
-    H, steps = st["H"], st["nm_steps"]
+    steps = st["nm_steps"]
     rows, claims, all_ok = [], [], True
     for kd in st["kds"]:
+        H = st["H10"] if kd >= 10 else st["H"]
         betas = np.geomspace(0.3, 12.0, st["n_beta10"]) * max(1.0, kd / 1.5) ** 0.5
-        cur = _curves(betas, H, kd)
+        cur = _curves(betas, H, kd, main=True)
         kw0, pk0, _, _, ok0 = cur["η = 0"]
         kwi, pki, _, _, oki = cur["η = 0.9, δ = 0°"]
         kwq, pkq, _, _, okq = cur["η = 0.9, δ = 90°"]
@@ -419,20 +441,47 @@ def _fig810(small):
         all_ok &= ok
         mn = ratio_extremum(betas, pki, pk0, "min", harmonics=H, kw_a=kwi, kw_b=kw0)
         mx = ratio_extremum(betas, pkq, pk0, "max", harmonics=H, kw_a=kwq, kw_b=kw0)
-        rows.append((kd, mx["ratio"], mn["ratio"], mx["beta"], mn["beta"], ok, mx["interior"], mn["interior"]))
+        rows.append((kd, mx["ratio"], mn["ratio"], mx["beta"], mn["beta"], ok, mx["interior"], mn["interior"], H))
         if kd == 10.0:
             how = f"Newmark |v_1| ratio at (β*, Ω*) of both peaks ({steps} steps/period)"
+            Hc = st["H10_conv"]
+            conv = f"the same ratio at H = {Hc} (fresh main-resonance peaks at the same β*): convergence in H"
+            win = f"main resonance, Ω_f ≥ {MAIN_FRACTION:g} Ω_f(H = 1 peak); H = {H}"
             claims += [
                 Claim("8.10-quad-kd10", "§8.4.2, Fig 8.10", "a large increment for quadrature loading that seems to "
                       "saturate when k_d/k → 10 just over the 40%",
-                      f"max over β of P(δ=90°)/P(η=0) at k_d/k = 10 (β* = {mx['beta']:.3g}; branches .ok: {ok})",
-                      mx["ratio"], thesis=1.42, thesis_tol=0.05,
+                      f"max over β of P(δ=90°)/P(η=0) at k_d/k = 10 ({win}; β* = {mx['beta']:.3g}, "
+                      f"Ω_f* = {mx['omega_a']:.3f}; branches .ok: {ok})", mx["ratio"], thesis=1.42, thesis_tol=0.05,
                       check=_nm_ratio(mx["beta"], mx["omega_a"], mx["omega_b"], kwq, kw0, steps), check_how=how),
+                Claim("8.10-quad-kd10-H", "§8.4.2, Fig 8.10", "(the same, converged in the number of harmonics)",
+                      f"P(δ=90°)/P(η=0) at k_d/k = 10, β* = {mx['beta']:.3g}, H = {H}", mx["ratio"],
+                      check=_ratio_at(mx["beta"], Hc, kwq, kw0), check_how=conv),
                 Claim("8.10-inphase-kd10", "§8.4.2, Fig 8.10", "for in-phase loading a decrement of 40% when k_d/k → 10",
-                      f"min over β of P(δ=0°)/P(η=0) at k_d/k = 10 (β* = {mn['beta']:.3g})", mn["ratio"], thesis=0.60,
-                      thesis_tol=0.05, check=_nm_ratio(mn["beta"], mn["omega_a"], mn["omega_b"], kwi, kw0, steps),
-                      check_how=how),
+                      f"min over β of P(δ=0°)/P(η=0) at k_d/k = 10 ({win}; β* = {mn['beta']:.3g})", mn["ratio"],
+                      thesis=0.60, thesis_tol=0.05,
+                      check=_nm_ratio(mn["beta"], mn["omega_a"], mn["omega_b"], kwi, kw0, steps), check_how=how),
+                Claim("8.10-inphase-kd10-H", "§8.4.2, Fig 8.10", "(the same, converged in the number of harmonics)",
+                      f"P(δ=0°)/P(η=0) at k_d/k = 10, β* = {mn['beta']:.3g}, H = {H}", mn["ratio"],
+                      check=_ratio_at(mn["beta"], Hc, kwi, kw0), check_how=conv),
             ]
+            # the thesis's own method (one harmonic) on the same window: where its 40 % may come from
+            kw1q, kw10 = ({k: v for k, v in kw.items() if k != "main"} for kw in (kwq, kw0))
+            mx1 = ratio_extremum(betas, peak_scan(betas, harmonics=1, **kw1q)[0], peak_scan(betas, harmonics=1, **kw10)[0],
+                                 "max", harmonics=1, kw_a=kw1q, kw_b=kw10)
+            claims.append(Claim("8.10-quad-kd10-H1", "§8.4.2, Fig 8.10", "a large increment for quadrature loading that "
+                                "seems to saturate when k_d/k → 10 just over the 40%",
+                                f"max over β of P(δ=90°)/P(η=0) at k_d/k = 10, H = 1 (the thesis's HB; β* = "
+                                f"{mx1['beta']:.3g}, Ω_f* = {mx1['omega_a']:.3f})", mx1["ratio"], thesis=1.42,
+                                thesis_tol=0.05, note="one harmonic has the main resonance only"))
+            p, q, nm, main = _superharmonic(st)
+            claims.append(Claim(
+                "8.10-super-kd10", "§8.4.2, Fig 8.10", "(not in the thesis: one harmonic cannot show it)",
+                f"highest FRF peak |v_1| over Ω_f ∈ (0.2, 5.3) at k_d/k = 10, δ = 90°, η = 0.9, β = {BETA_SUPER}, "
+                f"H = {Hc}: a superharmonic resonance at Ω_f = {float(q.omega):.3f} (H = {H}: {float(p.amplitude):.5f} "
+                f"at Ω_f = {float(p.omega):.4f}; the main resonance there: {float(main.amplitude):.4f} at "
+                f"Ω_f = {float(main.omega):.3f})", float(q.amplitude),
+                check=None if small else nm, check_how=f"Newmark at the same Ω_f ({steps} steps/period)",
+                note="small size: H = 3/5 do not converge this resonance (no check)" if small else ""))
         if kd == 0.1:
             claims.append(Claim("8.10-kd0", "§8.4.2, Fig 8.10", "for k_d/k → 0 both the ratios go to 1",
                                 "max(|max ratio - 1|, |min ratio - 1|) at k_d/k = 0.1",
@@ -442,7 +491,8 @@ def _fig810(small):
                         thesis=0.0, thesis_tol=0.0))
     r = np.array(rows, dtype=float)
     return {"extrema": {"kd_over_k": r[:, 0], "max_ratio_quad": r[:, 1], "min_ratio_inphase": r[:, 2],
-                        "beta_max": r[:, 3], "beta_min": r[:, 4], "ok": r[:, 5].astype(int)}}, claims
+                        "beta_max": r[:, 3], "beta_min": r[:, 4], "ok": r[:, 5].astype(int),
+                        "harmonics": r[:, 8].astype(int)}}, claims
 
 
 def _draw810(t):
@@ -458,16 +508,20 @@ def _draw810(t):
 register("fig8.10", 8, "Fig 8.10: extreme peak ratios against k_d/k (η = 0.9)",
          "The ratio v/v_{η=0} is plotted versus the ratio k_d/k. The red solid line (circle markers) refers to δ = 90° "
          "and reports (v/v_{η=0})_max, the blue solid line (square markers) refers to δ = 0° and reports "
-         "(v/v_{η=0})_min.", draw=_draw810, version=2,
-         remark="Open: the δ = 90° maximum at k_d/k = 10. The highest FRF peak near β ≈ 0.95 is a superharmonic "
-                "resonance at Ω_f ≈ 0.56-0.58 (2Ω_f near the free natural frequency, driven by the varying normal "
-                "load), which single-harmonic HB cannot show and which is not converged at H = 5 (0.9867 at "
-                "Ω_f = 0.558; H = 9: 0.9973 at 0.584; Newmark at 0.558: 0.9393), hence the failed check and the "
-                "ratio 3.09 instead of the thesis's ≈ 1.4; the extremum should be restricted to the main resonance "
-                "and H ≥ 9 used at k_d/k ≥ 3. Peaks are guarded (griffin_peaks.highest_peak): where the "
-                "extended-system refinement converged to a lower local maximum than the branch's highest point (at "
-                "a stick-slip kink, e.g. k_d/k = 10, δ = 0°, β = 12.8: 0.086 at Ω_f = 0.997 instead of 0.855 at "
-                "3.165), the branch maximum is refined by bounded Brent over Ω_f on exact solves.")(_fig810)
+         "(v/v_{η=0})_min.", draw=_draw810, version=3,
+         remark="Every peak of this figure is the main (fundamental) resonance peak, the one the thesis's "
+                "one-harmonic HB computes: the FRF is searched on Ω_f ≥ 0.75 Ω_f1 (Ω_f1: the one-harmonic peak "
+                "frequency; griffin_peaks.main_window). Over the whole range, the highest FRF peak at k_d/k = 10, "
+                "δ = 90°, β ≈ 0.95 is a superharmonic resonance at Ω_f ≈ 0.58 (claim 8.10-super-kd10: 0.9971 at "
+                "H = 13, 0.9970 at H = 9, 0.9865 at H = 5; Newmark 0.9975), driven by the varying normal load, far "
+                "above the main peak (0.346 at Ω_f = 1.84); taking it gave the earlier ratio 3.09 (H = 5, against "
+                "Newmark's 2.94). H = 9 at k_d/k = 10 (checked against H = 13), H = 5 below. On the main resonance "
+                "the quadrature maximum at k_d/k = 10 is 1.168 (β* = 1.80), not the thesis's ≈ 1.42; one harmonic "
+                "(the thesis's method) gives 1.44 at β ≈ 1: the thesis's 40 % is the single-harmonic truncation. "
+                "Peaks are guarded by hb.studies.peak (method = 'bracketed'): where the extended-system refinement "
+                "fails at a stick-slip kink (e.g. k_d/k = 10, δ = 0°, β = 12.8: it ended at 0.086, Ω_f = 0.997, "
+                "below the branch's 0.855 at 3.165), the highest branch maximum is located by golden-section search "
+                "over Ω_f on exact solves.")(_fig810)
 
 
 # ------------------------------------------------------------------------ one harmonic (the thesis's HB)

@@ -26,12 +26,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from ..._solve import solve
 from ...models.griffin import griffin
 from ...timeint.newmark import newmark_steady
 from ..peak import peak
 
-__all__ = ["peak_scan", "peak_at", "highest_peak", "BranchPeak", "ratio_extremum", "curve_minimum", "griffin_describing", "griffin_single_harmonic_peak",
+__all__ = ["peak_scan", "peak_at", "main_window", "ratio_extremum", "curve_minimum", "griffin_describing", "griffin_single_harmonic_peak",
            "griffin_beta_opt", "newmark_h1", "stuck_peak"]
 
 
@@ -39,65 +38,52 @@ def _omega_range(kd_over_k: float) -> tuple[float, float]:
     return 0.2, 1.6 * float(np.sqrt(1.0 + kd_over_k))  # the stuck resonance √(1 + k_d/k) inside
 
 
-def peak_at(beta, *, harmonics, kd_over_k=1.5, zeta=0.1, eta=0.0, delta=0.0, seed=None):
-    """The exact highest FRF peak (|v_1|) of ``griffin(...)`` at ``beta``; from ``seed`` (a Peak) if given."""
-    m = griffin(kd_over_k=kd_over_k, zeta=zeta, beta=float(beta), eta=eta, delta=delta)
+#: lower end of the main-resonance window, as a fraction of the one-harmonic peak frequency (see main_window)
+MAIN_FRACTION = 0.75
+
+
+def main_window(beta, *, kd_over_k=1.5, zeta=0.1, eta=0.0, delta=0.0) -> tuple[float, float]:
+    """The frequency window of the main (fundamental) resonance: ``(0.75 Ω_1, 1.6 √(1 + k_d/k))``.
+
+    ``Ω_1`` is the peak frequency of the one-harmonic FRF (the thesis's HB, §8.3.2), which has the main
+    resonance only. A varying normal load (η > 0) also drives superharmonic resonances n Ω ≈ Ω_main (n ≥ 2, the
+    normal load's harmonic Ω beating with the response), at Ω_main/n ≤ Ω_1/2 + the shift of Ω_main from Ω_1,
+    well below 0.75 Ω_1; Fig 8.10 (like Figs 8.3 and 8.7) is about the main resonance peak.
+    """
+    p1 = peak_at(beta, harmonics=1, kd_over_k=kd_over_k, zeta=zeta, eta=eta, delta=delta)
+    return MAIN_FRACTION * float(p1.omega), _omega_range(kd_over_k)[1]
+
+
+def peak_at(beta, *, harmonics, kd_over_k=1.5, zeta=0.1, eta=0.0, delta=0.0, seed=None, main=False):
+    """The exact highest FRF peak (|v_1|) of ``griffin(...)`` at ``beta``; from ``seed`` (a Peak) if given.
+
+    :func:`hbjax.studies.peak` guards the refinement (a failed or lower refined peak falls back to a bracketed
+    search on exact solves, ``method = "bracketed"``). ``main=True``: only the main resonance
+    (:func:`main_window`), else the whole range ``(0.2, 1.6 √(1 + k_d/k))``."""
+    kw = dict(kd_over_k=kd_over_k, zeta=zeta, eta=eta, delta=delta)
+    omega = main_window(beta, **kw) if main and seed is None else _omega_range(kd_over_k)
+    m = griffin(beta=float(beta), **kw)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return peak(m, omega=_omega_range(kd_over_k), harmonics=harmonics, measure="h1", seed=seed, warn=False)
+        return peak(m, omega=omega, harmonics=harmonics, measure="h1", seed=seed, warn=False)
 
 
-@dataclass
-class BranchPeak:
-    """The highest point of a continuation refined by bounded Brent on exact HB solves (used where the
-    extended-system Newton of :func:`hbjax.studies.peak` missed it, e.g. at a stick-slip kink)."""
-
-    amplitude: float
-    omega: float
-    status: int
-    branch: object
-
-
-def highest_peak(beta, *, harmonics, kd_over_k=1.5, zeta=0.1, eta=0.0, delta=0.0):
-    """The highest FRF peak from a fresh continuation, guarded: where the refined peak lies below the branch's
-    highest point (the refinement converged to a lower local maximum), the branch maximum is refined by bounded
-    Brent over Ω on exact solves (Newton at fixed Ω from the nearest branch point) instead."""
-    kw = dict(kd_over_k=kd_over_k, zeta=zeta, eta=eta, delta=delta)
-    p = peak_at(beta, harmonics=harmonics, **kw)
-    br = p.branch
-    a = np.asarray(br.harmonic_amplitude(0, 1))
-    k = int(np.argmax(a))
-    if int(p.status) == 0 and float(p.amplitude) >= a[k] * (1 - 1e-7):
-        return p
-    m = griffin(beta=float(beta), **kw)
-    w = np.asarray(br.omega)
-
-    def h1(x):
-        i = int(np.argmin(np.abs(w - x)))
-        s = solve(m, x, harmonics, guess=br.X[i], warn=False)
-        return float(s.harmonic_amplitude(0, 1)) if int(s.status) == 0 else -np.inf
-
-    lo, hi = sorted((w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]))
-    res = optimize.minimize_scalar(lambda x: -h1(x), bounds=(lo, hi), method="bounded", options={"xatol": 1e-8})
-    A = -float(res.fun)
-    return BranchPeak(A, float(res.x), 0 if np.isfinite(A) else 1, br)
-
-
-def peak_scan(betas, *, harmonics, kd_over_k=1.5, zeta=0.1, eta=0.0, delta=0.0):
-    """Highest peaks (:func:`highest_peak`) at each β of a grid, each from a fresh continuation:
+def peak_scan(betas, *, harmonics, kd_over_k=1.5, zeta=0.1, eta=0.0, delta=0.0, main=False):
+    """Highest peaks (:func:`peak_at`) at each β of a grid, each from a fresh continuation:
     ``(peaks, omega, amplitude, ok)``."""
-    pks = [highest_peak(b, harmonics=harmonics, kd_over_k=kd_over_k, zeta=zeta, eta=eta, delta=delta) for b in betas]
+    pks = [peak_at(b, harmonics=harmonics, kd_over_k=kd_over_k, zeta=zeta, eta=eta, delta=delta, main=main)
+           for b in betas]
     ok = np.array([int(p.status) == 0 and (p.branch is None or p.branch.ok) for p in pks])
     return pks, np.array([float(p.omega) for p in pks]), np.array([float(p.amplitude) for p in pks]), ok
 
 
 def _warm(pks, betas, beta, **kw):
     k = int(np.argmin(np.abs(np.log(np.asarray(betas) / beta))))
-    if isinstance(pks[k], BranchPeak):  # a kinked peak: no smooth seed to track
-        return highest_peak(beta, **kw)
+    if pks[k].method != "extended":  # a kinked peak: no smooth seed to track
+        return peak_at(beta, **kw)
     p = peak_at(beta, seed=pks[k], **kw)
     if int(p.status) != 0:  # fall back to a fresh continuation
-        p = highest_peak(beta, **kw)
+        p = peak_at(beta, **kw)
     return p
 
 
