@@ -21,7 +21,6 @@ r"""Peaks of the Griffin damper's FRF against β, their extrema, and the indepen
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize
