@@ -417,11 +417,13 @@ def _ratio_at(beta, H, kw_a, kw_b):
     return float(peak_at(beta, harmonics=H, **kw_a).amplitude) / float(peak_at(beta, harmonics=H, **kw_b).amplitude)
 
 
-def _superharmonic(st):
-    """The highest FRF peak over the whole range at k_d/k = 10, δ = 90°, β = 0.948, at H10 and H10_conv."""
+def _superharmonic(st, small):
+    """The highest FRF peak over the whole range at k_d/k = 10, δ = 90°, β = 0.948, at H10 and H10_conv (small:
+    at H10 only, not converged there, and no Newmark check)."""
     kw = dict(kd_over_k=10.0, eta=0.9, delta=np.pi / 2)
-    p, q = (peak_at(BETA_SUPER, harmonics=h, **kw) for h in (st["H10"], st["H10_conv"]))
-    nm = newmark_h1(BETA_SUPER, float(q.omega), steps_per_period=st["nm_steps"], **kw)[0]
+    p = peak_at(BETA_SUPER, harmonics=st["H10"], **kw)
+    q = p if small else peak_at(BETA_SUPER, harmonics=st["H10_conv"], **kw)
+    nm = None if small else newmark_h1(BETA_SUPER, float(q.omega), steps_per_period=st["nm_steps"], **kw)[0]
     main = peak_at(BETA_SUPER, harmonics=st["H10"], main=True, **kw)
     return p, q, nm, main
 
@@ -473,15 +475,16 @@ def _fig810(small):
                                 f"max over β of P(δ=90°)/P(η=0) at k_d/k = 10, H = 1 (the thesis's HB; β* = "
                                 f"{mx1['beta']:.3g}, Ω_f* = {mx1['omega_a']:.3f})", mx1["ratio"], thesis=1.42,
                                 thesis_tol=0.05, note="one harmonic has the main resonance only"))
-            p, q, nm, main = _superharmonic(st)
+            p, q, nm, main = _superharmonic(st, small)
             claims.append(Claim(
                 "8.10-super-kd10", "§8.4.2, Fig 8.10", "(not in the thesis: one harmonic cannot show it)",
                 f"highest FRF peak |v_1| over Ω_f ∈ (0.2, 5.3) at k_d/k = 10, δ = 90°, η = 0.9, β = {BETA_SUPER}, "
-                f"H = {Hc}: a superharmonic resonance at Ω_f = {float(q.omega):.3f} (H = {H}: {float(p.amplitude):.5f} "
+                f"H = {H if small else Hc}: a superharmonic resonance at Ω_f = {float(q.omega):.3f} (H = {H}: "
+                f"{float(p.amplitude):.5f} "
                 f"at Ω_f = {float(p.omega):.4f}; the main resonance there: {float(main.amplitude):.4f} at "
                 f"Ω_f = {float(main.omega):.3f})", float(q.amplitude),
-                check=None if small else nm, check_how=f"Newmark at the same Ω_f ({steps} steps/period)",
-                note="small size: H = 3/5 do not converge this resonance (no check)" if small else ""))
+                check=nm, check_how=f"Newmark at the same Ω_f ({steps} steps/period)",
+                note="small size: H = 3 does not converge this resonance (no check)" if small else ""))
         if kd == 0.1:
             claims.append(Claim("8.10-kd0", "§8.4.2, Fig 8.10", "for k_d/k → 0 both the ratios go to 1",
                                 "max(|max ratio - 1|, |min ratio - 1|) at k_d/k = 0.1",
