@@ -246,6 +246,55 @@ def test_jacobian_matches_central_differences(eta, delta):
     assert np.max(np.abs(J - Jr)) < 1e-12 * np.max(np.abs(J))
 
 
+def _coef_in(v, p, eta, delta):
+    """Coefficients as a function of the displacement coefficients v and the element's (k_d, μN0)."""
+    ex = hb.elements.jenkins([1.0], kd=p[0], slip_force=p[1], eta=eta, delta=delta)
+    return ex.scalar_coefficients(BASIS, v[:, None])
+
+
+coef_jac_all = jax.jit(jax.jacfwd(_coef_in, argnums=(0, 1)), static_argnums=(2, 3))
+coef_hessian = jax.jit(jax.hessian(_coef_in, argnums=(0, 1)), static_argnums=(2, 3))
+
+
+@pytest.mark.parametrize("eta,delta", [(0.0, 0.0), (0.9, np.pi / 2)])
+def test_second_derivatives_match_central_differences_of_the_jacobian(eta, delta):
+    """Hessians (in X and in k_d, μN0) = central differences of the exact Jacobian to 1e-6: the angles move
+    with X (implicit function theorem), which first derivatives may ignore but second derivatives may not."""
+    x0, p0 = np.asarray(random_X(21, 3.0)[:, 0]), np.array([KD, S0])
+    assert int(events_of(hb.elements.jenkins([1.0], kd=KD, slip_force=S0, eta=eta, delta=delta), BASIS,
+                         jnp.asarray(x0)[:, None]).count) >= 4
+    (Hxx, Hxp), (_, Hpp) = coef_hessian(jnp.asarray(x0), jnp.asarray(p0), eta, delta)
+    z0, n = np.concatenate([x0, p0]), x0.size
+    eps = 1e-5
+
+    def jac(z):
+        Jx, Jp = coef_jac_all(jnp.asarray(z[:n]), jnp.asarray(z[n:]), eta, delta)
+        return np.concatenate([np.asarray(Jx), np.asarray(Jp)], 1)
+
+    Hfd = np.stack([(jac(z0 + eps * e) - jac(z0 - eps * e)) / (2 * eps) for e in np.eye(z0.size)], -1)
+    H = np.concatenate([np.concatenate([np.asarray(Hxx), np.asarray(Hxp)], 2),
+                        np.concatenate([np.swapaxes(np.asarray(Hxp), 1, 2), np.asarray(Hpp)], 2)], 1)
+    scale = np.max(np.abs(Hfd))
+    assert scale > 0.1                                  # a real curvature, not a vanishing one
+    assert np.max(np.abs(H - Hfd)) < 1e-6 * scale
+
+
+def test_second_derivative_equals_griffin_closed_form():
+    """d²c1/dA², d²s1/dA² of u = A cos θ (one harmonic, constant N) = central differences of Griffin's closed
+    form to 1e-6 (relative) from just above the stick limit to 100×."""
+    A = (S0 / KD) * np.geomspace(1.05, 100.0, 6)
+    ex = hb.elements.jenkins([1.0], kd=KD, slip_force=S0)
+    cos1 = jnp.asarray(coeffs_X(1.0))
+    row = lambda r: jax.jit(jax.grad(jax.grad(lambda a: ex.scalar_coefficients(BASIS, a * cos1)[r])))
+    d2c1, d2s1 = row(BASIS.cos_row(1)), row(BASIS.sin_row(1))
+    h = 1e-4
+    closed = lambda a: np.array(griffin_describing_function(a, KD, S0))
+    for a in A:
+        fd = (closed(a + h) - 2 * closed(a) + closed(a - h)) / h ** 2
+        got = np.array([float(d2c1(a)), float(d2s1(a))])
+        assert np.max(np.abs(got - fd)) < 1e-6 * max(1.0, np.max(np.abs(fd)))
+
+
 def test_solution_dependent_normal_load_and_two_dofs():
     """Wedge coupling N = N0 + k_n w_n·x, element between two DOFs: exact vs AFT (2^16) to 1e-6."""
     basis = hb.HarmonicBasis(tuple(range(0, 4)), 2, 32)

@@ -87,7 +87,7 @@ import numpy as np
 from .. import _validate
 from ..fourier import HarmonicBasis
 from ._transitions import Loop, find_loop
-from ._trig import ProductIntegrals, embed_matrix, layout_values, multiples
+from ._trig import ProductIntegrals, dmat, embed_matrix, layout_values, multiples, trig_eval
 from .base import direction
 from .jenkins_aft import JenkinsAFT
 from .jenkins_base import AbstractJenkins, check_load
@@ -113,12 +113,12 @@ class JenkinsEvents(NamedTuple):
 
 
 def _loop_coefficients(pint: ProductIntegrals, rows, U, S, kd, loop: Loop, P: int):
-    """Scalar force coefficients (n_rows,) of one contact from the loop angles (held fixed) and the
-    live coefficients U, S, kd (the closed form of the module notes).
+    """Scalar force coefficients (n_rows,) of one contact from the loop angles and the live
+    coefficients U, S, kd (the closed form of the module notes; differentiated by :func:`_coefficients`).
 
     The slip arcs end at loop stops, Σ_c w_c F(τ_c) = Σ_c' ±_c' F(θ_c') up to the θ-linear part of
     F, so only the multiples of θ_c and σ_c are needed."""
-    th, sig, tau = (jax.lax.stop_gradient(a) for a in (loop.theta, loop.sigma, loop.tau))
+    th, sig, tau = loop.theta, loop.sigma, loop.tau
     on = loop.on.astype(float)
     cm, sm = multiples(jnp.stack([th, sig]), pint.M)                      # (2, L, M+1)
     d_st, c_st, l_st = sm[1] - sm[0], cm[1] - cm[0], sig - th            # stick arcs [θ, σ]
@@ -131,11 +131,93 @@ def _loop_coefficients(pint: ProductIntegrals, rows, U, S, kd, loop: Loop, P: in
     nf = Phi.shape[1]
     coef = pint.norm * (kd * ((q_stick - GP[:, :nf]) @ U) + (GP[:, nf:] + q_slip) @ S)
     # full stick: slider at the centre of the admissible range (mean if there are no stops)
-    pe = layout_values(*multiples(jax.lax.stop_gradient(loop.range_ends), P), P)
+    pe = layout_values(*multiples(loop.range_ends, P), P)
     ys = jnp.where(loop.has_stops, 0.5 * (pe[0] @ U - pe[0] @ S / kd + pe[1] @ U + pe[1] @ S / kd), U[0])
     stick = kd * (rows @ U - ys * rows[:, 0])
     coef = jnp.where(loop.full_stick, stick, coef)
     return jnp.where(loop.overflow | loop.separated, jnp.nan, coef)
+
+
+def _angle_tangents(loop: Loop, U, S, kd, dU, dS, dkd):
+    r"""Tangents of the loop's angles (θ_c, σ_c, τ_c, range ends) along (dU, dS, dkd), by the implicit
+    function theorem on the equations that define them (one contact, L lanes):
+
+    * a stop θ of direction d solves :math:`g_d = k_d u' - d\,S' = 0`:
+      :math:`\dot\theta = -\dot g_d(\theta)/g_d'(\theta)`;
+    * its slider :math:`y = u(\theta) - d\,S(\theta)/k_d` moves by
+      :math:`\dot y = \dot u - d\,\dot S/k_d + d\,S\,\dot k_d/k_d^2` (the θ term is :math:`g_d/k_d = 0`);
+    * the slip start σ solves :math:`f = s\,k_d(u - y) - S = 0` (s the slip direction):
+      :math:`\dot\sigma = -\dot f(\sigma)/f'(\sigma)`;
+    * τ is the next stop θ' (+2π): :math:`\dot\tau = \dot\theta'`; the range ends are a + and a − stop.
+
+    A zero slope (a grazing event) gives no tangent (0) rather than ∞.
+    """
+    P = (U.shape[-1] - 1) // 2
+    Dm = jnp.asarray(dmat(P))
+    DU, DS, DdU, DdS = Dm @ U, Dm @ S, Dm @ dU, Dm @ dS
+    at = lambda c, x: trig_eval(c, x, P)
+    safe = lambda num, den: jnp.where(jnp.abs(den) > 1e-300, -num / jnp.where(jnp.abs(den) > 1e-300, den, 1.0), 0.0)
+
+    def stop_tangent(theta, d):
+        g_der = at(kd * DU[None] - d[:, None] * DS[None], theta)[1]
+        dg = at(dkd * DU[None] + kd * DdU[None] - d[:, None] * DdS[None], theta)[0]
+        return safe(dg, g_der)
+
+    th, d, on = loop.theta, loop.direction, loop.on
+    dth = jnp.where(on, stop_tangent(th, d), 0.0)
+    S_th = at(S, th)[0]
+    dy = at(dU, th)[0] - d * at(dS, th)[0] / kd + d * S_th * dkd / kd ** 2
+    y = at(U, th)[0] - d * S_th / kd
+    sd, sig = loop.slip_dir, loop.sigma
+    u_s, du_s = at(U, sig)
+    S_s, dS_s = at(S, sig)
+    f_der = sd * kd * du_s - dS_s
+    df = sd * dkd * (u_s - y) + sd * kd * (at(dU, sig)[0] - dy) - at(dS, sig)[0]
+    dsig = jnp.where(on, safe(df, f_der), 0.0)
+    gap = jnp.mod(loop.tau[:, None] - th[None, :] + np.pi, 2 * np.pi) - np.pi                 # (L, L)
+    succ = on[None, :] & (jnp.abs(gap) < 1e-8)
+    dtau = jnp.where(on, jnp.sum(jnp.where(succ, dth[None, :], 0.0), 1), 0.0)
+    dends = jnp.where(loop.has_stops, stop_tangent(loop.range_ends, jnp.array([1.0, -1.0])), 0.0)
+    return dth, dsig, dtau, dends
+
+
+@jax.custom_jvp
+def _angles(U, S, kd, loop: Loop):
+    """The loop's angles (θ, σ, τ, range ends) as functions of (U, S, kd), with the tangents of
+    :func:`_angle_tangents` (the search itself is not differentiated)."""
+    return loop.theta, loop.sigma, loop.tau, loop.range_ends
+
+
+@_angles.defjvp
+def _angles_jvp(primals, tangents):
+    U, S, kd, loop = primals
+    dU, dS, dkd, _ = tangents
+    return _angles(U, S, kd, loop), _angle_tangents(loop, U, S, kd, dU, dS, dkd)
+
+
+def _coefficients(pint: ProductIntegrals, rows, P: int):
+    r""":func:`_loop_coefficients` as a function of (U, S, kd, loop) with exact first *and* second
+    derivatives.
+
+    The first derivative is that of the closed form with the angles held fixed (their sensitivities
+    drop out: T is continuous at every event, so :math:`\partial c/\partial\theta = 0` on the loop).
+    The tangent rule evaluates it at angles that are themselves functions of (U, S, kd)
+    (:func:`_angles`), so differentiating the rule once more gives the second derivative
+    :math:`c'' [a, b] = \partial_\theta c'[a]\,\theta'[b]` (the terms in θ'' and θ'θ' cancel by the
+    same identity), which holding the angles fixed throughout would miss.
+    """
+    @jax.custom_jvp
+    def coefficients(U, S, kd, loop):
+        return _loop_coefficients(pint, rows, U, S, kd, loop, P)
+
+    @coefficients.defjvp
+    def coefficients_jvp(primals, tangents):
+        U, S, kd, loop = primals
+        th, sig, tau, ends = _angles(U, S, kd, loop)
+        live = loop._replace(theta=th, sigma=sig, tau=tau, range_ends=ends)
+        return jax.jvp(lambda u, s, k: _loop_coefficients(pint, rows, u, s, k, live, P), (U, S, kd), tangents[:3])
+
+    return coefficients
 
 
 def _events(loop: Loop, max_events: int) -> JenkinsEvents:
@@ -186,7 +268,7 @@ class Jenkins(AbstractJenkins):
         loops = self.loops(basis, U, S, kd, P)
         pint = ProductIntegrals(basis, P)
         rows = jnp.asarray(embed_matrix(basis, P).T)
-        return jax.vmap(lambda u, s, k, lp: _loop_coefficients(pint, rows, u, s, k, lp, P))(U, S, kd, loops)
+        return jax.vmap(_coefficients(pint, rows, P))(U, S, kd, loops)
 
     def events(self, basis: HarmonicBasis, X) -> JenkinsEvents:
         """Event angles, modes, count and failure flags of the steady loop (see :class:`JenkinsEvents`)."""
