@@ -25,7 +25,7 @@ from .._results import RESULTS
 from .peak import PeakSeed, measure_function, track
 
 __all__ = ["smooth_max", "aggregate", "ParamMap", "param_map", "Design", "Evaluation", "peak_values",
-           "peak_derivatives", "peak_gradients", "root_derivatives", "next_seeds", "FD_STEP", "second_order", "aggregate_derivatives", "evaluation", "objective", "kkt_residual",
+           "peak_derivatives", "peak_gradients", "root_derivatives", "next_seeds", "second_order", "aggregate_derivatives", "evaluation", "objective", "kkt_residual",
            "attach_derivative", "objective_structs", "kkt_structs"]
 
 
@@ -178,47 +178,24 @@ def root_derivatives(R, q, y, u, second: bool):
     return g, T.T @ HL @ T
 
 
-#: step (in the scaled variables u) of the central differences of the exact gradient that give the Hessian of
-#: a modal entry of a hysteretic model
-FD_STEP = 1e-4
-
-
 def _target_derivatives(u, design: Design, seeds, second: bool):
-    """``(v, G, H, points)`` of a modal target's entries (:func:`root_derivatives` per entry).
-
-    The exact Jenkins element differentiates its closed forms with the transition angles held fixed, which is
-    exact to first order only; so for a hysteretic model the Hessian is the central difference (step
-    :data:`FD_STEP`) of the exact gradient (each side re-solved by Newton from the same seeds), elsewhere the
-    exact second-order adjoint.
-    """
+    """``(v, G, H, points)`` of a modal target's entries (:func:`root_derivatives` per entry: exact gradients
+    by the adjoint and Hessians by the second-order adjoint; the exact Jenkins element has exact second
+    derivatives too)."""
     tgt = design.target
-    exact = not design.model.hysteretic
+    v, pts = peak_values(u, design, seeds)
 
-    def values_and_gradients(w, second_exact):
-        v, pts = peak_values(w, design, seeds)
+    def one(scenario, seed, ys):
+        def entry(i, y):
+            def R(yy, ww):
+                return tgt.residual(design.model_at(design.pmap.to_p(ww), scenario), seed, design.basis, yy, i)
 
-        def one(scenario, seed, ys):
-            def entry(i, y):
-                def R(yy, ww):
-                    return tgt.residual(design.model_at(design.pmap.to_p(ww), scenario), seed, design.basis, yy, i)
+            return root_derivatives(R, lambda yy: tgt.value(yy, design.basis), y, u, second)
 
-                return root_derivatives(R, lambda yy: tgt.value(yy, design.basis), y, w, second_exact)
+        return jax.vmap(entry)(jnp.arange(ys.shape[0]), ys)
 
-            return jax.vmap(entry)(jnp.arange(ys.shape[0]), ys)
-
-        G, H = jax.vmap(one)(design.scenarios, seeds, pts.y)
-        return v, G, H, pts
-
-    if not second or exact:
-        return values_and_gradients(u, second)
-    n = u.shape[0]
-    steps = FD_STEP * jnp.eye(n)
-    # one vmapped trace over u, u + h e_j, u - h e_j
-    vs, Gs, _, ptss = jax.vmap(lambda w: values_and_gradients(w, False))(u + jnp.concatenate([jnp.zeros((1, n)),
-                                                                                            steps, -steps]))
-    H = jnp.moveaxis((Gs[1:n + 1] - Gs[n + 1:]) / (2.0 * FD_STEP), 0, -1)    # (m, k, n, n)
-    H = 0.5 * (H + jnp.swapaxes(H, -1, -2))
-    return vs[0], Gs[0], H, jax.tree_util.tree_map(lambda x: x[0], ptss)
+    G, H = jax.vmap(one)(design.scenarios, seeds, pts.y)
+    return v, G, H, pts
 
 
 def next_seeds(design: Design, seeds, tracked):

@@ -44,10 +44,8 @@ exactly: :func:`optimistix.root_find` (Newton) on the KKT conditions of the epig
 second-order sensitivity of the peak as a parametric optimum (:func:`hbjax.studies.design.peak_derivatives`),
 from first and second derivatives of the residual by autodiff. It gives the Newton matrix of the polish and
 the preconditioning; no finite differences. The modal objectives' entries are values at roots of square systems:
-gradient by the adjoint, Hessian by the second-order adjoint, except for hysteretic models (the exact Jenkins
-element's derivatives are exact to first order only), where it is the central difference of the exact gradient
-(:func:`hbjax.studies.design.root_derivatives`, :data:`hbjax.studies.design.FD_STEP`); the optimum itself is
-set by the exact gradient.
+gradient by the adjoint, Hessian by the second-order adjoint (:func:`hbjax.studies.design.root_derivatives`;
+the exact Jenkins element's second derivatives include the motion of its transition angles).
 
 **Compiled programs.** The L-BFGS step and the KKT Newton step are each one compiled program (the
 optimistix solvers driven step by step, their structures passed in so nothing is traced twice); plain
