@@ -267,7 +267,7 @@ class Jenkins(AbstractJenkins):
     def contact_coefficients(self, basis: HarmonicBasis, U, S, kd, P: int):
         loops = self.loops(basis, U, S, kd, P)
         pint = ProductIntegrals(basis, P)
-        rows = jnp.asarray(embed_matrix(basis, P).T)
+        rows = embed_matrix(basis, P).T          # NumPy: a jax constant made here would leak into the lazily traced JVP
         return jax.vmap(_coefficients(pint, rows, P))(U, S, kd, loops)
 
     def events(self, basis: HarmonicBasis, X) -> JenkinsEvents:
