@@ -17,7 +17,7 @@ there are at most P stops of each direction. After a stop at :math:`\theta_c` th
 first + stop c' (after θ_c) with :math:`y_{c'} > y_c`, and it does so exactly once there, on the
 monotone rise from the last local minimum of :math:`f_+` before c' (an up-crossing of
 :math:`g_+`, or θ_c itself): a bracket with one simple root and zero slope at both ends when both
-are critical points, so a smoothstep start and a few Newton steps converge. Likewise slip− with
+are critical points, which the grid's values bracket further (below). Likewise slip− with
 the − stops (:math:`y_{c'} < y_c`) and the local maxima of :math:`-f_-`. The earlier of the two
 starts wins, and the slip then ends at the stop c' that bounded its bracket: this defines the
 finite map **next(c)** on the stops, or "stick for ever" (full stick).

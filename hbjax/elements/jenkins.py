@@ -45,7 +45,9 @@ no transcendental is evaluated per matrix entry.
 derivatives (Petrov & Ewins 2003): the derivative of :math:`c_T` with respect to X, :math:`k_d`,
 :math:`S_0`, the load harmonics or the coupling is that of the closed form above with the angles
 held fixed. The search runs on ``stop_gradient``-ed inputs, so forward and reverse mode
-differentiate only the final linear map.
+differentiate only the final linear map. Second derivatives do need the angles' motion: the
+coefficients' custom JVP evaluates that derivative at angles carrying implicit-function-theorem
+tangents (:func:`_coefficients`), so ``jax.hessian`` is exact too.
 
 **Full stick** (no slip over the period): a full-stick state is not unique (any slider position
 in the admissible range :math:`[\max_\theta(u - S/k_d),\ \min_\theta(u + S/k_d)]` is a periodic
