@@ -13,12 +13,14 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from .. import _aot
     from ..studies.griffin import fig83_family
     from .common import out_dir
 
     d = out_dir(args.out)
     t0 = time.perf_counter()
-    res = fig83_family(d, harmonics=args.harmonics)
+    with _aot.persisted():  # a later run loads the compiled programs without tracing them
+        res = fig83_family(d, harmonics=args.harmonics)
     seconds = time.perf_counter() - t0
     print("demo: Griffin damper, k_d/k = 1.5, η = 0.9, δ = 90°, ζ = 0.1, H = %d (thesis Fig 8.3)" % args.harmonics)
     for beta, (w, a) in zip(res.values, res.peaks):

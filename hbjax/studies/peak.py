@@ -505,7 +505,12 @@ def _seed_from_branches(branches, dof, measure, max_peaks) -> PeakSeed:
                       + "); peaks were seeded from the pieces traced from both ends", RuntimeWarning, stacklevel=3)
     y = jnp.concatenate([s.y for s in seeds])[:max_peaks]
     b = jnp.concatenate([s.b for s in seeds])[:max_peaks]
-    return PeakSeed(y=y, b=b)
+    # padded to a power of two (at least 4) by repeating the last seed, so that branches with 1 to 4 peaks share
+    # one compiled refinement program (~12 s to compile for a friction element); repeats are deduplicated
+    k = y.shape[0]
+    rows = max(4, 1 << max(k - 1, 0).bit_length())
+    pad = jnp.arange(rows).clip(max=k - 1)
+    return PeakSeed(y=y[pad], b=b[pad])
 
 
 def _dedupe_sort(out: Tracked) -> Tracked:
