@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out/demo
 
-.PHONY: demo test lint docs bench install clean reproduce
+.PHONY: demo test lint docs bench install clean reproduce reproduce-small
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -37,8 +37,13 @@ docs: $(DOCS_STAMP)
 	$(BIN)/python -m mkdocs build --strict --site-dir site
 
 # the thesis's chapters 7-9 at full settings, resumable (REPRO_FLAGS=--small for the CI size) -> out/reproduction
+# (--compare: every row of the committed report must be there, and a full run's numbers must equal its to 1e-6)
 reproduce: $(STAMP)
-	$(BIN)/hbjax reproduce --out out/reproduction $(REPRO_FLAGS)
+	$(BIN)/hbjax reproduce --out out/reproduction --compare docs/reproduction $(REPRO_FLAGS)
+
+# every study at the CI size (a few minutes), its independent checks and every row of the committed report
+reproduce-small: $(STAMP)
+	$(BIN)/hbjax reproduce --small --out out/reproduction-small --compare docs/reproduction
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_duffing.py

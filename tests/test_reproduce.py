@@ -132,3 +132,20 @@ def test_committed_numbers_against_closed_forms():
     assert by["8.10-ok"].ours == 0  # every continuation and peak of Fig 8.10 converged
     q = np.array([by["7.41-qstc-W0"].ours, by["7.41-qstc-W0"].thesis])
     assert abs(q[0] / q[1] - 1) < 1e-9
+
+
+def test_compare_against_the_committed_run_finds_missing_rows_and_moved_numbers():
+    from hbjax.studies.reproduction.core import Outcome
+
+    stored = _committed()
+    outcomes = [Outcome(s, {}, [Claim(**c) for c in stored[s.key]["claims"]], 0.0, True) for s in rep.STUDIES]
+    same = rep.compare(outcomes, DOCS, small=False)
+    assert same.ok and same.worst == 0.0 and same.rows == sum(len(o.claims) for o in outcomes)
+    moved = outcomes[0].claims[0]
+    moved.ours *= 1.01  # a 1 % regression of one number
+    cmp = rep.compare(outcomes, DOCS, small=False)
+    assert not cmp.ok and [d[0] for d in cmp.differ] == [moved.key]
+    assert math.isclose(cmp.differ[0][3], 0.01 / 1.01, rel_tol=1e-9)
+    lost = outcomes[1].claims.pop()  # a small run without one of the full run's rows; numbers not compared
+    cmp = rep.compare(outcomes, DOCS, small=True)
+    assert cmp.missing == [lost.key] and not cmp.differ and not cmp.ok and "1 of its" in cmp.summary()

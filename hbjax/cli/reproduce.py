@@ -4,7 +4,9 @@ Runs every registered study (:mod:`hbjax.studies.reproduction`) of the chosen ch
 data is cached under ``DIR/cache`` (npz + json) and a rerun skips what is done (``--force`` recomputes). Writes
 ``DIR/report.md`` (the table of every quantitative statement, one section per figure), one PNG per figure and
 one CSV per data table. ``--small`` uses the CI settings (fewer harmonics and grid points); exit status 1 if an
-independent check fails.
+independent check fails. ``--compare DIR`` checks the run against the full run stored in DIR (e.g.
+``docs/reproduction``): every row of DIR's table must be in this run's, and a full run's numbers must equal DIR's
+to 1e-6 (relative); exit status 1 otherwise. The verdict is written into the report.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ def register(sub) -> None:
     p.add_argument("--small", action="store_true", help="small (CI) settings")
     p.add_argument("--force", action="store_true", help="recompute cached studies")
     p.add_argument("--list", action="store_true", help="list the studies and exit")
+    p.add_argument("--compare", metavar="DIR", help="check the rows (and, at full settings, the numbers) against "
+                   "the full run stored in DIR, e.g. docs/reproduction")
     p.set_defaults(run=run)
 
 
@@ -40,9 +44,14 @@ def run(args) -> int:
     outcomes = rep.run(studies, d, small=args.small, force=args.force,
                        progress=lambda line: print(line, file=sys.stderr, flush=True))
     seconds = time.perf_counter() - t0
-    path = rep.write_report(outcomes, d, small=args.small, seconds=seconds)
+    cmp = rep.compare(outcomes, args.compare, small=args.small) if args.compare else None
+    path = rep.write_report(outcomes, d, small=args.small, seconds=seconds, header=cmp.summary() if cmp else "")
     claims = [c for o in outcomes for c in o.claims]
     failed = [c.key for c in claims if c.check_ok is False] + [o.study.key for o in outcomes if o.error]
+    if cmp is not None:
+        print(cmp.summary())
+        if not cmp.ok:
+            failed.append(f"--compare {args.compare}")
     print(f"{path}: {len(claims)} claims, {sum(c.thesis_ok is True for c in claims)} agree with the thesis, "
           f"{sum(c.thesis_ok is False for c in claims)} refuted; independent checks: "
           f"{'all pass' if not failed else 'FAILED ' + ', '.join(failed)} ({seconds:.0f} s)")

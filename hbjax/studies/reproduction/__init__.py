@@ -6,7 +6,7 @@ chapters 7, 8 and 9.
 """
 
 from .core import Claim as Claim, Study as Study, STUDIES as STUDIES, run as run, select as select
-from .core import write_report as write_report
+from .core import compare as compare, write_report as write_report
 from . import coulomb_claims as coulomb_claims  # noqa: E402  (registers chapter 7)
 from . import griffin_claims as griffin_claims  # noqa: E402  (registers chapter 8)
 from . import ring_claims as ring_claims  # noqa: E402  (registers chapter 9)

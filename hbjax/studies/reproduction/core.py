@@ -28,7 +28,8 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Claim", "Study", "STUDIES", "register", "select", "run", "write_report", "CACHE_FORMAT", "figure", "style"]
+__all__ = ["Claim", "Comparison", "Study", "STUDIES", "compare", "register", "select", "run", "write_report",
+           "CACHE_FORMAT", "figure", "style"]
 
 #: bumped when the cache layout changes (every cached study is then recomputed)
 CACHE_FORMAT = 1
@@ -335,6 +336,61 @@ def write_report(outcomes, out, *, small: bool, seconds: float | None = None, he
     p = out / "report.md"
     p.write_text("\n".join(lines) + "\n")
     return p
+
+
+@dataclass
+class Comparison:
+    """A run's claims against a reference run's (:func:`compare`): ``missing`` rows of the reference the run lacks,
+    ``extra`` rows it has beyond them, ``differ`` ``(key, ours, reference, relative difference)`` of the numbers
+    outside the tolerance (only when both runs use the same settings), ``worst`` the largest relative difference."""
+
+    reference: str
+    rows: int
+    missing: list
+    extra: list
+    differ: list
+    worst: float
+    numbers: bool
+
+    @property
+    def ok(self) -> bool:
+        return not self.missing and not self.differ
+
+    def summary(self) -> str:
+        what = (f"numbers within {self.worst:.1e} (relative) of it" if self.numbers and not self.differ else
+                f"{len(self.differ)} numbers differ: " + ", ".join(f"{k} ({r:.1e})" for k, _, _, r in self.differ[:5])
+                if self.numbers else "the numbers are not compared (other settings)")
+        rows = (f"every one of its {self.rows} rows present" if not self.missing else
+                f"{len(self.missing)} of its {self.rows} rows missing: " + ", ".join(self.missing[:8]))
+        return (f"Against the run in `{self.reference}`: {rows}" + (f", {len(self.extra)} new" if self.extra else "")
+                + f"; {what}.")
+
+
+def compare(outcomes, reference, *, small: bool, rtol: float = 1e-6, atol: float = 1e-12) -> Comparison:
+    """The claims of ``outcomes`` (a run at ``small`` or full settings) against the full run stored in
+    ``reference`` (its ``cache/*-full.json``), for the studies the run covers. The rows must match by key; when
+    the run is at full settings too, every number must agree to ``|a - b| ≤ rtol·max(|a|, |b|) + atol``
+    (a fresh full run against the committed one)."""
+    ref = {}
+    for o in outcomes:
+        js = Path(reference) / "cache" / f"{o.study.key}-full.json"
+        if js.exists():
+            ref.update({c["key"]: float(c["ours"]) for c in json.loads(js.read_text())["claims"]})
+        else:
+            ref[f"({o.study.key}: no reference)"] = math.nan
+    ours = {c.key: c.ours for o in outcomes for c in o.claims}
+    differ, worst = [], 0.0
+    if not small:
+        for k in sorted(set(ref) & set(ours)):
+            a, b = ours[k], ref[k]
+            d = abs(a - b)
+            rel = d / max(abs(a), abs(b)) if d else 0.0
+            if not (d <= rtol * max(abs(a), abs(b)) + atol or (math.isnan(a) and math.isnan(b))):
+                differ.append((k, a, b, rel))
+            elif d > atol:
+                worst = max(worst, rel)
+    return Comparison(str(reference), len(ref), sorted(set(ref) - set(ours)), sorted(set(ours) - set(ref)), differ,
+                      worst, not small)
 
 
 def finite_or_nan(x) -> float:
