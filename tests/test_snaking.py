@@ -140,3 +140,63 @@ def test_steps_small_recompute_matches_stored():
 def test_snaking_steps_validates(bad):
     with pytest.raises(ValueError):
         snaking_steps(**bad)
+
+
+def test_fig911_pairs_against_the_stored_catalogue():
+    """Figs 9.11–9.12 (study ``fig9.11-9.12``): the committed numbers against the stored catalogue's records, a
+    fresh Newton solve of the marked points and the energy distances recomputed from their definitions."""
+    from hbjax.studies.isolas import energy_shares, symmetric_period, u_max
+    from hbjax.studies.reproduction.ring_pairs import SAME_TOL, energy_distances
+
+    claims, tables = _stored("fig9.11-9.12")
+    meta = json.loads((CATALOGUE_DIR / "catalogue.json").read_text())
+    rec = {r["id"]: r for r in meta["branches"]}
+    pts, pairs = tables["points"], tables["pairs"]
+    a_id, b_id = int(pts["branch"][0]), int(pts["branch"][-1])
+    # the localisation counts against the tracer's records (every traced point, first-harmonic amplitudes)
+    assert [claims[k]["ours"] for k in ("9.11-A-min", "9.11-A-max")] == rec[a_id]["n_vibrating"] == [2, 3]
+    assert [claims[k]["ours"] for k in ("9.11-B-min", "9.11-B-max")] == rec[b_id]["n_vibrating"]
+    closed = [tuple(r["n_vibrating"]) for r in meta["branches"] if r["closed"] and r["duplicate_of"] is None]
+    assert claims["9.11-pair-found"]["ours"] == closed.count((2, 3)) * closed.count((3, 4)) == 0
+    # branch A: open in the record, closed modulo symmetry after the stated number of stored points
+    cat = Catalogue.load(CATALOGUE_DIR)
+    A = next(b for b in cat.branches if b.id == a_id)
+    assert not rec[a_id]["closed"] and symmetric_period(cat.basis, A) == 69
+    assert f"after {69} stored points" in claims["9.11-A-closed"]["quantity"]
+    reached = next(b for b in cat.branches if b.id == 0)  # symmetric between two bounds: its ends are images
+    assert reached.status == "reached_bound" and symmetric_period(cat.basis, reached) is None
+    # a marked point of A re-solved here from the stored float32 point: Ũ_max and ũ_i as committed
+    m = hb.models.ring(12)
+    u_cols = [f"u{i + 1}" for i in range(12)]
+    for j in (0, 3):
+        i = int(np.argmin(np.abs(A.param - pts["xi1"][j]) + np.abs(A.U_max - pts["U_max"][j])))
+        y = A.y[i]
+        sol = hb.solve(m.with_params(xi1=float(y[-1])), omega=float(y[-2]), harmonics=(1, 3), n_time=cat.basis.n_time,
+                       guess=y[:-2], warn=False)
+        assert int(sol.status) == hb.RESULTS.CONVERGED
+        assert abs(u_max(cat.basis, np.asarray(sol.X)) / pts["U_max"][j] - 1) < 1e-8
+        assert abs(pts["U_max"][j] / A.U_max[i] - 1) < 1e-5  # the catalogue stores float32
+        np.testing.assert_allclose(energy_shares(cat.basis, np.asarray(sol.X)), [pts[c][j] for c in u_cols], atol=1e-8)
+    # the pairs: at one ξ1, the same count; sorted distance ≤ symmetry-and-swap ≤ symmetry alone (any permutation is
+    # bounded below by the sorted distance); the verdicts follow from the stated tolerance
+    assert np.all(pairs["n_a"] == pairs["n_b"]) and claims["9.12-same-count"]["ours"] == 4
+    for k in range(4):
+        ua = np.array([pts[c][k] for c in u_cols])
+        ub = np.array([pts[c][8 + k] for c in u_cols])
+        assert pts["xi1"][k] == pts["xi1"][8 + k]
+        d_perm = np.max(np.abs(np.sort(ua) - np.sort(ub)))
+        d_sym = min(np.max(np.abs(np.roll(w, r) - ub)) for w in (ua, ua[::-1]) for r in range(12))
+        assert pairs["d_perm"][k] == pytest.approx(d_perm, abs=1e-12) and pairs["d_sym"][k] == pytest.approx(d_sym)
+        assert d_perm - 1e-12 <= pairs["d_swap"][k] <= d_sym + 1e-12
+    assert claims["9.12-permutation"]["ours"] == np.sum(pairs["d_perm"] <= SAME_TOL) == 0
+    assert claims["9.12-swap"]["ours"] == np.sum(pairs["d_swap"] <= SAME_TOL) == 0
+    gap = np.max(np.abs(pairs["U_b"] / pairs["U_a"] - 1))
+    assert claims["9.12-energy"]["ours"] == pytest.approx(gap) and gap < 0.01
+    # energy_distances on a vector built from a known symmetry and swap: exactly zero where the definition says so
+    u = np.array([1.0, 0.8, 0.6, 0.3, 0.1, 0, 0, 0, 0, 0, 0.05, 0.02])
+    g = np.roll(u[::-1], 4)
+    v = g.copy()
+    k = int(np.argmax(g))
+    v[[k, k + 1]] = v[[k + 1, k]]  # the largest mass exchanged with its neighbour (the thesis: masses 7 and 8)
+    dp, ds, dw, sw = energy_distances(u, v)
+    assert dp == 0 and dw == 0 and ds > 0.1 and energy_distances(u, g)[1] == 0

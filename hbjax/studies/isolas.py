@@ -130,6 +130,28 @@ def symmetric_distance(basis: HarmonicBasis, a, b):
     return best
 
 
+def symmetric_period(basis: HarmonicBasis, branch, tol: float = 0.5) -> int | None:
+    """The number of stored points after which ``branch`` comes back onto a symmetric image of itself, or None.
+
+    A branch that the tracer reports open (it stopped at ``max_points``) may be an isola closed modulo the ring's
+    symmetry: it reaches g·X_0 (g in D_n × {±1} × time shift, :func:`symmetric_distance`) at the same parameter
+    and retraces the same curve from there, forward or backward (in the (λ, U_max) plane points 0…j then draw the
+    whole branch). Returned: the first j in 3…n-3 with |λ_j - λ_0| < ``tol`` × (median |Δλ|) and d(X_k, X_{j±k}) <
+    ``tol`` × (median spacing of consecutive points) for k = 0, 1, 2 (one sign for all k); j ≤ n - 3 rules out a
+    branch whose two ends are images of each other (a symmetric branch between two bounds)."""
+    X, lam = np.asarray(branch.X), np.asarray(branch.param)
+    n = len(X)
+    if n < 6:
+        return None
+    spacing = float(np.median([symmetric_distance(basis, X[j], X[j + 1]) for j in range(0, n - 1, max(1, n // 20))]))
+    dlam = float(np.median(np.abs(np.diff(lam))))
+    for j in range(3, n - 2):
+        if abs(lam[j] - lam[0]) < tol * dlam and symmetric_distance(basis, X[0], X[j]) < tol * spacing and any(
+                all(symmetric_distance(basis, X[k], X[j + s * k]) < tol * spacing for k in (1, 2)) for s in (1, -1)):
+            return j
+    return None
+
+
 def _on_branch(basis, samples, lam_s, Y_X, Y_lam, tol, lam_weight=1.0, elements=None):
     """(match, element, distance): whether every sample lies on the polyline (Y_X, Y_lam) for one group element.
 
@@ -228,10 +250,21 @@ def u_max(basis: HarmonicBasis, X):
     X = np.asarray(X)
     if basis.harmonics == (1,):
         return 0.5 * np.sum(X * X, axis=-1)
+    return 0.5 * np.sum(x_max(basis, X) ** 2, axis=-1)
+
+
+def x_max(basis: HarmonicBasis, X, n_samples: int = 256):
+    """max_τ |x_i(τ)| per mass (X: (..., n_coef) → (..., n_dof)), on ``n_samples`` points of one period."""
+    X = np.asarray(X)
     Xm = X.reshape(X.shape[:-1] + (basis.n_rows, basis.n_dof))
-    th = np.linspace(0, 2 * np.pi, 256, endpoint=False)
-    x = np.einsum("tr,...rn->...tn", basis.synthesis(th), Xm)
-    return 0.5 * np.sum(np.max(np.abs(x), axis=-2) ** 2, axis=-1)
+    th = np.linspace(0, 2 * np.pi, n_samples, endpoint=False)
+    return np.max(np.abs(np.einsum("tr,...rn->...tn", basis.synthesis(th), Xm)), axis=-2)
+
+
+def energy_shares(basis: HarmonicBasis, X):
+    """The dimensionless energy of each mass, ũ_i = x̃²_max,i / max_j x̃²_max,j (eq. 9.14): (..., n_dof) in [0, 1]."""
+    xm2 = x_max(basis, X) ** 2
+    return xm2 / np.maximum(xm2.max(axis=-1, keepdims=True), 1e-300)
 
 
 def localisation_pattern(basis: HarmonicBasis, X, vib_tol: float = 0.05) -> str:

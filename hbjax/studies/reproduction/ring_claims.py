@@ -129,7 +129,7 @@ def small_catalogue(progress=None):
     return cat, {"seconds": cat.seconds}
 
 
-def _curves(cat, branches=None):
+def branch_curves(cat, branches=None):
     """Branches as NaN-separated polylines: id, xi1, U_max, stable (1/0/NaN), closed."""
     cols = {k: [] for k in ("id", "xi1", "U_max", "stable", "closed")}
     for b in (cat.unique if branches is None else branches):
@@ -142,15 +142,13 @@ def _curves(cat, branches=None):
 
 def _shapes(cat, branches, per_branch: int = 4):
     """Figs 9.10–9.12: ``per_branch`` points spread along each branch, with u_i = x_max,i²/max x_max² (eq 9.14)."""
-    th = np.linspace(0, 2 * np.pi, 128, endpoint=False)
-    E = cat.basis.synthesis(th)
+    from ..isolas import energy_shares
+
     rows = {"branch": [], "xi1": [], "U_max": []}
     us = []
     for b in branches:
         for i in np.linspace(0, len(b.y) - 1, per_branch + 2).astype(int)[1:-1]:
-            x = E @ np.asarray(b.X[i]).reshape(cat.basis.n_rows, cat.basis.n_dof)
-            xm2 = np.max(np.abs(x), axis=0) ** 2
-            us.append(xm2 / max(xm2.max(), 1e-300))
+            us.append(energy_shares(cat.basis, b.X[i]))
             rows["branch"].append(float(b.id))
             rows["xi1"].append(float(b.param[i]))
             rows["U_max"].append(float(b.U_max[i]))
@@ -190,7 +188,7 @@ def _isolas(small):
     nv["orbit"] = np.array([orbit_size(cat.basis, b) for b in cat.unique], float)
     counts["unreduced"] = int(nv["orbit"].sum())
     tables = {"counts": {k: np.array([float(v)]) for k, v in counts.items()}, "branches": nv,
-              "diagram": _curves(cat), "ladder": _curves(cat, ladder_set), "shapes": _shapes(cat, ladder_set[:2])}
+              "diagram": branch_curves(cat), "ladder": branch_curves(cat, ladder_set), "shapes": _shapes(cat, ladder_set[:2])}
     size = "3-mass ring (CI size)" if small else "12-mass ring"
     where = "§9.4.4 (Fig 9.8)"
     claims = [
@@ -317,7 +315,7 @@ def _steps(small):
     u = np.array([np.asarray(s["x_max_ti"]) ** 2 / max(max(s["x_max_ti"]) ** 2, 1e-300) for s in st])  # eq 9.14
     tables["shapes"] = {f"u{i + 1}": u[:, i] for i in range(res["n"])}
     if cat is not None:
-        tables["diagram"] = _curves(cat)
+        tables["diagram"] = branch_curves(cat)
     n_k = len(res["ks"])
     found_hb = sum(any(s["k"] == k and s["settled"] and s["persists"] and s["hb_converged"] and s["n_vibrating_hb"] == k
                        for s in st) for k in res["ks"])
