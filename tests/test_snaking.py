@@ -200,3 +200,5 @@ def test_fig911_pairs_against_the_stored_catalogue():
     v[[k, k + 1]] = v[[k + 1, k]]  # the largest mass exchanged with its neighbour (the thesis: masses 7 and 8)
     dp, ds, dw, sw = energy_distances(u, v)
     assert dp == 0 and dw == 0 and ds > 0.1 and energy_distances(u, g)[1] == 0
+    with pytest.raises(ValueError, match="u, v"):
+        energy_distances(u, v[:-1])

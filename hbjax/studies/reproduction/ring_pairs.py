@@ -8,8 +8,10 @@ small settings: the search is cheap, the catalogue is not):
    ũ_i = x̃²_max,i / max_j x̃²_max,j (eq 9.14, max over one period of the (1, 3) synthesis; 0.05 is the catalogue's
    ``vib_tol``);
 2. the thesis's pair is a *closed* branch whose counts are exactly {2, 3} and a closed one whose counts are exactly
-   {3, 4}; when the catalogue has none (it is not exhausted), the closest candidates are taken instead: branches on
-   which both counts of the set occur and ≥ 90 % of the points carry one of them;
+   {3, 4}: closed by the tracer, or closed modulo the ring's symmetry (an open branch that comes back onto a
+   symmetric image of itself, :func:`hbjax.studies.isolas.symmetric_period`; counts over one lap); when the
+   catalogue has none (it is not exhausted), the closest candidates are taken instead: branches on which both
+   counts of the set occur and ≥ 90 % of the points carry one of them;
 3. of those, the pair whose curves come closest in the (ξ1, Ũ_max) plane (distance of points at the *same* ξ1,
    relative to Ũ_max) is drawn; four points of branch A where the gap is smallest (spread along it) are paired
    with the point of B at the same ξ1 (the crossing of B with that ξ1 nearest in Ũ_max), and four more points are
@@ -57,6 +59,8 @@ def energy_distances(u, v):
     element g of D_n (u∘g), and after the best u∘g∘τ_k with τ_k the exchange of masses k, k+1 (0-based k of the
     best, as ``swap``)."""
     u, v = np.asarray(u, float), np.asarray(v, float)
+    if u.ndim != 1 or u.shape != v.shape or len(u) < 2:
+        raise ValueError(f"u, v: must be two 1-D energy vectors of one length >= 2, got shapes {u.shape}, {v.shape}")
     n = len(u)
     d_perm = float(np.max(np.abs(np.sort(u) - np.sort(v))))
     group = _ring_group(n)
