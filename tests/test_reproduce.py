@@ -146,6 +146,9 @@ def test_compare_against_the_committed_run_finds_missing_rows_and_moved_numbers(
     cmp = rep.compare(outcomes, DOCS, small=False)
     assert not cmp.ok and [d[0] for d in cmp.differ] == [moved.key]
     assert math.isclose(cmp.differ[0][3], 0.01 / 1.01, rel_tol=1e-9)
-    lost = outcomes[1].claims.pop()  # a small run without one of the full run's rows; numbers not compared
+    # a small run lacking a thesis statement (every row of it) misses it; numbers are not compared
+    lost = outcomes[1].claims[-1]
+    outcomes[1].claims = [c for c in outcomes[1].claims if (c.where, c.words) != (lost.where, lost.words)]
     cmp = rep.compare(outcomes, DOCS, small=True)
-    assert cmp.missing == [lost.key] and not cmp.differ and not cmp.ok and "1 of its" in cmp.summary()
+    assert cmp.missing == [f"{lost.where}: {lost.words}"] and not cmp.differ and not cmp.ok
+    assert "1 of its" in cmp.summary() and "thesis statements" in cmp.summary()

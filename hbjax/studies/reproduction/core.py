@@ -341,8 +341,9 @@ def write_report(outcomes, out, *, small: bool, seconds: float | None = None, he
 @dataclass
 class Comparison:
     """A run's claims against a reference run's (:func:`compare`): ``missing`` rows of the reference the run lacks,
-    ``extra`` rows it has beyond them, ``differ`` ``(key, ours, reference, relative difference)`` of the numbers
-    outside the tolerance (only when both runs use the same settings), ``worst`` the largest relative difference."""
+    ``extra`` rows it has beyond them (rows: claim keys when both runs are full; thesis statements, i.e. distinct
+    (where, words), for a small run, whose per-state rows differ), ``differ`` ``(key, ours, reference, relative
+    difference)`` of the numbers outside the tolerance (full runs only), ``worst`` the largest relative difference."""
 
     reference: str
     rows: int
@@ -360,25 +361,30 @@ class Comparison:
         what = (f"numbers within {self.worst:.1e} (relative) of it" if self.numbers and not self.differ else
                 f"{len(self.differ)} numbers differ: " + ", ".join(f"{k} ({r:.1e})" for k, _, _, r in self.differ[:5])
                 if self.numbers else "the numbers are not compared (other settings)")
-        rows = (f"every one of its {self.rows} rows present" if not self.missing else
-                f"{len(self.missing)} of its {self.rows} rows missing: " + ", ".join(self.missing[:8]))
+        unit = "rows" if self.numbers else "thesis statements"
+        rows = (f"every one of its {self.rows} {unit} present" if not self.missing else
+                f"{len(self.missing)} of its {self.rows} {unit} missing: " + ", ".join(self.missing[:8]))
         return (f"Against the run in `{self.reference}`: {rows}" + (f", {len(self.extra)} new" if self.extra else "")
                 + f"; {what}.")
 
 
 def compare(outcomes, reference, *, small: bool, rtol: float = 1e-6, atol: float = 1e-12) -> Comparison:
     """The claims of ``outcomes`` (a run at ``small`` or full settings) against the full run stored in
-    ``reference`` (its ``cache/*-full.json``), for the studies the run covers. The rows must match by key; when
-    the run is at full settings too, every number must agree to ``|a - b| ≤ rtol·max(|a|, |b|) + atol``
-    (a fresh full run against the committed one)."""
+    ``reference`` (its ``cache/*-full.json``), for the studies the run covers. A full run must have every claim
+    key of the reference, and every number must agree to ``|a - b| ≤ rtol·max(|a|, |b|) + atol`` (a fresh full
+    run against the committed one); a small run must cover every thesis statement (where, words) of the
+    reference (its per-state rows, e.g. one per settled state of the twelve steps, differ with the size)."""
+    def row(c) -> str:
+        return c["key"] if not small else f"{c['where']}: {c['words']}"
+
     ref = {}
     for o in outcomes:
         js = Path(reference) / "cache" / f"{o.study.key}-full.json"
         if js.exists():
-            ref.update({c["key"]: float(c["ours"]) for c in json.loads(js.read_text())["claims"]})
+            ref.update({row(c): float(c["ours"]) for c in json.loads(js.read_text())["claims"]})
         else:
             ref[f"({o.study.key}: no reference)"] = math.nan
-    ours = {c.key: c.ours for o in outcomes for c in o.claims}
+    ours = {row(c.to_json()): c.ours for o in outcomes for c in o.claims}
     differ, worst = [], 0.0
     if not small:
         for k in sorted(set(ref) & set(ours)):

@@ -26,7 +26,7 @@ LOADS = (("η = 0", 0.0, 0.0), ("η = 0.9, δ = 0°", 0.9, 0.0), ("η = 0.9, δ 
 def settings(small: bool) -> dict:
     """Harmonics and grid sizes of chapter 8 (full or small/CI)."""
     if small:
-        return {"H": 3, "n_beta": 7, "kds": (10.0,), "n_beta10": 6, "nm_steps": 512, "H10": 3, "H10_conv": 5}
+        return {"H": 3, "n_beta": 7, "kds": (0.1, 10.0), "n_beta10": 6, "nm_steps": 512, "H10": 3, "H10_conv": 5}
     return {"H": 5, "n_beta": 40, "kds": (0.1, 0.3, 1.0, 3.0, 10.0), "n_beta10": 24, "nm_steps": 1024, "H10": 9,
             "H10_conv": 13}
 

@@ -288,11 +288,10 @@ _STEP_COLS = ("k", "alternating", "persists", "settled", "n_vibrating", "stable_
 def _steps(small):
     from ..snaking_steps import snaking_steps
 
-    if small:
-        res = snaking_steps(ks=(1, 2), t_chunk=300.0, t_max=600.0, progress=None)
-        cat = None
+    cat, _ = full_catalogue()  # the stored (1, 3) catalogue: a file read, at either size
+    if small:  # k = 12 for the last-mode statement (its state need not settle in the short integration)
+        res = snaking_steps(ks=(1, 2, 12), t_chunk=300.0, t_max=600.0, catalogue=cat, progress=None)
     else:
-        cat, _ = full_catalogue()
         res = snaking_steps(catalogue=cat, progress=None)
     st = res["states"]
 
