@@ -183,10 +183,14 @@ def _isolas(small):
           "n_vib_max": np.array([b.n_vibrating[1] for b in cat.unique], float),
           "xi1_min": np.array([b.param.min() for b in cat.unique]), "xi1_max": np.array([b.param.max() for b in cat.unique]),
           "origin_switch": np.array([b.origin.startswith("switch") for b in cat.unique], float)}
-    from ..isolas import orbit_size
+    from ..isolas import orbit_size, symmetric_period
 
     nv["orbit"] = np.array([orbit_size(cat.basis, b) for b in cat.unique], float)
     counts["unreduced"] = int(nv["orbit"].sum())
+    # open as traced (stopped at max_points) but back on a symmetric image of their first point: isolas too
+    nv["symmetric_period"] = np.array([np.nan if b.closed or (j := symmetric_period(cat.basis, b)) is None else j
+                                       for b in cat.unique], float)
+    counts["closed_modulo_symmetry"] = int(np.isfinite(nv["symmetric_period"]).sum())
     tables = {"counts": {k: np.array([float(v)]) for k, v in counts.items()}, "branches": nv,
               "diagram": branch_curves(cat), "ladder": branch_curves(cat, ladder_set), "shapes": _shapes(cat, ladder_set[:2])}
     size = "3-mass ring (CI size)" if small else "12-mass ring"
@@ -205,6 +209,12 @@ def _isolas(small):
               f"(Σ over unique branches of the D_n orbit size |D_n|/|stabiliser|), {size}", counts["unreduced"]),
         Claim("9.8-closed", where, "we will refer to these branches as isolas, since they are isolated",
               f"closed symmetry-unique branches (isolas), {size}", s["closed_unique"]),
+        Claim("9.8-closed-symmetry", where, "we will refer to these branches as isolas, since they are isolated",
+              f"open symmetry-unique branches (stopped at the point cap) that come back onto a symmetric image of "
+              f"their first point and retrace it (isolas closed modulo D_n × {{±1}} × time shift), {size}",
+              counts["closed_modulo_symmetry"], note="branches " + ", ".join(
+                  f"{int(i)} (after {int(j)} stored points)" for i, j in zip(nv["id"], nv["symmetric_period"])
+                  if np.isfinite(j))),
         Claim("9.9-exhausted", "§9.4.4 (Fig 9.9)", "further bifurcations and interlinking solutions and connecting "
               "branches", "branch-point sides left unvisited (0: switching ran to exhaustion)", counts["pending"]),
     ]
@@ -275,7 +285,7 @@ register("isolas", 9, "Figs 9.5, 9.8, 9.9: the harmonics-(1, 3) catalogue of iso
                  "masses, each at a fixed count (ids 18, 22, 24, 37, 43, 45, 46), none of them the 1↔3, 3↔5 out-of-phase "
                  "figure eights of Fig 9.8. The time integration of the 12 steps (study `steps`) finds 6 polished states on no "
                  "stored branch, 2 of them stable: the catalogue misses stable states. The counts, switch log and "
-                 "branches are in ring-h13/catalogue.json."))(_isolas)
+                 "branches are in ring-h13/catalogue.json."), version=2)(_isolas)
 
 
 # ------------------------------------------------------------------------------------------------ the 12 steps
