@@ -1,4 +1,5 @@
-"""Write notebooks/damper_optimisation.ipynb (run: .venv/bin/python notebooks/make_damper_optimisation.py).
+"""Write notebooks/damper_optimisation.ipynb (run: .venv/bin/python notebooks/make_damper_optimisation.py
+[--execute [--full]]).
 
 Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (small sweeps); figures are shown inline and also
 written to $HBJAX_NOTEBOOK_OUT/damper_optimisation/ when that is set.
@@ -21,7 +22,8 @@ and minimised with optax L-BFGS — a handful of warm-started peak solves instea
 2. Griffin damper, Fig 8.7: $\beta_{opt}$ by gradient vs the dense β sweep, for η = 0 and η = 0.9 at δ = 0°, 90°.
 3. Robust design: the worst-case peak over β ± 20 % lands on the strengthening side β > β_opt.
 
-The stored outputs are from a `HBJAX_SMALL` run (one loading case, a coarse sweep).""")
+""" + nb.stored("η = 0 only, 8 β values in the sweep, 3 robust scenarios",
+                "η = 0 and η = 0.9 at δ = 0° and 90°, 36 β values, 5 robust scenarios"))
 
 nb.setup(r"""
 import jax, jax.numpy as jnp

@@ -1,4 +1,5 @@
-"""Write notebooks/nonlinear_modes.ipynb (run: .venv/bin/python notebooks/make_nonlinear_modes.py [--execute]).
+"""Write notebooks/nonlinear_modes.ipynb (run: .venv/bin/python notebooks/make_nonlinear_modes.py
+[--execute [--full]]).
 
 Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (one loading case, coarse sweeps); figures are shown
 inline and also written to $HBJAX_NOTEBOOK_OUT/nonlinear_modes/ when that is set.
@@ -20,9 +21,10 @@ damped free vibration periodic; continued over the modal amplitude $a$ it gives 
 3. Damper design by modes vs by the forced peak (thesis Fig 8.7): where the two optimal β differ, and why.
 4. Adaptive harmonic truncation: the error estimate and `harmonics="auto"` on the damper and on the ring.
 
-The stored outputs are from a `HBJAX_SMALL` run (the CI settings: one harmonic throughout, η = 0 only and a
-coarse β sweep in §3, in §4 the truncation bound along the branches); the full run (`HBJAX_SMALL` unset) adds H = 5
-in §1, H = 3 in §2, the varying normal load in §3, and `harmonics="auto"` on the damper and the ring in §4.""")
+""" + nb.stored("one harmonic throughout, η = 0 only and 5 β values in §3, in §4 the truncation bound along the "
+                "one-harmonic branches",
+                "H = 5 in §1, H = 3 in §2, η = 0 and η = 0.9 at δ = 0° and 90° with 25 β values in §3, "
+                "`harmonics=\"auto\"` on the damper and the ring in §4"))
 
 nb.setup(r"""
 import jax, jax.numpy as jnp
