@@ -1,4 +1,5 @@
-"""Writes notebooks/coulomb_oscillator.ipynb (thesis chapter 7). Run: python notebooks/make_coulomb_oscillator.py [--execute]"""
+"""Writes notebooks/coulomb_oscillator.ipynb (thesis chapter 7). Run: python notebooks/make_coulomb_oscillator.py
+[--execute [--full]]"""
 
 
 from _nbgen import Notebook
@@ -19,9 +20,10 @@ DYN = the exact piecewise-analytical event-driven solution (`hbjax.timeint.coulo
 exact periodic orbits (shooting on its period map, `hbjax.timeint.coulomb_shooting`, through
 `hb.studies.coulomb_steady_state` / `sweep`), checked against Newmark time marching (`coulomb_newmark`).
 QSTC = the massless closed forms (`hbjax.studies.qstc`, each checked against a numerical quasi-static march in
-`tests/test_coulomb_qstc.py`). With `HBJAX_SMALL` set the grids are coarse (CI, and the stored outputs); every
-number we compare with the thesis is printed by the code cells, so it is that run's. Set `HBJAX_NOTEBOOK_OUT` to
-also write every figure as a PNG.
+`tests/test_coulomb_qstc.py`). """ + nb.stored("coarse grids: 8 × 8 stop maps, 4 η × 8 Ω in Figs 7.16–7.17",
+                                                 "50 × 50 stop maps, 10 η × 40 Ω in Figs 7.16–7.17") + """ Every
+number we compare with the thesis is printed by the code cells, so it is the stored run's. Set
+`HBJAX_NOTEBOOK_OUT` to also write every figure as a PNG.
 """)
 
 nb.setup(r"""
@@ -143,7 +145,7 @@ nb, nw = (8, 8) if SMALL else (50, 50)
 betas = np.linspace(0.02, 0.98, nb)
 maps = {}
 for key, (w0, w1) in {"low": (0.02, 0.1), "high": (0.1, 1.5)}.items():
-    maps[key] = C.stops_map(betas, np.linspace(w0, w1, nw), batch=B, progress=not SMALL, **ORBIT)
+    maps[key] = C.stops_map(betas, np.linspace(w0, w1, nw), batch=B, progress=PROGRESS, **ORBIT)
     bad = maps[key].status != 0
     print(key, f"{maps[key].stops.size} periodic orbits,", f"{int(bad.sum())} without one:",
           dict(zip(*np.unique(maps[key].message[bad], return_counts=True))), f"{int(maps[key].neutral.sum())} neutral")
@@ -246,7 +248,8 @@ md(r"""
   the stop count changes; the displacement rises markedly once the solution leaves the multi-stop region — as in
   the thesis.
 * Fig 7.7: the velocity ratio to QSTC (7.12) at Ω = 0.02 lies between 1.5 and 2 for all β = 0.1…0.9 (asserted;
-  the printed values grow with β) — agreeing with §7.4.4: the QSTC velocity is never recovered as Ω → 0.
+  the printed values rise with β to a maximum near β = 0.5, then fall slightly) — agreeing with §7.4.4: the QSTC
+  velocity is never recovered as Ω → 0.
 * Figs 7.8–7.9: wherever DYN has 0 stops it coincides with Den Hartog's displacement to round-off (the steady
   states are exact periodic orbits): we derived that Den Hartog's antisymmetric half-cycle *is* the exact zero-stop
   steady state, so the match is expected, and better than "compare favorably". The Hong–Liu velocity formula
