@@ -1,6 +1,6 @@
 """Generate notebooks/ring_snaking.ipynb (chapter 9: the self-excited ring) with nbformat.
 
-Run: .venv/bin/python notebooks/make_ring_snaking.py  (then execute it with nbclient / jupyter).
+Run: .venv/bin/python notebooks/make_ring_snaking.py [--execute [--full]] (stores its outputs, see _nbgen.py).
 """
 
 from _nbgen import Notebook
@@ -16,9 +16,13 @@ The ring of `hb.models.ring` (eq. 9.3): $\tilde x_n'' + q_2\tilde x_n' - q_3\til
 - \eta_\Delta(\tilde x_{n+1} + \tilde x_{n-1} - 2\tilde x_n) = 0$, $q_2 = 2\xi_1$, $q_3 = 2\xi_3\omega_0^2x_0^2$,
 $q_4 = 2\xi_5\omega_0^4x_0^4$ with $\omega_0 = 2\pi$, $x_0 = 1$, $\xi_3 = 0.3$, $\xi_5 = 0.1$, $\eta_\Delta = 0.01$.
 
-With `HBJAX_SMALL` set (CI, and the stored outputs) the notebook uses few seeds and short settling; the full
-catalogue is the CLI's job: `hbjax ring isolas --out out/ring` (set `HBJAX_RING_CATALOGUE=out/ring/catalogue`
-to plot it here). Set `HBJAX_NOTEBOOK_OUT` to also write every figure as a PNG.
+With `HBJAX_SMALL` set (CI) the notebook uses few seeds and short settling. """ + nb.stored(
+    "2 time-integration points in Fig. 9.3, settling over t = 600 in Fig. 9.7, 2 anti-continuum seeds, "
+    "300 points per branch",
+    "6 time-integration points, settling over t = 2000, the 12 anti-continuum seeds of k = 1 … 12 alternating "
+    "masses, 800 points per branch") + """ The full catalogue (with branch switching) is the CLI's job:
+`hbjax ring isolas --out out/ring` (set `HBJAX_RING_CATALOGUE=out/ring/catalogue` to plot it here). Set
+`HBJAX_NOTEBOOK_OUT` to also write every figure as a PNG.
 """)
 
 nb.setup(r"""
