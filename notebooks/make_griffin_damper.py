@@ -1,4 +1,5 @@
-"""Writes notebooks/griffin_damper.ipynb (run: .venv/bin/python notebooks/make_griffin_damper.py [--execute])."""
+"""Writes notebooks/griffin_damper.ipynb (run: .venv/bin/python notebooks/make_griffin_damper.py
+[--execute [--full]])."""
 from _nbgen import Notebook
 
 nb = Notebook("griffin_damper")
@@ -12,7 +13,9 @@ HB with the **exact** Jenkins element (transition angles, `hb.elements.jenkins`)
 in vmapped batches (`hb.studies.griffin`), Newmark with a stick/slip state machine as the time-domain check.
 Amplitudes are the first-harmonic amplitude of the mass |v1| (the thesis's ṽ, from its single-harmonic HB),
 in units of Q1/k; we use H harmonics (H = 5; 3 with `HBJAX_SMALL`, which also makes the sweeps coarser).
-The stored outputs are from a `HBJAX_SMALL` run. Set `HBJAX_NOTEBOOK_OUT` to also write every figure as a PNG.""")
+""" + nb.stored("H = 3, 8 β values in Fig 8.7, k_d/k = 0.3 and 3 with 8 β values in Fig 8.10",
+                "H = 5, 40 β values in Fig 8.7, k_d/k = 0.1 … 10 with 24 β values each in Fig 8.10")
+   + " Set `HBJAX_NOTEBOOK_OUT` to also write every figure as a PNG.")
 
 nb.setup("""
 from hbjax.studies import griffin as G
@@ -152,12 +155,14 @@ save(fig, "griffin_fig88")""", figure=True)
 md("## Fig 8.10: max (δ = 90°) and min (δ = 0°) of the ratio to η = 0 against k_d/k")
 code("""kds = [0.3, 3.0] if SMALL else [0.1, 0.3, 1.0, 3.0, 10.0]
 b10 = np.geomspace(0.3, 12, 8 if SMALL else 24)
-rows = []
+rows, quad810 = [], {}
 for kd in kds:
     bb = b10 * max(1.0, kd / 1.5) ** 0.5
     p0 = G.peak_curve(bb, eta=0.0, kd_over_k=kd, harmonics=H, batch=B).peaks[:, 1]
     p1 = G.peak_curve(bb, eta=0.9, delta=0.0, kd_over_k=kd, harmonics=H, batch=B).peaks[:, 1]
-    p2 = G.peak_curve(bb, eta=0.9, delta=np.pi / 2, kd_over_k=kd, harmonics=H, batch=B).peaks[:, 1]
+    r2 = G.peak_curve(bb, eta=0.9, delta=np.pi / 2, kd_over_k=kd, harmonics=H, batch=B)
+    p2 = r2.peaks[:, 1]
+    quad810[kd] = (bb, p2 / p0, r2.peaks)
     rows.append((kd, (p2 / p0).max(), (p1 / p0).min()))
     print(f"kd/k = {kd:5.2f}: max ratio (delta=90) {rows[-1][1]:.3f}, min ratio (delta=0) {rows[-1][2]:.3f}")
 rows = np.array(rows)
@@ -166,10 +171,25 @@ fig = hb.plot.curves(rows[:, 0], {"δ = 90°, max": rows[:, 1], "δ = 0°, min":
                      title="Fig 8.10: extreme peak ratios, η = 0.9")
 save(fig, "griffin_fig810")""", figure=True)
 
+md("""Where the largest quadrature ratio at the stiffest contact of the run comes from: the β and Ω_f of that peak,
+and the response there by Newmark time integration (independent of HB), by HB with 9 harmonics and with one
+(the thesis's single-harmonic HB).""")
+code("""kd = kds[-1]
+bb, ratio, pk = quad810[kd]
+i = int(np.argmax(ratio))
+w_pk = float(pk[i, 0])
+m = hb.models.griffin(beta=float(bb[i]), eta=0.9, delta=np.pi / 2, kd_over_k=kd)
+a_nm = float(newmark_steady(m, w_pk, steps_per_period=1024).harmonic_amplitude(0, 1))
+a_h9, a_h1 = (float(hb.solve(m, w_pk, harmonics=h).harmonic_amplitude(0, 1)) for h in (9, 1))
+print(f"k_d/k = {kd:g}: largest delta = 90 ratio {ratio[i]:.3f} at beta = {bb[i]:.3f}, peak at Omega_f = {w_pk:.3f} "
+      f"(stuck resonance sqrt(1 + k_d/k) = {np.sqrt(1 + kd):.3f})")
+print(f"|v1| there: HB(H={H}) {pk[i, 1]:.4f}, HB(H=9) {a_h9:.4f}, Newmark {a_nm:.4f}, HB(H=1) {a_h1:.4f}")
+assert abs(a_nm / a_h9 - 1) < 0.01""")
+
 md("""## Agreement with the thesis
 
-The left column is the thesis's statement; the middle column is computed by the cells above (so it is the
-`HBJAX_SMALL` run in the stored outputs: H = 3 and 8 β values; rerun without it for H = 5 and 40 β values).""")
+The left column is the thesis's statement; the right column is computed by the cells above, so it comes from
+the run whose outputs are stored (its settings are printed by the first code cell).""")
 code("""from IPython.display import Markdown
 r0 = res56[(0, 0.9)]
 in_phase = curves["η = 0.9, δ = 0°"] / base
@@ -194,6 +214,8 @@ Markdown("| thesis statement | ours |\\n|---|---|\\n" + "\\n".join(f"| {a} | {b}
 
 md("""The thesis used single-harmonic HB; we balance H harmonics with the exact multi-harmonic element, and with a
 varying normal load the friction force carries strong 0th and 2nd harmonics, a plausible source of ratios that
-differ from the thesis's (compare the rows above).""")
+differ from the thesis's (compare the rows above). The check after Fig 8.10 tests this where the largest
+quadrature ratio of the run is: the printed Newmark and HB(H = 9) amplitudes against HB(H = 1) there say whether
+that peak is one that single-harmonic HB can see.""")
 
 nb.write()
