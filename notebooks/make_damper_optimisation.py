@@ -108,8 +108,9 @@ print("iterates beta:", np.round(r0.history["beta"], 6))""", figure=True)
 md(r"""## 3. Robust design
 
 The thesis warns that β_opt is fragile: the peak rises steeply for β < β_opt. Minimising the worst case over
-β·(1 + 0.2ξ), ξ ∈ [−1, 1] (5 scenarios, each its own tracked peak, one vmapped call; smooth maximum then the
-exact epigraph polish) moves the design to the strengthening side.""")
+β·(1 + 0.2ξ), ξ ∈ [−1, 1] (5 scenarios at full settings, 3 in CI, each its own tracked peak, one vmapped call;
+smooth maximum, then the exact epigraph polish where it converges: the printed message says how the optimiser
+stopped) moves the design to the strengthening side.""")
 
 code(r"""base = hb.models.griffin(kd_over_k=1.5, zeta=0.1, beta=1.0, eta=0.0, delta=0.0)
 r_opt = opts[(0.0, 0.0)]
@@ -122,7 +123,8 @@ nominal_at_rob = float(hb.studies.peak(base.with_params(beta=r_rob.params["beta"
 worst_at_opt = max(float(hb.studies.peak(base.with_params(beta=r_opt.params["beta"] * (1 + 0.2 * x)), omega=omega,
                                          harmonics=1, measure="h1").amplitude) for x in (-1.0, 0.0, 1.0))
 print(f"beta_opt = {r_opt.params['beta']:.5f}: nominal {r_opt.value:.5f}, worst case over ±20 % {worst_at_opt:.5f}")
-print(f"beta_rob = {r_rob.params['beta']:.5f}: nominal {nominal_at_rob:.5f}, worst case {r_rob.value:.5f}")
+print(f"beta_rob = {r_rob.params['beta']:.5f}: nominal {nominal_at_rob:.5f}, worst case {r_rob.value:.5f} "
+      f"({r_rob.message}; polish converged: {r_rob.info['polish_converged']})")
 print(f"robustness costs {100 * (nominal_at_rob / r_opt.value - 1):.2f} % nominal peak and saves "
       f"{100 * (1 - r_rob.value / worst_at_opt):.2f} % worst-case peak")
 assert r_rob.params["beta"] > r_opt.params["beta"]      # the strengthening side
