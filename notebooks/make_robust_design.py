@@ -1,4 +1,4 @@
-"""Write notebooks/robust_design.ipynb (run: .venv/bin/python notebooks/make_robust_design.py [--execute]).
+"""Write notebooks/robust_design.ipynb (run: .venv/bin/python notebooks/make_robust_design.py [--execute [--full]]).
 
 Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (8 samples, H = 1, one compiled chunk: seconds); the figure is shown inline and
 also written to $HBJAX_NOTEBOOK_OUT/robust_design/ when that is set.
@@ -23,8 +23,7 @@ The full study is 10⁴ samples, from the command line (resumable, on all cores 
         --sample zeta=scatter:0.1:0.2 --n 10000 --seed 0 --harmonics 5 --job peak --out out/robust \
         --scheduler local:2
 
-The stored outputs are from a `HBJAX_SMALL` run (8 samples, H = 1: one compiled chunk, the CI setting); run
-it without `HBJAX_SMALL` for 10⁴ samples at H = 5.""")
+""" + nb.stored("8 samples, H = 1: one compiled chunk", "10⁴ samples at H = 5"))
 
 nb.setup(r"""
 import tempfile
@@ -42,7 +41,7 @@ generator per parameter).""")
 
 code(r"""job = hb.sweep.Peak(omega=OMEGA, harmonics=H)
 sets = hb.sweep.sample(N, seed=0, **{k: ("scatter", v, 0.2) for k, v in NOMINAL.items()})
-table = hb.sweep.run(sets, job, model=hb.models.griffin, out=tempfile.mkdtemp(), chunk=CHUNK, progress=not SMALL)
+table = hb.sweep.run(sets, job, model=hb.models.griffin, out=tempfile.mkdtemp(), chunk=CHUNK, progress=PROGRESS)
 print(table, "| statuses:", dict(zip(*np.unique(table["status"], return_counts=True))))
 assert table.complete and table.ok.all()
 
