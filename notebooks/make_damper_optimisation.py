@@ -1,4 +1,5 @@
-"""Write notebooks/damper_optimisation.ipynb (run: .venv/bin/python notebooks/make_damper_optimisation.py).
+"""Write notebooks/damper_optimisation.ipynb (run: .venv/bin/python notebooks/make_damper_optimisation.py
+[--execute [--full]]).
 
 Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (small sweeps); figures are shown inline and also
 written to $HBJAX_NOTEBOOK_OUT/damper_optimisation/ when that is set.
@@ -21,7 +22,8 @@ and minimised with optax L-BFGS — a handful of warm-started peak solves instea
 2. Griffin damper, Fig 8.7: $\beta_{opt}$ by gradient vs the dense β sweep, for η = 0 and η = 0.9 at δ = 0°, 90°.
 3. Robust design: the worst-case peak over β ± 20 % lands on the strengthening side β > β_opt.
 
-The stored outputs are from a `HBJAX_SMALL` run (one loading case, a coarse sweep).""")
+""" + nb.stored("η = 0 only, 8 β values in the sweep, 3 robust scenarios",
+                "η = 0 and η = 0.9 at δ = 0° and 90°, 36 β values, 5 robust scenarios"))
 
 nb.setup(r"""
 import jax, jax.numpy as jnp
@@ -106,8 +108,9 @@ print("iterates beta:", np.round(r0.history["beta"], 6))""", figure=True)
 md(r"""## 3. Robust design
 
 The thesis warns that β_opt is fragile: the peak rises steeply for β < β_opt. Minimising the worst case over
-β·(1 + 0.2ξ), ξ ∈ [−1, 1] (5 scenarios, each its own tracked peak, one vmapped call; smooth maximum then the
-exact epigraph polish) moves the design to the strengthening side.""")
+β·(1 + 0.2ξ), ξ ∈ [−1, 1] (5 scenarios at full settings, 3 in CI, each its own tracked peak, one vmapped call;
+smooth maximum, then the exact epigraph polish where it converges: the printed message says how the optimiser
+stopped) moves the design to the strengthening side.""")
 
 code(r"""base = hb.models.griffin(kd_over_k=1.5, zeta=0.1, beta=1.0, eta=0.0, delta=0.0)
 r_opt = opts[(0.0, 0.0)]
@@ -120,7 +123,8 @@ nominal_at_rob = float(hb.studies.peak(base.with_params(beta=r_rob.params["beta"
 worst_at_opt = max(float(hb.studies.peak(base.with_params(beta=r_opt.params["beta"] * (1 + 0.2 * x)), omega=omega,
                                          harmonics=1, measure="h1").amplitude) for x in (-1.0, 0.0, 1.0))
 print(f"beta_opt = {r_opt.params['beta']:.5f}: nominal {r_opt.value:.5f}, worst case over ±20 % {worst_at_opt:.5f}")
-print(f"beta_rob = {r_rob.params['beta']:.5f}: nominal {nominal_at_rob:.5f}, worst case {r_rob.value:.5f}")
+print(f"beta_rob = {r_rob.params['beta']:.5f}: nominal {nominal_at_rob:.5f}, worst case {r_rob.value:.5f} "
+      f"({r_rob.message}; polish converged: {r_rob.info['polish_converged']})")
 print(f"robustness costs {100 * (nominal_at_rob / r_opt.value - 1):.2f} % nominal peak and saves "
       f"{100 * (1 - r_rob.value / worst_at_opt):.2f} % worst-case peak")
 assert r_rob.params["beta"] > r_opt.params["beta"]      # the strengthening side
