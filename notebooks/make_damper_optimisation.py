@@ -127,6 +127,11 @@ print(f"beta_rob = {r_rob.params['beta']:.5f}: nominal {nominal_at_rob:.5f}, wor
       f"({r_rob.message}; polish converged: {r_rob.info['polish_converged']})")
 print(f"robustness costs {100 * (nominal_at_rob / r_opt.value - 1):.2f} % nominal peak and saves "
       f"{100 * (1 - r_rob.value / worst_at_opt):.2f} % worst-case peak")
+# the min-max vertex: the two end scenarios' peaks, solved afresh, are equal and are the worst case
+ends = [float(hb.studies.peak(base.with_params(beta=r_rob.params["beta"] * (1 + 0.2 * x)), omega=omega, harmonics=1,
+                              measure="h1").amplitude) for x in (-1.0, 1.0)]
+print(f"end scenarios at beta_rob: {ends[0]:.9f}, {ends[1]:.9f}")
+assert r_rob.info["polish_converged"] and abs(ends[0] / ends[1] - 1) < 1e-8 and abs(max(ends) / r_rob.value - 1) < 1e-8
 assert r_rob.params["beta"] > r_opt.params["beta"]      # the strengthening side
 assert nominal_at_rob >= r_opt.value * (1 - 1e-9)       # nominally worse ...
 assert r_rob.value <= worst_at_opt * (1 + 1e-9)         # ... but better in the worst case""")

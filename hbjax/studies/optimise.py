@@ -317,10 +317,11 @@ def _scalar(x) -> jnp.ndarray:
 
 def _active_set(v, n: int, tol: float, scale: float) -> np.ndarray:
     """Mask of the entries within ``tol`` of the max; identical entries (duplicated seeds, padded peaks)
-    count once; at most n + 1 (a vertex of the epigraph in n parameters)."""
+    count once; the n + 1 largest at most (a vertex of the epigraph in n parameters)."""
     v = np.asarray(v).reshape(-1)
     uniq: list[int] = []
-    for i in np.nonzero(v >= v.max() - tol)[0]:
+    near = np.nonzero(v >= v.max() - tol)[0]
+    for i in near[np.argsort(-v[near], kind="stable")]:  # largest first: a lower entry must not displace the max
         if not uniq or all(abs(v[i] - v[j]) > 1e-12 * scale for j in uniq):
             uniq.append(int(i))
     mask = np.zeros(v.size, bool)
