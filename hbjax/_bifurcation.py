@@ -37,7 +37,7 @@ from ._piecewise_monodromy import checked_floquet_rows, default_floquet_method
 from ._stability import Hill, floquet_method
 
 __all__ = ["stability", "locate_events", "switch_branch", "switch_start", "trace_switches", "SwitchStart",
-           "branch_switch_tangent", "FLOQUET_EVENTS"]
+           "branch_switch_tangent", "branch_point_on_segment", "branch_point_source", "FLOQUET_EVENTS"]
 
 FLOQUET_EVENTS = {"period_doubling": PeriodDoubling(), "neimark_sacker": NeimarkSacker()}
 _FLOOR = 1e-9  # |φ|^(1/m) below this is round-off, not a sign (e.g. φ_NS ≡ 0 for a conservative system)
@@ -59,6 +59,9 @@ def segment_point(problem: AbstractProblem, y_a, d, sigma, solver: Newton):
     ref = y_a[:-1]
     res = newton(problem.bordered(d, target, ref), target, solver)
     return res.y, res.status == RESULTS.CONVERGED
+
+
+_segment_point_jit = jax.jit(segment_point, static_argnames=("solver",))
 
 
 def _locate_on_segment(problem, event: AbstractEvent, y_a, y_b, active, method, solver: Newton):
@@ -263,6 +266,83 @@ def branch_switch_tangent(problem: AbstractProblem, y, t1):
     t2 = V.T @ np.array([-a[1], a[0]])
     t2 = t2 - (t2 @ t1) * t1
     return t2 / np.linalg.norm(t2)
+
+
+def branch_point_on_segment(problem: AbstractProblem, y_a, y_b, *, param: float | None = None,
+                            newton: Newton = Newton(), tol: float = 1e-6):
+    """A simple branch point between two stored points ``y_a``, ``y_b`` of a branch, and the branch's direction there.
+
+    For branches kept without their tangents or their located events (e.g. a thinned catalogue, every 5th point in
+    float32): the guess is the chord point at λ = ``param`` (the midpoint without it), refined by Newton on the
+    regular branch-point system ``R(y) + μψ = 0, J_yᵀψ = 0, ψᵀψ = 1`` (Moore 1980), which converges to the branch
+    point itself, whatever the accuracy of the stored points. The direction ``t1`` is the unit chord ``y_b − y_a``:
+    :func:`branch_switch_tangent` only uses its projection on the two-dimensional kernel there.
+
+    Where that system is singular (a branch point that is not simple, e.g. of an equivariant pitchfork with a
+    two-dimensional irreducible representation) or converges to another branch point, ``y*`` is, as the
+    bracketing solver's unrefined location, the point of the branch at λ = ``param`` (secant method in the
+    position of the hyperplane ⟂ the chord).
+
+    Returns ``(y*, t1)``; raises :class:`hbjax.HBError` when neither is found (e.g. ``param`` is not on this
+    segment of the branch)."""
+    y_a, y_b = np.asarray(y_a, dtype=float), np.asarray(y_b, dtype=float)
+    d = y_b - y_a
+    if not np.linalg.norm(d) > 0:
+        raise ValueError("y_a, y_b: the two points coincide")
+    w = 0.5
+    if param is not None and d[-1] != 0:
+        w = float(np.clip((param - y_a[-1]) / d[-1], 0.0, 1.0))
+    chord = y_a + w * d
+    on, ok_on = _segment_point_jit(problem, jnp.asarray(y_a), jnp.asarray(d), w, newton)
+    # guesses, best first: the chord point corrected onto the branch (hyperplane ⟂ chord), the chord point, the ends
+    guesses = ([np.asarray(on)] if bool(ok_on) else []) + [chord, y_a, y_b]
+    why = "Newton on the branch-point system did not converge"
+    for g in guesses:
+        y, ok, mu = _refine_branch_point(problem, jnp.asarray(g), newton)
+        y = np.asarray(y)
+        if not bool(ok) or abs(float(mu)) > 1e-8 * max(1.0, float(np.linalg.norm(y))):
+            continue
+        if param is not None and abs(y[-1] - param) > tol:
+            why = f"converged to the branch point at λ = {y[-1]:.8g}, not {param:.8g}"
+            continue
+        return y, d / np.linalg.norm(d)
+    if param is not None:
+        # not a simple branch point (e.g. a kernel of dimension > 2 at an equivariant pitchfork, where the
+        # system above is singular): as the bracketing solver did, the point of the branch at λ = param, by the
+        # secant method in the position σ of the hyperplane ⟂ the chord
+        def lam_at(sigma):
+            y, ok = _segment_point_jit(problem, jnp.asarray(y_a), jnp.asarray(d), float(sigma), newton)
+            return np.asarray(y), bool(ok)
+
+        pts = [(w, *lam_at(w)), (w + (0.02 if w <= 0.5 else -0.02), *lam_at(w + (0.02 if w <= 0.5 else -0.02)))]
+        for _ in range(30):
+            (s0, y0, ok0), (s1, y1, ok1) = pts[-2], pts[-1]
+            if not (ok0 and ok1):
+                break
+            if abs(y1[-1] - param) <= 1e-10:
+                return y1, d / np.linalg.norm(d)
+            f0, f1 = y0[-1] - param, y1[-1] - param
+            if f1 == f0:
+                break
+            s2 = s1 - f1 * (s1 - s0) / (f1 - f0)
+            if not -0.5 <= s2 <= 1.5:
+                break
+            pts.append((s2, *lam_at(s2)))
+        why += "; no point of the branch at that λ near the segment either"
+    raise HBError(f"branch_point_on_segment: {why}", RESULTS.MAX_ITERATIONS)
+
+
+def branch_point_source(problem: AbstractProblem, y_star, t1, *, param: float | None = None) -> tuple[Branch, Event]:
+    """A one-point :class:`hbjax.Branch` (tangent ``t1``) and its branch-point :class:`hbjax.Event` at ``y_star``:
+    what :func:`switch_start` needs to switch at a branch point known only by its location and the direction of the
+    branch through it (``param``: the event's λ as recorded, default ``y_star[-1]``)."""
+    y_star = np.asarray(y_star, dtype=float)
+    branch = Branch(problem=problem, y=y_star[None], tangent=np.asarray(t1, dtype=float)[None],
+                    iterations=np.zeros(1, dtype=int), det_sign=np.ones(1), status=RESULTS.CONVERGED)
+    event = Event(kind="branch_point", index=0, omega=float(problem.omega_of(y_star)),
+                  param=float(y_star[-1]) if param is None else float(param), X=problem.X_of(y_star), y=y_star,
+                  converged=True)
+    return branch, event
 
 
 @dataclass(frozen=True)

@@ -5,12 +5,15 @@ twelve steps of the snaking diagram.
   report) are asserted from the files: counts raw and modulo symmetry recounted from the stored branches,
   switching exhausted (every side of every located branch point logged), every step's monodromy against Hill's
   method (1, 3) and its U_max against a refined solve (1, 3, 5, 7).
-* A small catalogue (3-mass ring) is recomputed and checked the same way, its branches against the HB residual.
+* A small catalogue (3-mass ring) is recomputed and checked the same way, its branches against the HB residual;
+  an interrupted run of it, resumed from its directory (and from a thinned copy without stored branch-point
+  tangents, as the stored (1, 3) catalogue is), ends with the uninterrupted run's branches, switching exhausted.
 * A small version of the steps (k = 1, 2, short integration) is recomputed: its persistence, settling and
   stability equal the stored full run's, its U_max and multipliers agree with it.
 """
 
 import json
+from collections import Counter
 from pathlib import Path
 
 import jax
@@ -18,7 +21,7 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax.studies.isolas import Catalogue, recount_unique
+from hbjax.studies.isolas import Catalogue, anticontinuum_seeds, block_patterns, recount_unique, trace_isolas
 from hbjax.studies.reproduction.ring_claims import CATALOGUE_DIR, small_catalogue
 from hbjax.studies.snaking_steps import snaking_steps
 
@@ -70,8 +73,13 @@ def test_stored_catalogue_counts_and_exhaustion():
     assert int(tables["counts"]["unique"][0]) == s["branches_unique"]
 
 
-def test_small_catalogue_switched_to_exhaustion():
-    cat, _ = small_catalogue()
+@pytest.fixture(scope="module")
+def small():
+    return small_catalogue()[0]
+
+
+def test_small_catalogue_switched_to_exhaustion(small):
+    cat = small
     assert _bookkept(cat) == 0  # switching ran to exhaustion
     s = cat.summary()
     assert s["branches_unique"] >= 5 and s["switches"]["followed"] >= 3
@@ -81,6 +89,39 @@ def test_small_catalogue_switched_to_exhaustion():
         for y in b.y[:: max(1, len(b.y) // 5)]:
             r = hb.hb_residual(m.with_params(xi1=float(y[-1])), cat.basis, y[:-2], float(y[-2]))
             assert float(np.max(np.abs(np.asarray(r)))) < 1e-8
+
+
+def test_interrupted_switching_resumes_to_the_uninterrupted_catalogue(small, tmp_path):
+    # the settings of small_catalogue, interrupted by max_switches, then resumed from its directory (the queue is
+    # rebuilt from the catalogue's branch points and switch log) and from a legacy copy: every 3rd point in
+    # float32, without the stored branch-point points and tangents (recomputed from the thinned points). The
+    # reference is the uninterrupted run: same symmetry-unique branches (no branch of either run is new to the
+    # other: the recount of the union), every branch-point side visited once.
+    m = hb.models.ring(n=3, xi1=0.1)
+    seeds = anticontinuum_seeds(m, block_patterns(3, ("alternating",)), (1, 3))
+    kw = dict(harmonics=(1, 3), switch=True, max_points=300, batch=4, progress=None)
+    # interrupted just after the first switch that the uninterrupted run followed (known/failed sides are logged
+    # as they are met, followed ones after their batch: the first followed side was met at most this far in)
+    cap = 1 + [e["outcome"] for e in small.switches].index("followed")
+    part = trace_isolas(m, seeds, out=tmp_path / "a", max_switches=cap, **kw)
+    assert part.switches_pending > 0 and part.summary()["switches"]["followed"] >= 1
+    legacy = Catalogue.load(tmp_path / "a")
+    for b in legacy.branches:
+        b.bp_y = b.bp_t = None
+    legacy.save(tmp_path / "b", stride=3, dtype=np.float32)
+    assert "bp_y" not in np.load(tmp_path / "b" / "branch_0000.npz").files
+    n_ref = recount_unique(small)
+    for d in ("a", "b"):
+        res = trace_isolas(m, seeds, out=tmp_path / d, max_switches=None, **kw)
+        assert res.switches[: len(part.switches)] == part.switches
+        assert _bookkept(res) == 0
+        # one log entry per side of every located branch point (a branch may pass one branch point twice)
+        logged = Counter((e["branch"], round(e["param"], 9), e["side"]) for e in res.switches)
+        located = Counter((b.id, round(e["param"], 9), side) for b in res.unique for e in b.events
+                          if e["kind"] == "branch_point" and e["converged"] for side in (1, -1))
+        assert logged == located
+        assert recount_unique(res) == n_ref
+        assert recount_unique(Catalogue(basis=res.basis, param=res.param, branches=small.unique + res.unique)) == n_ref
 
 
 def test_stored_steps():

@@ -24,10 +24,12 @@ r"""Scripted tracing of isolas and connecting branches of cyclic chains (chapter
    counts and its stability segments.
 
 Output (``out=DIR``): ``DIR/catalogue.json`` (per branch: id, origin, status, closure, λ and
-``U_max`` ranges, patterns, stability segments, duplicate-of) and ``DIR/branch_XXXX.npz`` (points
-``y = [X, ω, λ]``, ``U_max``, ``stable``), rewritten after every branch, so an interrupted run
-loses nothing; a rerun with the same ``out`` loads the finished work and resumes at the first
-unfinished seed. ``U_max = ½ Σ_i x_max,i²`` (= ½ Σ (a_i² + b_i²) with one harmonic, Fig. 9.5).
+``U_max`` ranges, patterns, stability segments, duplicate-of; the switch log) and ``DIR/branch_XXXX.npz``
+(points ``y = [X, ω, λ]``, ``U_max``, ``stable``, and the located branch points ``bp_y`` with the branch's
+tangent there ``bp_t``), rewritten after every branch, so an interrupted run loses nothing; a rerun with
+the same ``out`` loads the finished work, resumes at the first unfinished seed and re-queues every side of
+a located branch point that the switch log lacks (for catalogues without ``bp_y``/``bp_t``, e.g. thinned
+ones written before they were stored, the branch point is recomputed from the stored points around it). ``U_max = ½ Σ_i x_max,i²`` (= ½ Σ (a_i² + b_i²) with one harmonic, Fig. 9.5).
 
 References: A. Papangelo et al., *Snaking bifurcations in a self-excited oscillator chain with
 cyclic symmetry*, CNSNS 44 (2017) 108–119; E. Knobloch, *Spatial localization in dissipative
@@ -51,6 +53,7 @@ from .. import _validate
 from ..fourier import HarmonicBasis
 from ..model import Model
 from .._residual import make_basis
+from .._problem import problem_for
 from .._results import RESULTS
 from .._solve import Solution, solve
 
@@ -272,7 +275,11 @@ def _segments(stable):
 # -- catalogue -----------------------------------------------------------------------------------
 @dataclass
 class CatalogueBranch:
-    """One traced branch: points ``y`` (m, n_coef + 2) = [X, ω, λ], ``U_max``, ``stable``, metadata."""
+    """One traced branch: points ``y`` (m, n_coef + 2) = [X, ω, λ], ``U_max``, ``stable``, metadata.
+
+    ``bp_y``, ``bp_t`` (k, n_coef + 2): the located (converged) branch points, in the order of ``events``, and the
+    branch's unit tangent there (what a resumed run needs to switch at them; ``None`` in catalogues written
+    before they were stored: then they are recomputed from ``y``)."""
 
     id: int
     y: np.ndarray
@@ -286,6 +293,9 @@ class CatalogueBranch:
     patterns: dict = field(default_factory=dict)
     n_vibrating: tuple = (0, 0)
     events: list = field(default_factory=list)
+    bp_y: np.ndarray | None = None
+    bp_t: np.ndarray | None = None
+    n_points: int | None = None  # points of the traced branch (``len(y)`` unless ``y`` is a thinned copy)
 
     @property
     def param(self):
@@ -302,7 +312,7 @@ class CatalogueBranch:
     def record(self) -> dict:
         return {
             "id": self.id, "origin": self.origin, "status": self.status, "closed": self.closed,
-            "duplicate_of": self.duplicate_of, "symmetry": self.symmetry, "n_points": int(len(self.y)),
+            "duplicate_of": self.duplicate_of, "symmetry": self.symmetry, "n_points": int(self.n_points or len(self.y)),
             "param_range": [float(self.param.min()), float(self.param.max())],
             "U_max_range": [float(self.U_max.min()), float(self.U_max.max())],
             "patterns": self.patterns, "n_vibrating": list(self.n_vibrating),
@@ -330,8 +340,8 @@ class Catalogue:
 
     @property
     def switches_pending(self) -> int:
-        """Branch-point sides not yet visited (0: switching ran to exhaustion; a run stopped by ``max_switches``,
-        interrupted, or resumed from ``out`` — the resume restores the seeds, not the switch queue — leaves some)."""
+        """Branch-point sides not yet visited (0: switching ran to exhaustion; a run stopped by ``max_switches`` or
+        interrupted leaves some, which a rerun with the same ``out`` visits)."""
         return 2 * self.branch_points - len(self.switches)
 
     @property
@@ -361,8 +371,10 @@ class Catalogue:
             if not f.exists():
                 tmp = d / f"branch_{b.id:04d}.tmp.npz"
                 keep = np.unique(np.append(np.arange(0, len(b.y), stride), len(b.y) - 1))
+                # the branch points stay exact (float64, not thinned): a thinned copy resumes its switching too
+                bp = {} if b.bp_y is None else {"bp_y": np.asarray(b.bp_y, float), "bp_t": np.asarray(b.bp_t, float)}
                 np.savez(tmp, y=np.asarray(b.y[keep], dtype=dtype), U_max=np.asarray(b.U_max[keep], dtype=dtype),
-                         stable=np.array([]) if b.stable is None else np.asarray(b.stable, dtype=bool)[keep])
+                         stable=np.array([]) if b.stable is None else np.asarray(b.stable, dtype=bool)[keep], **bp)
                 tmp.replace(f)
         meta = {"param": self.param, "harmonics": list(self.basis.harmonics), "n_dof": self.basis.n_dof,
                 "n_time": self.basis.n_time, "layout": "y = [X (harmonic-major), omega, param]",
@@ -384,13 +396,15 @@ class Catalogue:
                   seconds=float(meta["summary"]["seconds"]), points=int(meta["summary"]["points"]),
                   switches=list(meta.get("switches", [])))
         for r in meta["branches"]:
-            a = np.load(d / f"branch_{r['id']:04d}.npz")
-            stable = a["stable"] if a["stable"].size else None
-            cat.branches.append(CatalogueBranch(
-                id=r["id"], y=np.asarray(a["y"], dtype=float), U_max=np.asarray(a["U_max"], dtype=float),
-                stable=stable, status=r["status"], closed=r["closed"],
-                origin=r["origin"], duplicate_of=r["duplicate_of"], symmetry=r["symmetry"],
-                patterns=r["patterns"], n_vibrating=tuple(r["n_vibrating"]), events=r["events"]))
+            with np.load(d / f"branch_{r['id']:04d}.npz") as a:
+                stable = a["stable"] if a["stable"].size else None
+                bp_y, bp_t = (a["bp_y"], a["bp_t"]) if "bp_y" in a.files else (None, None)
+                cat.branches.append(CatalogueBranch(
+                    id=r["id"], y=np.asarray(a["y"], dtype=float), U_max=np.asarray(a["U_max"], dtype=float),
+                    stable=stable, status=r["status"], closed=r["closed"],
+                    origin=r["origin"], duplicate_of=r["duplicate_of"], symmetry=r["symmetry"],
+                    patterns=r["patterns"], n_vibrating=tuple(r["n_vibrating"]), events=r["events"],
+                    bp_y=bp_y, bp_t=bp_t, n_points=int(r.get("n_points", len(a["y"])))))
         return cat
 
 
@@ -539,7 +553,7 @@ def trace_isolas(
                 return b.id
         return None
 
-    def add_branch(y, stable, status, closed, origin, events):
+    def add_branch(y, stable, status, closed, origin, events, bp_y=None, bp_t=None):
         X, lam = y[:, :-2], y[:, -1]
         sample = np.unique(np.linspace(0, len(y) - 1, min(8, len(y))).astype(int))
         dup, sym = None, None
@@ -557,7 +571,7 @@ def trace_isolas(
             nv.append(len(p) - p.count("0"))
         br = CatalogueBranch(id=len(cat.branches), y=y, U_max=u_max(basis, X), stable=stable, status=status,
                              closed=closed, origin=origin, duplicate_of=dup, symmetry=sym, patterns=pats,
-                             n_vibrating=(int(min(nv)), int(max(nv))), events=events)
+                             n_vibrating=(int(min(nv)), int(max(nv))), events=events, bp_y=bp_y, bp_t=bp_t)
         cat.branches.append(br)
         cat.points += len(y)
         save()
@@ -593,7 +607,10 @@ def trace_isolas(
         closed = any(p.status.name == "CLOSED" for p in parts)
         events = [{"kind": e.kind, "index": int(e.index), "param": float(e.param), "converged": bool(e.converged)}
                   for e in sb.events]
-        return add_branch(y, stable, "+".join(statuses), closed, origin, events), sb
+        bps = [e for e in sb.events if e.kind == "branch_point" and e.converged]
+        bp_y = np.array([np.asarray(e.y, float) for e in bps]).reshape(len(bps), y.shape[1])
+        bp_t = np.array([np.asarray(sb.tangent[e.index], float) for e in bps]).reshape(len(bps), y.shape[1])
+        return add_branch(y, stable, "+".join(statuses), closed, origin, events, bp_y, bp_t), sb
 
     # 1. correct the seeds
     sols = _as_solutions(model, seeds, basis)
@@ -611,7 +628,8 @@ def trace_isolas(
     save()
 
     # 2. continue new seeds, `batch` at a time, both directions
-    switch_queue = []
+    # a resumed run first re-queues the branch-point sides of the stored branches that its log lacks
+    switch_queue = _stored_switches(cat, problem_for(model, basis, param)) if switch else []
     pos = 0
     while pos < len(todo):
         group = []
@@ -652,7 +670,7 @@ def trace_isolas(
                 save()
             cat.seeds_done.append(i)
             if switch and entry.duplicate_of is None:
-                switch_queue += [(entry.id, sb, e) for e in sb.events if e.kind == "branch_point" and e.converged]
+                switch_queue += _queued(entry.id, sb)
         save()
 
     # 3. branch switching at located branch points, `batch` switches per batched continuation, until every
@@ -661,48 +679,121 @@ def trace_isolas(
     n_sw = 0
     cap = np.inf if max_switches is None else max_switches
 
-    def log(bid, ev, side, outcome, target=None):
-        cat.switches.append({"branch": int(bid), "param": float(ev.param), "side": int(side), "outcome": outcome,
+    def log(bid, at, side, outcome, target=None):
+        cat.switches.append({"branch": int(bid), "param": float(at), "side": int(side), "outcome": outcome,
                              "target": None if target is None else int(target)})
 
     while switch and switch_queue and n_sw < cap:
         starts = []
         while switch_queue and len(starts) < batch and n_sw < cap:
-            bid, sb, ev = switch_queue.pop(0)
-            for side in (1.0, -1.0):
+            bid, at, sides, source = switch_queue.pop(0)
+            try:
+                sb, ev = source()
+            except (RuntimeError, ValueError) as err:  # a stored branch point that cannot be found again
+                sb = None
+                say(f"  branch point of branch {bid} at {param} = {at:.5f} not recovered: {err}")
+            for side in sides:
                 n_sw += 1
-                where = f"switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f})"
+                where = f"switch at branch {bid}, {param} = {at:.5f} (side {side:+.0f})"
+                if sb is None:
+                    log(bid, at, side, "failed")
+                    continue
                 try:
                     st = switch_start(sb, ev, side=side, bounds=(lo, hi))
                 except (RuntimeError, ValueError) as err:
                     say(f"  {where} failed: {err}")
-                    log(bid, ev, side, "failed")
+                    log(bid, at, side, "failed")
                     continue
                 # the crossing branch may be catalogued already (e.g. traced through its other branch point)
                 known = lies_on_any(st.y1[None, :-2], st.y1[-1:])
                 if known is not None:
                     say(f"  {where}: known branch {known}")
-                    log(bid, ev, side, "known", known)
+                    log(bid, at, side, "known", known)
                     continue
-                starts.append((bid, ev, side, st))
+                starts.append((bid, at, side, st))
         if not starts:
             continue
         traced = trace_switches(_pad([st for *_, st in starts], batch), ds=ds, ds_max=ds_max,
                                 max_points=max_points, max_events=32, warn=False)
-        for (bid, ev, side, _), nb in zip(starts, traced):
+        for (bid, at, side, _), nb in zip(starts, traced):
             y = np.asarray(nb.y)
             probe = y[min(3, len(y) - 1)]
             known = lies_on_any(probe[None, :-2], probe[-1:])
             if known is not None:
-                say(f"  switch at branch {bid}, {param} = {ev.param:.5f} (side {side:+.0f}): known branch {known}")
-                log(bid, ev, side, "known", known)
+                say(f"  switch at branch {bid}, {param} = {at:.5f} (side {side:+.0f}): known branch {known}")
+                log(bid, at, side, "known", known)
                 continue
-            entry, sb2 = finish([nb], f"switch from {bid} at {param}={ev.param:.5f} side {side:+.0f}")
-            log(bid, ev, side, "followed", entry.id)
+            entry, sb2 = finish([nb], f"switch from {bid} at {param}={at:.5f} side {side:+.0f}")
+            log(bid, at, side, "followed", entry.id)
             if entry.duplicate_of is None:
-                switch_queue += [(entry.id, sb2, e) for e in sb2.events if e.kind == "branch_point" and e.converged]
+                switch_queue += _queued(entry.id, sb2)
     save()
     return cat
+
+
+def _queued(bid, sb):
+    """Switch-queue items ``(branch id, λ, sides, source)`` for the located branch points of a traced branch."""
+    return [(bid, float(e.param), (1.0, -1.0), lambda e=e: (sb, e))
+            for e in sb.events if e.kind == "branch_point" and e.converged]
+
+
+def _stored_switches(cat, problem, tol: float = 1e-9):
+    """Switch-queue items for the branch-point sides of ``cat``'s symmetry-unique branches that ``cat.switches``
+    does not log (matched by branch id, side and λ to ``tol``, each log entry to one event: a branch may pass one
+    branch point twice): the queue of an interrupted run, rebuilt.
+
+    Each source yields a one-point branch (:func:`hbjax._bifurcation.branch_point_source`): from the stored point
+    and tangent (``bp_y``, ``bp_t``) or, for catalogues written without them, recomputed from the stored points
+    around the event (:func:`hbjax._bifurcation.branch_point_on_segment`; ``y`` may be a thinned copy)."""
+    from .._bifurcation import branch_point_on_segment, branch_point_source
+
+    done = {}
+    for s in cat.switches:
+        done.setdefault(int(s["branch"]), []).append([float(s["param"]), float(s["side"])])
+    items = []
+    for b in cat.unique:
+        bps = [e for e in b.events if e["kind"] == "branch_point" and e["converged"]]
+        for j, e in enumerate(bps):
+            lam = float(e["param"])
+            logs = done.get(b.id, [])
+            sides = []
+            for side in (1.0, -1.0):
+                hit = next((q for q in logs if q[1] == side and abs(q[0] - lam) <= tol), None)
+                if hit is None:
+                    sides.append(side)
+                else:
+                    logs.remove(hit)  # consumed: it logs this event, not a later one at the same λ
+            sides = tuple(sides)
+            if not sides:
+                continue
+
+            def source(b=b, j=j, e=e, lam=lam):
+                if b.bp_y is not None:
+                    return branch_point_source(problem, b.bp_y[j], b.bp_t[j], param=lam)
+                err = None
+                for k in _stored_rows(b, int(e["index"]), lam):
+                    try:
+                        y_star, t1 = branch_point_on_segment(problem, b.y[k], b.y[k + 1], param=lam)
+                        return branch_point_source(problem, y_star, t1, param=lam)
+                    except RuntimeError as why:
+                        err = why
+                raise err
+
+            items.append((b.id, lam, sides, source))
+    return items
+
+
+def _stored_rows(b, index, lam):
+    """Rows k of the stored points ``b.y``, best first, whose segment [k, k+1] may hold the event at ``index`` of the
+    traced branch (``b.y`` holds every s-th point and the last of ``b.n_points``): that segment and its neighbours,
+    those bracketing λ first."""
+    n, m = int(b.n_points or len(b.y)), len(b.y)
+    stride = next((s for s in range(1, n + 1) if len(range(0, n, s)) + ((n - 1) % s != 0) == m), 1)
+    j = min(index // stride, m - 2)
+    near = [k for k in (j, j - 1, j + 1) if 0 <= k <= m - 2]
+    lams = b.param
+    inside = [k for k in near if min(lams[k], lams[k + 1]) <= lam <= max(lams[k], lams[k + 1])]
+    return inside + [k for k in near if k not in inside]
 
 
 def _pad(items, size):
