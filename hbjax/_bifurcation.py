@@ -27,6 +27,7 @@ import numpy as np
 
 from . import _bracket, _validate
 from ._branch import Branch, Event
+from ._lapack import after
 from ._continuation import continue_branch, resolve
 from ._events import AbstractEvent, NeimarkSacker, PeriodDoubling, PointInfo
 from ._newton import Newton, newton
@@ -34,23 +35,13 @@ from ._palc import PALC
 from ._problem import AbstractProblem
 from ._results import RESULTS, HBError
 from ._piecewise_monodromy import checked_floquet_rows, default_floquet_method
-from ._stability import Hill, floquet_method
+from ._stability import Hill, floquet_method, resolved
 
 __all__ = ["stability", "locate_events", "switch_branch", "switch_start", "trace_switches", "SwitchStart",
            "branch_switch_tangent", "branch_point_on_segment", "branch_point_source", "FLOQUET_EVENTS"]
 
 FLOQUET_EVENTS = {"period_doubling": PeriodDoubling(), "neimark_sacker": NeimarkSacker()}
 _FLOOR = 1e-9  # |φ|^(1/m) below this is round-off, not a sign (e.g. φ_NS ≡ 0 for a conservative system)
-
-
-def _after(x, *deps):
-    """``x``, made to wait for ``deps``.
-
-    jaxlib 0.10.2 can deadlock when two batched LAPACK calls (LU, eig, SVD) of one program run at
-    the same time: each splits its batch over XLA's CPU thread pool and waits for it, and the pool
-    wedges (futex waits, no CPU). Chaining the independent calls keeps one in flight at a time.
-    """
-    return jax.lax.optimization_barrier((x, deps))[0]
 
 
 def segment_point(problem: AbstractProblem, y_a, d, sigma, solver: Newton):
@@ -70,12 +61,12 @@ def _locate_on_segment(problem, event: AbstractEvent, y_a, y_b, active, method, 
 
     def raw(sigma):
         y, ok = segment_point(problem, y_a, d, sigma, solver)
-        mu = method.floquet_point(problem, _after(y, ok)).multipliers
+        mu = method.floquet_point(problem, after(y, ok)).multipliers
         sign, log = event.value(problem, PointInfo(y=y, tangent=d, bp_sign=0.0, bp_log=0.0, multipliers=mu))
         return sign, log, y, ok, mu
 
     sa, la, _, ok_a, _ = raw(0.0)
-    d = _after(d, sa, la)
+    d = after(d, sa, la)
     sb, lb, _, ok_b, _ = raw(1.0)
     ref = jnp.where(jnp.isfinite(0.5 * (la + lb)), 0.5 * (la + lb), 0.0)
 
@@ -167,6 +158,7 @@ def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None,
     problem = branch.problem
     Y = np.asarray(branch.y)
     mu = np.asarray(branch.multipliers)
+    hill = resolved(hill, problem, Y)
 
     ordered = []
     located = [e for e in branch.events if e.kind in ("fold", "branch_point")]
@@ -243,6 +235,7 @@ def stability(branch: Branch, *, method=None, harmonics: int | None = None, sort
     """
     given = method is not None or harmonics is not None or sorting is not None or tol is not None
     hill = floquet_method(method, harmonics, sorting, tol) if given else default_floquet_method(branch.problem.model)
+    hill = resolved(hill, branch.problem, branch.y)
     fl, fallback = checked_floquet_rows(branch.problem, branch.y, hill)
     info = dict(branch.info)
     info.update(n_unstable=np.asarray(fl.n_unstable), exponents=np.asarray(fl.exponents), floquet_tol=float(hill.tol),

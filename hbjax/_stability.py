@@ -54,6 +54,16 @@ among the selected exponents the one of smallest ``|Λ|`` is removed, leaving ``
 
 Stability: ``n_unstable = #{ |μ| > 1 + tol }``, ``stable = (n_unstable == 0)``.
 
+**Half-wave symmetry** (``Hill(parity=None)``, the default: decided per problem). When every element is
+half-wave odd, ``f(−x, −ẋ, θ + π) = −f(x, ẋ, θ)`` (odd polynomials, the ring's damper, Jenkins elements with
+a constant normal load: :meth:`hbjax.elements.base.Element.half_wave_odd`), and the solution has odd harmonics
+only, the operator ``P: q(θ) ↦ −q(θ + π)`` (+1 on odd harmonics, −1 on even ones) maps solutions to solutions
+and fixes this one, so the linearisation commutes with ``P``: the Hill matrix has no block coupling odd and
+even harmonics (the coefficients of ``∂f/∂x`` along the orbit are π-periodic). The companion matrix is then
+decomposed into its odd block (the perturbations that keep the symmetry) and its even block (those that break
+it: period doubling lives there) and the two are solved separately: the same spectrum, at
+``(N_o³ + N_e³)/(N_o + N_e)³`` of the cost (about 1/4: harmonics (1, 3) on 0..3 give blocks 4/7 and 3/7).
+
 **Hysteretic elements** (Jenkins friction): the HB Jacobian of the exact coefficients is the
 response of the periodic force to *periodic* perturbations; the Floquet ansatz ``e^{Λt}q(t)`` is
 not exact for hysteresis (the force depends on the history), so Hill's multipliers are an
@@ -74,17 +84,18 @@ Hill-based stability analysis of periodic solutions through Koopman analysis*, N
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._lapack import after
 from ._pytree import Pytree
 from .fourier import HarmonicBasis
 from .model import Model
-from ._problem import AbstractProblem
+from ._problem import AbstractProblem, Autonomous, ForcedFRF
 from ._residual import default_n_time, hb_residual, nonlinear_force
 from .fourier import embed
 
@@ -104,6 +115,9 @@ class Hill:
     harmonics: int | None = None
     sorting: str = "weight"
     tol: float = DEFAULT_TOL
+    #: split the Hill matrix into its odd- and even-harmonic blocks (module notes): None decides it per problem
+    #: (:meth:`resolved`), False never; True is what ``resolved`` gives where the split is exact.
+    parity: bool | None = None
 
     def __post_init__(self):
         if self.sorting not in SORTINGS:
@@ -119,13 +133,44 @@ class Hill:
     def check(self, problem) -> None:
         """Any element with Fourier coefficients will do (approximate for hysteretic ones, see the notes)."""
 
+    def resolved(self, problem: AbstractProblem, Y) -> "Hill":
+        """This method with ``parity`` decided for ``problem`` along the rows ``Y`` (n, nz+1) (Python, concrete
+        values): True where the solution basis is odd-only and the model is half-wave odd at the first, middle
+        and last row's parameter value (:func:`half_wave_decoupled`)."""
+        if self.parity is False:
+            return self
+        ok = half_wave_decoupled(problem, Y)
+        if self.parity and not ok:
+            raise ValueError("parity: the Hill matrix splits into odd and even harmonics only for an odd-harmonic "
+                             "basis and half-wave odd elements; give parity=None or False")
+        return replace(self, parity=ok)
+
     def floquet_point(self, problem: AbstractProblem, y) -> "Floquet":
         """Floquet result of the point ``y = [z, λ]`` of ``problem`` (pure JAX)."""
         hill_basis = self.basis_for(problem.basis, problem.model)
         X, omega, model = problem.split(y[:-1], y[-1])
         Xf = embed(problem.basis, hill_basis, X)
         return hill_floquet(model, hill_basis, Xf, omega, autonomous=problem.autonomous, sorting=self.sorting,
-                            tol=self.tol)
+                            tol=self.tol, split=bool(self.parity))
+
+
+def half_wave_decoupled(problem: AbstractProblem, Y) -> bool:
+    """Whether Hill's matrix of ``problem`` splits into odd and even harmonics at the rows ``Y`` (module notes):
+    the solution basis has odd harmonics only and every element of the model, at the first, middle and last
+    row's parameter value, is half-wave odd (concrete check; a traced model gives False)."""
+    if not all(h % 2 == 1 for h in problem.basis.harmonics):
+        return False
+    Y = np.asarray(Y)
+    for y in Y[[0, len(Y) // 2, -1]]:
+        model = problem.split(jnp.asarray(y[:-1]), jnp.asarray(y[-1]))[2]
+        if not all(e.half_wave_odd() for e in model.elements):
+            return False
+    return True
+
+
+def resolved(method, problem: AbstractProblem, Y):
+    """``method`` with its problem-dependent choices made (Hill's ``parity``); other methods as they are."""
+    return method.resolved(problem, Y) if isinstance(method, Hill) else method
 
 
 class Floquet(Pytree):
@@ -190,16 +235,34 @@ def _complex_harmonic_weights(basis: HarmonicBasis, Q):
     return W
 
 
-def hill_eigen(model: Model, basis: HarmonicBasis, X, omega):
-    """All Hill eigenvalues ``(2 n_coef,)`` and their spectral centroids k̄ (companion linearisation)."""
+def parity_indices(basis: HarmonicBasis):
+    """Coefficient indices (harmonic-major layout) of the odd-harmonic rows and of the even-harmonic ones."""
+    idx = np.arange(basis.n_coef).reshape(basis.n_rows, basis.n_dof)
+    odd = np.asarray(basis.row_harmonic) % 2 == 1
+    return idx[odd].ravel(), idx[~odd].ravel()
+
+
+def hill_eigen(model: Model, basis: HarmonicBasis, X, omega, split: bool = False):
+    """All Hill eigenvalues ``(2 n_coef,)`` and their spectral centroids k̄ (companion linearisation);
+    ``split``: solve the odd- and even-harmonic blocks separately (exact for half-wave symmetric orbits only,
+    the module notes)."""
     D2, D1, J = hill_matrices(model, basis, X, omega)
     N = J.shape[0]
     Minv = jnp.linalg.inv(model.M)
     D2inv = jnp.kron(jnp.eye(basis.n_rows), Minv)
     del D2
     A = jnp.block([[jnp.zeros((N, N)), jnp.eye(N)], [-D2inv @ J, -D2inv @ D1]])
-    lam, V = jnp.linalg.eig(A)
-    Q = V[:N]
+    if split:
+        lams, Q = [], jnp.zeros((N, 0), dtype=complex)
+        for rows in parity_indices(basis):
+            block = np.concatenate([rows, N + rows])
+            lam_b, V_b = jnp.linalg.eig(after(A[np.ix_(block, block)], *lams))
+            lams.append(lam_b)
+            Q = jnp.concatenate([Q, jnp.zeros((N, len(block)), dtype=complex).at[rows].set(V_b[:len(rows)])], axis=1)
+        lam = jnp.concatenate(lams)
+    else:
+        lam, V = jnp.linalg.eig(A)
+        Q = V[:N]
     W = _complex_harmonic_weights(basis, Q)
     k = jnp.arange(-basis.h_max, basis.h_max + 1, dtype=float)
     centroid = jnp.sum(k[:, None] * W, axis=0) / jnp.maximum(jnp.sum(W, axis=0), 1e-300)
@@ -234,16 +297,17 @@ def _select_one_per_family(lam, order, m, omega, rtol=1e-6):
 
 
 def hill_floquet(model: Model, basis: HarmonicBasis, X, omega, *, autonomous: bool = False,
-                 sorting: str = "weight", tol: float = DEFAULT_TOL) -> Floquet:
+                 sorting: str = "weight", tol: float = DEFAULT_TOL, split: bool = False) -> Floquet:
     """Floquet exponents and multipliers of one HB solution (pure JAX: jit/vmap-able).
 
     ``basis`` must already be the Hill basis (full harmonic set, see :func:`full_basis`) and X
-    given on it. ``sorting``: ``"weight"`` (spectral centroid) or ``"imag"`` (smallest |Im Λ|).
+    given on it. ``sorting``: ``"weight"`` (spectral centroid) or ``"imag"`` (smallest |Im Λ|);
+    ``split``: the odd/even block decomposition (:func:`hill_eigen`).
     """
     if sorting not in SORTINGS:
         raise ValueError(f"sorting: must be one of {SORTINGS}, got {sorting!r}")
     n = basis.n_dof
-    lam, centroid = hill_eigen(model, basis, X, omega)
+    lam, centroid = hill_eigen(model, basis, X, omega, split=split)
     key = jnp.abs(centroid) if sorting == "weight" else jnp.abs(jnp.imag(lam))
     # tie-break by |Im Λ| (weight) so that equal centroids (real eigenvectors) keep a fixed order
     key = key + 1e-9 * jnp.abs(jnp.imag(lam)) / jnp.maximum(omega, 1e-300)
@@ -262,10 +326,10 @@ def hill_floquet(model: Model, basis: HarmonicBasis, X, omega, *, autonomous: bo
                    centroid=cen_s, period=T)
 
 
-@partial(jax.jit, static_argnames=("basis", "hill_basis", "autonomous", "sorting"))
-def _floquet_one(model, X, omega, basis, hill_basis, autonomous, sorting, tol):
+@partial(jax.jit, static_argnames=("basis", "hill_basis", "autonomous", "sorting", "split"))
+def _floquet_one(model, X, omega, basis, hill_basis, autonomous, sorting, tol, split):
     Xf = embed(basis, hill_basis, X)
-    return hill_floquet(model, hill_basis, Xf, omega, autonomous=autonomous, sorting=sorting, tol=tol)
+    return hill_floquet(model, hill_basis, Xf, omega, autonomous=autonomous, sorting=sorting, tol=tol, split=split)
 
 
 def floquet_method(method, harmonics, sorting, tol):
@@ -290,16 +354,15 @@ def floquet(solution, *, method=None, harmonics: int | None = None, sorting: str
     """
     method = floquet_method(method, harmonics, sorting, tol)
     model, basis = solution.model, solution.basis
-    if isinstance(method, Hill):
-        hb = method.basis_for(basis, model)
-        return _floquet_one(model, jnp.asarray(solution.X), jnp.asarray(solution.omega, dtype=float), basis, hb,
-                            bool(model.autonomous), method.sorting, float(method.tol))
-    from ._problem import Autonomous, ForcedFRF
-
     if model.autonomous:
         problem, y = Autonomous(model, basis), jnp.concatenate([jnp.asarray(solution.X), jnp.stack([solution.omega, 0.0])])
     else:
         problem, y = ForcedFRF(model, basis), jnp.append(jnp.asarray(solution.X), solution.omega)
+    if isinstance(method, Hill):
+        method = method.resolved(problem, y[None])
+        return _floquet_one(model, jnp.asarray(solution.X), jnp.asarray(solution.omega, dtype=float), basis,
+                            method.basis_for(basis, model), bool(model.autonomous), method.sorting, float(method.tol),
+                            bool(method.parity))
     method.check(problem)
     return jax.tree_util.tree_map(lambda v: v[0], floquet_points(problem, y[None], method))
 
@@ -319,6 +382,7 @@ def floquet_rows(problem: AbstractProblem, Y, method=None) -> Floquet:
     method = method or Hill()
     method.check(problem)
     Y = np.asarray(Y)
+    method = resolved(method, problem, Y)
     n = len(Y)
     Yp = np.concatenate([Y, np.repeat(Y[-1:], -n % BLOCK, axis=0)])
     parts = [floquet_points(problem, jnp.asarray(Yp[i:i + BLOCK]), method) for i in range(0, len(Yp), BLOCK)]

@@ -31,6 +31,12 @@ class Element(Pytree):
         """Force samples ``(n_time, n)`` from displacement and velocity samples ``(n_time, n)`` at angles θ."""
         raise NotImplementedError(f"{type(self).__name__} has no instantaneous force law (hysteretic element)")
 
+    def half_wave_odd(self) -> bool:
+        """True if the force law is odd under the half-period shift, ``f(−x, −ẋ, θ + π) = −f(x, ẋ, θ)`` for all
+        motions (then Hill's matrix of an odd-harmonic orbit splits, :mod:`hbjax._stability`). Decided from
+        concrete field values; False when unknown (the default: correct, only slower)."""
+        return False
+
     def fourier_force(self, basis: HarmonicBasis, X, Xdot, omega):
         """Fourier coefficients ``(n_rows, n)`` of the force, from coefficient matrices of x and ẋ (AFT)."""
         x = basis.to_time(X)

@@ -97,6 +97,11 @@ class AbstractJenkins(RelativeElement):
         return (lift(self.w), lift(self.kd), lift(self.slip_force), lift(self.load_cos), lift(self.load_sin),
                 lift(self.coupling))
 
+    def half_wave_odd(self) -> bool:
+        """A constant normal load (no load harmonics, no coupling to x): the hysteresis loop is point-symmetric."""
+        return is_concrete(self.load_cos, self.load_sin, self.coupling) and not (
+            np.any(np.asarray(self.load_cos)) or np.any(np.asarray(self.load_sin)) or np.any(np.asarray(self.coupling)))
+
     def degree_of(self, basis: HarmonicBasis) -> int:
         """P = max(H, H_N): degree of the trig polynomials u and S."""
         return max(basis.h_max, int(self.load_cos.shape[-1]))

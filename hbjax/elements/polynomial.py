@@ -6,8 +6,10 @@ Evaluated by alias-free AFT (degree p, H harmonics: N > (p+1)·H samples), hence
 from __future__ import annotations
 
 import jax.numpy as jnp
+import numpy as np
 
 from .. import _validate
+from .._pytree import is_concrete
 from .base import RelativeElement, direction
 
 
@@ -29,6 +31,11 @@ class Polynomial(RelativeElement):
 
     def scalar_force(self, u, udot, theta):
         return jnp.polyval(self.x_coeffs[::-1], u) + jnp.polyval(self.v_coeffs[::-1], udot)
+
+    def half_wave_odd(self) -> bool:
+        """Odd powers only (the even-power coefficients, constant included, are zero)."""
+        return is_concrete(self.x_coeffs, self.v_coeffs) and not (
+            np.any(np.asarray(self.x_coeffs)[0::2]) or np.any(np.asarray(self.v_coeffs)[0::2]))
 
 
 def cubic_spring(w, k) -> Polynomial:

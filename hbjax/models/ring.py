@@ -84,6 +84,9 @@ class RingDamper(Element):
         v2 = xdot * xdot
         return xdot * (self.q[0] + v2 * (-self.q[1] + self.q[2] * v2))
 
+    def half_wave_odd(self) -> bool:
+        return True  # odd powers of ẋ, no explicit θ
+
 
 def coefficients(xi1=0.1, xi3=0.3, xi5=0.1, omega0=2 * np.pi, x0=1.0):
     """(q2, q3, q4) of eq. 9.4: 2ξ1, 2ξ3ω0²x0², 2ξ5ω0⁴x0⁴."""
