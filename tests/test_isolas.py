@@ -9,7 +9,7 @@ import pytest
 
 import hbjax as hb
 from hbjax.studies.isolas import (Catalogue, _on_branch, anticontinuum_seeds, canonical_pattern,
-                                  hb_stable_states_by_ti, symmetry_images, trace_isolas)
+                                  hb_stable_states_by_ti, recount_unique, symmetry_images, trace_isolas)
 from hbjax.timeint import smooth
 
 N = 3
@@ -106,6 +106,28 @@ def test_resume_after_interruption(traced, tmp_path):
     assert sorted(resumed.seeds_done) == sorted(cat.seeds_done)
     reloaded = Catalogue.load(tmp_path)
     assert reloaded.summary()["branches_unique"] == cat.summary()["branches_unique"]
+
+
+def test_an_earlier_piece_of_a_later_branch_stops_counting(traced, tmp_path):
+    # a closed isola traced first as a short piece (max_points = 15 each way, from its seed), then whole from a
+    # point of its far side (a second seed, resumed run): the whole isola is new (the piece does not contain it),
+    # and the piece lies on it, so it is marked subsumed_by the whole one and the unique count is 1, as the recount
+    # from scratch (both directions) says
+    model, seeds, cat, out, lines = traced
+    iso = next(b for b in cat.unique if b.closed)
+    s0 = seeds[int(iso.origin.split()[1])]
+    crossings = np.flatnonzero(np.diff(np.sign(iso.param - 0.1)))
+    far = max(crossings, key=lambda j: np.linalg.norm(iso.X[j] - np.asarray(s0[0])))
+    s1 = (iso.X[far], float(iso.omega[far]))
+    kw = {**KW, "batch": 1}
+    piece = trace_isolas(model, [s0], out=tmp_path, progress=None, **{**kw, "max_points": 15})
+    assert not piece.branches[0].closed and len(piece.unique) == 1
+    lines = []
+    both = trace_isolas(model, [s0, s1], out=tmp_path, progress=lines.append, **kw)
+    assert [b.closed for b in both.branches] == [False, True] and both.branches[1].duplicate_of is None
+    assert both.branches[0].subsumed_by == 1 and [b.id for b in both.unique] == [1]
+    assert recount_unique(both) == 1 and any("contains branch(es) 0" in line for line in lines)
+    assert Catalogue.load(tmp_path).branches[0].subsumed_by == 1
 
 
 def test_hb_stable_states_by_time_integration_and_hill_at_three_harmonics(traced):

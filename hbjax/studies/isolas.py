@@ -17,6 +17,15 @@ r"""Scripted tracing of isolas and connecting branches of cyclic chains (chapter
    sign flip x → −x (the forces are odd). Two branches are the same when every sampled point of
    one, mapped by one group element and phase-aligned, lies on the other (distance to its
    polyline in the [X, λ] space below ``match_tol``);
+   *How far the stability of a harmonics-(1, 3) catalogue goes* (measured on the 12-ring against the converged
+   orbit, odd harmonics ≤ 15, where Hill's method and :class:`hbjax.Monodromy` agree to 1e-5): on the 2-mass
+   alternating state at ξ1 = 0.1, |μ|max = 0.98383 by Hill (1, 3) against 0.98331 converged, while the exact
+   linearisation of the (1, 3) orbit (:class:`hbjax.Monodromy`, or Hill on harmonics 0..15; equal to 1e-5) gives
+   1.09096: the (1, 3) orbit itself is off (ω by −5.5e-3) and Hill's truncation happens to compensate. On the
+   7-mass alternating branch at ξ1 = −0.181 the converged orbit has |μ|max = 3.595; Hill (1, 3) there selects
+   spurious, strongly damped exponents (|μ|max 1e-5, or 1.017 without the odd/even split: the spectral-centroid
+   criterion is ambiguous at that truncation) and the (1, 3) linearisation gives 3.624. A (1, 3) catalogue's
+   stability is an approximation, to be trusted where the time-integration check (:func:`ring_snaking`) agrees.
 5. **classify** every point by its localisation pattern: mass i vibrates when its normalised energy
    ``u_i = r_i²/max r²`` (eq. 9.14, ``r_i`` the first-harmonic amplitude) exceeds ``vib_tol``;
    its phase sign relative to the strongest mass is ``+``/``-`` (``0`` at rest); the pattern string
@@ -228,23 +237,30 @@ def recount_unique(cat, tol: float | None = None) -> int:
     or a kept branch's samples lie on it (both directions, every kept branch; the tracing's own bookkeeping is
     one-directional and incremental)."""
     tol = 0.015 if tol is None else tol
-
-    def on(a, sa, b):
-        # necessary conditions first: every sample within tol of b's λ range, and its U_max (invariant under the
-        # group and the time shift) within b's U_max range widened by 0.1, far more than a distance tol can move it
-        lam, U = a.param[sa], a.U_max[sa]
-        if lam.min() < b.param.min() - tol or lam.max() > b.param.max() + tol:
-            return False
-        if U.min() < b.U_max.min() - 0.1 or U.max() > b.U_max.max() + 0.1:
-            return False
-        return _on_branch(cat.basis, a.X[sa], lam, b.X, b.param, tol)[0]
-
     kept = []
     for b in cat.branches:
-        si = np.unique(np.linspace(0, len(b.y) - 1, min(8, len(b.y))).astype(int))
-        if not any(on(b, si, k) or on(k, sk, b) for k, sk in kept):
+        si = _samples(b)
+        if not any(_lies_on(cat.basis, b, si, k, tol) or _lies_on(cat.basis, k, sk, b, tol) for k, sk in kept):
             kept.append((b, si))
     return len(kept)
+
+
+def _samples(b):
+    """Indices of eight points spread along branch ``b`` (all of them if it has fewer)."""
+    return np.unique(np.linspace(0, len(b.y) - 1, min(8, len(b.y))).astype(int))
+
+
+def _lies_on(basis, a, sa, b, tol):
+    """Whether the points ``sa`` of branch ``a`` lie on branch ``b`` modulo symmetry (:func:`_on_branch`).
+
+    Necessary conditions first: every sample within tol of b's λ range, and its U_max (invariant under the group
+    and the time shift) within b's U_max range widened by 0.1, far more than a distance tol can move it."""
+    lam, U = a.param[sa], a.U_max[sa]
+    if lam.min() < b.param.min() - tol or lam.max() > b.param.max() + tol:
+        return False
+    if U.min() < b.U_max.min() - 0.1 or U.max() > b.U_max.max() + 0.1:
+        return False
+    return _on_branch(basis, a.X[sa], lam, b.X, b.param, tol)[0]
 
 
 # -- classification ------------------------------------------------------------------------------
@@ -329,6 +345,7 @@ class CatalogueBranch:
     bp_y: np.ndarray | None = None
     bp_t: np.ndarray | None = None
     n_points: int | None = None  # points of the traced branch (``len(y)`` unless ``y`` is a thinned copy)
+    subsumed_by: int | None = None  # a later branch of which this one is a piece (then it does not count)
 
     @property
     def param(self):
@@ -345,7 +362,7 @@ class CatalogueBranch:
     def record(self) -> dict:
         return {
             "id": self.id, "origin": self.origin, "status": self.status, "closed": self.closed,
-            "duplicate_of": self.duplicate_of, "symmetry": self.symmetry, "n_points": int(self.n_points or len(self.y)),
+            "duplicate_of": self.duplicate_of, "subsumed_by": self.subsumed_by, "symmetry": self.symmetry, "n_points": int(self.n_points or len(self.y)),
             "param_range": [float(self.param.min()), float(self.param.max())],
             "U_max_range": [float(self.U_max.min()), float(self.U_max.max())],
             "patterns": self.patterns, "n_vibrating": list(self.n_vibrating),
@@ -368,8 +385,10 @@ class Catalogue:
 
     @property
     def branch_points(self) -> int:
-        """Located (converged) branch points on the symmetry-unique branches: each is to be switched on both sides."""
-        return sum(sum(e["kind"] == "branch_point" and e["converged"] for e in b.events) for b in self.unique)
+        """Located (converged) branch points on the branches that were new when traced (the symmetry-unique ones
+        and the pieces of later ones): each is to be switched on both sides."""
+        return sum(sum(e["kind"] == "branch_point" and e["converged"] for e in b.events)
+                   for b in self.branches if b.duplicate_of is None)
 
     @property
     def switches_pending(self) -> int:
@@ -379,8 +398,8 @@ class Catalogue:
 
     @property
     def unique(self) -> list:
-        """Branches that are not a symmetric image of an earlier one."""
-        return [b for b in self.branches if b.duplicate_of is None]
+        """Branches that are not a symmetric image of an earlier one nor a piece of a later one (``subsumed_by``)."""
+        return [b for b in self.branches if b.duplicate_of is None and b.subsumed_by is None]
 
     def summary(self) -> dict:
         return {"branches_raw": len(self.branches), "branches_unique": len(self.unique),
@@ -435,7 +454,8 @@ class Catalogue:
                 cat.branches.append(CatalogueBranch(
                     id=r["id"], y=np.asarray(a["y"], dtype=float), U_max=np.asarray(a["U_max"], dtype=float),
                     stable=stable, status=r["status"], closed=r["closed"],
-                    origin=r["origin"], duplicate_of=r["duplicate_of"], symmetry=r["symmetry"],
+                    origin=r["origin"], duplicate_of=r["duplicate_of"], subsumed_by=r.get("subsumed_by"),
+                    symmetry=r["symmetry"],
                     patterns=r["patterns"], n_vibrating=tuple(r["n_vibrating"]), events=r["events"],
                     bp_y=bp_y, bp_t=bp_t, n_points=int(r.get("n_points", len(a["y"])))))
         return cat
@@ -605,6 +625,14 @@ def trace_isolas(
         br = CatalogueBranch(id=len(cat.branches), y=y, U_max=u_max(basis, X), stable=stable, status=status,
                              closed=closed, origin=origin, duplicate_of=dup, symmetry=sym, patterns=pats,
                              n_vibrating=(int(min(nv)), int(max(nv))), events=events, bp_y=bp_y, bp_t=bp_t)
+        subsumed = []
+        if dup is None:
+            # and the other way round: an earlier branch that is a piece of this one (e.g. it stopped at max_points
+            # or at a failed step) no longer counts; its branch points stay queued and logged
+            for b in cat.unique:
+                if _lies_on(basis, b, _samples(b), br, tol):
+                    b.subsumed_by = br.id
+                    subsumed.append(b.id)
         cat.branches.append(br)
         cat.points += len(y)
         save()
@@ -613,7 +641,8 @@ def trace_isolas(
         say(f"branch {br.id:3d} [{origin}] {status}{' closed' if closed else ''}: {len(y)} points, "
             f"{param} in [{lam.min():.4f}, {lam.max():.4f}], U_max in [{br.U_max.min():.4f}, {br.U_max.max():.4f}], "
             f"vibrating {br.n_vibrating[0]}-{br.n_vibrating[1]}, {n_st} stable segment(s)"
-            + (f", duplicate of {dup}" if dup is not None else ""))
+            + (f", duplicate of {dup}" if dup is not None else "")
+            + (f", contains branch(es) {', '.join(map(str, subsumed))}" if subsumed else ""))
         return br
 
     def finish(parts, origin):
@@ -784,7 +813,9 @@ def _stored_switches(cat, problem, tol: float = 1e-9):
     for s in cat.switches:
         done.setdefault(int(s["branch"]), []).append([float(s["param"]), float(s["side"])])
     items = []
-    for b in cat.unique:
+    for b in cat.branches:
+        if b.duplicate_of is not None:  # never queued (a piece of a later branch was: it stays)
+            continue
         bps = [e for e in b.events if e["kind"] == "branch_point" and e["converged"]]
         for j, e in enumerate(bps):
             lam = float(e["param"])
