@@ -169,3 +169,29 @@ def test_time_integration_states_are_stable_hb_points():
         assert np.max(np.abs(r[vib] - amp[vib]) / amp[vib]) < 0.04
         br = hb.continuation(m, "xi1", s, bounds=(0.09, 0.11), ds=0.002, ds_max=0.004, max_points=4)
         assert stability(br, locate=False).stable.all()
+
+
+def test_stability_at_harmonics_1_3_against_the_converged_orbit():
+    # the 2-mass alternating state of the 12-ring at xi1 = 0.1 (hbjax.studies.isolas, "How far the stability of a
+    # harmonics-(1, 3) catalogue goes"). Reference: the orbit at odd harmonics <= 15, where Hill's method and the
+    # Magnus monodromy agree to 1e-5. The exact linearisation of the (1, 3) orbit (Monodromy, or Hill on 0..15: the
+    # same number, an independent check of both) is 11 % off it, and unstable; Hill on the (1, 3) basis is within
+    # 1e-3 of the converged multiplier (its truncation compensates the orbit's)
+    from hbjax._residual import make_basis
+    from hbjax.fourier import embed
+    from hbjax.studies.isolas import anticontinuum_seeds, block_patterns
+
+    model = hb.models.ring(n=12, xi1=0.1)
+    X0, om0 = anticontinuum_seeds(model, block_patterns(12, ("alternating",)), (1, 3))[1]
+    s13 = hb.solve(model, omega=float(om0), harmonics=(1, 3), guess=np.asarray(X0))
+    hs = tuple(range(1, 16, 2))
+    conv = hb.solve(model, omega=float(s13.omega), harmonics=hs,
+                    guess=np.asarray(embed(s13.basis, make_basis(model, hs), s13.X)))
+    assert int(s13.status) == 0 and int(conv.status) == 0
+    mu = lambda s, m: float(np.max(np.abs(np.asarray(hb.floquet(s, method=m).multipliers))))
+    ref, ref_mono = mu(conv, hb.Hill()), mu(conv, hb.Monodromy(steps_per_period=512))
+    assert abs(ref - 0.98331) < 1e-5 and abs(ref_mono - ref) < 1e-5
+    lin13, lin13_hill = mu(s13, hb.Monodromy(steps_per_period=512)), mu(s13, hb.Hill(harmonics=15))
+    assert abs(lin13 - 1.09096) < 1e-4 and abs(lin13_hill - lin13) < 1e-5
+    assert abs(mu(s13, hb.Hill()) - ref) < 1e-3
+    assert abs(float(conv.omega) - float(s13.omega) + 5.49e-3) < 5e-5  # the (1, 3) orbit's own error
