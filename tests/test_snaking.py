@@ -73,6 +73,30 @@ def test_stored_catalogue_counts_and_exhaustion():
     assert int(tables["counts"]["unique"][0]) == s["branches_unique"]
 
 
+def test_stored_phase_loops_are_points_of_the_snaking_diagram():
+    # the claim 9.8-phase-loops of the committed report, from the stored branches: the loops at one ξ1 are closed,
+    # their relative phase makes whole turns (a closed branch must come back to its phases: integers, two here),
+    # and exactly the masses of two groups separated by resting masses turn
+    from hbjax.studies.isolas import is_phase_loop, phase_windings
+
+    cat = Catalogue.load(CATALOGUE_DIR)
+    claims, _ = _stored("isolas")
+    loops = [b for b in cat.unique if is_phase_loop(cat.basis, b)]
+    assert claims["9.8-phase-loops"]["ours"] == len(loops) == 2 == claims["9.8-phase-loops"]["check"]
+    for b in loops:
+        turns = phase_windings(cat.basis, b)
+        assert b.closed and np.ptp(b.param) < 3e-4
+        moving = np.flatnonzero(np.abs(turns) > 0.5)
+        np.testing.assert_allclose(np.abs(turns[moving]), 2.0, atol=0.02)
+        # one group turns against another: the first vibrating mass (the reference) and its group do not, and a
+        # resting mass lies between the groups on the ring
+        vib = np.flatnonzero(np.abs(phase_windings(cat.basis, b, vib_frac=0.2)) > 0.5)
+        assert len(vib) >= 1 and 0 not in vib
+        u = hb.studies.isolas.energy_shares(cat.basis, b.X[0])
+        resting = np.flatnonzero(u < 0.01)
+        assert any(m + 1 in vib or m - 1 in vib for m in resting)
+
+
 @pytest.fixture(scope="module")
 def small():
     return small_catalogue()[0]

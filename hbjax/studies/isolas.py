@@ -67,7 +67,8 @@ from .._results import RESULTS
 from .._solve import Solution, solve
 
 __all__ = ["trace_isolas", "ring_snaking", "block_patterns", "anticontinuum_seeds", "kicked_initial_conditions", "Catalogue", "CatalogueBranch", "symmetry_images", "symmetric_distance",
-           "localisation_pattern", "canonical_pattern", "u_max", "ti_multipliers", "orbit_size", "recount_unique"]
+           "localisation_pattern", "canonical_pattern", "u_max", "ti_multipliers", "orbit_size", "recount_unique",
+           "phase_windings", "is_phase_loop"]
 
 
 # -- symmetry ------------------------------------------------------------------------------------
@@ -284,6 +285,27 @@ def energy_shares(basis: HarmonicBasis, X):
     """The dimensionless energy of each mass, ũ_i = x̃²_max,i / max_j x̃²_max,j (eq. 9.14): (..., n_dof) in [0, 1]."""
     xm2 = x_max(basis, X) ** 2
     return xm2 / np.maximum(xm2.max(axis=-1, keepdims=True), 1e-300)
+
+
+def phase_windings(basis: HarmonicBasis, branch, vib_frac: float = 0.2) -> np.ndarray:
+    """Turns made along ``branch`` by the first-harmonic phase of each mass relative to the first vibrating mass
+    (``(n_dof,)``, 0 for masses that never exceed ``vib_frac`` of the largest first-harmonic amplitude); the phase
+    is unwrapped point to point, so a branch that closes gives integers."""
+    z1 = _complex(basis, np.asarray(branch.X))[0][:, 0, :]
+    amp = np.abs(z1)
+    vib = np.flatnonzero(amp.max(axis=0) > vib_frac * amp.max())
+    turns = np.zeros(basis.n_dof)
+    rel = np.unwrap(np.angle(z1[:, vib] * np.conj(z1[:, vib[:1]])), axis=0)
+    turns[vib] = (rel[-1] - rel[0]) / (2 * np.pi)
+    return turns
+
+
+def is_phase_loop(basis: HarmonicBasis, branch, lam_tol: float = 1e-3, min_turns: float = 0.5) -> bool:
+    """A branch at (nearly) constant parameter along which the relative phase of two groups of vibrating masses
+    turns (:func:`phase_windings` ≥ ``min_turns``): groups separated by resting masses are coupled only weakly, so
+    their relative phase is a nearly neutral direction and the branch is a loop of solutions at one λ (range <
+    ``lam_tol``): a point in the (λ, U_max) plane of Figs 9.5–9.8."""
+    return bool(np.ptp(branch.param) < lam_tol and np.max(np.abs(phase_windings(basis, branch))) >= min_turns)
 
 
 def localisation_pattern(basis: HarmonicBasis, X, vib_tol: float = 0.05) -> str:

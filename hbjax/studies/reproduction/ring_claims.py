@@ -183,7 +183,7 @@ def _isolas(small):
           "n_vib_max": np.array([b.n_vibrating[1] for b in cat.unique], float),
           "xi1_min": np.array([b.param.min() for b in cat.unique]), "xi1_max": np.array([b.param.max() for b in cat.unique]),
           "origin_switch": np.array([b.origin.startswith("switch") for b in cat.unique], float)}
-    from ..isolas import orbit_size, symmetric_period
+    from ..isolas import is_phase_loop, orbit_size, phase_windings, symmetric_period
 
     nv["orbit"] = np.array([orbit_size(cat.basis, b) for b in cat.unique], float)
     counts["unreduced"] = int(nv["orbit"].sum())
@@ -191,6 +191,11 @@ def _isolas(small):
     nv["symmetric_period"] = np.array([np.nan if b.closed or (j := symmetric_period(cat.basis, b)) is None else j
                                        for b in cat.unique], float)
     counts["closed_modulo_symmetry"] = int(np.isfinite(nv["symmetric_period"]).sum())
+    # loops at one ξ1 along which separated groups of vibrating masses turn their relative phase: points in Fig 9.5
+    nv["xi1_range"] = np.array([np.ptp(b.param) for b in cat.unique])
+    nv["phase_turns"] = np.array([np.max(np.abs(phase_windings(cat.basis, b))) for b in cat.unique])
+    loops = [b for b in cat.unique if is_phase_loop(cat.basis, b)]
+    counts["phase_loops"] = len(loops)
     tables = {"counts": {k: np.array([float(v)]) for k, v in counts.items()}, "branches": nv,
               "diagram": branch_curves(cat), "ladder": branch_curves(cat, ladder_set), "shapes": _shapes(cat, ladder_set[:2])}
     size = "3-mass ring (CI size)" if small else "12-mass ring"
@@ -215,6 +220,15 @@ def _isolas(small):
               counts["closed_modulo_symmetry"], note="branches " + ", ".join(
                   f"{int(i)} (after {int(j)} stored points)" for i, j in zip(nv["id"], nv["symmetric_period"])
                   if np.isfinite(j))),
+        Claim("9.8-phase-loops", where, "In obtaining the snaking picture we found and plotted 53 isolas and connecting "
+              "branches", f"symmetry-unique branches that are loops at one ξ1 (range < 1e-3) along which the relative "
+              f"first-harmonic phase of separated groups of vibrating masses turns (≥ ½ turn): points, not curves, in "
+              f"the (ξ1, U_max) plane, {size}", len(loops),
+              check=int(np.sum(nv["xi1_range"] < 1e-3)), check_abs=True, check_tol=0,
+              check_how="the branches whose ξ1 range is < 1e-3, whatever their phases",
+              note="branches " + ", ".join(f"{b.id} ({'closed' if b.closed else 'open'}, "
+                                           f"{np.max(np.abs(phase_windings(cat.basis, b))):.2f} turns)"
+                                           for b in loops) if loops else "none"),
         Claim("9.9-exhausted", "§9.4.4 (Fig 9.9)", "further bifurcations and interlinking solutions and connecting "
               "branches", "branch-point sides left unvisited (0: switching ran to exhaustion)", counts["pending"]),
     ]
@@ -272,7 +286,8 @@ register("isolas", 9, "Figs 9.5, 9.8, 9.9: the harmonics-(1, 3) catalogue of iso
          remark=("**What the thesis counted:** \"53 isolas and connecting branches\" found and plotted with one "
                  "harmonic, continued from time-integration states; it states no symmetry reduction (a branch and its "
                  "rotated or reflected copy fall on the same curve of the (ξ1, U_max) plane) and no stopping rule. "
-                 "**What we count** (harmonics (1, 3), the truncation that agrees with the monodromy on stability; "
+                 "**What we count** (harmonics (1, 3), the truncation whose stability agrees with the time integration "
+                 "on the states it finds; elsewhere an approximation, see `hbjax.studies.isolas`; "
                  "seeds: 8 settled time-integration states and 54 anti-continuum block patterns; switching at every "
                  "located branch point, both sides; deduplicated modulo D_12 × time shift × sign): the stored run was "
                  "interrupted after 2307 s of tracing (40 min wall at load 7–11 on 2 shared cores) with 66 "
@@ -283,9 +298,12 @@ register("isolas", 9, "Figs 9.5, 9.8, 9.9: the harmonics-(1, 3) catalogue of iso
                  "symmetry and incomplete, the thesis's is not reduced and of unstated completeness; neither lists its "
                  "branches, so no one-to-one comparison is possible. Our closed isolas link 2, 4, 5 and 12 vibrating "
                  "masses, each at a fixed count (ids 18, 22, 24, 37, 43, 45, 46), none of them the 1↔3, 3↔5 out-of-phase "
-                 "figure eights of Fig 9.8. The time integration of the 12 steps (study `steps`) finds 6 polished states on no "
+                 "figure eights of Fig 9.8; two of them (43, 45) are *phase loops*, at one ξ1 (range < 3e-4): two "
+                 "groups of vibrating masses with a resting mass between them turn their relative phase by two full "
+                 "turns along the loop, a point in the (ξ1, U_max) plane the thesis plots, so it could not have drawn "
+                 "them as branches. The time integration of the 12 steps (study `steps`) finds 6 polished states on no "
                  "stored branch, 2 of them stable: the catalogue misses stable states. The counts, switch log and "
-                 "branches are in ring-h13/catalogue.json."), version=2)(_isolas)
+                 "branches are in ring-h13/catalogue.json."), version=3)(_isolas)
 
 
 # ------------------------------------------------------------------------------------------------ the 12 steps
