@@ -170,10 +170,20 @@ def _on_branch(basis, samples, lam_s, Y_X, Y_lam, tol, lam_weight=1.0, elements=
 
     Nearest-point distances for every element of D_n × {±1} (time shift aligned; ``elements``: only these
     ``(perm, sign)`` pairs), then, for the best element, the distance to the two segments around each nearest point.
+    A group-invariant lower bound rejects far samples first (then the identity element and the bound are returned).
     """
+    samples = np.asarray(samples)
+    # a necessary condition first, on invariants of the whole group (masses' first-harmonic amplitudes, sorted):
+    # ½‖Δ sorted|z1|‖² + w·Δλ² ≤ ½‖Δz1‖² + w·Δλ² ≤ d², so a sample farther than 4·tol from every vertex by it
+    # fails the test below as well
+    amp = lambda X: np.sort(np.abs(_complex(basis, np.asarray(X))[0][..., 0, :]), axis=-1)  # noqa: E731
+    lower = 0.5 * np.sum((amp(samples)[:, None, :] - amp(Y_X)[None, :, :]) ** 2, axis=-1) \
+        + lam_weight * (np.asarray(lam_s)[:, None] - np.asarray(Y_lam)[None, :]) ** 2
+    bound = float(np.sqrt(lower.min(axis=1).max()))
+    if bound > 4 * tol:
+        return False, (list(range(basis.n_dof)), 1.0), bound
     if elements is None:
         elements = [(perm, sign) for perm in _group(basis.n_dof) for sign in (1.0, -1.0)]
-    samples = np.asarray(samples)
     n_s = samples.shape[0]
     # all elements in one distance evaluation: (E·S, P)
     mapped_all = np.stack([_mapped(basis, samples, perm, sign) for perm, sign in elements])
@@ -251,17 +261,20 @@ def _samples(b):
     return np.unique(np.linspace(0, len(b.y) - 1, min(8, len(b.y))).astype(int))
 
 
-def _lies_on(basis, a, sa, b, tol):
-    """Whether the points ``sa`` of branch ``a`` lie on branch ``b`` modulo symmetry (:func:`_on_branch`).
+def _near(lam, U, b, tol) -> bool:
+    """Necessary conditions for points with parameters ``lam`` and energies ``U`` (U_max) to lie within ``tol`` of
+    branch ``b`` (the cheap test before :func:`_on_branch`): every λ within tol of b's λ range (the distance
+    includes λ), every U_max (invariant under the group and the time shift) within b's U_max range widened by 0.1,
+    far more than a distance tol can move it."""
+    return not (lam.min() < b.param.min() - tol or lam.max() > b.param.max() + tol
+                or U.min() < b.U_max.min() - 0.1 or U.max() > b.U_max.max() + 0.1)
 
-    Necessary conditions first: every sample within tol of b's λ range, and its U_max (invariant under the group
-    and the time shift) within b's U_max range widened by 0.1, far more than a distance tol can move it."""
-    lam, U = a.param[sa], a.U_max[sa]
-    if lam.min() < b.param.min() - tol or lam.max() > b.param.max() + tol:
-        return False
-    if U.min() < b.U_max.min() - 0.1 or U.max() > b.U_max.max() + 0.1:
-        return False
-    return _on_branch(basis, a.X[sa], lam, b.X, b.param, tol)[0]
+
+def _lies_on(basis, a, sa, b, tol):
+    """Whether the points ``sa`` of branch ``a`` lie on branch ``b`` modulo symmetry (:func:`_near`, then
+    :func:`_on_branch`)."""
+    lam = a.param[sa]
+    return _near(lam, a.U_max[sa], b, tol) and _on_branch(basis, a.X[sa], lam, b.X, b.param, tol)[0]
 
 
 # -- classification ------------------------------------------------------------------------------
@@ -622,9 +635,9 @@ def trace_isolas(
             cat.save(out)
 
     def lies_on_any(Xs, lams):
+        U = u_max(basis, Xs)
         for b in cat.branches:
-            ok, _, _ = _on_branch(basis, Xs, lams, b.X, b.param, tol)
-            if ok:
+            if _near(lams, U, b, tol) and _on_branch(basis, Xs, lams, b.X, b.param, tol)[0]:
                 return b.id
         return None
 
@@ -632,7 +645,10 @@ def trace_isolas(
         X, lam = y[:, :-2], y[:, -1]
         sample = np.unique(np.linspace(0, len(y) - 1, min(8, len(y))).astype(int))
         dup, sym = None, None
+        U = u_max(basis, X)
         for b in cat.branches:
+            if not _near(lam[sample], U[sample], b, tol):
+                continue
             ok, g, _ = _on_branch(basis, X[sample], lam[sample], b.X, b.param, tol)
             if ok:
                 # and the other way round (a half branch inside a closed one is a duplicate, not the reverse)
@@ -644,7 +660,7 @@ def trace_isolas(
             p = canonical_pattern(localisation_pattern(basis, x, vib_tol))
             pats[p] = pats.get(p, 0) + 1
             nv.append(len(p) - p.count("0"))
-        br = CatalogueBranch(id=len(cat.branches), y=y, U_max=u_max(basis, X), stable=stable, status=status,
+        br = CatalogueBranch(id=len(cat.branches), y=y, U_max=U, stable=stable, status=status,
                              closed=closed, origin=origin, duplicate_of=dup, symmetry=sym, patterns=pats,
                              n_vibrating=(int(min(nv)), int(max(nv))), events=events, bp_y=bp_y, bp_t=bp_t)
         subsumed = []
