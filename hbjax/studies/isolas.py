@@ -12,11 +12,6 @@ r"""Scripted tracing of isolas and connecting branches of cyclic chains (chapter
    with ``switch=True`` the crossing branch at every located branch point is followed
    (:func:`hbjax._bifurcation.switch_start`, both sides; the new branches traced ``batch`` at a time by
    :func:`hbjax._bifurcation.trace_switches`) and treated like a new branch;
-4. **deduplicate modulo the symmetry group** of the ring: the dihedral group D_n of rotations and
-   reflections of the n masses, the time shift (S¹, acting on harmonic h by the angle hφ) and the
-   sign flip x → −x (the forces are odd). Two branches are the same when every sampled point of
-   one, mapped by one group element and phase-aligned, lies on the other (distance to its
-   polyline in the [X, λ] space below ``match_tol``);
    *How far the stability of a harmonics-(1, 3) catalogue goes* (measured on the 12-ring against the converged
    orbit, odd harmonics ≤ 15, where Hill's method and :class:`hbjax.Monodromy` agree to 1e-5): on the 2-mass
    alternating state at ξ1 = 0.1, |μ|max = 0.98383 by Hill (1, 3) against 0.98331 converged, while the exact
@@ -26,6 +21,13 @@ r"""Scripted tracing of isolas and connecting branches of cyclic chains (chapter
    spurious, strongly damped exponents (|μ|max 1e-5, or 1.017 without the odd/even split: the spectral-centroid
    criterion is ambiguous at that truncation) and the (1, 3) linearisation gives 3.624. A (1, 3) catalogue's
    stability is an approximation, to be trusted where the time-integration check (:func:`ring_snaking`) agrees.
+4. **deduplicate modulo the symmetry group** of the ring: the dihedral group D_n of rotations and
+   reflections of the n masses, the time shift (S¹, acting on harmonic h by the angle hφ) and the
+   sign flip x → −x (the forces are odd). Two branches are the same when every sampled point of
+   one, mapped by one group element and phase-aligned, lies on the other (distance to its
+   polyline in the [X, λ] space below ``match_tol``); checked both ways when a branch is added (an
+   earlier branch lying on the new one is a piece of it: ``subsumed_by``), with exact necessary
+   conditions first (λ and U_max ranges, a distance bound from the sorted first-harmonic amplitudes);
 5. **classify** every point by its localisation pattern: mass i vibrates when its normalised energy
    ``u_i = r_i²/max r²`` (eq. 9.14, ``r_i`` the first-harmonic amplitude) exceeds ``vib_tol``;
    its phase sign relative to the strongest mass is ``+``/``-`` (``0`` at rest); the pattern string
