@@ -18,7 +18,7 @@ crossing branch; the latter is the unit vector of that plane orthogonal to ``t1`
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 
 import jax
@@ -215,6 +215,11 @@ def locate_events(branch: Branch, *, method: Hill | None = None, harmonics=None,
     return branch.replace(events=tuple(ev for _, _, ev in ordered), info=info)
 
 
+def _undecided(method):
+    """``method`` as a caller may pass it again, to another problem too (Hill's parity decided anew there)."""
+    return replace(method, decided=False) if isinstance(method, Hill) else method
+
+
 def _with(e: Event, **data) -> Event:
     return Event(kind=e.kind, index=e.index, omega=e.omega, param=e.param, X=e.X, y=e.y, converged=e.converged,
                  data={**e.data, **data})
@@ -240,7 +245,7 @@ def stability(branch: Branch, *, method=None, harmonics: int | None = None, sort
     info = dict(branch.info)
     info.update(n_unstable=np.asarray(fl.n_unstable), exponents=np.asarray(fl.exponents), floquet_tol=float(hill.tol),
                 floquet_sorting=getattr(hill, "sorting", None), floquet_harmonics=getattr(hill, "harmonics", None),
-                floquet_method=hill, floquet_fallback=fallback)
+                floquet_method=_undecided(hill), floquet_fallback=fallback)
     out = branch.replace(stable=np.asarray(fl.stable), multipliers=np.asarray(fl.multipliers), info=info)
     return locate_events(out, method=hill, newton=newton) if locate else out
 

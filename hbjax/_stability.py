@@ -89,7 +89,7 @@ Hill-based stability analysis of periodic solutions through Koopman analysis*, N
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import partial
 
 import jax
@@ -123,6 +123,8 @@ class Hill:
     #: split the Hill matrix into its odd- and even-harmonic blocks (module notes): None decides it per problem
     #: (:meth:`resolved`), False never; True is what ``resolved`` gives where the split is exact.
     parity: bool | None = None
+    #: set by :meth:`resolved`: ``parity`` has been decided (or checked) for the problem at hand
+    decided: bool = field(default=False, repr=False, compare=False)
 
     def __post_init__(self):
         if self.sorting not in SORTINGS:
@@ -142,13 +144,13 @@ class Hill:
         """This method with ``parity`` decided for ``problem`` along the rows ``Y`` (n, nz+1) (Python, concrete
         values): True where the solution basis is odd-only and the model is half-wave odd at the first, middle
         and last row's parameter value (:func:`half_wave_decoupled`)."""
-        if self.parity is False:
+        if self.parity is False or self.decided:
             return self
         ok = half_wave_decoupled(problem, Y)
         if self.parity and not ok:
             raise ValueError("parity: the Hill matrix splits into odd and even harmonics only for an odd-harmonic "
                              "basis and half-wave odd elements; give parity=None or False")
-        return replace(self, parity=ok)
+        return replace(self, parity=ok, decided=True)
 
     def floquet_point(self, problem: AbstractProblem, y) -> "Floquet":
         """Floquet result of the point ``y = [z, λ]`` of ``problem`` (pure JAX)."""

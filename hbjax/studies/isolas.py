@@ -238,7 +238,7 @@ def orbit_size(basis: HarmonicBasis, branch, tol: float = 0.015) -> int:
     the time shift and the sign flip): |D_n| / |stabiliser|, the stabiliser being the elements that map eight
     sampled points of the branch onto its own polyline (within ``tol``). Summed over the symmetry-unique
     branches it counts the branches of the unreduced problem."""
-    idx = np.unique(np.linspace(0, len(branch.y) - 1, min(8, len(branch.y))).astype(int))
+    idx = _spread(len(branch.y))
     X, lam = branch.X, branch.param
     group = _group(basis.n_dof)
     stab = sum(_on_branch(basis, X[idx], lam[idx], X, lam, tol, elements=[(p, 1.0), (p, -1.0)])[0] for p in group)
@@ -260,7 +260,12 @@ def recount_unique(cat, tol: float | None = None) -> int:
 
 def _samples(b):
     """Indices of eight points spread along branch ``b`` (all of them if it has fewer)."""
-    return np.unique(np.linspace(0, len(b.y) - 1, min(8, len(b.y))).astype(int))
+    return _spread(len(b.y))
+
+
+def _spread(n: int, k: int = 8):
+    """Indices of ``k`` points spread over ``n`` (all of them if n ≤ k)."""
+    return np.unique(np.linspace(0, n - 1, min(k, n)).astype(int))
 
 
 def _near(lam, U, b, tol) -> bool:
@@ -645,7 +650,7 @@ def trace_isolas(
 
     def add_branch(y, stable, status, closed, origin, events, bp_y=None, bp_t=None):
         X, lam = y[:, :-2], y[:, -1]
-        sample = np.unique(np.linspace(0, len(y) - 1, min(8, len(y))).astype(int))
+        sample = _spread(len(y))
         dup, sym = None, None
         U = u_max(basis, X)
         for b in cat.branches:
