@@ -88,6 +88,7 @@ import numpy as np
 
 from .. import _validate
 from ..fourier import HarmonicBasis
+from . import _loop_native
 from ._transitions import Loop, find_loop
 from ._trig import ProductIntegrals, dmat, embed_matrix, layout_values, multiples, trig_eval
 from .base import direction
@@ -263,8 +264,10 @@ class Jenkins(AbstractJenkins):
     def loops(self, basis: HarmonicBasis, U, S, kd, P: int) -> Loop:
         """The steady loop of every contact (leading contact axis), from full-layout U, S (m, 2P+1)."""
         sg = jax.lax.stop_gradient
-        search = partial(find_loop, P=P, n_grid=self._sizes(P)[0])
-        return jax.vmap(search)(sg(U), sg(S), sg(kd))
+        n_grid = self._sizes(P)[0]
+        if _loop_native.available():
+            return _loop_native.find_loop_native(sg(U), sg(S), sg(kd), P, n_grid)
+        return jax.vmap(partial(find_loop, P=P, n_grid=n_grid))(sg(U), sg(S), sg(kd))
 
     def contact_coefficients(self, basis: HarmonicBasis, U, S, kd, P: int):
         loops = self.loops(basis, U, S, kd, P)
