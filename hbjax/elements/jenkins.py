@@ -223,6 +223,42 @@ def _coefficients(pint: ProductIntegrals, rows, P: int):
     return coefficients
 
 
+def _matrix_coefficients(pint: ProductIntegrals, rows, P: int):
+    r""":func:`_coefficients` from the native kernel's matrices (:func:`._loop_native.loop_matrices`):
+    :math:`c = k_d A U + B S`, A and B the closed form's matrices at the loop's angles, so the value and the
+    first derivative (angles held fixed) are small products. For second derivatives the tangent uses
+    A, B through :func:`live`, whose own derivative moves the angles (:func:`_angle_tangents`) in the JAX
+    closed form: the same second derivative as :func:`_coefficients`, computed only when asked for."""
+    def matrices(loop: Loop, kd):
+        zero = jnp.zeros(2 * P + 1)
+        jU, jS = jax.jacfwd(lambda u, s: _loop_coefficients(pint, rows, u, s, kd, loop, P), argnums=(0, 1))(zero, zero)
+        return jU / kd, jS
+
+    @jax.custom_jvp
+    def live(U, S, kd, loop, A, B):
+        return A, B
+
+    @live.defjvp
+    def live_jvp(primals, tangents):
+        U, S, kd, loop, A, B = primals
+        moved = _angle_tangents(loop, U, S, kd, *tangents[:3])
+        at = lambda th, sg, ta, en: matrices(loop._replace(theta=th, sigma=sg, tau=ta, range_ends=en), kd)
+        return (A, B), jax.jvp(at, (loop.theta, loop.sigma, loop.tau, loop.range_ends), moved)[1]
+
+    @jax.custom_jvp
+    def coefficients(U, S, kd, loop, A, B):
+        return kd * (A @ U) + B @ S
+
+    @coefficients.defjvp
+    def coefficients_jvp(primals, tangents):
+        U, S, kd, loop, A, B = primals
+        dU, dS, dkd = tangents[:3]
+        Al, Bl = live(U, S, kd, loop, A, B)
+        return coefficients(U, S, kd, loop, A, B), dkd * (Al @ U) + kd * (Al @ dU) + Bl @ dS
+
+    return coefficients
+
+
 def _events(loop: Loop, max_events: int) -> JenkinsEvents:
     """The loop's events in order from its first stop (one contact)."""
     two_pi = 2 * np.pi
@@ -270,10 +306,14 @@ class Jenkins(AbstractJenkins):
         return jax.vmap(partial(find_loop, P=P, n_grid=n_grid))(sg(U), sg(S), sg(kd))
 
     def contact_coefficients(self, basis: HarmonicBasis, U, S, kd, P: int):
-        loops = self.loops(basis, U, S, kd, P)
         pint = ProductIntegrals(basis, P)
         rows = embed_matrix(basis, P).T          # NumPy: a jax constant made here would leak into the lazily traced JVP
-        return jax.vmap(_coefficients(pint, rows, P))(U, S, kd, loops)
+        if _loop_native.available():             # the search and the closed form's matrices in one native kernel
+            sg = jax.lax.stop_gradient
+            loops, A, B = _loop_native.loop_matrices(sg(U), sg(S), sg(kd), P, self._sizes(P)[0],
+                                                     basis.row_harmonic, basis.row_is_sin)
+            return jax.vmap(_matrix_coefficients(pint, rows, P))(U, S, kd, loops, A, B)
+        return jax.vmap(_coefficients(pint, rows, P))(U, S, kd, self.loops(basis, U, S, kd, P))
 
     def events(self, basis: HarmonicBasis, X) -> JenkinsEvents:
         """Event angles, modes, count and failure flags of the steady loop (see :class:`JenkinsEvents`)."""
