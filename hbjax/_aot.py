@@ -205,10 +205,15 @@ def _cpu_flags() -> str:
 @functools.lru_cache(maxsize=1)
 def _prepare_backend() -> None:
     """Register the CPU LAPACK kernels a deserialised executable calls (JAX registers them lazily, on the
-    first lowering of a linear-algebra op; running an executable that needs them before would crash)."""
+    first lowering of a linear-algebra op; running an executable that needs them before would crash), and
+    hbjax's own FFI kernel (the Jenkins loop search, :mod:`hbjax.elements._loop_native`)."""
     from jaxlib import lapack
 
+    from .elements import _loop_native
+
     lapack.prepare_lapack_call("getrf_ffi", np.dtype(np.float64))
+    if _loop_native.available():
+        _loop_native.register()
 
 
 def _platform_supported() -> bool:

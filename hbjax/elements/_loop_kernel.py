@@ -1,0 +1,461 @@
+r"""The Numba kernel behind :mod:`._loop_native`: the Jenkins loop search of :func:`._transitions.find_loop` and the
+closed form's matrices of :func:`.jenkins._loop_coefficients` as scalar loops, and the typed-FFI handler that XLA
+calls. Imported only on first use (importing Numba takes ~0.5 s); compiled once per machine into Numba's on-disk
+cache (``__pycache__``; ~10 s the first time, ~0.6 s to load after)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import carray, cfunc, njit, types
+from numba.extending import intrinsic
+
+from ._transitions import _EPS, _REL_TOL, _STEPS_ROOT, _STEPS_SLIP
+
+_TWO_PI = 2 * np.pi
+
+_jit = njit(cache=True, fastmath=False, error_model="numpy")
+
+@intrinsic
+def _ptr(typingctx, addr):
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.voidptr))
+    return types.voidptr(types.int64), codegen
+
+@_jit
+def _trig(c, x, P):
+    """Value and d/dθ of the full-layout trig polynomial ``c`` at ``x`` (angle-addition recurrence)."""
+    c1, s1 = math.cos(x), math.sin(x)
+    ch, sh = c1, s1
+    v, d = c[0], 0.0
+    for h in range(1, P + 1):
+        a, b = c[2 * h - 1], c[2 * h]
+        v += a * ch + b * sh
+        d += h * (b * ch - a * sh)
+        ch, sh = ch * c1 - sh * s1, sh * c1 + ch * s1
+    return v, d
+
+@_jit
+def _rel(a, b):
+    """Angle from a to b, in (ε, 2π + ε] (as ``_transitions._rel``)."""
+    d = b - a - _EPS
+    return d - _TWO_PI * math.floor(d / _TWO_PI) + _EPS
+
+@_jit
+def _cubic_extremum(d0, a2, a3):
+    A, B = 3 * a3, 2 * a2
+    disc = math.sqrt(max(B * B - 4 * A * d0, 0.0))
+    q = -0.5 * (B + (disc if B >= 0 else -disc))
+    r1 = q / A if A != 0 else 2.0
+    r2 = d0 / q if q != 0 else 2.0
+    if 0.0 <= r1 <= 1.0:
+        r = r1
+    elif 0.0 <= r2 <= 1.0:
+        r = r2
+    else:
+        r = 0.5
+    return min(max(r, 0.0), 1.0)
+
+@_jit
+def _quad_root(f, d, c):
+    disc = max(d * d - 4 * c * f, 0.0)
+    den = d + math.sqrt(disc)
+    return -2 * f / den if den > 0 else 0.5
+
+@_jit
+def _hermite_root(f0, d0, f1, d1):
+    """As ``_trig.hermite_root`` (4 safeguarded Newton steps on the cubic)."""
+    a2 = 3 * (f1 - f0) - 2 * d0 - d1
+    a3 = 2 * (f0 - f1) + d0 + d1
+    c1 = a2 + 3 * a3
+    t = _quad_root(f0, d0, a2) if -f0 <= f1 else 1.0 - _quad_root(-f1, d1, -c1)
+    t = min(max(t, 0.0), 1.0)
+    lo, hi = 0.0, 1.0
+    for _ in range(4):
+        p = f0 + t * (d0 + t * (a2 + t * a3))
+        dp = d0 + t * (2 * a2 + 3 * t * a3)
+        if p <= 0:
+            lo = t
+        else:
+            hi = t
+        tn = t - p / (dp if dp > 0 else 1.0)
+        t = tn if (dp > 0 and lo <= tn <= hi) else 0.5 * (lo + hi)
+    return t
+
+@_jit
+def _refine(c, sign, const, lo, hi, x, n_steps, P):
+    """Safeguarded Newton on ``sign·c(θ) + const`` rising through 0 in [lo, hi] (as
+    ``_trig.refine_roots`` for one lane: two steps, then until a step settles). Returns
+    (root, bracket valid)."""
+    g_lo = sign * _trig(c, lo, P)[0] + const
+    g_hi = sign * _trig(c, hi, P)[0] + const
+    valid = (g_lo <= 0) and (g_hi > 0)
+    for i in range(n_steps):
+        g, dg = _trig(c, x, P)
+        g, dg = sign * g + const, sign * dg
+        if g <= 0:
+            lo = x
+        else:
+            hi = x
+        xn = x - g / (1.0 if dg == 0 else dg)
+        ok = (xn >= lo) and (xn <= hi) and (dg > 0)
+        if not ok:
+            xn = 0.5 * (lo + hi)
+        settled = (1e-7 if ok else 8.9e-16) * (1.0 + abs(x))
+        moving = abs(xn - x) > settled
+        x = xn
+        if i >= 1 and not moving:
+            break
+    return x, valid
+
+@_jit
+def _search(U, S, kd, n, out):
+    """One contact's loop into ``out`` (6L+6,): θ, direction, σ, τ, slip direction, on (L each),
+    then full_stick, the two range ends, has_stops, overflow, separated."""
+    m = U.shape[0]
+    P = (m - 1) // 2
+    K, L = 2 * P, 2 * P
+    C = 2 * K
+    dth = _TWO_PI / n
+    # derivatives on the full layout: (c_h, s_h) -> (h s_h, -h c_h)
+    DU, DS, D2U, D2S = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
+    for h in range(1, P + 1):
+        DU[2 * h - 1], DU[2 * h] = h * U[2 * h], -h * U[2 * h - 1]
+        DS[2 * h - 1], DS[2 * h] = h * S[2 * h], -h * S[2 * h - 1]
+    for h in range(1, P + 1):
+        D2U[2 * h - 1], D2U[2 * h] = h * DU[2 * h], -h * DU[2 * h - 1]
+        D2S[2 * h - 1], D2S[2 * h] = h * DS[2 * h], -h * DS[2 * h - 1]
+    # cos/sin(2π k/n), k = 0..n-1 (every grid multiple hθ_i is one of them); by quadrant symmetry when 4 | n
+    cg, sg = np.empty(n), np.empty(n)
+    if n % 4 == 0:
+        q = n // 4
+        for k in range(q + 1):
+            cg[k], sg[k] = math.cos(dth * k), math.sin(dth * k)
+        for k in range(q + 1, n):
+            if k <= 2 * q:
+                cg[k], sg[k] = -cg[2 * q - k], sg[2 * q - k]
+            else:
+                cg[k], sg[k] = cg[n - k], -sg[n - k]
+    else:
+        for k in range(n):
+            cg[k], sg[k] = math.cos(dth * k), math.sin(dth * k)
+    u_g, S_g = np.empty(n), np.empty(n)
+    g = np.empty((2, n))
+    gd = np.empty((2, n))
+    umax, smax, smin = 0.0, 0.0, np.inf
+    for i in range(n):
+        u, s, du, ds, d2u, d2s = U[0], S[0], DU[0], DS[0], D2U[0], D2S[0]
+        k = 0
+        for h in range(1, P + 1):
+            k += i                                         # k = h·i mod n
+            if k >= n:
+                k -= n
+            c, sn = cg[k], sg[k]
+            u += U[2 * h - 1] * c + U[2 * h] * sn
+            s += S[2 * h - 1] * c + S[2 * h] * sn
+            du += DU[2 * h - 1] * c + DU[2 * h] * sn
+            ds += DS[2 * h - 1] * c + DS[2 * h] * sn
+            d2u += D2U[2 * h - 1] * c + D2U[2 * h] * sn
+            d2s += D2S[2 * h - 1] * c + D2S[2 * h] * sn
+        u_g[i], S_g[i] = u, s
+        g[0, i], g[1, i] = kd * du - ds, kd * du + ds
+        gd[0, i], gd[1, i] = kd * d2u - d2s, kd * d2u + d2s
+        umax, smax, smin = max(umax, abs(u)), max(smax, abs(s)), min(smin, s)
+    tol = _REL_TOL * (kd * umax + smax)
+    cgr = np.empty((2, m))                                 # g± as trig polynomials
+    for p in range(m):
+        cgr[0, p], cgr[1, p] = kd * DU[p] - DS[p], kd * DU[p] + DS[p]
+
+    overflow = False
+    r_stop, v_stop = np.zeros(C), np.zeros(C, dtype=np.bool_)
+    r_crit, v_crit = np.zeros((2, K)), np.zeros((2, K), dtype=np.bool_)
+    for r in range(2):
+        lane = 0
+        for j in range(n):
+            j1 = (j + 1) % n
+            f0, f1 = g[r, j], g[r, j1]
+            d0, d1 = dth * gd[r, j], dth * gd[r, j1]
+            pos0 = f0 > 0
+            single = pos0 != (f1 > 0)
+            if not single and d0 * d1 >= 0:            # no zero in this interval (the common case)
+                continue
+            a2, a3 = 3 * (f1 - f0) - 2 * d0 - d1, 2 * (f0 - f1) + d0 + d1
+            tm = 0.5
+            pair = False
+            if not single:                               # a grazing pair if the extremum has the other sign
+                tm = _cubic_extremum(d0, a2, a3)
+                pair = pos0 != (f0 + tm * (d0 + tm * (a2 + tm * a3)) > 0)
+            count = 1 if single else (2 if pair else 0)
+            for slot in range(count):
+                if lane >= K:
+                    overflow = True
+                    break
+                t_lo = tm if (pair and slot == 1) else 0.0
+                t_hi = tm if (pair and slot == 0) else 1.0
+                up = ((not pos0) if slot == 0 else pos0) if pair else (not pos0)
+                o = 1.0 if up else -1.0
+                w = t_hi - t_lo
+                p_lo = f0 + t_lo * (d0 + t_lo * (a2 + t_lo * a3))
+                p_hi = f0 + t_hi * (d0 + t_hi * (a2 + t_hi * a3))
+                s_lo = d0 + t_lo * (2 * a2 + 3 * t_lo * a3)
+                s_hi = d0 + t_hi * (2 * a2 + 3 * t_hi * a3)
+                t = _hermite_root(o * p_lo, o * w * s_lo, o * p_hi, o * w * s_hi)
+                lo = dth * (j + t_lo)
+                root, bracketed = _refine(cgr[r], o, 0.0, lo, dth * (j + t_hi), lo + t * w * dth,
+                                          _STEPS_ROOT, P)
+                has = bracketed or not pair
+                if root >= _TWO_PI:
+                    root -= _TWO_PI
+                stop = (not up) if r == 0 else up      # + stops: g+ falls; − stops: g− rises
+                if stop:
+                    r_stop[r * K + lane], v_stop[r * K + lane] = root, has
+                else:
+                    r_crit[r, lane], v_crit[r, lane] = root, has
+                lane += 1
+    dirc = np.empty(C)
+    ys = np.empty(C)
+    for c in range(C):
+        dirc[c] = 1.0 if c < K else -1.0
+        ys[c] = _trig(U, r_stop[c], P)[0] - dirc[c] * _trig(S, r_stop[c], P)[0] / kd if v_stop[c] else 0.0
+
+    # stops on the loop, compacted into L lanes in index order
+    th, d_l, ys_l = np.zeros(L), np.zeros(L), np.zeros(L)
+    on = np.zeros(L, dtype=np.bool_)
+    n_on = 0
+    for c in range(C):
+        if not v_stop[c]:
+            continue
+        best_a, best_b = np.inf, np.inf
+        for c2 in range(C):
+            if not v_stop[c2]:
+                continue
+            back = _rel(r_stop[c2], r_stop[c])
+            beyond = dirc[c] * (ys[c] - ys[c2])
+            if dirc[c2] != dirc[c] and beyond > tol:
+                best_a = min(best_a, back)
+            if dirc[c2] == dirc[c] and beyond < tol:
+                best_b = min(best_b, back)
+        if best_a < best_b:
+            if n_on < L:
+                th[n_on], d_l[n_on], ys_l[n_on], on[n_on] = r_stop[c], dirc[c], ys[c], True
+            else:
+                overflow = True
+            n_on += 1
+    full_stick = n_on == 0
+
+    # successors and slip starts
+    sigma, tau, slip_dir = np.zeros(L), np.zeros(L), np.zeros(L)
+    consistent = True
+    cs = np.empty(m)
+    for l in range(L):
+        if not on[l]:                                      # unused lanes: finite, never read
+            continue
+        span = np.inf
+        for l2 in range(L):
+            if on[l2]:
+                span = min(span, _rel(th[l], th[l2]))
+        sdir, ynext = 0.0, 0.0
+        for l2 in range(L):
+            if on[l2] and _rel(th[l], th[l2]) == span:
+                sdir += d_l[l2]
+                ynext += ys_l[l2]
+        slip_dir[l] = sdir
+        rr = 0 if sdir > 0 else 1
+        low = 0.0
+        for k in range(K):
+            if v_crit[rr, k]:
+                rc = _rel(th[l], r_crit[rr, k])
+                if rc < span:
+                    low = max(low, rc)
+        sd = sdir
+        lo_w, hi_w = th[l] + low, th[l] + span
+        tau[l] = hi_w
+        for p in range(m):
+            cs[p] = sd * kd * U[p] - S[p]
+        cs[0] -= sd * kd * ys_l[l]
+        f_lo, df_lo = _trig(cs, lo_w, P)
+        f_hi = sd * kd * (ynext - ys_l[l])
+        width = hi_w - lo_w
+        # the window's grid points in order: its last with f <= 0 and its first with f > 0
+        i0 = int(math.ceil(lo_w / dth - 1e-12))
+        ra, rb, ia, ib = -1.0, np.inf, 0, 0
+        for k in range(n + 1):
+            rel = dth * (i0 + k) - lo_w
+            if rel >= width or rel >= _TWO_PI:
+                break
+            if rel < 0:
+                continue
+            i = (i0 + k) % n
+            fg = sd * kd * (u_g[i] - ys_l[l]) - S_g[i]
+            if fg <= 0:
+                ra, ia = rel, i
+            elif rb == np.inf:
+                rb, ib = rel, i
+        grid_a, grid_b = ra >= 0, rb < np.inf
+        a = lo_w + ra if grid_a else lo_w
+        b = lo_w + rb if grid_b else hi_w
+        fa = sd * kd * (u_g[ia] - ys_l[l]) - S_g[ia] if grid_a else f_lo
+        da = (g[0, ia] if sd > 0 else -g[1, ia]) if grid_a else (0.0 if low > 0 else max(df_lo, 0.0))
+        fb = sd * kd * (u_g[ib] - ys_l[l]) - S_g[ib] if grid_b else f_hi
+        db = (g[0, ib] if sd > 0 else -g[1, ib]) if grid_b else 0.0
+        t0 = _hermite_root(fa, da * (b - a), fb, db * (b - a))
+        sigma[l] = _refine(cs, 1.0, 0.0, a, b, a + t0 * (b - a), _STEPS_SLIP, P)[0]
+        consistent = consistent and (f_lo <= tol) and (f_hi >= -tol)
+
+    # the full-stick range ends: the extreme + and − stops
+    i_hi, i_lo, y_hi, y_lo = 0, 0, -np.inf, np.inf
+    any_p, any_m = False, False
+    for c in range(C):
+        if v_stop[c] and dirc[c] > 0:
+            any_p = True
+            if ys[c] > y_hi:
+                y_hi, i_hi = ys[c], c
+        if v_stop[c] and dirc[c] < 0:
+            any_m = True
+            if ys[c] < y_lo:
+                y_lo, i_lo = ys[c], c
+    for l in range(L):
+        out[l], out[L + l], out[2 * L + l] = th[l], d_l[l], sigma[l]
+        out[3 * L + l], out[4 * L + l], out[5 * L + l] = tau[l], slip_dir[l], 1.0 if on[l] else 0.0
+    out[6 * L] = 1.0 if full_stick else 0.0
+    out[6 * L + 1], out[6 * L + 2] = r_stop[i_hi], r_stop[i_lo]
+    out[6 * L + 3] = 1.0 if (any_p and any_m) else 0.0
+    out[6 * L + 4] = 1.0 if (overflow or not consistent) else 0.0
+    out[6 * L + 5] = 1.0 if smin <= 0 else 0.0
+
+@_jit
+def _add_multiples(x, w, M, DS, DC):
+    """DS[m] += w·sin mx, DC[m] += w·cos mx for m = 0..M (angle-addition recurrence)."""
+    c1, s1 = math.cos(x), math.sin(x)
+    cm, sm = 1.0, 0.0
+    for k in range(M + 1):
+        DS[k] += w * sm
+        DC[k] += w * cm
+        cm, sm = cm * c1 - sm * s1, sm * c1 + cm * s1
+
+@_jit
+def _product_integral(hk, sk, hp, sp, DS, DC, DT):
+    """Σ_j w_j ∫_{a_j}^{b_j} φ_k φ_p from the moments (product-to-sum, as ``_trig.ProductIntegrals``)."""
+    cc = 1.0 if (not sk) and (not sp) else 0.0
+    ss = 1.0 if sk and sp else 0.0
+    sc = 1.0 if sk and (not sp) else 0.0
+    cs = 1.0 if (not sk) and sp else 0.0
+    v = 0.0
+    for m, wc, ws in ((hk - hp, cc + ss, sc - cs), (hk + hp, cc - ss, sc + cs)):
+        am = abs(m)
+        if am == 0:
+            v += wc * DT                                # ∫cos 0 = θ, ∫sin 0 = 0
+        else:
+            v += wc * DS[am] / am - ws * (1.0 if m > 0 else -1.0) * DC[am] / am
+    return 0.5 * v
+
+@_jit
+def _layout(x, P, out):
+    out[0] = 1.0
+    c1, s1 = math.cos(x), math.sin(x)
+    ch, sh = c1, s1
+    for h in range(1, P + 1):
+        out[2 * h - 1], out[2 * h] = ch, sh
+        ch, sh = ch * c1 - sh * s1, sh * c1 + ch * s1
+
+@_jit
+def _closed_form(lp, P, kd, rows, AB):
+    r"""The coefficient matrices of one contact at its loop ``lp`` (the packed output of
+    :func:`_search`): :math:`c_T = k_d A U + B S` with the angles held fixed, A = AB[0], B = AB[1]
+    (n_rows, 2P+1); the closed form of :func:`..jenkins._loop_coefficients`, NaN on failure."""
+    L, nf, nr = 2 * P, 2 * P + 1, rows.shape[0]
+    hmax = 0
+    for r in range(nr):
+        hmax = max(hmax, int(rows[r, 0]))
+    M = hmax + P
+    if lp[6 * L + 4] > 0.5 or lp[6 * L + 5] > 0.5:      # overflow or separation
+        AB[:] = np.nan
+        return
+    pe0, pe1 = np.zeros(nf), np.zeros(nf)
+    if lp[6 * L] > 0.5:                                  # full stick: slider at the centre of its range
+        if lp[6 * L + 3] > 0.5:
+            _layout(lp[6 * L + 1], P, pe0)
+            _layout(lp[6 * L + 2], P, pe1)
+        else:
+            pe0[0], pe1[0] = 1.0, 1.0
+        for r in range(nr):
+            hk, sk = int(rows[r, 0]), rows[r, 1] > 0.5
+            own = 0 if hk == 0 else 2 * hk - 1 + int(sk)
+            const = 1.0 if hk == 0 else 0.0
+            for p in range(nf):
+                AB[0, r, p] = (1.0 if p == own else 0.0) - const * 0.5 * (pe0[p] + pe1[p])
+                AB[1, r, p] = -const * 0.5 * (pe1[p] - pe0[p])
+        return
+    DSt, DCt, DSs, DCs = np.zeros(M + 1), np.zeros(M + 1), np.zeros(M + 1), np.zeros(M + 1)
+    DTt, DTs = 0.0, 0.0
+    dsl, dcl = np.zeros(M + 1), np.zeros(M + 1)
+    G = np.zeros((L, nr))
+    Phi = np.zeros((L, nf))
+    for l in range(L):
+        if lp[5 * L + l] < 0.5:
+            continue
+        th, d, sg, tau, sd = lp[l], lp[L + l], lp[2 * L + l], lp[3 * L + l], lp[4 * L + l]
+        _add_multiples(sg, 1.0, M, DSt, DCt)              # stick arcs [θ, σ]
+        _add_multiples(th, -1.0, M, DSt, DCt)
+        DTt += sg - th
+        _add_multiples(th, d, M, DSs, DCs)                # slip arcs: d·F(θ) − s·F(σ) (slips end at stops)
+        _add_multiples(sg, -sd, M, DSs, DCs)
+        DTs += sd * (tau - sg)
+        dsl[:], dcl[:] = 0.0, 0.0
+        _add_multiples(sg, 1.0, M, dsl, dcl)
+        _add_multiples(th, -1.0, M, dsl, dcl)
+        for r in range(nr):
+            G[l, r] = _product_integral(int(rows[r, 0]), rows[r, 1] > 0.5, 0, False, dsl, dcl, sg - th)
+        _layout(th, P, Phi[l])
+    for r in range(nr):
+        hk, sk = int(rows[r, 0]), rows[r, 1] > 0.5
+        norm = 1.0 / (2 * np.pi) if hk == 0 else 1.0 / np.pi
+        for p in range(nf):
+            hp, sp = (p + 1) // 2, p > 0 and p % 2 == 0
+            gp, gdp = 0.0, 0.0
+            for l in range(L):
+                if lp[5 * L + l] > 0.5:
+                    gp += G[l, r] * Phi[l, p]
+                    gdp += G[l, r] * lp[L + l] * Phi[l, p]
+            AB[0, r, p] = norm * (_product_integral(hk, sk, hp, sp, DSt, DCt, DTt) - gp)
+            AB[1, r, p] = norm * (gdp + _product_integral(hk, sk, hp, sp, DSs, DCs, DTs))
+
+@cfunc(types.voidptr(types.voidptr), cache=True)
+def handler(frame):
+    cf = carray(frame, (15,), np.int64)             # XLA_FFI_CallFrame as 8-byte words
+    if cf[1] != 0:                                   # extension_start: XLA's metadata query
+        ext = carray(_ptr(cf[1]), (4,), np.int64)
+        if (ext[1] & 0xFFFFFFFF) == 1:               # XLA_FFI_Extension_Metadata
+            md = carray(_ptr(ext[3]), (6,), np.int64)
+            md[1], md[2] = 32, 0                     # XLA_FFI_Api_Version: struct_size, extension_start
+            md[3] = 0 | (3 << 32)                    # major 0, minor 3 (XLA_FFI_API_MAJOR/MINOR)
+            md[4], md[5] = 0, 0                      # traits, state type id
+        return _ptr(0)
+    if (cf[4] & 0xFFFFFFFF) != 3:                    # only XLA_FFI_ExecutionStage_EXECUTE
+        return _ptr(0)
+    args = carray(_ptr(cf[9]), (4,), np.int64)
+    rets = carray(_ptr(cf[14]), (2,), np.int64)
+    bu = carray(_ptr(args[0]), (6,), np.int64)       # XLA_FFI_Buffer: size, ext, dtype, data, rank, dims
+    bs, bp = carray(_ptr(args[1]), (6,), np.int64), carray(_ptr(args[2]), (6,), np.int64)
+    br = carray(_ptr(args[3]), (6,), np.int64)
+    bo, bm = carray(_ptr(rets[0]), (6,), np.int64), carray(_ptr(rets[1]), (6,), np.int64)
+    dims = carray(_ptr(bu[5]), (bu[4],), np.int64)
+    m = dims[bu[4] - 1]
+    batch = 1
+    for k in range(bu[4] - 1):
+        batch *= dims[k]
+    P = (m - 1) // 2
+    rdims = carray(_ptr(br[5]), (br[4],), np.int64)
+    nr = rdims[br[4] - 2]
+    U = carray(_ptr(bu[3]), (batch, m), np.float64)
+    S = carray(_ptr(bs[3]), (batch, m), np.float64)
+    par = carray(_ptr(bp[3]), (batch, 2), np.float64)
+    rows = carray(_ptr(br[3]), (batch, nr, 2), np.float64)
+    out = carray(_ptr(bo[3]), (batch, 12 * P + 6), np.float64)
+    AB = carray(_ptr(bm[3]), (batch, 2, nr, m), np.float64)
+    for b in range(batch):
+        _search(U[b], S[b], par[b, 0], int(par[b, 1]), out[b])
+        _closed_form(out[b], P, par[b, 0], rows[b], AB[b])
+    return _ptr(0)
+
