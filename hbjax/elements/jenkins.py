@@ -26,6 +26,13 @@ loop without a march: stops are roots of state-independent trig polynomials, eac
 start lies in a monotone bracket known in advance, and the loop is the cycle of the map
 stop → next stop, found by pointer doubling.
 
+**Where it runs.** On the CPU the search and the closed form's matrices below (angles held fixed:
+:math:`c_T = k_d A U + B S`) are one native kernel (:mod:`hbjax.elements._loop_native`, the same algorithm
+compiled by Numba and called through the XLA FFI): one kernel instead of a few hundred small XLA ones, ~6×
+cheaper per residual + Jacobian. On other backends, or with ``HBJAX_NATIVE_SEARCH=0``, the JAX search and
+closed form (:func:`._transitions.find_loop`, :func:`_loop_coefficients`) run; both give the same numbers
+(``tests/test_loop_native.py``).
+
 **Closed forms.** On the loop, stick arcs :math:`[\theta_c, \sigma_c]` carry
 :math:`T = k_d(u - u(\theta_c)) \pm_c S(\theta_c)` and slip arcs :math:`[\sigma_c, \tau_c]` carry
 :math:`T = \pm S`: both are trig polynomials, so every Fourier coefficient is a sum of
