@@ -119,13 +119,10 @@ def _search(U, S, kd, n, out):
     C = 2 * K
     dth = _TWO_PI / n
     # derivatives on the full layout: (c_h, s_h) -> (h s_h, -h c_h)
-    DU, DS, D2U, D2S = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
+    DU, DS = np.zeros(m), np.zeros(m)
     for h in range(1, P + 1):
         DU[2 * h - 1], DU[2 * h] = h * U[2 * h], -h * U[2 * h - 1]
         DS[2 * h - 1], DS[2 * h] = h * S[2 * h], -h * S[2 * h - 1]
-    for h in range(1, P + 1):
-        D2U[2 * h - 1], D2U[2 * h] = h * DU[2 * h], -h * DU[2 * h - 1]
-        D2S[2 * h - 1], D2S[2 * h] = h * DS[2 * h], -h * DS[2 * h - 1]
     # cos/sin(2π k/n), k = 0..n-1 (every grid multiple hθ_i is one of them); by quadrant symmetry when 4 | n
     cg, sg = np.empty(n), np.empty(n)
     if n % 4 == 0:
@@ -145,19 +142,22 @@ def _search(U, S, kd, n, out):
     gd = np.empty((2, n))
     umax, smax, smin = 0.0, 0.0, np.inf
     for i in range(n):
-        u, s, du, ds, d2u, d2s = U[0], S[0], DU[0], DS[0], D2U[0], D2S[0]
+        u, s, du, ds, d2u, d2s = U[0], S[0], 0.0, 0.0, 0.0, 0.0
         k = 0
         for h in range(1, P + 1):
             k += i                                         # k = h·i mod n
             if k >= n:
                 k -= n
             c, sn = cg[k], sg[k]
-            u += U[2 * h - 1] * c + U[2 * h] * sn
-            s += S[2 * h - 1] * c + S[2 * h] * sn
-            du += DU[2 * h - 1] * c + DU[2 * h] * sn
-            ds += DS[2 * h - 1] * c + DS[2 * h] * sn
-            d2u += D2U[2 * h - 1] * c + D2U[2 * h] * sn
-            d2s += D2S[2 * h - 1] * c + D2S[2 * h] * sn
+            # the h-th terms of u, u', u'' (and S's) share c, sn: (a cos + b sin)' = h(b cos − a sin), '' = −h² (...)
+            au, bu = U[2 * h - 1] * c + U[2 * h] * sn, U[2 * h] * c - U[2 * h - 1] * sn
+            as_, bs = S[2 * h - 1] * c + S[2 * h] * sn, S[2 * h] * c - S[2 * h - 1] * sn
+            u += au
+            s += as_
+            du += h * bu
+            ds += h * bs
+            d2u -= h * h * au
+            d2s -= h * h * as_
         u_g[i], S_g[i] = u, s
         g[0, i], g[1, i] = kd * du - ds, kd * du + ds
         gd[0, i], gd[1, i] = kd * d2u - d2s, kd * d2u + d2s
@@ -335,20 +335,27 @@ def _add_multiples(x, w, M, DS, DC):
         cm, sm = cm * c1 - sm * s1, sm * c1 + cm * s1
 
 @_jit
-def _product_integral(hk, sk, hp, sp, DS, DC, DT):
-    """Σ_j w_j ∫_{a_j}^{b_j} φ_k φ_p from the moments (product-to-sum, as ``_trig.ProductIntegrals``)."""
+def _integrals(DS, DC, DT, M):
+    """(Ic, Is): Ic[m] = Σ w∫cos mθ = DS[m]/m (Ic[0] = DT), Is[m] = DC[m]/m (Is[0] = 0), from the moments."""
+    Ic, Is = np.empty(M + 1), np.empty(M + 1)
+    Ic[0], Is[0] = DT, 0.0
+    for k in range(1, M + 1):
+        Ic[k], Is[k] = DS[k] / k, DC[k] / k
+    return Ic, Is
+
+
+@_jit
+def _product_integral(hk, sk, hp, sp, Ic, Is):
+    """Σ_j w_j ∫_{a_j}^{b_j} φ_k φ_p by product-to-sum (as ``_trig.ProductIntegrals``): ∫cos mθ = Ic[|m|],
+    ∫sin mθ = −sgn(m) Is[|m|]."""
     cc = 1.0 if (not sk) and (not sp) else 0.0
     ss = 1.0 if sk and sp else 0.0
     sc = 1.0 if sk and (not sp) else 0.0
     cs = 1.0 if (not sk) and sp else 0.0
-    v = 0.0
-    for m, wc, ws in ((hk - hp, cc + ss, sc - cs), (hk + hp, cc - ss, sc + cs)):
-        am = abs(m)
-        if am == 0:
-            v += wc * DT                                # ∫cos 0 = θ, ∫sin 0 = 0
-        else:
-            v += wc * DS[am] / am - ws * (1.0 if m > 0 else -1.0) * DC[am] / am
-    return 0.5 * v
+    m = hk - hp
+    am, sgn = (m, 1.0) if m >= 0 else (-m, -1.0)
+    return 0.5 * ((cc + ss) * Ic[am] - (sc - cs) * sgn * Is[am] + (cc - ss) * Ic[hk + hp] - (sc + cs) * Is[hk + hp])
+
 
 @_jit
 def _layout(x, P, out):
@@ -390,11 +397,16 @@ def _closed_form(lp, P, kd, rows, AB):
     DSt, DCt, DSs, DCs = np.zeros(M + 1), np.zeros(M + 1), np.zeros(M + 1), np.zeros(M + 1)
     DTt, DTs = 0.0, 0.0
     dsl, dcl = np.zeros(M + 1), np.zeros(M + 1)
-    G = np.zeros((L, nr))
-    Phi = np.zeros((L, nf))
+    lanes = np.empty(L, dtype=np.int64)
+    n_on = 0
     for l in range(L):
-        if lp[5 * L + l] < 0.5:
-            continue
+        if lp[5 * L + l] > 0.5:
+            lanes[n_on] = l
+            n_on += 1
+    G = np.zeros((n_on, nr))
+    Phi = np.zeros((n_on, nf))
+    for j in range(n_on):
+        l = lanes[j]
         th, d, sg, tau, sd = lp[l], lp[L + l], lp[2 * L + l], lp[3 * L + l], lp[4 * L + l]
         _add_multiples(sg, 1.0, M, DSt, DCt)              # stick arcs [θ, σ]
         _add_multiples(th, -1.0, M, DSt, DCt)
@@ -405,21 +417,24 @@ def _closed_form(lp, P, kd, rows, AB):
         dsl[:], dcl[:] = 0.0, 0.0
         _add_multiples(sg, 1.0, M, dsl, dcl)
         _add_multiples(th, -1.0, M, dsl, dcl)
+        Ic, Is = _integrals(dsl, dcl, sg - th, M)
         for r in range(nr):
-            G[l, r] = _product_integral(int(rows[r, 0]), rows[r, 1] > 0.5, 0, False, dsl, dcl, sg - th)
-        _layout(th, P, Phi[l])
+            G[j, r] = _product_integral(int(rows[r, 0]), rows[r, 1] > 0.5, 0, False, Ic, Is)
+        _layout(th, P, Phi[j])
+    Ict, Ist = _integrals(DSt, DCt, DTt, M)
+    Ics, Iss = _integrals(DSs, DCs, DTs, M)
     for r in range(nr):
         hk, sk = int(rows[r, 0]), rows[r, 1] > 0.5
         norm = 1.0 / (2 * np.pi) if hk == 0 else 1.0 / np.pi
         for p in range(nf):
             hp, sp = (p + 1) // 2, p > 0 and p % 2 == 0
             gp, gdp = 0.0, 0.0
-            for l in range(L):
-                if lp[5 * L + l] > 0.5:
-                    gp += G[l, r] * Phi[l, p]
-                    gdp += G[l, r] * lp[L + l] * Phi[l, p]
-            AB[0, r, p] = norm * (_product_integral(hk, sk, hp, sp, DSt, DCt, DTt) - gp)
-            AB[1, r, p] = norm * (gdp + _product_integral(hk, sk, hp, sp, DSs, DCs, DTs))
+            for j in range(n_on):
+                gp += G[j, r] * Phi[j, p]
+                gdp += G[j, r] * lp[L + lanes[j]] * Phi[j, p]
+            AB[0, r, p] = norm * (_product_integral(hk, sk, hp, sp, Ict, Ist) - gp)
+            AB[1, r, p] = norm * (gdp + _product_integral(hk, sk, hp, sp, Ics, Iss))
+
 
 @cfunc(types.voidptr(types.voidptr), cache=True)
 def handler(frame):
