@@ -98,3 +98,27 @@ def test_batched_native_search_equals_one_at_a_time():
         one = jax.jit(run)(U[i], S[i], kd[i])
         for x, y in zip(batched, one):
             assert np.array_equal(np.asarray(x)[i], np.asarray(y))
+
+
+@pytest.mark.parametrize("n_samples", [64, 1024])
+def test_native_aft_equals_the_parallel_prefix(monkeypatch, n_samples):
+    """JenkinsAFT's native march (projected force k_d A U + B S) = the parallel-prefix march and its gather
+    derivative: coefficients and Jacobians to 1e-12, constant and varying normal load."""
+    basis = hb.HarmonicBasis(tuple(range(0, 6)), 1, 64)
+    rng = np.random.default_rng(n_samples)
+    x = jnp.asarray(rng.normal(size=basis.n_rows) * (1.0 + basis.row_harmonic) ** -2.0 * 3.0)
+
+    def both():
+        out = []
+        for eta in (0.0, 0.9):
+            e = hb.elements.jenkins([1.0], kd=1.5, slip_force=1.0, eta=eta, delta=0.7, method="aft",
+                                    n_samples=n_samples)
+            f = lambda v: e.scalar_coefficients(basis, v[:, None])
+            out += [np.asarray(jax.jit(f)(x)), np.asarray(jax.jit(jax.jacfwd(f))(x))]
+        return out
+
+    native_run = both()
+    monkeypatch.setenv("HBJAX_NATIVE_SEARCH", "0")
+    for got, ref in zip(native_run, both()):
+        assert np.max(np.abs(got - ref)) < 1e-12 * max(1.0, np.max(np.abs(ref)))
+    assert np.max(np.abs(native_run[1])) > 0.1

@@ -436,6 +436,214 @@ def _closed_form(lp, P, kd, rows, AB):
             AB[1, r, p] = norm * (gdp + _product_integral(hk, sk, hp, sp, Ics, Iss))
 
 
+@_jit
+def _grid_table(n):
+    """cos/sin(2πk/n), k = 0..n-1, by quadrant symmetry when 4 | n."""
+    dth = _TWO_PI / n
+    cg, sg = np.empty(n), np.empty(n)
+    if n % 4 == 0:
+        q = n // 4
+        for k in range(q + 1):
+            cg[k], sg[k] = math.cos(dth * k), math.sin(dth * k)
+        for k in range(q + 1, n):
+            if k <= 2 * q:
+                cg[k], sg[k] = -cg[2 * q - k], sg[2 * q - k]
+            else:
+                cg[k], sg[k] = cg[n - k], -sg[n - k]
+    else:
+        for k in range(n):
+            cg[k], sg[k] = math.cos(dth * k), math.sin(dth * k)
+    return cg, sg
+
+
+@_jit
+def _product_sum(hk, sk, hp, sp, Cm, Sm):
+    """Σ_j w_j φ_k(θ_j) φ_p(θ_j) by product-to-sum from the weighted sums Cm[m] = Σ w_j cos mθ_j, Sm[m] = Σ w_j sin mθ_j."""
+    cc = 1.0 if (not sk) and (not sp) else 0.0
+    ss = 1.0 if sk and sp else 0.0
+    sc = 1.0 if sk and (not sp) else 0.0
+    cs = 1.0 if (not sk) and sp else 0.0
+    m = hk - hp
+    am, sgn = (m, 1.0) if m >= 0 else (-m, -1.0)
+    return 0.5 * ((cc + ss) * Cm[am] + (sc - cs) * sgn * Sm[am] + (cc - ss) * Cm[hk + hp] + (sc + cs) * Sm[hk + hp])
+
+
+@_jit
+def _aft(U, S, kd, n, rows, AB):
+    r"""The sampled hysteresis of :func:`.jenkins_aft.aft_hysteresis` by a sequential march, as the matrices of
+    its projected force, :math:`c_T = k_d A U + B S` (A = AB[0], B = AB[1], (n_rows, 2P+1)). Given where the march
+    clamps, each slider position is a sample bound :math:`y_j = u_k \mp S_k/k_d` (or the centre of the period
+    map's range, the mean of two), so :math:`T_j = k_d(u_j - u_k) \pm S_k` is linear in (U, S): slipping samples
+    (own bound) contribute to B through discrete product sums, each stuck run (one source) an outer product.
+    NaN where S ≤ 0 at a sample (separation)."""
+    m = U.shape[0]
+    P = (m - 1) // 2
+    nr = rows.shape[0]
+    hmax = 0
+    for r in range(nr):
+        hmax = max(hmax, int(rows[r, 0]))
+    M = hmax + P
+    cg, sg = _grid_table(n)
+    lo, hi = np.empty(n), np.empty(n)
+    for j in range(n):
+        u, s = U[0], S[0]
+        k = 0
+        for h in range(1, P + 1):
+            k += j
+            if k >= n:
+                k -= n
+            u += U[2 * h - 1] * cg[k] + U[2 * h] * sg[k]
+            s += S[2 * h - 1] * cg[k] + S[2 * h] * sg[k]
+        if not s > 0:
+            AB[:] = np.nan
+            return
+        lo[j], hi[j] = u - s / kd, u + s / kd
+    # the period map κ_{n-1} ∘ … ∘ κ_0 = clamp to [L, R]; sources: sample index (lower bound) or n + index (upper)
+    L, R, iL, iR = -np.inf, np.inf, 0, 0
+    for j in range(n):
+        if L < lo[j]:
+            L, iL = lo[j], j
+        elif L > hi[j]:
+            L, iL = hi[j], j + n
+        if R < lo[j]:
+            R, iR = lo[j], j
+        elif R > hi[j]:
+            R, iR = hi[j], j + n
+    # weighted sums of cos/sin mθ_j: over stuck samples (A's own term) and over slipping ones, signed (B)
+    Cst, Sst, Csl, Ssl = np.zeros(M + 1), np.zeros(M + 1), np.zeros(M + 1), np.zeros(M + 1)
+    acc = np.zeros(nr)                                   # Σ_j W[j, r] over the current stuck run
+    w_row = np.empty(nr)
+    q_row = np.zeros(nr, dtype=np.int64)
+    phi_k = np.empty(m)
+    AB[:] = 0.0
+    y, src, run, own = 0.5 * (L + R), -1, -2, False
+
+    for j in range(n + 1):
+        if j < n:
+            if y < lo[j]:
+                y, src = lo[j], j
+            elif y > hi[j]:
+                y, src = hi[j], j + n
+            own = src == j or src == j + n
+            key = -2 if own else src
+        else:
+            key = -3                                     # flush the last run
+        if key != run and run != -2:                     # the stuck run with source `run` ends: outer products
+            srcs = (iL, iR) if run == -1 else (run, run)
+            for i in srcs:
+                k, sgn = (i, 1.0) if i < n else (i - n, -1.0)
+                _layout_at(cg, sg, k, n, P, phi_k)
+                for r in range(nr):
+                    for p in range(m):
+                        AB[0, r, p] -= 0.5 * acc[r] * phi_k[p]
+                        AB[1, r, p] += 0.5 * sgn * acc[r] * phi_k[p]
+            acc[:] = 0.0
+        if j == n:
+            break
+        run = key
+        _basis_row_values(cg, sg, q_row, rows, w_row)
+        if own:
+            sgn = 1.0 if src == j else -1.0
+            _add_moments(cg, sg, j, n, M, sgn, Csl, Ssl)
+        else:
+            _add_moments(cg, sg, j, n, M, 1.0, Cst, Sst)
+            for r in range(nr):
+                acc[r] += w_row[r]
+    for r in range(nr):
+        hk, sk = int(rows[r, 0]), rows[r, 1] > 0.5
+        wr = (1.0 if hk == 0 else 2.0) / n
+        for p in range(m):
+            hp, sp = (p + 1) // 2, p > 0 and p % 2 == 0
+            AB[0, r, p] = wr * _product_sum(hk, sk, hp, sp, Cst, Sst) + AB[0, r, p]
+            AB[1, r, p] = wr * _product_sum(hk, sk, hp, sp, Csl, Ssl) + AB[1, r, p]
+
+
+@_jit
+def _layout_at(cg, sg, k, n, P, out):
+    """Full-layout values at the sample θ_k."""
+    out[0] = 1.0
+    q = 0
+    for h in range(1, P + 1):
+        q += k
+        if q >= n:
+            q -= n
+        out[2 * h - 1], out[2 * h] = cg[q], sg[q]
+
+
+@_jit
+def _basis_row_values(cg, sg, q, rows, out):
+    """W[j, r] = (1 or 2)/n · φ_r(θ_j) for the basis rows (the real DFT's projection weights) at the table indices
+    ``q`` (h_r·j mod n), which it then advances to sample j + 1."""
+    n = cg.shape[0]
+    for r in range(rows.shape[0]):
+        h = int(rows[r, 0])
+        out[r] = (1.0 / n) if h == 0 else (2.0 / n) * (sg[q[r]] if rows[r, 1] > 0.5 else cg[q[r]])
+        q[r] += h
+        if q[r] >= n:
+            q[r] -= n
+
+
+@_jit
+def _add_moments(cg, sg, j, n, M, w, Cm, Sm):
+    q = 0
+    for k in range(M + 1):
+        Cm[k] += w * cg[q]
+        Sm[k] += w * sg[q]
+        q += j
+        if q >= n:
+            q -= n
+
+
+@_jit
+def _frame(frame, n_args, n_rets):
+    """The data pointers and dims of a call frame's buffers, or None for XLA's metadata query and the stages
+    other than execute (answered here)."""
+    cf = carray(frame, (15,), np.int64)             # XLA_FFI_CallFrame as 8-byte words
+    if cf[1] != 0:                                   # extension_start: XLA's metadata query
+        ext = carray(_ptr(cf[1]), (4,), np.int64)
+        if (ext[1] & 0xFFFFFFFF) == 1:               # XLA_FFI_Extension_Metadata
+            md = carray(_ptr(ext[3]), (6,), np.int64)
+            md[1], md[2] = 32, 0                     # XLA_FFI_Api_Version: struct_size, extension_start
+            md[3] = 0 | (3 << 32)                    # major 0, minor 3 (XLA_FFI_API_MAJOR/MINOR)
+            md[4], md[5] = 0, 0                      # traits, state type id
+        return False, cf, cf
+    if (cf[4] & 0xFFFFFFFF) != 3:                    # only XLA_FFI_ExecutionStage_EXECUTE
+        return False, cf, cf
+    return True, carray(_ptr(cf[9]), (n_args,), np.int64), carray(_ptr(cf[14]), (n_rets,), np.int64)
+
+
+@_jit
+def _buffer(address):
+    """(data address, dims) of an XLA_FFI_Buffer (fields: size, ext, dtype, data, rank, dims)."""
+    b = carray(_ptr(address), (6,), np.int64)
+    return b[3], carray(_ptr(b[5]), (b[4],), np.int64)
+
+
+@cfunc(types.voidptr(types.voidptr), cache=True)
+def aft_handler(frame):
+    run, args, rets = _frame(frame, 4, 1)
+    if not run:
+        return _ptr(0)
+    du, dims = _buffer(args[0])
+    m = dims[dims.shape[0] - 1]
+    batch = 1
+    for k in range(dims.shape[0] - 1):
+        batch *= dims[k]
+    ds, _ = _buffer(args[1])
+    dp, _ = _buffer(args[2])
+    dr, rdims = _buffer(args[3])
+    nr = rdims[rdims.shape[0] - 2]
+    dab, _ = _buffer(rets[0])
+    U = carray(_ptr(du), (batch, m), np.float64)
+    S = carray(_ptr(ds), (batch, m), np.float64)
+    par = carray(_ptr(dp), (batch, 2), np.float64)
+    rows = carray(_ptr(dr), (batch, nr, 2), np.float64)
+    AB = carray(_ptr(dab), (batch, 2, nr, m), np.float64)
+    for b in range(batch):
+        _aft(U[b], S[b], par[b, 0], int(par[b, 1]), rows[b], AB[b])
+    return _ptr(0)
+
+
 @cfunc(types.voidptr(types.voidptr), cache=True)
 def handler(frame):
     cf = carray(frame, (15,), np.int64)             # XLA_FFI_CallFrame as 8-byte words

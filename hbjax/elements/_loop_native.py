@@ -35,9 +35,10 @@ import numpy as np
 
 from ._transitions import Loop
 
-__all__ = ["available", "find_loop_native", "loop_matrices", "register"]
+__all__ = ["aft_matrices", "available", "find_loop_native", "loop_matrices", "register"]
 
 _TARGET = "hbjax_jenkins_loop"
+_AFT_TARGET = "hbjax_jenkins_aft"
 _registered = False
 
 
@@ -49,10 +50,10 @@ def available() -> bool:
 
 
 @functools.lru_cache(maxsize=1)
-def _handler():
-    """The compiled handler (Numba is imported, and the kernel compiled or loaded from its cache, on first use)."""
-    from ._loop_kernel import handler
-    return handler
+def _handlers():
+    """The compiled handlers (Numba is imported, and the kernels compiled or loaded from its cache, on first use)."""
+    from ._loop_kernel import aft_handler, handler
+    return {_TARGET: handler, _AFT_TARGET: aft_handler}
 
 
 def register() -> None:
@@ -60,10 +61,10 @@ def register() -> None:
     global _registered
     if _registered:
         return
-    handler = _handler()
     new = ctypes.pythonapi.PyCapsule_New
     new.restype, new.argtypes = ctypes.py_object, [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_void_p]
-    jax.ffi.register_ffi_target(_TARGET, new(handler.address, b"xla._CUSTOM_CALL_TARGET", None), platform="cpu")
+    for name, handler in _handlers().items():
+        jax.ffi.register_ffi_target(name, new(handler.address, b"xla._CUSTOM_CALL_TARGET", None), platform="cpu")
     _registered = True
 
 
@@ -93,3 +94,20 @@ def loop_matrices(U, S, kd, P: int, n_grid: int, row_harmonic, row_is_sin):
 def find_loop_native(U, S, kd, P: int, n_grid: int) -> Loop:
     """:func:`~._transitions.find_loop` for contacts with leading batch axes (see :func:`loop_matrices`)."""
     return loop_matrices(U, S, kd, P, n_grid, [0], [False])[0]
+
+
+def aft_matrices(U, S, kd, n_samples: int, row_harmonic, row_is_sin):
+    r"""The sampled hysteresis of :class:`~.jenkins_aft.JenkinsAFT` on ``n_samples`` samples per period, by a
+    sequential march in the native kernel, projected on the basis rows: matrices A, B (..., n_rows, 2P+1) with
+    :math:`c_T = k_d A U + B S` (exact given where the march clamps; NaN on separation). Leading batch axes as in
+    :func:`loop_matrices`; no gradients."""
+    register()
+    shape = jnp.broadcast_shapes(U.shape[:-1], S.shape[:-1], jnp.shape(kd))
+    m = U.shape[-1]
+    U, S = jnp.broadcast_to(U, shape + (m,)), jnp.broadcast_to(S, shape + (m,))
+    params = jnp.stack([jnp.broadcast_to(kd, shape), jnp.full(shape, float(n_samples))], -1)
+    rows = np.stack([np.asarray(row_harmonic, float), np.asarray(row_is_sin, float)], -1)
+    rows = jnp.broadcast_to(jnp.asarray(rows), shape + rows.shape)
+    out = jax.ShapeDtypeStruct(shape + (2, rows.shape[-2], m), jnp.float64)
+    AB = jax.ffi.ffi_call(_AFT_TARGET, out, vmap_method="broadcast_all")(U, S, params, rows)
+    return AB[..., 0, :, :], AB[..., 1, :, :]
