@@ -28,6 +28,11 @@ converge as :math:`O(N^{-2})` (the slider's stopping position errs by :math:`O(\
 :math:`O(\Delta\theta^2)`). Derivatives: the scan also tracks which sample bound each slider
 position equals, so the exact derivative of this piecewise-linear map is a gather (custom JVP).
 
+**On the CPU** the march runs sequentially in the native kernel of :mod:`._loop_native` (the same clamps;
+the prefix form stays for other backends and as the reference), which returns the projected force as
+:math:`c_T = k_d A U + B S`: every slider position is one sample bound (or the mean of two), so given where the
+march clamps the force is linear in (U, S) and the Jacobian is A, B themselves.
+
 Classical AFT for friction: Cameron & Griffin, *An alternating frequency/time domain method for
 calculating the steady-state response of nonlinear dynamic systems*, J. Appl. Mech. 56 (1989) 149–154;
 Guillen & Pierre (1999) for the return map with variable normal load. Prefix sums of monoid
