@@ -123,20 +123,7 @@ def _search(U, S, kd, n, out):
     for h in range(1, P + 1):
         DU[2 * h - 1], DU[2 * h] = h * U[2 * h], -h * U[2 * h - 1]
         DS[2 * h - 1], DS[2 * h] = h * S[2 * h], -h * S[2 * h - 1]
-    # cos/sin(2π k/n), k = 0..n-1 (every grid multiple hθ_i is one of them); by quadrant symmetry when 4 | n
-    cg, sg = np.empty(n), np.empty(n)
-    if n % 4 == 0:
-        q = n // 4
-        for k in range(q + 1):
-            cg[k], sg[k] = math.cos(dth * k), math.sin(dth * k)
-        for k in range(q + 1, n):
-            if k <= 2 * q:
-                cg[k], sg[k] = -cg[2 * q - k], sg[2 * q - k]
-            else:
-                cg[k], sg[k] = cg[n - k], -sg[n - k]
-    else:
-        for k in range(n):
-            cg[k], sg[k] = math.cos(dth * k), math.sin(dth * k)
+    cg, sg = _grid_table(n)                                # every grid multiple hθ_i is one of these
     u_g, S_g = np.empty(n), np.empty(n)
     g = np.empty((2, n))
     gd = np.empty((2, n))
@@ -336,25 +323,13 @@ def _add_multiples(x, w, M, DS, DC):
 
 @_jit
 def _integrals(DS, DC, DT, M):
-    """(Ic, Is): Ic[m] = Σ w∫cos mθ = DS[m]/m (Ic[0] = DT), Is[m] = DC[m]/m (Is[0] = 0), from the moments."""
+    """(Ic, Is): Ic[m] = Σ w∫cos mθ = DS[m]/m (Ic[0] = DT), Is[m] = Σ w∫sin mθ = −DC[m]/m (Is[0] = 0), from the
+    moments; the product integrals are then :func:`_product_sum` of them."""
     Ic, Is = np.empty(M + 1), np.empty(M + 1)
     Ic[0], Is[0] = DT, 0.0
     for k in range(1, M + 1):
-        Ic[k], Is[k] = DS[k] / k, DC[k] / k
+        Ic[k], Is[k] = DS[k] / k, -DC[k] / k
     return Ic, Is
-
-
-@_jit
-def _product_integral(hk, sk, hp, sp, Ic, Is):
-    """Σ_j w_j ∫_{a_j}^{b_j} φ_k φ_p by product-to-sum (as ``_trig.ProductIntegrals``): ∫cos mθ = Ic[|m|],
-    ∫sin mθ = −sgn(m) Is[|m|]."""
-    cc = 1.0 if (not sk) and (not sp) else 0.0
-    ss = 1.0 if sk and sp else 0.0
-    sc = 1.0 if sk and (not sp) else 0.0
-    cs = 1.0 if (not sk) and sp else 0.0
-    m = hk - hp
-    am, sgn = (m, 1.0) if m >= 0 else (-m, -1.0)
-    return 0.5 * ((cc + ss) * Ic[am] - (sc - cs) * sgn * Is[am] + (cc - ss) * Ic[hk + hp] - (sc + cs) * Is[hk + hp])
 
 
 @_jit
@@ -419,7 +394,7 @@ def _closed_form(lp, P, kd, rows, AB):
         _add_multiples(th, -1.0, M, dsl, dcl)
         Ic, Is = _integrals(dsl, dcl, sg - th, M)
         for r in range(nr):
-            G[j, r] = _product_integral(int(rows[r, 0]), rows[r, 1] > 0.5, 0, False, Ic, Is)
+            G[j, r] = _product_sum(int(rows[r, 0]), rows[r, 1] > 0.5, 0, False, Ic, Is)
         _layout(th, P, Phi[j])
     Ict, Ist = _integrals(DSt, DCt, DTt, M)
     Ics, Iss = _integrals(DSs, DCs, DTs, M)
@@ -432,8 +407,8 @@ def _closed_form(lp, P, kd, rows, AB):
             for j in range(n_on):
                 gp += G[j, r] * Phi[j, p]
                 gdp += G[j, r] * lp[L + lanes[j]] * Phi[j, p]
-            AB[0, r, p] = norm * (_product_integral(hk, sk, hp, sp, Ict, Ist) - gp)
-            AB[1, r, p] = norm * (gdp + _product_integral(hk, sk, hp, sp, Ics, Iss))
+            AB[0, r, p] = norm * (_product_sum(hk, sk, hp, sp, Ict, Ist) - gp)
+            AB[1, r, p] = norm * (gdp + _product_sum(hk, sk, hp, sp, Ics, Iss))
 
 
 @_jit
@@ -458,7 +433,8 @@ def _grid_table(n):
 
 @_jit
 def _product_sum(hk, sk, hp, sp, Cm, Sm):
-    """Σ_j w_j φ_k(θ_j) φ_p(θ_j) by product-to-sum from the weighted sums Cm[m] = Σ w_j cos mθ_j, Sm[m] = Σ w_j sin mθ_j."""
+    """Σ_j w_j φ_k φ_p by product-to-sum (as ``_trig.ProductIntegrals``) from the weighted sums of cos mθ, sin mθ
+    (m ≥ 0): samples (Cm[m] = Σ w_j cos mθ_j) or integrals over intervals (:func:`_integrals`)."""
     cc = 1.0 if (not sk) and (not sp) else 0.0
     ss = 1.0 if sk and sp else 0.0
     sc = 1.0 if sk and (not sp) else 0.0
@@ -619,11 +595,10 @@ def _buffer(address):
     return b[3], carray(_ptr(b[5]), (b[4],), np.int64)
 
 
-@cfunc(types.voidptr(types.voidptr), cache=True)
-def aft_handler(frame):
-    run, args, rets = _frame(frame, 4, 1)
-    if not run:
-        return _ptr(0)
+@_jit
+def _inputs(args):
+    """The four inputs both handlers take, U, S (batch, 2P+1), params (batch, 2) = (k_d, n), rows (batch, n_rows, 2),
+    with the batch size (the product of the leading dimensions)."""
     du, dims = _buffer(args[0])
     m = dims[dims.shape[0] - 1]
     batch = 1
@@ -633,52 +608,32 @@ def aft_handler(frame):
     dp, _ = _buffer(args[2])
     dr, rdims = _buffer(args[3])
     nr = rdims[rdims.shape[0] - 2]
-    dab, _ = _buffer(rets[0])
-    U = carray(_ptr(du), (batch, m), np.float64)
-    S = carray(_ptr(ds), (batch, m), np.float64)
-    par = carray(_ptr(dp), (batch, 2), np.float64)
-    rows = carray(_ptr(dr), (batch, nr, 2), np.float64)
-    AB = carray(_ptr(dab), (batch, 2, nr, m), np.float64)
-    for b in range(batch):
+    return (carray(_ptr(du), (batch, m), np.float64), carray(_ptr(ds), (batch, m), np.float64),
+            carray(_ptr(dp), (batch, 2), np.float64), carray(_ptr(dr), (batch, nr, 2), np.float64))
+
+
+@cfunc(types.voidptr(types.voidptr), cache=True)
+def aft_handler(frame):
+    run, args, rets = _frame(frame, 4, 1)
+    if not run:
+        return _ptr(0)
+    U, S, par, rows = _inputs(args)
+    AB = carray(_ptr(_buffer(rets[0])[0]), (U.shape[0], 2, rows.shape[1], U.shape[1]), np.float64)
+    for b in range(U.shape[0]):
         _aft(U[b], S[b], par[b, 0], int(par[b, 1]), rows[b], AB[b])
     return _ptr(0)
 
 
 @cfunc(types.voidptr(types.voidptr), cache=True)
 def handler(frame):
-    cf = carray(frame, (15,), np.int64)             # XLA_FFI_CallFrame as 8-byte words
-    if cf[1] != 0:                                   # extension_start: XLA's metadata query
-        ext = carray(_ptr(cf[1]), (4,), np.int64)
-        if (ext[1] & 0xFFFFFFFF) == 1:               # XLA_FFI_Extension_Metadata
-            md = carray(_ptr(ext[3]), (6,), np.int64)
-            md[1], md[2] = 32, 0                     # XLA_FFI_Api_Version: struct_size, extension_start
-            md[3] = 0 | (3 << 32)                    # major 0, minor 3 (XLA_FFI_API_MAJOR/MINOR)
-            md[4], md[5] = 0, 0                      # traits, state type id
+    run, args, rets = _frame(frame, 4, 2)
+    if not run:
         return _ptr(0)
-    if (cf[4] & 0xFFFFFFFF) != 3:                    # only XLA_FFI_ExecutionStage_EXECUTE
-        return _ptr(0)
-    args = carray(_ptr(cf[9]), (4,), np.int64)
-    rets = carray(_ptr(cf[14]), (2,), np.int64)
-    bu = carray(_ptr(args[0]), (6,), np.int64)       # XLA_FFI_Buffer: size, ext, dtype, data, rank, dims
-    bs, bp = carray(_ptr(args[1]), (6,), np.int64), carray(_ptr(args[2]), (6,), np.int64)
-    br = carray(_ptr(args[3]), (6,), np.int64)
-    bo, bm = carray(_ptr(rets[0]), (6,), np.int64), carray(_ptr(rets[1]), (6,), np.int64)
-    dims = carray(_ptr(bu[5]), (bu[4],), np.int64)
-    m = dims[bu[4] - 1]
-    batch = 1
-    for k in range(bu[4] - 1):
-        batch *= dims[k]
-    P = (m - 1) // 2
-    rdims = carray(_ptr(br[5]), (br[4],), np.int64)
-    nr = rdims[br[4] - 2]
-    U = carray(_ptr(bu[3]), (batch, m), np.float64)
-    S = carray(_ptr(bs[3]), (batch, m), np.float64)
-    par = carray(_ptr(bp[3]), (batch, 2), np.float64)
-    rows = carray(_ptr(br[3]), (batch, nr, 2), np.float64)
-    out = carray(_ptr(bo[3]), (batch, 12 * P + 6), np.float64)
-    AB = carray(_ptr(bm[3]), (batch, 2, nr, m), np.float64)
+    U, S, par, rows = _inputs(args)
+    batch, m = U.shape
+    out = carray(_ptr(_buffer(rets[0])[0]), (batch, 6 * (m - 1) + 6), np.float64)
+    AB = carray(_ptr(_buffer(rets[1])[0]), (batch, 2, rows.shape[1], m), np.float64)
     for b in range(batch):
         _search(U[b], S[b], par[b, 0], int(par[b, 1]), out[b])
-        _closed_form(out[b], P, par[b, 0], rows[b], AB[b])
+        _closed_form(out[b], (m - 1) // 2, par[b, 0], rows[b], AB[b])
     return _ptr(0)
-
