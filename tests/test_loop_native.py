@@ -16,7 +16,10 @@ from hbjax.elements._transitions import find_loop
 from hbjax.elements._trig import ProductIntegrals, embed_matrix
 from hbjax.elements.jenkins import _loop_coefficients
 
-pytestmark = pytest.mark.skipif(not _loop_native.available(), reason="the native search runs on the CPU backend")
+# the native kernel exists only for the CPU backend: elsewhere (GPU) the element runs the JAX search these tests
+# compare against, so there is nothing to compare
+pytestmark = pytest.mark.skipif(not _loop_native.available(),
+                                reason="the native kernel is used only on the CPU backend (here the JAX search runs)")
 
 jax_loop = jax.jit(find_loop, static_argnums=(3, 4))
 native = jax.jit(_loop_native.loop_matrices, static_argnums=(3, 4, 5, 6))

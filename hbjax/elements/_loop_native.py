@@ -68,21 +68,28 @@ def register() -> None:
     _registered = True
 
 
+def _kernel_inputs(U, S, kd, n, row_harmonic, row_is_sin):
+    """The four inputs both kernels read, broadcast to one batch shape: U, S (..., 2P+1), params (..., 2) =
+    (k_d, n) and the basis rows (..., n_rows, 2) = (harmonic, sine flag); and that shape. Registers the kernels."""
+    register()
+    shape = jnp.broadcast_shapes(U.shape[:-1], S.shape[:-1], jnp.shape(kd))
+    m = U.shape[-1]
+    params = jnp.stack([jnp.broadcast_to(kd, shape), jnp.full(shape, float(n))], -1)
+    rows = np.stack([np.asarray(row_harmonic, float), np.asarray(row_is_sin, float)], -1)
+    return (jnp.broadcast_to(U, shape + (m,)), jnp.broadcast_to(S, shape + (m,)), params,
+            jnp.broadcast_to(jnp.asarray(rows), shape + rows.shape)), shape
+
+
 def loop_matrices(U, S, kd, P: int, n_grid: int, row_harmonic, row_is_sin):
     """The loops of contacts with leading batch axes (``U``, ``S`` (..., 2P+1), ``kd`` (...); no gradients:
     call with ``stop_gradient``-ed inputs) and each contact's coefficient matrices A, B (..., n_rows, 2P+1)
     at its loop's angles, :math:`c_T = k_d A U + B S` (NaN on a failed search), for basis rows of the given
     harmonics and sine flags. The same loop as :func:`~._transitions.find_loop`."""
-    register()
-    shape = jnp.broadcast_shapes(U.shape[:-1], S.shape[:-1], jnp.shape(kd))
+    args, shape = _kernel_inputs(U, S, kd, n_grid, row_harmonic, row_is_sin)
     m, L = 2 * P + 1, 2 * P
-    U, S = jnp.broadcast_to(U, shape + (m,)), jnp.broadcast_to(S, shape + (m,))
-    params = jnp.stack([jnp.broadcast_to(kd, shape), jnp.full(shape, float(n_grid))], -1)
-    rows = np.stack([np.asarray(row_harmonic, float), np.asarray(row_is_sin, float)], -1)
-    rows = jnp.broadcast_to(jnp.asarray(rows), shape + rows.shape)
     out, AB = jax.ffi.ffi_call(_TARGET, (jax.ShapeDtypeStruct(shape + (6 * L + 6,), jnp.float64),
-                                         jax.ShapeDtypeStruct(shape + (2, rows.shape[-2], m), jnp.float64)),
-                               vmap_method="broadcast_all")(U, S, params, rows)
+                                         jax.ShapeDtypeStruct(shape + (2, len(row_harmonic), m), jnp.float64)),
+                               vmap_method="broadcast_all")(*args)
     part = lambda k: out[..., k * L:(k + 1) * L]
     flag = lambda k: out[..., 6 * L + k] > 0.5
     loop = Loop(theta=part(0), direction=part(1), sigma=part(2), tau=part(3), slip_dir=part(4), on=part(5) > 0.5,
@@ -101,13 +108,7 @@ def aft_matrices(U, S, kd, n_samples: int, row_harmonic, row_is_sin):
     sequential march in the native kernel, projected on the basis rows: matrices A, B (..., n_rows, 2P+1) with
     :math:`c_T = k_d A U + B S` (exact given where the march clamps; NaN on separation). Leading batch axes as in
     :func:`loop_matrices`; no gradients."""
-    register()
-    shape = jnp.broadcast_shapes(U.shape[:-1], S.shape[:-1], jnp.shape(kd))
-    m = U.shape[-1]
-    U, S = jnp.broadcast_to(U, shape + (m,)), jnp.broadcast_to(S, shape + (m,))
-    params = jnp.stack([jnp.broadcast_to(kd, shape), jnp.full(shape, float(n_samples))], -1)
-    rows = np.stack([np.asarray(row_harmonic, float), np.asarray(row_is_sin, float)], -1)
-    rows = jnp.broadcast_to(jnp.asarray(rows), shape + rows.shape)
-    out = jax.ShapeDtypeStruct(shape + (2, rows.shape[-2], m), jnp.float64)
-    AB = jax.ffi.ffi_call(_AFT_TARGET, out, vmap_method="broadcast_all")(U, S, params, rows)
+    args, shape = _kernel_inputs(U, S, kd, n_samples, row_harmonic, row_is_sin)
+    out = jax.ShapeDtypeStruct(shape + (2, len(row_harmonic), U.shape[-1]), jnp.float64)
+    AB = jax.ffi.ffi_call(_AFT_TARGET, out, vmap_method="broadcast_all")(*args)
     return AB[..., 0, :, :], AB[..., 1, :, :]
