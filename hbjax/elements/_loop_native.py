@@ -8,18 +8,22 @@ rules, the same loop and slip-start selection; the module notes of :mod:`._trans
 as scalar loops compiled by Numba and called from the XLA program through the typed FFI
 (``jax.ffi.ffi_call``): one kernel per call, a few µs.
 
-Only the search moves: it runs on ``stop_gradient``-ed inputs and is not differentiated, and the
-element's closed-form coefficients, Jacobian and angle tangents stay JAX code around it. The kernel
-is used on the CPU backend (:func:`available`); elsewhere (GPU) and with ``HBJAX_NATIVE_SEARCH=0``
-the element traces :func:`~._transitions.find_loop`. ``tests/test_loop_native.py`` checks the two
-give the same loops (angles to round-off, same flags) on random cases.
+The kernel also returns the closed form's matrices at the loop's angles, :math:`c_T = k_d A U + B S`
+(:func:`loop_matrices`), so the element's value and first derivatives are two small products; it is never
+differentiated (stop_gradient-ed inputs), and second derivatives move the angles in the JAX closed form
+(:func:`..jenkins._matrix_coefficients`). A second kernel marches :class:`~.jenkins_aft.JenkinsAFT`'s sampled
+hysteresis and returns its A, B the same way (:func:`aft_matrices`). The kernels are used on the CPU backend
+(:func:`available`); elsewhere (GPU) and with ``HBJAX_NATIVE_SEARCH=0`` the elements trace the JAX versions
+(:func:`~._transitions.find_loop`, :func:`..jenkins._loop_coefficients`, :func:`.jenkins_aft.aft_hysteresis`).
+``tests/test_loop_native.py`` checks both give the same numbers on random cases.
 
 **The FFI bridge.** A handler is a C function ``XLA_FFI_Error* f(XLA_FFI_CallFrame*)``
 (``xla/ffi/api/c_api.h`` of jaxlib's ``include`` directory). It is a Numba ``cfunc`` that reads the
 call frame's argument and result buffers at their C-struct offsets (x86-64/aarch64 LP64 layout),
 answers XLA's metadata query with the header's API version, and runs only in the execute stage.
-Inputs (float64, broadcast to one batch shape ``B``): U, S (B, 2P+1) and ``params`` (B, 2) =
-(k_d, n_grid); output: (B, 6L+6), L = 2P, unpacked by :func:`find_loop_native`.
+Inputs (float64, broadcast to one batch shape ``B``, :func:`_kernel_inputs`): U, S (B, 2P+1), ``params``
+(B, 2) = (k_d, n_grid or n_samples) and the basis rows (B, n_rows, 2); outputs: the packed loop (B, 6L+6),
+L = 2P, unpacked by :func:`loop_matrices`, and A, B (B, 2, n_rows, 2P+1).
 """
 
 from __future__ import annotations
@@ -57,7 +61,7 @@ def _handlers():
 
 
 def register() -> None:
-    """Register the handler with XLA (once per process; also called before AOT executables load)."""
+    """Register both handlers with XLA (once per process; also called before AOT executables load)."""
     global _registered
     if _registered:
         return
