@@ -12,7 +12,8 @@
    arc-length continuation; ``benchmarks/peers/nlvib_frf_driver.py``, needs ``$NLVIB_DIR``): warm seconds,
    points, and NLvib / hbjax for the whole FRF.
 4. **Compile time of a Griffin branch program**: a fresh process with JAX's persistent cache off; first
-   ``hb.frf`` call minus a warm one (tracing + lowering + XLA compilation of every program of the branch).
+   ``hb.frf`` call minus a warm one (tracing + lowering + XLA compilation of every program of the branch),
+   with hbjax's XLA compile options and with XLA's defaults (``HBJAX_XLA_OPTIONS=0``), side by side.
 5. **``hbjax demo``** (the thesis Fig 8.3 family) twice with one fresh ``HBJAX_CACHE_DIR``: the second run is
    the filled-cache time.
 6. **Thesis Fig 8.7 as one batched call**: 60 β (0.1 → 10, log-spaced) × 3 loading cases (η = 0; η = 0.9 in
@@ -94,24 +95,38 @@ def frf_cost(model, omega, repeat):
 
 
 COMPILE_SCRIPT = r"""
-import time, jax
+import collections, time, jax
 jax.config.update("jax_enable_compilation_cache", False)
+phases = collections.Counter()
+timing = [False]
+def listen(event, seconds, **kw):
+    if timing[0]:
+        phases[event.rsplit("/", 1)[-1]] += seconds
+jax.monitoring.register_event_duration_secs_listener(listen)
 import numpy as np, hbjax as hb
 m = hb.models.griffin(kd_over_k=1.0, zeta=0.01, beta=1.0, eta=0.0)
 hb.frf(hb.models.duffing(), omega=(0.5, 2.0), harmonics=1, warn=False)    # the engine's own first-call costs
+timing[0] = True
 t0 = time.perf_counter(); hb.frf(m, omega=(0.7, 1.8), harmonics=7, warn=False); t1 = time.perf_counter()
+timing[0] = False
 hb.frf(m, omega=(0.7, 1.8), harmonics=7, warn=False); t2 = time.perf_counter()
-print((t1 - t0) - (t2 - t1), t2 - t1)
+print((t1 - t0) - (t2 - t1), t2 - t1, phases["jaxpr_trace_duration"], phases["backend_compile_duration"])
 """
 
 
 def compile_time():
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    out = subprocess.run([sys.executable, "-c", COMPILE_SCRIPT], capture_output=True, text=True, env=env)
-    if out.returncode:
-        return {"error": out.stderr[-800:]}
-    c, w = (float(v) for v in out.stdout.split()[-2:])
-    return {"compile_s": c, "warm_s": w}
+    """First call minus warm call in a fresh process, with hbjax's XLA options (``hbjax/_jit.py``) and with
+    XLA's defaults (``HBJAX_XLA_OPTIONS=0``); also the tracing and XLA-compile parts of the first call."""
+    out_all = {}
+    for label, flag in (("hbjax_options", "1"), ("xla_defaults", "0")):
+        env = dict(os.environ, PYTHONPATH=str(ROOT), HBJAX_XLA_OPTIONS=flag)
+        out = subprocess.run([sys.executable, "-c", COMPILE_SCRIPT], capture_output=True, text=True, env=env)
+        if out.returncode:
+            out_all[label] = {"error": out.stderr[-800:]}
+            continue
+        c, w, tr, xla = (float(v) for v in out.stdout.split()[-4:])
+        out_all[label] = {"compile_s": c, "warm_s": w, "trace_s": tr, "xla_compile_s": xla}
+    return out_all
 
 
 def demo_time():
@@ -198,7 +213,9 @@ def main():
                   f"  {r['per_point_vs_duffing']:10.2f}       {nls}")
     if not a.no_compile:
         res["compile"] = compile_time()
-        print(f"\nGriffin branch program, first call minus warm (cache off): {res['compile']}")
+        print("\nGriffin branch program, first call minus warm (cache off), s:")
+        for label, r in res["compile"].items():
+            print(f"  {label:14s} " + ("  ".join(f"{k} {v:.2f}" for k, v in r.items()) if "error" not in r else r["error"]))
     if not a.no_demo:
         res["demo"] = demo_time()
         print(f"hbjax demo: {res['demo']}")

@@ -27,14 +27,15 @@ import numpy as np
 
 from . import _bracket, _validate
 from ._branch import Branch, Event
-from ._lapack import after
 from ._continuation import continue_branch, resolve
 from ._events import AbstractEvent, NeimarkSacker, PeriodDoubling, PointInfo
+from ._jit import jit
+from ._lapack import after
 from ._newton import Newton, newton
 from ._palc import PALC
+from ._piecewise_monodromy import checked_floquet_rows, default_floquet_method
 from ._problem import AbstractProblem
 from ._results import RESULTS, HBError
-from ._piecewise_monodromy import checked_floquet_rows, default_floquet_method
 from ._stability import Hill, floquet_method, resolved
 
 __all__ = ["stability", "locate_events", "switch_branch", "switch_start", "trace_switches", "SwitchStart",
@@ -52,7 +53,7 @@ def segment_point(problem: AbstractProblem, y_a, d, sigma, solver: Newton):
     return res.y, res.status == RESULTS.CONVERGED
 
 
-_segment_point_jit = jax.jit(segment_point, static_argnames=("solver",))
+_segment_point_jit = jit(segment_point, static_argnames=("solver",))
 
 
 def _locate_on_segment(problem, event: AbstractEvent, y_a, y_b, active, method, solver: Newton):
@@ -81,7 +82,7 @@ def _locate_on_segment(problem, event: AbstractEvent, y_a, y_b, active, method, 
     return y, sigma, bracket & ok, brk.it, mu
 
 
-@partial(jax.jit, static_argnames=("event", "method", "solver"))
+@partial(jit, static_argnames=("event", "method", "solver"))
 def _locate_batch(problem, event, Ya, Yb, active, method, solver):
     return jax.vmap(lambda ya, yb, m: _locate_on_segment(problem, event, ya, yb, m, method, solver))(Ya, Yb, active)
 
@@ -94,10 +95,10 @@ def _null_vectors(problem: AbstractProblem, y, ref):
     return Vt[-2:], s_full[-2:]
 
 
-_null_vectors_jit = jax.jit(_null_vectors)
+_null_vectors_jit = jit(_null_vectors)
 
 
-@partial(jax.jit, static_argnames=("solver",))
+@partial(jit, static_argnames=("solver",))
 def _refine_branch_point(problem: AbstractProblem, y0, solver: Newton):
     """Newton on the regular branch-point system (Moore 1980; Govaerts 2000, §7.1) from a bracketed point:
 
@@ -123,7 +124,7 @@ def _refine_branch_point(problem: AbstractProblem, y0, solver: Newton):
     return res.y[:n1], res.status == RESULTS.CONVERGED, res.y[n1]
 
 
-@partial(jax.jit, static_argnames=("event",))
+@partial(jit, static_argnames=("event",))
 def _values_at(problem, event, Y, mu):
     return jax.vmap(lambda y, m: event.value(problem, PointInfo(y=y, tangent=y, bp_sign=0.0, bp_log=0.0,
                                                                multipliers=m)))(Y, mu)
@@ -355,7 +356,7 @@ class SwitchStart:
     bounds: tuple
 
 
-@partial(jax.jit, static_argnames=("solver",))
+@partial(jit, static_argnames=("solver",))
 def _switch_correct(problem, target, t2, ref, solver):
     return newton(problem.bordered(t2, target, ref), target, solver)
 

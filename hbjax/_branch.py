@@ -9,9 +9,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .fourier import HarmonicBasis, max_abs
+from ._jit import jit
 from ._problem import AbstractProblem
 from ._results import RESULTS
+from .fourier import HarmonicBasis, max_abs
 
 
 @dataclass(frozen=True)
@@ -111,5 +112,5 @@ _cache: dict[Any, Any] = {}
 
 def _max_abs_vmapped(basis: HarmonicBasis):
     if basis not in _cache:
-        _cache[basis] = jax.jit(jax.vmap(lambda r: max_abs(basis, r)))
+        _cache[basis] = jit(jax.vmap(lambda r: max_abs(basis, r)))
     return _cache[basis]

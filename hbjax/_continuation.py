@@ -27,6 +27,7 @@ import numpy as np
 from . import _validate
 from ._branch import Branch, Event
 from ._events import DEFAULT_EVENTS, AbstractEvent
+from ._jit import jit
 from ._newton import Newton
 from ._palc import PALC, LoopConfig, flat_state, initial_state, make_settings, run_chunk
 from ._problem import AbstractProblem, problem_for
@@ -101,15 +102,15 @@ def _start_state(problem, y_init, direction, ds, fixed_scale, n_events: int) -> 
     return flat_state(initial_state(y_init, direction, ds, scale0, n_events))
 
 
-_chunk_one = jax.jit(run_chunk, static_argnames=("config",))
+_chunk_one = jit(run_chunk, static_argnames=("config",))
 
 
-@partial(jax.jit, static_argnames=("config",))
+@partial(jit, static_argnames=("config",))
 def _chunk_vmap(problems, states, st, config):
     return jax.vmap(run_chunk, in_axes=(0, 0, None, None))(problems, states, st, config)
 
 
-@partial(jax.jit, static_argnames=("config",))
+@partial(jit, static_argnames=("config",))
 def _chunk_map(problems, states, st, config):
     return jax.lax.map(lambda a: run_chunk(a[0], a[1], st, config), (problems, states))
 

@@ -35,6 +35,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._jit import jit
 from ._modes import ModeBranch, NonlinearMode
 from ._newton import Newton, implicit_root, newton
 from ._pytree import Pytree, is_concrete
@@ -138,7 +139,7 @@ def _g_point(problem, y, fc, fs):
     return a * a * _h(Om, omega, c, d) - F * F, Om
 
 
-_g_vmapped = jax.jit(jax.vmap(_g_point, in_axes=(None, 0, None, None)))
+_g_vmapped = jit(jax.vmap(_g_point, in_axes=(None, 0, None, None)))
 
 
 def synthesise_frf(mode: ModeBranch, force=None, force_sin=None) -> SynthesisedFRF:
@@ -192,7 +193,7 @@ def synthesised_peak_residual(v, args):
     return jnp.concatenate([R, (_dh(Om, omega, c, d) / omega**3)[None], g[None]])
 
 
-@partial(jax.jit, static_argnames=("solver",))
+@partial(jit, static_argnames=("solver",))
 def _peak_solve(problem, v0, fc, fs, solver: Newton):
     args = (problem, fc, fs)
     res = newton(lambda v: synthesised_peak_residual(v, jax.lax.stop_gradient(args)), jax.lax.stop_gradient(v0),

@@ -59,6 +59,7 @@ from . import _validate
 from ._branch import Branch
 from ._continuation import continue_branch, resolve, stack
 from ._events import DEFAULT_EVENTS, AbstractEvent
+from ._jit import jit
 from ._newton import Newton
 from ._palc import PALC
 from ._problem import AbstractProblem
@@ -211,7 +212,7 @@ def _start_guess(model: Model, basis: HarmonicBasis, mode: int, lam, n_secant: i
     return problem, z0
 
 
-_start_compiled = jax.jit(_start_guess, static_argnames=("basis", "mode", "n_secant"))
+_start_compiled = jit(_start_guess, static_argnames=("basis", "mode", "n_secant"))
 
 
 # -- results ------------------------------------------------------------------------------------------
@@ -341,7 +342,7 @@ _energy_cache: dict[Any, Any] = {}
 
 def _energy_vmapped(basis: HarmonicBasis):
     if basis not in _energy_cache:
-        _energy_cache[basis] = jax.jit(jax.vmap(partial(_kinetic_max, basis), in_axes=(0, 0, None)))
+        _energy_cache[basis] = jit(jax.vmap(partial(_kinetic_max, basis), in_axes=(0, 0, None)))
     return _energy_cache[basis]
 
 
@@ -440,7 +441,7 @@ def nonlinear_mode(
     return out if isinstance(model, (list, tuple)) else out[0]
 
 
-@partial(jax.jit, static_argnames=("solver",))
+@partial(jit, static_argnames=("solver",))
 def _mode_point(problem: NonlinearMode, z0, lam, solver: Newton):
     res = correct(problem, z0, lam, solver=solver)
     N = problem.basis.n_coef
@@ -449,7 +450,7 @@ def _mode_point(problem: NonlinearMode, z0, lam, solver: Newton):
                         iterations=res.iterations, problem=problem)
 
 
-@partial(jax.jit, static_argnames=("solver",))
+@partial(jit, static_argnames=("solver",))
 def _mode_points(problems, z0s, lams, solver: Newton):
     return jax.vmap(lambda p, z, l: _mode_point(p, z, l, solver))(problems, z0s, lams)
 

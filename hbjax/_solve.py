@@ -11,16 +11,17 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import _validate
-from ._pytree import Pytree, is_concrete
-from .fourier import HarmonicBasis, max_abs
-from .model import Model
+from ._jit import jit
 from ._newton import Newton, NewtonResult, implicit_root, newton
 from ._problem import AbstractProblem, Autonomous, ForcedFRF
+from ._pytree import Pytree, is_concrete
 from ._residual import external_force, make_basis
 from ._results import RESULTS, report
+from .fourier import HarmonicBasis, max_abs
+from .model import Model
 
 
-@partial(jax.jit, static_argnames=("basis",))
+@partial(jit, static_argnames=("basis",))
 def linear_guess(model: Model, basis: HarmonicBasis, omega):
     """The linear forced response (elements dropped): exact FRF of ``M, C, K`` at ω."""
     D = jnp.asarray(basis.D)
@@ -71,7 +72,7 @@ def correct(problem: AbstractProblem, z0, lam, ref=None, solver: Newton = Newton
     return res.replace(y=z)
 
 
-@partial(jax.jit, static_argnames=("solver",))
+@partial(jit, static_argnames=("solver",))
 def _solve_compiled(problem: AbstractProblem, z0, lam, solver: Newton):
     return correct(problem, z0, lam, solver=solver)
 

@@ -96,13 +96,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._jit import jit
 from ._lapack import after
-from ._pytree import Pytree
-from .fourier import HarmonicBasis
-from .model import Model
 from ._problem import AbstractProblem, Autonomous, ForcedFRF
+from ._pytree import Pytree
 from ._residual import default_n_time, hb_residual, nonlinear_force
-from .fourier import embed
+from .fourier import HarmonicBasis, embed
+from .model import Model
 
 __all__ = ["Floquet", "Hill", "hill_matrices", "hill_eigen", "hill_floquet", "floquet", "floquet_points",
            "floquet_rows", "branch_floquet", "SORTINGS"]
@@ -333,7 +333,7 @@ def hill_floquet(model: Model, basis: HarmonicBasis, X, omega, *, autonomous: bo
                    centroid=cen_s, period=T)
 
 
-@partial(jax.jit, static_argnames=("basis", "hill_basis", "autonomous", "sorting", "split"))
+@partial(jit, static_argnames=("basis", "hill_basis", "autonomous", "sorting", "split"))
 def _floquet_one(model, X, omega, basis, hill_basis, autonomous, sorting, tol, split):
     Xf = embed(basis, hill_basis, X)
     return hill_floquet(model, hill_basis, Xf, omega, autonomous=autonomous, sorting=sorting, tol=tol, split=split)
@@ -374,7 +374,7 @@ def floquet(solution, *, method=None, harmonics: int | None = None, sorting: str
     return jax.tree_util.tree_map(lambda v: v[0], floquet_points(problem, y[None], method))
 
 
-@partial(jax.jit, static_argnames=("method",))
+@partial(jit, static_argnames=("method",))
 def floquet_points(problem: AbstractProblem, Y, method) -> Floquet:
     """``method.floquet_point`` at every row of ``Y`` (one vmapped, compiled pass)."""
     return jax.vmap(lambda y: method.floquet_point(problem, y))(Y)

@@ -40,10 +40,11 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._branch import Branch
+from ._jit import jit
 from ._newton import Newton
 from ._problem import AbstractProblem, Autonomous, ForcedFRF
 from ._residual import make_basis
-from ._results import HBError, RESULTS
+from ._results import RESULTS, HBError
 from .fourier import HarmonicBasis, embed
 from .model import Model
 
@@ -150,7 +151,7 @@ def _estimate_point(problem: AbstractProblem, y):
     return disp, om, damp
 
 
-@jax.jit
+@jit
 def _estimate_rows(problem, Y):
     return jax.lax.map(lambda y: _estimate_point(problem, y), Y)
 
@@ -285,8 +286,8 @@ def auto_harmonics(model: Model, omega=None, *, tol: float | None = None, max_ha
     ``omega``; an autonomous model needs ``guess``: a :class:`hbjax.Solution`, or coefficients on a basis
     0..H_g, with ``omega`` the guess of its frequency) is ≤ ``tol`` (default
     1e-3), trying H = 1, 2, ... up to ``max_harmonics`` (default 32). Returns an :class:`AutoHarmonics`."""
-    from ._solve import Solution, linear_guess
     from ._newton import newton
+    from ._solve import Solution, linear_guess
 
     tol, max_h = _check_tol(tol, max_harmonics)
     solver = solver or Newton()
@@ -307,7 +308,7 @@ def auto_harmonics(model: Model, omega=None, *, tol: float | None = None, max_ha
                 raise ValueError(f"guess: {g.size} coefficients are not a basis 0..H for {model.n_dof} DOFs")
             guess_basis = (make_basis(model, rows // 2), g)
 
-    @partial(jax.jit, static_argnames=("solver",))
+    @partial(jit, static_argnames=("solver",))
     def solve_masked(P, z0, lam, solver):
         return newton(lambda z: P.residual(z, lam, z0), z0, solver)
 

@@ -77,19 +77,19 @@ import optax
 import optimistix as optx
 
 from .. import _validate
+from .._jit import jit
+from .._newton import Newton
+from .._residual import make_basis
+from .._results import RESULTS
 from ..fourier import HarmonicBasis
 from ..model import Model
-from .._residual import make_basis
-from .._newton import Newton
-from .._results import RESULTS
-from .design import (Design, Evaluation, aggregate, kkt_residual, kkt_structs, objective_structs, param_map,
-                     smooth_max)
-from .design import objective as loss
-from .modal_design import MODAL_OBJECTIVES, ModalDamping, SynthesisedPeakLoss
-from .peak import PeakSeed, peak
 
 # closed-form references of the classic test problem, kept importable here for the damper notebook
 from ..models.tmd import den_hartog, nishihara_asami, receptance_peaks, tuned_mass_damper  # noqa: F401
+from .design import Design, Evaluation, aggregate, kkt_residual, kkt_structs, objective_structs, param_map, smooth_max
+from .design import objective as loss
+from .modal_design import MODAL_OBJECTIVES, ModalDamping, SynthesisedPeakLoss
+from .peak import PeakSeed, peak
 
 __all__ = ["optimise", "OptimiseResult", "smooth_max", "evaluate", "kkt_polish", "LOG_PARAMS", "OBJECTIVES"]
 
@@ -212,7 +212,7 @@ def _lbfgs_step(solver, u, args, state):
     return u, state, aux, done, result
 
 
-@jax.jit
+@jit
 def _adam_step(u, state, args, learning_rate):
     (val, aux), g = jax.value_and_grad(loss, has_aux=True)(u, args)
     d, state = optax.adam(learning_rate).update(g, state, u)

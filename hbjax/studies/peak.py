@@ -47,14 +47,15 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import _validate
-from .._pytree import Pytree, is_concrete
-from ..fourier import HarmonicBasis, max_abs
-from ..model import Model
+from .._jit import jit
 from .._newton import Newton, implicit_root, newton
 from .._problem import ForcedFRF
+from .._pytree import Pytree, is_concrete
 from .._residual import hb_residual, make_basis
 from .._results import RESULTS
 from .._solve import solve
+from ..fourier import HarmonicBasis, max_abs
+from ..model import Model
 
 __all__ = ["MEASURES", "measure_function", "branch_measure", "peak", "peak_value", "track", "Peak", "PeakSeed", "peak_function"]
 
@@ -244,7 +245,7 @@ def track(model: Model, seed: PeakSeed, basis: HarmonicBasis, dof: int = 0, meas
     return jax.vmap(lambda y, b: _track_one(model, y, b, static, options, locate))(seed.y, seed.b)
 
 
-_track_jit = jax.jit(track, static_argnames=("basis", "dof", "measure", "options", "locate"))
+_track_jit = jit(track, static_argnames=("basis", "dof", "measure", "options", "locate"))
 
 
 def peak_value(model: Model, seed: PeakSeed, basis: HarmonicBasis, dof: int = 0, measure: str = "max",
@@ -295,7 +296,7 @@ def branch_measure(basis, dof, measure, X) -> np.ndarray:
     (at least 64), so branches of different lengths share one program (a sweep traces thousands)."""
     key = (basis, dof, measure)
     if key not in _measure_cache:
-        _measure_cache[key] = jax.jit(jax.vmap(measure_function(basis, dof, measure)))
+        _measure_cache[key] = jit(jax.vmap(measure_function(basis, dof, measure)))
     X = np.asarray(X)
     k = X.shape[0]
     rows = max(64, 1 << max(k - 1, 0).bit_length())

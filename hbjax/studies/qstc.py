@@ -45,6 +45,7 @@ import numpy as np
 from jax import lax
 
 from .. import _validate
+from .._jit import jit
 
 
 class Qstc(NamedTuple):
@@ -202,7 +203,7 @@ def march(beta, eta=0.0, delta=0.0, *, n: int = 100_000, cycles: int = 3) -> Qst
 import functools  # noqa: E402
 
 
-@functools.partial(jax.jit, static_argnums=(3, 4))
+@functools.partial(jit, static_argnums=(3, 4))
 def _march(b, e, d, n, cycles):
     dth = 2.0 * jnp.pi / n
 

@@ -27,6 +27,7 @@ import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from .._continuation import batch_mode
+from .._jit import jit
 
 __all__ = ["Devices"]
 
@@ -65,7 +66,7 @@ class Devices:
         per ``fn``); the leading axis must be a multiple of ``len(self)``."""
         key = (fn, len(stacked), self.devices, self.mode)
         if key not in _COMPILED:
-            _COMPILED[key] = jax.jit(self._sharded(fn))
+            _COMPILED[key] = jit(self._sharded(fn))
         if len(self) > 1:
             sharding = NamedSharding(self.mesh, PartitionSpec("sets"))
             stacked = jax.device_put(stacked, sharding)

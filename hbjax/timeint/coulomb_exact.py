@@ -46,6 +46,8 @@ import jax.numpy as jnp
 import numpy as np
 from jax import lax
 
+from .._jit import jit
+
 #: status codes of :func:`simulate`
 STATUS_OK = 0
 STATUS_MAX_CYCLES = 1  # steady-state criterion not met within max_cycles
@@ -813,7 +815,7 @@ def simulate_batch(beta, omega, eta=0.0, delta=0.0, xi=0.0, **options) -> ExactR
     return over_broadcast_params(_batched, beta, omega, eta, delta, xi, options)
 
 
-@functools.partial(jax.jit, static_argnums=(1,))
+@functools.partial(jit, static_argnums=(1,))
 def _batched(p: Params, options) -> ExactResult:
     return jax.vmap(lambda q: simulate(q, **dict(options)))(p)
 

@@ -30,6 +30,7 @@ import jax
 import jax.numpy as jnp
 from jax import lax
 
+from .._jit import jit
 from .coulomb_exact import Params, make_params, over_broadcast_params
 
 
@@ -144,7 +145,7 @@ def newmark_batch(beta, omega, eta=0.0, delta=0.0, xi=0.0, **options) -> Newmark
     return over_broadcast_params(_batched, beta, omega, eta, delta, xi, options)
 
 
-@functools.partial(jax.jit, static_argnums=(1,))
+@functools.partial(jit, static_argnums=(1,))
 def _batched(p: Params, options) -> NewmarkResult:
     return jax.vmap(lambda q: simulate_newmark(q, **dict(options)))(p)
 
@@ -161,7 +162,7 @@ def newmark_history(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, cycles: int = 10
     return tau, np.concatenate([[0.0], np.asarray(v)]), np.concatenate([[0.0], np.asarray(vd)])
 
 
-@functools.partial(jax.jit, static_argnums=(2,))
+@functools.partial(jit, static_argnums=(2,))
 def _history(p, dt, n):
     z = jnp.zeros((), jnp.float64)
 

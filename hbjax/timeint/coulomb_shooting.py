@@ -47,6 +47,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import lax
 
+from .._jit import jit
 from .coulomb_exact import (
     Consts,
     Cycle,
@@ -401,12 +402,12 @@ def _consts(p: Params, o: Options) -> Consts:
     return jax.vmap(lambda q: consts(q, o.n_per))(p)
 
 
-@functools.partial(jax.jit, static_argnums=(1,))
+@functools.partial(jit, static_argnums=(1,))
 def _init_lanes(p: Params, o: Options) -> Lane:
     return jax.vmap(lambda c: init_lane(c, o))(_consts(p, o))
 
 
-@functools.partial(jax.jit, static_argnums=(1,))
+@functools.partial(jit, static_argnums=(1,))
 def _solve_all(p: Params, o: Options) -> OrbitResult:
     C = _consts(p, o)
     return result(C, _run_batch(C, o, jax.vmap(lambda c: init_lane(c, o))(C)))
@@ -421,7 +422,7 @@ def solve_batch(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | None
     return jax.tree_util.tree_map(lambda x: x.reshape(shape + x.shape[1:]), out)
 
 
-@functools.partial(jax.jit, static_argnums=(1, 2))
+@functools.partial(jit, static_argnums=(1, 2))
 def _solve_blocks(p: Params, o: Options, block: int) -> OrbitResult:
     blocks = jax.tree_util.tree_map(lambda x: x.reshape((-1, block) + x.shape[1:]), p)
 
@@ -444,7 +445,7 @@ def solve_blocks(beta, omega, eta=0.0, delta=0.0, xi=0.0, options: Options | Non
     return jax.tree_util.tree_map(lambda x: x[:n].reshape(shape + x.shape[1:]), out)
 
 
-@functools.partial(jax.jit, static_argnums=(3, 4))
+@functools.partial(jit, static_argnums=(3, 4))
 def _chunk(p: Params, L: Lane, fresh, o: Options, n_steps: int):
     """Re-initialise the ``fresh`` lanes, then run the batch ``n_steps`` steps (or until all are done)."""
     C = _consts(p, o)
@@ -551,7 +552,7 @@ def _queue(P: Params, order, options, batch, n_steps, results, tick) -> None:
 # ----------------------------------------------------------------------------------------------- the orbit's segments
 
 
-@functools.partial(jax.jit, static_argnums=(3, 4, 5, 6))
+@functools.partial(jit, static_argnums=(3, 4, 5, 6))
 def _segments(p: Params, t0, x, cycles: int, n_buf: int, n_per: int, regime: str):
     c = consts(p, n_per)
     cyc = prepare(c, start_cycle(t0, x[0], x[1], t0 + cycles * c.T, False), regime)

@@ -35,6 +35,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jit import jit
 from .._pytree import Pytree
 from ..elements.jenkins_base import AbstractJenkins
 from ..model import Model
@@ -174,7 +175,7 @@ class NewmarkResult(Pytree):
         return jnp.max(jnp.abs(self.x[..., dof]), -1)
 
 
-@partial(jax.jit, static_argnames=("steps_per_period", "max_periods", "min_periods", "n_state_iter"))
+@partial(jit, static_argnames=("steps_per_period", "max_periods", "min_periods", "n_state_iter"))
 def newmark_steady(model: Model, omega, *, steps_per_period: int = 1024, max_periods: int = 400,
                    min_periods: int = 6, tol: float = 1e-3, n_state_iter: int = 4) -> NewmarkResult:
     """Integrate from rest until the steady state (changes < ``tol`` over 3 cycles) or ``max_periods``."""
@@ -231,7 +232,7 @@ class NewmarkHistory(Pytree):
     _data = ("t", "x", "v", "y", "T", "S", "inconsistent")
 
 
-@partial(jax.jit, static_argnames=("n_periods", "steps_per_period", "n_state_iter"))
+@partial(jit, static_argnames=("n_periods", "steps_per_period", "n_state_iter"))
 def newmark_transient(model: Model, omega, *, n_periods: int = 60, steps_per_period: int = 256,
                       n_state_iter: int = 4, initial=None) -> NewmarkHistory:
     """Integrate from rest (or from ``initial = (x0, v0, y0)``: displacements, velocities and slider positions,
@@ -263,7 +264,7 @@ def newmark_period_map(model: Model, omega, *, steps_per_period: int = 1024, n_s
     smooth = _smooth(model)
     n = model.n_dof
 
-    @jax.jit
+    @jit
     def P(u0):
         x, v, y = u0[:n], u0[n:2 * n], u0[2 * n:]
         S = S0 * (1.0 + jnp.sum(A, -1)) + Cp @ x          # slip force at θ = 0 (cos terms = 1, sin = 0)

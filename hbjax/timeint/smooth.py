@@ -32,6 +32,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import _validate
+from .._jit import jit
 from .._pytree import Pytree
 from ..fourier import HarmonicBasis, as_harmonic_set
 from ..model import Model
@@ -123,7 +124,7 @@ def _check_tol(rtol, atol, solver):
         raise ValueError(f"solver: choose one of {sorted(_SOLVERS)}, got {solver!r}")
 
 
-@partial(jax.jit, static_argnames=("solver", "max_steps"))
+@partial(jit, static_argnames=("solver", "max_steps"))
 def _integrate_batch(model, Y0, ts, omega, rtol, atol, solver, max_steps):
     def one(y0):
         sol = _solve(model, y0, ts[0], ts[-1], diffrax.SaveAt(ts=ts), omega, rtol, atol, solver, max_steps)
@@ -150,7 +151,7 @@ def integrate(model: Model, x0, v0=None, t_span=(0.0, 100.0), *, ts=None, n_samp
     return Trajectory(t=ts, x=ys[..., :n], v=ys[..., n:], ok=ok)
 
 
-@partial(jax.jit, static_argnames=("solver", "max_steps", "n_steps"))
+@partial(jit, static_argnames=("solver", "max_steps", "n_steps"))
 def _flow_batch(model, Y0, t0, t1, omega, rtol, atol, solver, max_steps, n_steps=None):
     def one(y0):
         sol = _solve(model, y0, t0, t1, diffrax.SaveAt(t1=True), omega, rtol, atol, solver, max_steps,
@@ -171,7 +172,7 @@ def flow(model: Model, x0, v0=None, t_span=(0.0, 1.0), *, omega=1.0, rtol=1e-10,
                        solver, int(max_steps), None if n_steps is None else int(n_steps))
 
 
-@partial(jax.jit, static_argnames=("solver", "max_steps", "n_steps"))
+@partial(jit, static_argnames=("solver", "max_steps", "n_steps"))
 def _monodromy_batch(model, Y0, t0, t1, omega, rtol, atol, solver, max_steps, n_steps=None):
     def end(y0):
         sol = _solve(model, y0, t0, t1, diffrax.SaveAt(t1=True), omega, rtol, atol, solver, max_steps,
@@ -217,7 +218,7 @@ class SteadyState(Pytree):
         return np.asarray(self.status) == SteadyStatus.PERIODIC
 
 
-@partial(jax.jit, static_argnames=("basis", "n_window", "samples", "solver", "max_steps"))
+@partial(jit, static_argnames=("basis", "n_window", "samples", "solver", "max_steps"))
 def _steady_batch(model, Y0, t_settle, period_guess, rest_tol, steady_tol, omega, rtol, atol, basis, n_window,
                   samples, solver, max_steps):
     n = model.n_dof

@@ -1,0 +1,50 @@
+"""``jit``: :func:`jax.jit` with hbjax's XLA compile options; every compiled program of hbjax goes through it.
+
+**Why.** On the CPU, XLA's MLIR fusion emitters (the default since 2025) spend most of the compile of
+hbjax's programs, which are many small fusions inside ``while`` loops. XLA's older LLVM fusion emitter
+compiles them 2-2.5x faster with the same run time: the Griffin branch program at H = 7 compiles in
+2.1-2.3 s instead of 5.1-5.9 s (one pinned core, ``benchmarks/README.md``), and the warm FRF takes the
+same 8.6-9.2 ms. The option is an XLA debug option, so it is passed per program (``compiler_options``),
+never through ``XLA_FLAGS``: an unknown flag there aborts the process, while XLA has since removed this
+one. It is therefore set only on the jaxlib versions verified here (:data:`VERIFIED_JAXLIB`); other
+versions compile with XLA's defaults, as does ``HBJAX_XLA_OPTIONS=0``.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+
+import jax
+
+__all__ = ["COMPILE_OPTIONS", "compile_options", "jit"]
+
+#: the options, where they apply (an XLA CPU debug option: other backends ignore it)
+COMPILE_OPTIONS = {"xla_cpu_use_fusion_emitters": False}
+#: (lowest, first unverified) jaxlib (major, minor) with the option
+VERIFIED_JAXLIB = ((0, 10), (0, 11))
+
+
+@functools.lru_cache(maxsize=1)
+def compile_options() -> dict:
+    """The compile options of this process: :data:`COMPILE_OPTIONS` on a verified jaxlib unless
+    ``HBJAX_XLA_OPTIONS=0``, else none."""
+    if os.environ.get("HBJAX_XLA_OPTIONS", "1") == "0":
+        return {}
+    try:
+        from jaxlib import version
+
+        major_minor = tuple(int(p) for p in version.__version__.split(".")[:2])
+    except (ImportError, ValueError):
+        return {}
+    lo, hi = VERIFIED_JAXLIB
+    return dict(COMPILE_OPTIONS) if lo <= major_minor < hi else {}
+
+
+def jit(fun=None, **kwargs):
+    """:func:`jax.jit` (same arguments) with :func:`compile_options`; ``@jit``, ``jit(f, ...)`` and
+    ``functools.partial(jit, ...)`` all work."""
+    if fun is None:
+        return functools.partial(jit, **kwargs)
+    options = {**compile_options(), **(kwargs.pop("compiler_options", None) or {})}
+    return jax.jit(fun, compiler_options=options or None, **kwargs)
