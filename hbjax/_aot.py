@@ -55,6 +55,7 @@ import jax
 import numpy as np
 
 from ._config import cache_dir
+from ._jit import Jitted
 
 #: seconds spent per phase ("load", "compile", "run") and hit/miss counts, for ``--timings``
 STATS: dict[str, float] = {}
@@ -325,7 +326,7 @@ def persistent(jitted):
 
 
 def _is_jitted(v) -> bool:
-    return type(v).__name__ == "PjitFunction" and hasattr(v, "lower")
+    return isinstance(v, Jitted) or (type(v).__name__ == "PjitFunction" and hasattr(v, "lower"))
 
 
 @contextlib.contextmanager

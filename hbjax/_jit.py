@@ -7,7 +7,9 @@ compiles them 2-2.5x faster with the same run time: the Griffin branch program a
 same 8.6-9.2 ms. The option is an XLA debug option, so it is passed per program (``compiler_options``),
 never through ``XLA_FLAGS``: an unknown flag there aborts the process, while XLA has since removed this
 one. It is therefore set only on the jaxlib versions verified here (:data:`VERIFIED_JAXLIB`); other
-versions compile with XLA's defaults, as does ``HBJAX_XLA_OPTIONS=0``.
+versions compile with XLA's defaults, as does ``HBJAX_XLA_OPTIONS=0``. JAX accepts compile options only on a
+top-level jit, so a program called inside another trace (a user's ``jax.jit``, ``vmap`` or ``grad`` over
+``hb.solve``, say) is a plain jit there and compiles as part of the caller's program (:class:`Jitted`).
 """
 
 from __future__ import annotations
@@ -17,7 +19,12 @@ import os
 
 import jax
 
-__all__ = ["COMPILE_OPTIONS", "compile_options", "jit"]
+try:  # private; needed only on the verified jaxlib, where compile_options() is not empty
+    from jax._src.core import trace_state_clean
+except ImportError:
+    trace_state_clean = None
+
+__all__ = ["COMPILE_OPTIONS", "Jitted", "compile_options", "jit"]
 
 #: the options, where they apply (an XLA CPU debug option: other backends ignore it)
 COMPILE_OPTIONS = {"xla_cpu_use_fusion_emitters": False}
@@ -29,7 +36,7 @@ VERIFIED_JAXLIB = ((0, 10), (0, 11))
 def compile_options() -> dict:
     """The compile options of this process: :data:`COMPILE_OPTIONS` on a verified jaxlib unless
     ``HBJAX_XLA_OPTIONS=0``, else none."""
-    if os.environ.get("HBJAX_XLA_OPTIONS", "1") == "0":
+    if os.environ.get("HBJAX_XLA_OPTIONS", "1") == "0" or trace_state_clean is None:
         return {}
     try:
         from jaxlib import version
@@ -43,8 +50,27 @@ def compile_options() -> dict:
 
 def jit(fun=None, **kwargs):
     """:func:`jax.jit` (same arguments) with :func:`compile_options`; ``@jit``, ``jit(f, ...)`` and
-    ``functools.partial(jit, ...)`` all work."""
+    ``functools.partial(jit, ...)`` all work. With options it is a :class:`Jitted`, else the plain jit object."""
     if fun is None:
         return functools.partial(jit, **kwargs)
-    options = {**compile_options(), **(kwargs.pop("compiler_options", None) or {})}
-    return jax.jit(fun, compiler_options=options or None, **kwargs)
+    if not compile_options():
+        return jax.jit(fun, **kwargs)
+    return Jitted(fun, **kwargs)
+
+
+class Jitted:
+    """Two jit objects of one function: with the options for a call at the top level, without them for a call
+    inside another trace (JAX refuses compile options on a nested jit: the outer program is what compiles).
+    Attributes (``lower``, ``_jit_info``, ...) are those of the top-level one."""
+
+    def __init__(self, fun, **kwargs):
+        options = {**compile_options(), **(kwargs.pop("compiler_options", None) or {})}
+        self._top = jax.jit(fun, compiler_options=options, **kwargs)
+        self._nested = jax.jit(fun, **kwargs)
+        functools.update_wrapper(self, fun)
+
+    def __call__(self, *args, **kwargs):
+        return (self._top if trace_state_clean() else self._nested)(*args, **kwargs)
+
+    def __getattr__(self, name):
+        return getattr(self._top, name)

@@ -2,6 +2,7 @@
 set only where this jaxlib is verified to have them, and can be switched off."""
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -49,3 +50,17 @@ def test_branch_program_with_options_equals_xla_defaults(monkeypatch):
     assert ours.ok and default.ok
     assert ours.y.shape == default.y.shape
     np.testing.assert_allclose(ours.y, default.y, rtol=0, atol=1e-12)
+
+
+def test_nested_calls_compile_inside_the_outer_program():
+    """JAX refuses compile options on a jit inside another trace: hbjax's programs then run as plain jits inside
+    the caller's jit, vmap and grad, with the closed-form values."""
+    f = _jit.jit(lambda x: jnp.sin(x) * x)
+    x = np.array([0.3, 1.1, -2.0])
+    exact = np.sin(x) * x
+    np.testing.assert_allclose(f(x), exact, rtol=1e-15)
+    np.testing.assert_allclose(jax.jit(lambda v: f(v) + 1.0)(x), exact + 1.0, rtol=1e-15)
+    np.testing.assert_allclose(jax.vmap(f)(x), exact, rtol=1e-15)
+    np.testing.assert_allclose(jax.vmap(jax.grad(f))(x), np.cos(x) * x + np.sin(x), rtol=1e-14)
+    sol = jax.jit(lambda force: hb.solve(hb.models.duffing(0.05, 0.5, force), 1.2, 3).X)(0.1)
+    np.testing.assert_allclose(sol, hb.solve(hb.models.duffing(0.05, 0.5, 0.1), 1.2, 3).X, rtol=0, atol=1e-12)

@@ -383,11 +383,14 @@ def peak(
     # forward and one backward program, where the un-jitted core would compile op by op (6x slower for friction)
     out = _track_jit(model, seed_obj, basis, dof, measure, options, locate)
 
-    if is_concrete(out.amplitude) and out.amplitude.shape[0] > 1:  # traced: keep all, the selection is differentiable
+    if is_concrete(out.amplitude):  # traced: keep all, the selection is differentiable
         out = _dedupe_sort(out)
-    i = jnp.argmax(jnp.where(out.status == RESULTS.CONVERGED, out.amplitude, -jnp.inf))
-    i = jnp.where(jnp.any(out.status == RESULTS.CONVERGED), i, 0)
-    result = Peak(amplitude=out.amplitude[i], omega=out.omega[i], X=out.X[i], status=out.status[i], peaks=out,
+        best = jax.tree_util.tree_map(lambda v: jnp.asarray(np.asarray(v)[0]), out)   # sorted: the best first
+    else:
+        i = jnp.argmax(jnp.where(out.status == RESULTS.CONVERGED, out.amplitude, -jnp.inf))
+        i = jnp.where(jnp.any(out.status == RESULTS.CONVERGED), i, 0)
+        best = jax.tree_util.tree_map(lambda v: v[i], out)
+    result = Peak(amplitude=best.amplitude, omega=best.omega, X=best.X, status=best.status, peaks=out,
                   seed=PeakSeed(y=out.y, b=out.b), model=model, basis=basis, dof=dof, measure=measure,
                   branch=branch if seed is None else None, frf_evaluations=n_frf, method="extended")
     if seed is None:
@@ -504,17 +507,19 @@ def _seed_from_branches(branches, dof, measure, max_peaks) -> PeakSeed:
         warnings.warn("hb.studies.peak: the continuation stopped early ("
                       + "; ".join(f"{br.status.name} at omega = {br.omega[-1]:.6g}" for br in branches)
                       + "); peaks were seeded from the pieces traced from both ends", RuntimeWarning, stacklevel=3)
-    y = jnp.concatenate([s.y for s in seeds])[:max_peaks]
-    b = jnp.concatenate([s.b for s in seeds])[:max_peaks]
+    # in NumPy: the seeds are concrete, and each eager jnp op would compile a program of its own
+    y = np.concatenate([np.asarray(s.y) for s in seeds])[:max_peaks]
+    b = np.concatenate([np.asarray(s.b) for s in seeds])[:max_peaks]
     # padded to a power of two (at least 4) by repeating the last seed, so that branches with 1 to 4 peaks share
     # one compiled refinement program (~12 s to compile for a friction element); repeats are deduplicated
     k = y.shape[0]
     rows = max(4, 1 << max(k - 1, 0).bit_length())
-    pad = jnp.arange(rows).clip(max=k - 1)
-    return PeakSeed(y=y[pad], b=b[pad])
+    pad = np.arange(rows).clip(max=k - 1)
+    return PeakSeed(y=jnp.asarray(y[pad]), b=jnp.asarray(b[pad]))
 
 
 def _dedupe_sort(out: Tracked) -> Tracked:
+    """The distinct peaks of a concrete ``out``, converged ones first, highest first (indexed in NumPy)."""
     amp = np.asarray(out.amplitude)
     ok = np.asarray(out.status) == RESULTS.CONVERGED
     order = np.argsort(np.where(ok, -amp, np.inf), kind="stable")
@@ -525,7 +530,7 @@ def _dedupe_sort(out: Tracked) -> Tracked:
             continue
         keep.append(i)
     keep = np.array(keep)
-    return jax.tree_util.tree_map(lambda v: v[keep], out)
+    return jax.tree_util.tree_map(lambda v: jnp.asarray(np.asarray(v)[keep]), out)
 
 
 # ---------------------------------------------------------------------------------------------

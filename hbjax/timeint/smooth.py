@@ -26,7 +26,6 @@ from __future__ import annotations
 import enum
 from functools import partial
 
-import diffrax
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -40,7 +39,8 @@ from ..model import Model
 __all__ = ["vector_field", "integrate", "flow", "monodromy", "steady_state", "SteadyState", "SteadyStatus",
            "to_solutions", "Trajectory"]
 
-_SOLVERS = {"dopri8": diffrax.Dopri8, "dopri5": diffrax.Dopri5, "tsit5": diffrax.Tsit5}
+# diffrax is imported where a program using it is traced: its ~0.7 s import is not paid by `import hbjax`
+_SOLVERS = {"dopri8": "Dopri8", "dopri5": "Dopri5", "tsit5": "Tsit5"}
 
 
 class SteadyStatus(enum.IntEnum):
@@ -89,6 +89,8 @@ def vector_field(model: Model, omega=1.0):
 
 def _solve(model, y0, t0, t1, saveat, omega, rtol, atol, solver, max_steps, adjoint=None, n_steps=None):
     """diffrax solve: adaptive (PID controller, ``rtol``/``atol``) or ``n_steps`` equal steps."""
+    import diffrax
+
     term = diffrax.ODETerm(vector_field(model, omega))
     kw = {} if adjoint is None else {"adjoint": adjoint}
     if n_steps is None:
@@ -96,7 +98,7 @@ def _solve(model, y0, t0, t1, saveat, omega, rtol, atol, solver, max_steps, adjo
     else:
         control, dt0 = diffrax.ConstantStepSize(), (t1 - t0) / n_steps
         max_steps = max(max_steps, int(n_steps) + 1)
-    return diffrax.diffeqsolve(term, _SOLVERS[solver](), t0, t1, dt0, y0, saveat=saveat, stepsize_controller=control,
+    return diffrax.diffeqsolve(term, getattr(diffrax, _SOLVERS[solver])(), t0, t1, dt0, y0, saveat=saveat, stepsize_controller=control,
                                max_steps=max_steps, throw=False, **kw)
 
 
@@ -126,6 +128,8 @@ def _check_tol(rtol, atol, solver):
 
 @partial(jit, static_argnames=("solver", "max_steps"))
 def _integrate_batch(model, Y0, ts, omega, rtol, atol, solver, max_steps):
+    import diffrax
+
     def one(y0):
         sol = _solve(model, y0, ts[0], ts[-1], diffrax.SaveAt(ts=ts), omega, rtol, atol, solver, max_steps)
         return sol.ys, sol.result == diffrax.RESULTS.successful
@@ -153,6 +157,8 @@ def integrate(model: Model, x0, v0=None, t_span=(0.0, 100.0), *, ts=None, n_samp
 
 @partial(jit, static_argnames=("solver", "max_steps", "n_steps"))
 def _flow_batch(model, Y0, t0, t1, omega, rtol, atol, solver, max_steps, n_steps=None):
+    import diffrax
+
     def one(y0):
         sol = _solve(model, y0, t0, t1, diffrax.SaveAt(t1=True), omega, rtol, atol, solver, max_steps,
                      n_steps=n_steps)
@@ -174,6 +180,8 @@ def flow(model: Model, x0, v0=None, t_span=(0.0, 1.0), *, omega=1.0, rtol=1e-10,
 
 @partial(jit, static_argnames=("solver", "max_steps", "n_steps"))
 def _monodromy_batch(model, Y0, t0, t1, omega, rtol, atol, solver, max_steps, n_steps=None):
+    import diffrax
+
     def end(y0):
         sol = _solve(model, y0, t0, t1, diffrax.SaveAt(t1=True), omega, rtol, atol, solver, max_steps,
                      adjoint=diffrax.ForwardMode(), n_steps=n_steps)
@@ -221,6 +229,8 @@ class SteadyState(Pytree):
 @partial(jit, static_argnames=("basis", "n_window", "samples", "solver", "max_steps"))
 def _steady_batch(model, Y0, t_settle, period_guess, rest_tol, steady_tol, omega, rtol, atol, basis, n_window,
                   samples, solver, max_steps):
+    import diffrax
+
     n = model.n_dof
     m = n_window * samples
     grid = jnp.arange(m + 1) / m
