@@ -1,11 +1,11 @@
 """``jit``: :func:`jax.jit` with hbjax's XLA compile options; every compiled program of hbjax goes through it.
 
-**Why.** On the CPU, XLA's MLIR fusion emitters (the default since 2025) spend most of the compile of
+**Why.** On the CPU, XLA's MLIR fusion emitters (the default in jaxlib 0.10) spend most of the compile of
 hbjax's programs, which are many small fusions inside ``while`` loops. XLA's older LLVM fusion emitter
-compiles them 2-2.5x faster with the same run time: the Griffin branch program at H = 7 compiles in
-2.1-2.3 s instead of 5.1-5.9 s (one pinned core, ``benchmarks/README.md``), and the warm FRF takes the
-same 8.6-9.2 ms. The option is an XLA debug option, so it is passed per program (``compiler_options``),
-never through ``XLA_FLAGS``: an unknown flag there aborts the process, while XLA has since removed this
+generates their code about 2x faster with the same run time: XLA compiles the Griffin branch program at
+H = 7 in 2.0-2.5 s instead of 4.1-5.9 s (one pinned core, ``benchmarks/README.md``), and the warm FRF takes
+the same 8.6-9.2 ms. The option is an XLA debug option, so it is passed per program (``compiler_options``),
+never through ``XLA_FLAGS``: an unknown flag there aborts the process, and later XLA versions removed this
 one. It is therefore set only on the jaxlib versions verified here (:data:`VERIFIED_JAXLIB`); other
 versions compile with XLA's defaults, as does ``HBJAX_XLA_OPTIONS=0``. JAX accepts compile options only on a
 top-level jit, so a program called inside another trace (a user's ``jax.jit``, ``vmap`` or ``grad`` over
@@ -73,4 +73,6 @@ class Jitted:
         return (self._top if trace_state_clean() else self._nested)(*args, **kwargs)
 
     def __getattr__(self, name):
+        if name in ("_top", "_nested"):  # not set yet (copy, unpickling): no recursion
+            raise AttributeError(name)
         return getattr(self._top, name)
