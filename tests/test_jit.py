@@ -21,6 +21,7 @@ def fresh_options():
 def test_options_only_on_verified_jaxlib_and_switchable(monkeypatch, fresh_options):
     from jaxlib import version
 
+    monkeypatch.delenv("HBJAX_XLA_OPTIONS", raising=False)
     lo, hi = _jit.VERIFIED_JAXLIB
     here = tuple(int(p) for p in version.__version__.split(".")[:2])
     assert _jit.compile_options() == (_jit.COMPILE_OPTIONS if lo <= here < hi else {})
@@ -42,7 +43,7 @@ def test_branch_program_with_options_equals_xla_defaults(monkeypatch):
     """The Griffin damper's FRF (exact element through the native kernel, H = 5) traced by the branch program as
     hbjax compiles it and as XLA compiles it by default: the same points, to 1e-12."""
     if not _jit.compile_options():
-        pytest.skip("this jaxlib gets XLA's defaults anyway: nothing to compare")
+        pytest.skip("XLA's defaults here (another jaxlib, or HBJAX_XLA_OPTIONS=0): nothing to compare")
     model = hb.models.griffin(kd_over_k=1.0, zeta=0.01, beta=1.0, eta=0.9, delta=np.pi / 2)
     ours = hb.frf(model, omega=(0.8, 1.6), harmonics=5, warn=False)
     monkeypatch.setattr(_continuation, "_chunk_one", jax.jit(run_chunk, static_argnames=("config",)))
