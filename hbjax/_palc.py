@@ -307,7 +307,6 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
                          multipliers=None)
         vs, vl = values(info)
         ok = (res.status == RESULTS.CONVERGED) & jnp.all(jnp.isfinite(t_new)) & jnp.all(jnp.isfinite(y_new))
-        s = s.replace(t=t)
 
         def after_start(s):
             s2 = accept(s, y_new, t_new, vs, vl, jnp.where(st.max_points <= 1, RESULTS.MAX_POINTS, RESULTS.RUNNING),
@@ -370,7 +369,13 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
             return (jnp.select([finish & more, finish], [ravel(nxt), ravel(resume)], ravel(going)), jnp.asarray(False),
                     finish)
 
-        v2, store, record = jax.lax.switch(s.mode, [after_start, after_step, after_bound, after_locate], s)
+        # the branches take the flat state and unravel it themselves: a state passed into the switch would be
+        # sliced into ~20 separate kernels per iteration, where inside a branch the slices fuse into their consumers
+        def unravelled(branch):
+            return lambda v_: branch(_cast(unravel(v_)).replace(t=t))
+
+        v2, store, record = jax.lax.switch(s.mode, [unravelled(b) for b in (after_start, after_step, after_bound,
+                                                                            after_locate)], v)
         v2_state = unravel(v2)
 
         # -- the chunk's rows (row C and event slot E are scratch) ------------------------------------
