@@ -135,8 +135,6 @@ class JenkinsAFT(AbstractJenkins):
 
     def contact_coefficients(self, basis: HarmonicBasis, U, S, kd, P: int):
         th, Ph = self._samples(basis, P)
-        weight = np.where(basis.row_harmonic == 0, 1.0, 2.0) / th.size
-        project = basis.synthesis(th) * weight                        # (N, n_rows)
         if _loop_native.available():
             # the march in the native kernel; given where it clamps, the projected force is k_d A U + B S exactly, so
             # value and Jacobian are products (the derivative aft_hysteresis' gather gives; NaN on separation)
@@ -145,7 +143,8 @@ class JenkinsAFT(AbstractJenkins):
             return kd[:, None] * jnp.einsum("mrp,mp->mr", A, U) + jnp.einsum("mrp,mp->mr", B, S)
         u, Sv = U @ Ph.T, S @ Ph.T                                   # (m, N)
         T = aft_hysteresis(u, Sv, kd[:, None])
-        coef = T @ project                                            # (m, n_rows)
+        weight = np.where(basis.row_harmonic == 0, 1.0, 2.0) / th.size
+        coef = T @ (basis.synthesis(th) * weight)                     # (m, n_rows)
         separated = jnp.min(Sv, axis=1, keepdims=True) <= 0
         return jnp.where(separated, jnp.nan, coef)
 

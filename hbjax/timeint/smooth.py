@@ -39,7 +39,7 @@ from ..model import Model
 __all__ = ["vector_field", "integrate", "flow", "monodromy", "steady_state", "SteadyState", "SteadyStatus",
            "to_solutions", "Trajectory"]
 
-# diffrax is imported where a program using it is traced: its ~0.7 s import is not paid by `import hbjax`
+# diffrax is imported where a program using it is traced: its import (~0.3 s on this machine) is not paid by `import hbjax`
 _SOLVERS = {"dopri8": "Dopri8", "dopri5": "Dopri5", "tsit5": "Tsit5"}
 
 
