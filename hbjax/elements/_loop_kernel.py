@@ -127,6 +127,10 @@ def _search(U, S, kd, n, out):
     u_g, S_g = np.empty(n), np.empty(n)
     g = np.empty((2, n))
     gd = np.empty((2, n))
+    # a constant normal load (the common case) has g+ = g− = k_d u': its terms are skipped and g−'s roots copied
+    constant = True
+    for p in range(1, m):
+        constant = constant and S[p] == 0.0
     umax, smax, smin = 0.0, 0.0, np.inf
     for i in range(n):
         u, s, du, ds, d2u, d2s = U[0], S[0], 0.0, 0.0, 0.0, 0.0
@@ -138,13 +142,14 @@ def _search(U, S, kd, n, out):
             c, sn = cg[k], sg[k]
             # the h-th terms of u, u', u'' (and S's) share c, sn: (a cos + b sin)' = h(b cos − a sin), '' = −h² (...)
             au, bu = U[2 * h - 1] * c + U[2 * h] * sn, U[2 * h] * c - U[2 * h - 1] * sn
-            as_, bs = S[2 * h - 1] * c + S[2 * h] * sn, S[2 * h] * c - S[2 * h - 1] * sn
             u += au
-            s += as_
             du += h * bu
-            ds += h * bs
             d2u -= h * h * au
-            d2s -= h * h * as_
+            if not constant:
+                as_, bs = S[2 * h - 1] * c + S[2 * h] * sn, S[2 * h] * c - S[2 * h - 1] * sn
+                s += as_
+                ds += h * bs
+                d2s -= h * h * as_
         u_g[i], S_g[i] = u, s
         g[0, i], g[1, i] = kd * du - ds, kd * du + ds
         gd[0, i], gd[1, i] = kd * d2u - d2s, kd * d2u + d2s
@@ -158,6 +163,10 @@ def _search(U, S, kd, n, out):
     r_stop, v_stop = np.zeros(C), np.zeros(C, dtype=np.bool_)
     r_crit, v_crit = np.zeros((2, K)), np.zeros((2, K), dtype=np.bool_)
     for r in range(2):
+        if constant and r == 1:                            # g− = g+: the same roots, stops and critical points swapped
+            for k in range(K):
+                r_stop[K + k], v_stop[K + k], r_crit[1, k], v_crit[1, k] = r_crit[0, k], v_crit[0, k], r_stop[k], v_stop[k]
+            break
         lane = 0
         for j in range(n):
             j1 = (j + 1) % n
@@ -371,7 +380,7 @@ def _closed_form(lp, P, kd, rows, AB):
         return
     DSt, DCt, DSs, DCs = np.zeros(M + 1), np.zeros(M + 1), np.zeros(M + 1), np.zeros(M + 1)
     DTt, DTs = 0.0, 0.0
-    dsl, dcl = np.zeros(M + 1), np.zeros(M + 1)
+    c_th, s_th, c_sg, s_sg = np.empty(M + 1), np.empty(M + 1), np.empty(M + 1), np.empty(M + 1)
     lanes = np.empty(L, dtype=np.int64)
     n_on = 0
     for l in range(L):
@@ -383,32 +392,67 @@ def _closed_form(lp, P, kd, rows, AB):
     for j in range(n_on):
         l = lanes[j]
         th, d, sg, tau, sd = lp[l], lp[L + l], lp[2 * L + l], lp[3 * L + l], lp[4 * L + l]
-        _add_multiples(sg, 1.0, M, DSt, DCt)              # stick arcs [θ, σ]
-        _add_multiples(th, -1.0, M, DSt, DCt)
+        _multiples(th, M, c_th, s_th)
+        _multiples(sg, M, c_sg, s_sg)
+        for k in range(M + 1):
+            DSt[k] += s_sg[k] - s_th[k]                  # stick arcs [θ, σ]
+            DCt[k] += c_sg[k] - c_th[k]
+            DSs[k] += d * s_th[k] - sd * s_sg[k]         # slip arcs: d·F(θ) − s·F(σ) (slips end at stops)
+            DCs[k] += d * c_th[k] - sd * c_sg[k]
         DTt += sg - th
-        _add_multiples(th, d, M, DSs, DCs)                # slip arcs: d·F(θ) − s·F(σ) (slips end at stops)
-        _add_multiples(sg, -sd, M, DSs, DCs)
         DTs += sd * (tau - sg)
-        dsl[:], dcl[:] = 0.0, 0.0
-        _add_multiples(sg, 1.0, M, dsl, dcl)
-        _add_multiples(th, -1.0, M, dsl, dcl)
-        Ic, Is = _integrals(dsl, dcl, sg - th, M)
-        for r in range(nr):
-            G[j, r] = _product_sum(int(rows[r, 0]), rows[r, 1] > 0.5, 0, False, Ic, Is)
-        _layout(th, P, Phi[j])
+        for r in range(nr):                              # ∫ φ_r over this stick arc: (1, cos hθ, sin hθ) rows
+            hk = int(rows[r, 0])
+            if hk == 0:
+                G[j, r] = sg - th
+            elif rows[r, 1] > 0.5:
+                G[j, r] = (c_th[hk] - c_sg[hk]) / hk
+            else:
+                G[j, r] = (s_sg[hk] - s_th[hk]) / hk
+        Phi[j, 0] = 1.0
+        for h in range(1, P + 1):
+            Phi[j, 2 * h - 1], Phi[j, 2 * h] = c_th[h], s_th[h]
     Ict, Ist = _integrals(DSt, DCt, DTt, M)
     Ics, Iss = _integrals(DSs, DCs, DTs, M)
+    ga, gb = np.empty(nf), np.empty(nf)
     for r in range(nr):
-        hk, sk = int(rows[r, 0]), rows[r, 1] > 0.5
+        ga[:], gb[:] = 0.0, 0.0                          # Σ_j G_jr φ_p(θ_j), Σ_j G_jr d_j φ_p(θ_j)
+        for j in range(n_on):
+            w, wd = G[j, r], G[j, r] * lp[L + lanes[j]]
+            for p in range(nf):
+                ga[p] += w * Phi[j, p]
+                gb[p] += wd * Phi[j, p]
+        hk = int(rows[r, 0])
         norm = 1.0 / (2 * np.pi) if hk == 0 else 1.0 / np.pi
-        for p in range(nf):
-            hp, sp = (p + 1) // 2, p > 0 and p % 2 == 0
-            gp, gdp = 0.0, 0.0
-            for j in range(n_on):
-                gp += G[j, r] * Phi[j, p]
-                gdp += G[j, r] * lp[L + lanes[j]] * Phi[j, p]
-            AB[0, r, p] = norm * (_product_sum(hk, sk, hp, sp, Ict, Ist) - gp)
-            AB[1, r, p] = norm * (gdp + _product_sum(hk, sk, hp, sp, Ics, Iss))
+        _product_row(hk, rows[r, 1] > 0.5, P, Ict, Ist, norm, -1.0, ga, AB[0, r])
+        _product_row(hk, rows[r, 1] > 0.5, P, Ics, Iss, norm, 1.0, gb, AB[1, r])
+
+
+@_jit
+def _multiples(x, M, C, S):
+    """C[k], S[k] = cos kx, sin kx for k = 0..M (angle-addition recurrence)."""
+    c1, s1 = math.cos(x), math.sin(x)
+    C[0], S[0] = 1.0, 0.0
+    for k in range(1, M + 1):
+        C[k], S[k] = C[k - 1] * c1 - S[k - 1] * s1, S[k - 1] * c1 + C[k - 1] * s1
+
+
+@_jit
+def _product_row(hk, sk, P, Cm, Sm, norm, sign, extra, out):
+    """out[p] = norm·(Σ w φ_k φ_p + sign·extra[p]) over the full layout's columns p, for the row φ_k (harmonic hk,
+    sine if sk): :func:`_product_sum` written per harmonic pair, its zero terms dropped."""
+    out[0] = norm * ((Sm[hk] if sk else Cm[hk]) + sign * extra[0])
+    for hp in range(1, P + 1):
+        d, s = hk - hp, hk + hp
+        sgn = 1.0
+        if d < 0:
+            d, sgn = -d, -1.0
+        if sk:
+            a, b = 0.5 * (sgn * Sm[d] + Sm[s]), 0.5 * (Cm[d] - Cm[s])
+        else:
+            a, b = 0.5 * (Cm[d] + Cm[s]), 0.5 * (Sm[s] - sgn * Sm[d])
+        out[2 * hp - 1] = norm * (a + sign * extra[2 * hp - 1])
+        out[2 * hp] = norm * (b + sign * extra[2 * hp])
 
 
 @_jit
@@ -418,8 +462,10 @@ def _grid_table(n):
     cg, sg = np.empty(n), np.empty(n)
     if n % 4 == 0:
         q = n // 4
-        for k in range(q + 1):
-            cg[k], sg[k] = math.cos(dth * k), math.sin(dth * k)
+        c1, s1 = math.cos(dth), math.sin(dth)
+        cg[0], sg[0] = 1.0, 0.0
+        for k in range(1, q + 1):                         # angle addition (a few ulp), not 2q calls of cos, sin
+            cg[k], sg[k] = cg[k - 1] * c1 - sg[k - 1] * s1, sg[k - 1] * c1 + cg[k - 1] * s1
         for k in range(q + 1, n):
             if k <= 2 * q:
                 cg[k], sg[k] = -cg[2 * q - k], sg[2 * q - k]
