@@ -37,6 +37,25 @@ def _trig(c, x, P):
     return v, d
 
 @_jit
+def _on_grid(C, P, cg, sg, ch, sh, v, dv, d2v):
+    """v, v', v'' of the full-layout trig polynomial ``C`` at the grid angles θ_i (cos, sin θ_i = cg, sg), one
+    harmonic at a time: cos hθ_i, sin hθ_i by angle addition (ch, sh: work arrays), so the loop over i vectorises."""
+    n = cg.shape[0]
+    for i in range(n):
+        v[i], dv[i], d2v[i] = C[0], 0.0, 0.0
+        ch[i], sh[i] = cg[i], sg[i]
+    for h in range(1, P + 1):
+        a, b = C[2 * h - 1], C[2 * h]
+        for i in range(n):
+            c, s = ch[i], sh[i]
+            p, q = a * c + b * s, b * c - a * s           # (a cos + b sin)' = h(b cos − a sin), '' = −h² (...)
+            v[i] += p
+            dv[i] += h * q
+            d2v[i] -= h * h * p
+            ch[i], sh[i] = c * cg[i] - s * sg[i], s * cg[i] + c * sg[i]
+
+
+@_jit
 def _rel(a, b):
     """Angle from a to b, in (ε, 2π + ε] (as ``_transitions._rel``)."""
     d = b - a - _EPS
@@ -123,37 +142,24 @@ def _search(U, S, kd, n, out):
     for h in range(1, P + 1):
         DU[2 * h - 1], DU[2 * h] = h * U[2 * h], -h * U[2 * h - 1]
         DS[2 * h - 1], DS[2 * h] = h * S[2 * h], -h * S[2 * h - 1]
-    cg, sg = _grid_table(n)                                # every grid multiple hθ_i is one of these
-    u_g, S_g = np.empty(n), np.empty(n)
-    g = np.empty((2, n))
-    gd = np.empty((2, n))
-    # a constant normal load (the common case) has g+ = g− = k_d u': its terms are skipped and g−'s roots copied
+    cg, sg = _grid_table(n)                                # cos, sin θ_i
+    # a constant normal load (the common case) has g+ = g− = k_d u': its grid values are S0 and g−'s roots are g+'s
     constant = True
     for p in range(1, m):
         constant = constant and S[p] == 0.0
+    u_g, du, d2u = np.empty(n), np.empty(n), np.empty(n)
+    S_g, dS, d2S = np.full(n, S[0]), np.zeros(n), np.zeros(n)
+    ch, sh = np.empty(n), np.empty(n)
+    _on_grid(U, P, cg, sg, ch, sh, u_g, du, d2u)
+    if not constant:
+        _on_grid(S, P, cg, sg, ch, sh, S_g, dS, d2S)
+    g = np.empty((2, n))
+    gd = np.empty((2, n))
     umax, smax, smin = 0.0, 0.0, np.inf
     for i in range(n):
-        u, s, du, ds, d2u, d2s = U[0], S[0], 0.0, 0.0, 0.0, 0.0
-        k = 0
-        for h in range(1, P + 1):
-            k += i                                         # k = h·i mod n
-            if k >= n:
-                k -= n
-            c, sn = cg[k], sg[k]
-            # the h-th terms of u, u', u'' (and S's) share c, sn: (a cos + b sin)' = h(b cos − a sin), '' = −h² (...)
-            au, bu = U[2 * h - 1] * c + U[2 * h] * sn, U[2 * h] * c - U[2 * h - 1] * sn
-            u += au
-            du += h * bu
-            d2u -= h * h * au
-            if not constant:
-                as_, bs = S[2 * h - 1] * c + S[2 * h] * sn, S[2 * h] * c - S[2 * h - 1] * sn
-                s += as_
-                ds += h * bs
-                d2s -= h * h * as_
-        u_g[i], S_g[i] = u, s
-        g[0, i], g[1, i] = kd * du - ds, kd * du + ds
-        gd[0, i], gd[1, i] = kd * d2u - d2s, kd * d2u + d2s
-        umax, smax, smin = max(umax, abs(u)), max(smax, abs(s)), min(smin, s)
+        g[0, i], g[1, i] = kd * du[i] - dS[i], kd * du[i] + dS[i]
+        gd[0, i], gd[1, i] = kd * d2u[i] - d2S[i], kd * d2u[i] + d2S[i]
+        umax, smax, smin = max(umax, abs(u_g[i])), max(smax, abs(S_g[i])), min(smin, S_g[i])
     tol = _REL_TOL * (kd * umax + smax)
     cgr = np.empty((2, m))                                 # g± as trig polynomials
     for p in range(m):
