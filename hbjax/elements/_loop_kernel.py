@@ -175,7 +175,7 @@ def _search(U, S, kd, n, out):
             break
         lane = 0
         for j in range(n):
-            j1 = (j + 1) % n
+            j1 = j + 1 if j + 1 < n else 0                 # not (j + 1) % n: an integer division per interval
             f0, f1 = g[r, j], g[r, j1]
             d0, d1 = dth * gd[r, j], dth * gd[r, j1]
             pos0 = f0 > 0
@@ -282,13 +282,14 @@ def _search(U, S, kd, n, out):
         # the window's grid points in order: its last with f <= 0 and its first with f > 0
         i0 = int(math.ceil(lo_w / dth - 1e-12))
         ra, rb, ia, ib = -1.0, np.inf, 0, 0
+        i = i0 % n - 1
         for k in range(n + 1):
+            i = i + 1 if i + 1 < n else 0                  # (i0 + k) mod n
             rel = dth * (i0 + k) - lo_w
             if rel >= width or rel >= _TWO_PI:
                 break
             if rel < 0:
                 continue
-            i = (i0 + k) % n
             fg = sd * kd * (u_g[i] - ys_l[l]) - S_g[i]
             if fg <= 0:
                 ra, ia = rel, i
