@@ -7,7 +7,8 @@
    loop of 100, median of 7).
 2. **FRF cost per point**: warm ``hb.frf`` of the Griffin damper (η = 0, ω 0.7 → 1.8, H = 7, β = 0.4, 1, 2;
    exact and AFT N = 256) against the Duffing FRF at H = 7 (ζ = 0.05, γ = 0.5, F = 0.1, ω 0.5 → 2):
-   whole-FRF seconds (best of ``--repeat`` warm calls), points, ms/point, and the ratio of per-point costs.
+   whole-FRF seconds (best of ``--repeat`` warm calls, the seven FRFs called in turn in each round), points,
+   ms/point, and the ratio of per-point costs.
 3. **NLvib** (Krack & Gross, MATLAB, run under GNU Octave) for the same three FRFs (AFT, N = 2^8, its own
    arc-length continuation; ``benchmarks/peers/nlvib_frf_driver.py``, needs ``$NLVIB_DIR``): warm seconds,
    points, and NLvib / hbjax for the whole FRF.
@@ -81,17 +82,23 @@ def eval_cost(model, omega=1.2, n=100):
     return out
 
 
-def frf_cost(model, omega, repeat):
-    """(best warm seconds, points, first-call seconds) of one whole FRF at H = 7."""
-    t0 = time.perf_counter()
-    b = hb.frf(model, omega=omega, harmonics=H, warn=False)
-    first = time.perf_counter() - t0
-    best = np.inf
-    for _ in range(repeat):
+def frf_costs(cases, repeat):
+    """{name: (best warm seconds, points, first-call seconds, status)} of whole FRFs at H = 7, ``cases`` {name:
+    (model, ω range)}: each is called once cold, then ``repeat`` rounds call every case once in turn, so that the
+    per-point ratios compare FRFs measured in the same minutes of a machine whose speed drifts."""
+    def run(model, omega):
         t0 = time.perf_counter()
         b = hb.frf(model, omega=omega, harmonics=H, warn=False)
-        best = min(best, time.perf_counter() - t0)
-    return best, int(len(b.omega)), first, str(b.status.name)
+        return time.perf_counter() - t0, b
+
+    out = {}
+    for name, (model, omega) in cases.items():
+        first, b = run(model, omega)
+        out[name] = [np.inf, int(len(b.omega)), first, str(b.status.name)]
+    for _ in range(repeat):
+        for name, (model, omega) in cases.items():
+            out[name][0] = min(out[name][0], run(model, omega)[0])
+    return {k: tuple(v) for k, v in out.items()}
 
 
 COMPILE_SCRIPT = r"""
@@ -188,14 +195,17 @@ def main():
     for k, (r, rj) in ev.items():
         print(f"  {k:14s}                    {r:8.1f}   {rj:8.1f}            {rj / ev['duffing'][1]:6.1f}")
 
-    dw, dn, _, _ = frf_cost(duffing(), (0.5, 2.0), a.repeat)
+    cases = {"duffing": (duffing(), (0.5, 2.0))}
+    cases |= {(beta, method): (griffin(beta, method=method), OMEGA) for beta in BETAS for method in ("exact", "aft")}
+    costs = frf_costs(cases, a.repeat)
+    dw, dn, _, _ = costs["duffing"]
     res["duffing_frf"] = {"seconds": dw, "points": dn}
     print(f"\nDuffing FRF H = {H}: {dw:.3f} s, {dn} points, {1e3 * dw / dn:.3f} ms/point")
     rows = []
     for beta in BETAS:
         row = {"beta": beta}
         for method in ("exact", "aft"):
-            w, n, first, status = frf_cost(griffin(beta, method=method), OMEGA, a.repeat)
+            w, n, first, status = costs[beta, method]
             row[method] = {"seconds": w, "points": n, "first_s": first, "status": status,
                            "per_point_vs_duffing": (w / n) / (dw / dn)}
         if not a.no_nlvib:

@@ -24,6 +24,7 @@ from typing import Callable
 import jax
 import jax.numpy as jnp
 
+from ._lu import factor_solve
 from ._pytree import Pytree
 from ._results import RESULTS
 
@@ -102,9 +103,8 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         accept = armijo | (halvings >= 10) | (not solver.line_search) | first
         take = accept & finite
         y, r, J = jnp.where(take, y_t, y), jnp.where(take, r_t, r), jnp.where(take, J_t, J)
-        lu, piv = jax.scipy.linalg.lu_factor(J)
+        lu, piv, dy_new = factor_solve(J, -r)
         it = jnp.where(accept, it + 1, it)
-        dy_new = jax.scipy.linalg.lu_solve((lu, piv), -r)
         singular = ~jnp.all(jnp.isfinite(dy_new))
         step = jnp.max(jnp.abs(dy_new) / s)
         # error of y + Δ ≈ θ‖Δ‖ with the contraction θ = ‖Δ‖/‖Δ_prev‖ (Deuflhard, Newton Methods for

@@ -55,6 +55,7 @@ from jax.flatten_util import ravel_pytree
 
 from . import _bracket
 from ._events import DEFAULT_EVENTS, AbstractEvent, PointInfo
+from ._lu import solve as lu_solve
 from ._newton import Newton, newton
 from ._pytree import Pytree
 from ._results import RESULTS
@@ -298,7 +299,7 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
         res = newton(problem.bordered(c, target, ref), target, solver, scale=jax.lax.rsqrt(W),
                      max_iter=jnp.where(locate | (s.mode == START), solver.max_iter, config.max_corrector))
         y_new = res.y
-        t_raw = jax.scipy.linalg.lu_solve((res.lu, res.pivots), e_lam)
+        t_raw = lu_solve(res.lu, res.pivots, e_lam)
         orient = jnp.where(jnp.sum(W * t_raw * t_ref) < 0, -1.0, 1.0)
         norm_t = _wnorm(t_raw, W)
         t_new = orient * t_raw / norm_t

@@ -9,19 +9,15 @@ import math
 
 import numpy as np
 from numba import carray, cfunc, njit, types
-from numba.extending import intrinsic
 
+from .._numba_ffi import buffer as _buffer
+from .._numba_ffi import frame as _frame
+from .._numba_ffi import ptr as _ptr
 from ._transitions import _EPS, _REL_TOL, _STEPS_ROOT, _STEPS_SLIP
 
 _TWO_PI = 2 * np.pi
 
 _jit = njit(cache=True, fastmath=False, error_model="numpy")
-
-@intrinsic
-def _ptr(typingctx, addr):
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.voidptr))
-    return types.voidptr(types.int64), codegen
 
 @_jit
 def _trig(c, x, P):
@@ -621,31 +617,6 @@ def _add_moments(cg, sg, j, n, M, w, Cm, Sm):
         q += j
         if q >= n:
             q -= n
-
-
-@_jit
-def _frame(frame, n_args, n_rets):
-    """The data pointers and dims of a call frame's buffers, or None for XLA's metadata query and the stages
-    other than execute (answered here)."""
-    cf = carray(frame, (15,), np.int64)             # XLA_FFI_CallFrame as 8-byte words
-    if cf[1] != 0:                                   # extension_start: XLA's metadata query
-        ext = carray(_ptr(cf[1]), (4,), np.int64)
-        if (ext[1] & 0xFFFFFFFF) == 1:               # XLA_FFI_Extension_Metadata
-            md = carray(_ptr(ext[3]), (6,), np.int64)
-            md[1], md[2] = 32, 0                     # XLA_FFI_Api_Version: struct_size, extension_start
-            md[3] = 0 | (3 << 32)                    # major 0, minor 3 (XLA_FFI_API_MAJOR/MINOR)
-            md[4], md[5] = 0, 0                      # traits, state type id
-        return False, cf, cf
-    if (cf[4] & 0xFFFFFFFF) != 3:                    # only XLA_FFI_ExecutionStage_EXECUTE
-        return False, cf, cf
-    return True, carray(_ptr(cf[9]), (n_args,), np.int64), carray(_ptr(cf[14]), (n_rets,), np.int64)
-
-
-@_jit
-def _buffer(address):
-    """(data address, dims) of an XLA_FFI_Buffer (fields: size, ext, dtype, data, rank, dims)."""
-    b = carray(_ptr(address), (6,), np.int64)
-    return b[3], carray(_ptr(b[5]), (b[4],), np.int64)
 
 
 @_jit

@@ -17,40 +17,33 @@ hysteresis and returns its A, B the same way (:func:`aft_matrices`). The kernels
 (:func:`~._transitions.find_loop`, :func:`..jenkins._loop_coefficients`, :func:`.jenkins_aft.aft_hysteresis`).
 ``tests/test_loop_native.py`` checks both give the same numbers on random cases.
 
-**The FFI bridge.** A handler is a C function ``XLA_FFI_Error* f(XLA_FFI_CallFrame*)``
-(``xla/ffi/api/c_api.h`` of jaxlib's ``include`` directory). It is a Numba ``cfunc`` that reads the
-call frame's argument and result buffers at their C-struct offsets (x86-64/aarch64 LP64 layout),
-answers XLA's metadata query with the header's API version, and runs only in the execute stage.
-Inputs (float64, broadcast to one batch shape ``B``, :func:`_kernel_inputs`): U, S (B, 2P+1), ``params``
-(B, 2) = (k_d, n_grid or n_samples) and the basis rows (B, n_rows, 2); outputs: the packed loop (B, 6L+6),
+**The FFI bridge** (:mod:`hbjax._native`, :mod:`hbjax._numba_ffi`). Inputs (float64, broadcast to one batch
+shape ``B``, :func:`_kernel_inputs`): U, S (B, 2P+1), ``params`` (B, 2) = (k_d, n_grid or n_samples) and the
+basis rows (B, n_rows, 2); outputs: the packed loop (B, 6L+6),
 L = 2P, unpacked by :func:`loop_matrices`, and A, B (B, 2, n_rows, 2P+1).
 """
 
 from __future__ import annotations
 
-import ctypes
 import functools
-import importlib.util
-import os
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .. import _native
 from ._transitions import Loop
 
 __all__ = ["aft_matrices", "available", "find_loop_native", "loop_matrices", "register"]
 
 _TARGET = "hbjax_jenkins_loop"
 _AFT_TARGET = "hbjax_jenkins_aft"
-_registered = False
 
 
 def available() -> bool:
     """Whether the native search is used: Numba installed, CPU backend, not switched off by
     ``HBJAX_NATIVE_SEARCH=0``."""
-    return (os.environ.get("HBJAX_NATIVE_SEARCH", "1") != "0" and importlib.util.find_spec("numba") is not None
-            and jax.default_backend() == "cpu")
+    return _native.available("HBJAX_NATIVE_SEARCH")
 
 
 @functools.lru_cache(maxsize=1)
@@ -62,14 +55,7 @@ def _handlers():
 
 def register() -> None:
     """Register both handlers with XLA (once per process; also called before AOT executables load)."""
-    global _registered
-    if _registered:
-        return
-    new = ctypes.pythonapi.PyCapsule_New
-    new.restype, new.argtypes = ctypes.py_object, [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_void_p]
-    for name, handler in _handlers().items():
-        jax.ffi.register_ffi_target(name, new(handler.address, b"xla._CUSTOM_CALL_TARGET", None), platform="cpu")
-    _registered = True
+    _native.register(_handlers)
 
 
 def _kernel_inputs(U, S, kd, n, row_harmonic, row_is_sin):

@@ -1,0 +1,36 @@
+"""hbjax's native CPU kernels: Numba ``cfunc`` handlers that XLA calls through the typed FFI
+(``jax.ffi.ffi_call``), one kernel where a few hundred small XLA kernels would spend their time being launched.
+Two kinds: the Jenkins element's loop search (:mod:`.elements._loop_native`) and Newton's small dense LU
+(:mod:`._dense`). Each runs on the CPU backend with Numba installed unless its switch is ``0``; elsewhere (GPU)
+hbjax traces JAX's own operations. The call frame as Numba reads it: :mod:`._numba_ffi`."""
+
+from __future__ import annotations
+
+import ctypes
+import importlib.util
+import os
+from typing import Callable
+
+import jax
+
+__all__ = ["available", "register"]
+
+_registered: set[str] = set()
+
+
+def available(switch: str) -> bool:
+    """Whether a native kernel is used: Numba installed, the CPU backend, and the environment variable
+    ``switch`` not ``0``."""
+    return (os.environ.get(switch, "1") != "0" and importlib.util.find_spec("numba") is not None
+            and jax.default_backend() == "cpu")
+
+
+def register(load: Callable[[], dict]) -> None:
+    """Register with XLA, once per process, the handlers ``load()`` returns ({target name: Numba cfunc};
+    ``load`` imports Numba and compiles or loads the kernels, so it is called only once: cache it)."""
+    new = ctypes.pythonapi.PyCapsule_New
+    new.restype, new.argtypes = ctypes.py_object, [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_void_p]
+    for name, handler in load().items():
+        if name not in _registered:
+            jax.ffi.register_ffi_target(name, new(handler.address, b"xla._CUSTOM_CALL_TARGET", None), platform="cpu")
+            _registered.add(name)
