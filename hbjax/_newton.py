@@ -103,7 +103,8 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         accept = armijo | (halvings >= 10) | (not solver.line_search) | first
         take = accept & finite
         y, r, J = jnp.where(take, y_t, y), jnp.where(take, r_t, r), jnp.where(take, J_t, J)
-        lu, piv, dy_new = factor_solve(J, -r)
+        lu, piv, minus_dy = factor_solve(J, r)                     # not of −r: a negation kernel per iteration
+        dy_new = -minus_dy
         it = jnp.where(accept, it + 1, it)
         singular = ~jnp.all(jnp.isfinite(dy_new))
         step = jnp.max(jnp.abs(dy_new) / s)
