@@ -10,8 +10,9 @@
    whole-FRF seconds (best of ``--repeat`` warm calls, the seven FRFs called in turn in each round), points,
    ms/point, and the ratio of per-point costs.
 3. **NLvib** (Krack & Gross, MATLAB, run under GNU Octave) for the same three FRFs (AFT, N = 2^8, its own
-   arc-length continuation; ``benchmarks/peers/nlvib_frf_driver.py``, needs ``$NLVIB_DIR``): warm seconds,
-   points, and NLvib / hbjax for the whole FRF.
+   arc-length continuation; ``benchmarks/peers/nlvib_frf_driver.py``, needs ``$NLVIB_DIR``): warm seconds (best
+   of ``--nlvib-warm`` continuations after the first in one Octave session), points, and NLvib / hbjax for the
+   whole FRF.
 4. **Compile time of a Griffin branch program**: a fresh process with JAX's persistent cache off; first
    ``hb.frf`` call minus a warm one (tracing + lowering + XLA compilation of every program of the branch),
    with hbjax's XLA compile options and with XLA's defaults (``HBJAX_XLA_OPTIONS=0``), side by side.
@@ -165,11 +166,12 @@ def fig87_batched():
             "points": int(sum(len(b.omega) for b in branches)), "ok": int(sum(bool(b.ok) for b in branches))}
 
 
-def nlvib(beta, ds):
+def nlvib(beta, ds, warm):
     if not os.environ.get("NLVIB_DIR"):
         return {"error": "NLVIB_DIR not set"}
     out = subprocess.run([sys.executable, str(HERE / "peers" / "nlvib_frf_driver.py"), str(H), str(OMEGA[0]),
-                          str(OMEGA[1]), str(ds), "1", str(beta), "0.01"], capture_output=True, text=True)
+                          str(OMEGA[1]), str(ds), "1", str(beta), "0.01", "256", str(warm)], capture_output=True,
+                         text=True)
     try:
         res = json.loads(out.stdout.strip().splitlines()[-1])
     except (IndexError, json.JSONDecodeError):
@@ -181,6 +183,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--nlvib-ds", type=float, default=0.05)
+    ap.add_argument("--nlvib-warm", type=int, default=3)
     ap.add_argument("--no-nlvib", action="store_true")
     ap.add_argument("--no-demo", action="store_true")
     ap.add_argument("--no-compile", action="store_true")
@@ -209,7 +212,7 @@ def main():
             row[method] = {"seconds": w, "points": n, "first_s": first, "status": status,
                            "per_point_vs_duffing": (w / n) / (dw / dn)}
         if not a.no_nlvib:
-            row["nlvib"] = nlvib(beta, a.nlvib_ds)
+            row["nlvib"] = nlvib(beta, a.nlvib_ds, a.nlvib_warm)
         rows.append(row)
     res["griffin_frf"] = rows
     print(f"\nGriffin FRF (k_d/k = 1, ζ = 0.01, H = {H}, ω {OMEGA[0]} → {OMEGA[1]}), warm, best of {a.repeat}")

@@ -86,12 +86,13 @@ application using harmonic balance method*, J. Sound Vib. 193 (1996) 511–523.
 
 from __future__ import annotations
 
-from functools import partial
+from functools import partial, reduce
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.custom_derivatives import SymbolicZero
 
 from .. import _validate
 from ..fourier import HarmonicBasis
@@ -256,13 +257,18 @@ def _matrix_coefficients(pint: ProductIntegrals, rows, P: int):
     def coefficients(U, S, kd, loop, A, B):
         return kd * (A @ U) + B @ S
 
-    @coefficients.defjvp
     def coefficients_jvp(primals, tangents):
         U, S, kd, loop, A, B = primals
         dU, dS, dkd = tangents[:3]
         Al, Bl = live(U, S, kd, loop, A, B)
-        return coefficients(U, S, kd, loop, A, B), dkd * (Al @ U) + kd * (Al @ dU) + Bl @ dS
+        # symbolic zeros (a constant normal load's dS, k_d's tangent in a Jacobian in X) are skipped: each would be
+        # a product with zeros in every Newton iteration
+        terms = [f() for t, f in ((dkd, lambda: dkd * (Al @ U)), (dU, lambda: kd * (Al @ dU)),
+                                  (dS, lambda: Bl @ dS)) if not isinstance(t, SymbolicZero)]
+        value = coefficients(U, S, kd, loop, A, B)
+        return value, reduce(jnp.add, terms) if terms else jnp.zeros_like(value)
 
+    coefficients.defjvp(coefficients_jvp, symbolic_zeros=True)
     return coefficients
 
 

@@ -117,7 +117,9 @@ class AbstractJenkins(RelativeElement):
         Sp = jnp.zeros((W.shape[0], 2 * P + 1)).at[:, 0].set(1.0)
         if hn:
             Sp = Sp.at[:, 1:2 * hn + 1:2].set(A).at[:, 2:2 * hn + 2:2].set(B)
-        S = S0[:, None] * Sp + (X @ Cp.T).T @ E.T
+        S = S0[:, None] * Sp
+        if not (is_concrete(self.coupling) and not np.any(np.asarray(self.coupling))):
+            S = S + (X @ Cp.T).T @ E.T           # a known zero coupling would be two products per evaluation
         return U, S, P
 
     # -- the element interface ------------------------------------------------------------------
