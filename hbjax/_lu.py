@@ -16,8 +16,6 @@ differentiated, :func:`hbjax._newton.implicit_root` differentiates the converged
 
 from __future__ import annotations
 
-import functools
-
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -28,23 +26,10 @@ __all__ = ["available", "factor_solve", "register", "solve"]
 
 _FACTOR_SOLVE = "hbjax_lu_factor_solve"
 _SOLVE = "hbjax_lu_solve"
-
-
-def available() -> bool:
-    """Whether the native kernels are used: Numba installed, CPU backend, not switched off by
-    ``HBJAX_NATIVE_LU=0``."""
-    return _native.available("HBJAX_NATIVE_LU")
-
-
-@functools.lru_cache(maxsize=1)
-def _handlers():
-    from ._lu_kernel import factor_solve_handler, solve_handler
-    return {_FACTOR_SOLVE: factor_solve_handler, _SOLVE: solve_handler}
-
-
-def register() -> None:
-    """Register the kernels with XLA (once per process; also called before AOT executables load)."""
-    _native.register(_handlers)
+_KERNELS = _native.Kernels("HBJAX_NATIVE_LU", "hbjax._lu_kernel",
+                           {_FACTOR_SOLVE: "factor_solve_handler", _SOLVE: "solve_handler"})
+#: whether the native kernels are used (Numba, the CPU backend, ``HBJAX_NATIVE_LU`` not 0); registering them
+available, register = _KERNELS.available, _KERNELS.register
 
 
 def factor_solve(J, b):

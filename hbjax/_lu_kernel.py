@@ -58,13 +58,26 @@ def _solve(A, piv, x):
 
 
 @_jit
-def _matrices(address, n_lead):
-    """(batch, n) of a buffer of shape (..., n) with ``n_lead`` dimensions after the batch ones."""
+def _square(address):
+    """A float64 buffer of shape (..., n, n) as (batch, n, n)."""
     data, dims = buffer(address)
+    r = dims.shape[0]
     batch = 1
-    for k in range(dims.shape[0] - n_lead):
+    for k in range(r - 2):
         batch *= dims[k]
-    return data, batch, dims[dims.shape[0] - 1]
+    return carray(ptr(data), (batch, dims[r - 1], dims[r - 1]), np.float64)
+
+
+@_jit
+def _rows(address, shape):
+    """A float64 buffer of shape (..., n) as ``shape`` = (batch, n)."""
+    return carray(ptr(buffer(address)[0]), shape, np.float64)
+
+
+@_jit
+def _pivots(address, shape):
+    """An int32 buffer of shape (..., n) as ``shape`` = (batch, n)."""
+    return carray(ptr(buffer(address)[0]), shape, np.int32)
 
 
 @cfunc(types.voidptr(types.voidptr), cache=True)
@@ -73,17 +86,12 @@ def factor_solve_handler(call_frame):
     run, args, rets = frame(call_frame, 2, 3)
     if not run:
         return ptr(0)
-    dj, batch, n = _matrices(args[0], 2)
-    J = carray(ptr(dj), (batch, n, n), np.float64)
-    b = carray(ptr(buffer(args[1])[0]), (batch, n), np.float64)
-    lu = carray(ptr(buffer(rets[0])[0]), (batch, n, n), np.float64)
-    piv = carray(ptr(buffer(rets[1])[0]), (batch, n), np.int32)
-    x = carray(ptr(buffer(rets[2])[0]), (batch, n), np.float64)
-    for q in range(batch):
-        for i in range(n):
-            x[q, i] = b[q, i]
-            for j in range(n):
-                lu[q, i, j] = J[q, i, j]
+    J, lu = _square(args[0]), _square(rets[0])
+    shape = J.shape[:2]
+    b, piv, x = _rows(args[1], shape), _pivots(rets[1], shape), _rows(rets[2], shape)
+    for q in range(shape[0]):
+        lu[q, :, :] = J[q]
+        x[q, :] = b[q]
         _factor(lu[q], piv[q])
         _solve(lu[q], piv[q], x[q])
     return ptr(0)
@@ -95,13 +103,10 @@ def solve_handler(call_frame):
     run, args, rets = frame(call_frame, 3, 1)
     if not run:
         return ptr(0)
-    dl, batch, n = _matrices(args[0], 2)
-    lu = carray(ptr(dl), (batch, n, n), np.float64)
-    piv = carray(ptr(buffer(args[1])[0]), (batch, n), np.int32)
-    b = carray(ptr(buffer(args[2])[0]), (batch, n), np.float64)
-    x = carray(ptr(buffer(rets[0])[0]), (batch, n), np.float64)
-    for q in range(batch):
-        for i in range(n):
-            x[q, i] = b[q, i]
+    lu = _square(args[0])
+    shape = lu.shape[:2]
+    piv, b, x = _pivots(args[1], shape), _rows(args[2], shape), _rows(rets[0], shape)
+    for q in range(shape[0]):
+        x[q, :] = b[q]
         _solve(lu[q], piv[q], x[q])
     return ptr(0)

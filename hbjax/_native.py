@@ -1,7 +1,7 @@
 """hbjax's native CPU kernels: Numba ``cfunc`` handlers that XLA calls through the typed FFI
 (``jax.ffi.ffi_call``), one kernel where a few hundred small XLA kernels would spend their time being launched.
 Two kinds: the Jenkins element's loop search (:mod:`.elements._loop_native`) and Newton's small dense LU
-(:mod:`._dense`). Each runs on the CPU backend with Numba installed unless its switch is ``0``; elsewhere (GPU)
+(:mod:`._lu`). Each runs on the CPU backend with Numba installed unless its switch is ``0``; elsewhere (GPU)
 hbjax traces JAX's own operations. The call frame as Numba reads it: :mod:`._numba_ffi`."""
 
 from __future__ import annotations
@@ -9,11 +9,10 @@ from __future__ import annotations
 import ctypes
 import importlib.util
 import os
-from typing import Callable
 
 import jax
 
-__all__ = ["available", "register"]
+__all__ = ["Kernels", "available", "register"]
 
 _registered: set[str] = set()
 
@@ -25,12 +24,30 @@ def available(switch: str) -> bool:
             and jax.default_backend() == "cpu")
 
 
-def register(load: Callable[[], dict]) -> None:
-    """Register with XLA, once per process, the handlers ``load()`` returns ({target name: Numba cfunc};
-    ``load`` imports Numba and compiles or loads the kernels, so it is called only once: cache it)."""
+def register(handlers: dict) -> None:
+    """Register with XLA the handlers ({target name: Numba cfunc}) not registered yet in this process."""
     new = ctypes.pythonapi.PyCapsule_New
     new.restype, new.argtypes = ctypes.py_object, [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_void_p]
-    for name, handler in load().items():
+    for name, handler in handlers.items():
         if name not in _registered:
             jax.ffi.register_ffi_target(name, new(handler.address, b"xla._CUSTOM_CALL_TARGET", None), platform="cpu")
             _registered.add(name)
+
+
+class Kernels:
+    """One family of native kernels: the environment variable that switches it off, and the module (imported,
+    with Numba, on first registration) whose handlers (attribute names) XLA calls by target name."""
+
+    def __init__(self, switch: str, module: str, handlers: dict[str, str]):
+        self.switch, self.module, self.handlers = switch, module, handlers
+
+    def available(self) -> bool:
+        """Whether these kernels are used (:func:`available`)."""
+        return available(self.switch)
+
+    def register(self) -> None:
+        """Register them with XLA (once per process; also before AOT executables load)."""
+        if _registered.issuperset(self.handlers):
+            return
+        mod = importlib.import_module(self.module)
+        register({target: getattr(mod, name) for target, name in self.handlers.items()})

@@ -25,8 +25,6 @@ L = 2P, unpacked by :func:`loop_matrices`, and A, B (B, 2, n_rows, 2P+1).
 
 from __future__ import annotations
 
-import functools
-
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -40,22 +38,11 @@ _TARGET = "hbjax_jenkins_loop"
 _AFT_TARGET = "hbjax_jenkins_aft"
 
 
-def available() -> bool:
-    """Whether the native search is used: Numba installed, CPU backend, not switched off by
-    ``HBJAX_NATIVE_SEARCH=0``."""
-    return _native.available("HBJAX_NATIVE_SEARCH")
-
-
-@functools.lru_cache(maxsize=1)
-def _handlers():
-    """The compiled handlers (Numba is imported, and the kernels compiled or loaded from its cache, on first use)."""
-    from ._loop_kernel import aft_handler, handler
-    return {_TARGET: handler, _AFT_TARGET: aft_handler}
-
-
-def register() -> None:
-    """Register both handlers with XLA (once per process; also called before AOT executables load)."""
-    _native.register(_handlers)
+_KERNELS = _native.Kernels("HBJAX_NATIVE_SEARCH", "hbjax.elements._loop_kernel",
+                           {_TARGET: "handler", _AFT_TARGET: "aft_handler"})
+#: whether the native search is used (Numba, the CPU backend, ``HBJAX_NATIVE_SEARCH`` not 0); registering both
+#: handlers with XLA (once per process; also called before AOT executables load)
+available, register = _KERNELS.available, _KERNELS.register
 
 
 def _kernel_inputs(U, S, kd, n, row_harmonic, row_is_sin):
