@@ -103,7 +103,7 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         accept = armijo | (halvings >= 10) | (not solver.line_search) | first
         take = accept & finite
         y, r, J = jnp.where(take, y_t, y), jnp.where(take, r_t, r), jnp.where(take, J_t, J)
-        lu, piv, minus_dy = factor_solve(J, r)                     # not of −r: a negation kernel per iteration
+        lu, piv, minus_dy = factor_solve(J, r)     # J (−Δ) = r: solving for −r would add a negation kernel
         dy_new = -minus_dy
         it = jnp.where(accept, it + 1, it)
         singular = ~jnp.all(jnp.isfinite(dy_new))
