@@ -3,13 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 
-from ._jit import jit
 from ._problem import AbstractProblem
 from ._results import RESULTS
 from .fourier import HarmonicBasis, max_abs
@@ -99,18 +95,9 @@ class Branch:
 
 
 def amplitudes(basis: HarmonicBasis, X, dof: int = 0) -> np.ndarray:
-    """max_t |x_dof(t)| for each coefficient vector in X (k, n_coef), in one compiled call."""
-    X = np.atleast_2d(np.asarray(X))
+    """max_t |x_dof(t)| for each coefficient vector in X (k, n_coef), in NumPy (:func:`~hbjax.fourier.max_abs`:
+    a compiled program per branch length cost more than the arithmetic)."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
     if X.shape[0] == 0:
         return np.zeros(0)
-    rows = np.asarray(X).reshape(X.shape[0], basis.n_rows, basis.n_dof)[:, :, dof]
-    return np.asarray(_max_abs_vmapped(basis)(jnp.asarray(rows)))
-
-
-_cache: dict[Any, Any] = {}
-
-
-def _max_abs_vmapped(basis: HarmonicBasis):
-    if basis not in _cache:
-        _cache[basis] = jit(jax.vmap(lambda r: max_abs(basis, r)))
-    return _cache[basis]
+    return max_abs(basis, X.reshape(X.shape[0], basis.n_rows, basis.n_dof)[:, :, dof])

@@ -194,22 +194,26 @@ class HarmonicBasis:
 
 
 def max_abs(basis: HarmonicBasis, coeffs, *, n_fine: int | None = None, newton_steps: int = 4):
-    """max_θ |x(θ)| of one trig polynomial ``coeffs`` (n_rows,): fine sampling, then Newton on x'(θ) = 0.
+    """max_θ |x(θ)| of the trig polynomial ``coeffs`` (n_rows,), or of each of a stack (..., n_rows): fine
+    sampling, then Newton on x'(θ) = 0. NumPy arrays are computed in NumPy (nothing compiled), others in JAX.
 
     Accurate to round-off for smooth maxima (the sampled maximum alone would err by ~A(π/N)²/2).
     """
-    coeffs = jnp.asarray(coeffs)
+    xp = np if isinstance(coeffs, np.ndarray) else jnp
+    coeffs = xp.asarray(coeffs)
     n_fine = n_fine or max(64, 16 * basis.h_max)
-    theta = jnp.linspace(0.0, 2 * np.pi, n_fine, endpoint=False)
-    x = basis.synthesis(theta) @ coeffs
-    th = theta[jnp.argmax(jnp.abs(x))]
-    D = jnp.asarray(basis.D)
-    d1, d2 = D @ coeffs, D @ (D @ coeffs)
+    theta = xp.linspace(0.0, 2 * np.pi, n_fine, endpoint=False)
+    x = xp.einsum("tr,...r->...t", basis.synthesis(theta), coeffs)
+    th = theta[xp.argmax(xp.abs(x), axis=-1)]
+    D = xp.asarray(basis.D)
+    d1 = xp.einsum("ij,...j->...i", D, coeffs)
+    d2 = xp.einsum("ij,...j->...i", D, d1)
+    value = lambda e, c: xp.einsum("...r,...r->...", e, c)  # noqa: E731
     for _ in range(newton_steps):
         e = basis.synthesis(th)
-        step = (e @ d1) / jnp.where(jnp.abs(e @ d2) > 0, e @ d2, 1.0)
-        th = th - jnp.clip(step, -np.pi / n_fine, np.pi / n_fine)
-    return jnp.maximum(jnp.abs(basis.synthesis(th) @ coeffs), jnp.max(jnp.abs(x)))
+        den = value(e, d2)
+        th = th - xp.clip(value(e, d1) / xp.where(xp.abs(den) > 0, den, 1.0), -np.pi / n_fine, np.pi / n_fine)
+    return xp.maximum(xp.abs(value(basis.synthesis(th), coeffs)), xp.max(xp.abs(x), axis=-1))
 
 
 def embed(basis: HarmonicBasis, target: HarmonicBasis, X):

@@ -1,5 +1,6 @@
 """Harmonic bookkeeping: round trips, d/dθ and AFT are exact on trig polynomials."""
 
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -64,6 +65,20 @@ def test_max_abs_exact():
     th = np.linspace(0, 2 * np.pi, 2_000_001)
     ref = np.max(np.abs(basis.synthesis(th) @ X))
     assert abs(float(max_abs(basis, X)) - ref) < 1e-11
+
+
+def test_max_abs_numpy_stack_equals_jax():
+    """A stack of NumPy coefficient vectors (computed in NumPy) = the JAX path one vector at a time to 1e-13, and
+    each = the maximum over 2·10^6 samples to 1e-11."""
+    basis = HarmonicBasis((0, 1, 2, 5), 1, 16)
+    rng = np.random.default_rng(4)
+    X = rng.normal(size=(6, basis.n_rows)) / (1.0 + basis.row_harmonic) ** 2
+    stacked = max_abs(basis, X)
+    assert isinstance(stacked, np.ndarray) and stacked.shape == (6,)
+    th = np.linspace(0, 2 * np.pi, 2_000_001)
+    for row, got in zip(X, stacked):
+        assert abs(float(max_abs(basis, jnp.asarray(row))) - got) < 1e-13
+        assert abs(np.max(np.abs(basis.synthesis(th) @ row)) - got) < 1e-11
 
 
 @pytest.mark.parametrize("bad", [0, -1, (), (2, 1), (0,), (1, 1)])
