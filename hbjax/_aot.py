@@ -170,6 +170,10 @@ def _leaf_signature(x):
     raise _Uncanonical(f"leaf of type {type(x).__name__}")
 
 
+#: hbjax's environment variables that change what a program compiles to (kernels traced, XLA's options)
+_COMPILE_SWITCHES = ("HBJAX_NATIVE_LU", "HBJAX_NATIVE_SEARCH", "HBJAX_XLA_OPTIONS")
+
+
 @functools.lru_cache(maxsize=1)
 def _environment_digest() -> str:
     """Everything outside the call that decides the executable (computed once per process)."""
@@ -180,7 +184,8 @@ def _environment_digest() -> str:
     h.update(repr((jax.__version__, jaxlib.__version__, dev.platform, dev.device_kind,
                    getattr(dev.client, "platform_version", ""), bool(jax.config.jax_enable_x64),
                    str(jax.config.jax_default_matmul_precision), sys.version_info[:2])).encode())
-    h.update(repr(sorted((k, v) for k, v in os.environ.items() if k == "XLA_FLAGS" or k.startswith("JAX_"))).encode())
+    h.update(repr(sorted((k, v) for k, v in os.environ.items()
+                         if k == "XLA_FLAGS" or k.startswith("JAX_") or k in _COMPILE_SWITCHES)).encode())
     h.update(_cpu_flags().encode())
     root = Path(__file__).resolve().parent
     for path in sorted(root.rglob("*.py")):

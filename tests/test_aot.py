@@ -33,8 +33,8 @@ print(json.dumps({"X": [float(x).hex() for x in sol.X], "status": int(sol.status
 """
 
 
-def _run(tmp_path, force, mode):
-    env = {**os.environ, "HBJAX_CACHE_DIR": str(tmp_path / "jax"), "PYTHONPATH": str(ROOT)}
+def _run(tmp_path, force, mode, **switches):
+    env = {**os.environ, "HBJAX_CACHE_DIR": str(tmp_path / "jax"), "PYTHONPATH": str(ROOT), **switches}
     env.pop("HBJAX_AOT", None)
     out = subprocess.run([sys.executable, "-c", SCRIPT, str(force), mode], env=env, capture_output=True, text=True,
                          timeout=600)
@@ -57,6 +57,17 @@ def test_executables_across_processes_match_plain_jit(tmp_path):
     other = _run(tmp_path, 0.12, "aot")
     assert other["stats"]["hits"] == first["stats"]["misses"] and "misses" not in other["stats"]
     assert other["X"] == _run(tmp_path, 0.12, "jit")["X"]
+
+
+def test_a_compile_switch_keys_other_executables(tmp_path):
+    """An executable stored with the native LU kernel is not loaded by a process with ``HBJAX_NATIVE_LU=0``
+    (it compiles its own, JAX's LAPACK path: nothing to register), and the two give the same solution to 1e-13."""
+    native = _run(tmp_path, 0.1, "aot")
+    lapack = _run(tmp_path, 0.1, "aot", HBJAX_NATIVE_LU="0")
+    assert native["status"] == lapack["status"] == 0
+    assert lapack["stats"]["misses"] >= 2 and "hits" not in lapack["stats"]
+    x, y = (np.array([float.fromhex(v) for v in r["X"]]) for r in (native, lapack))
+    assert np.max(np.abs(x - y)) <= 1e-13 * np.max(np.abs(x))
 
 
 @functools.partial(jax.jit, static_argnames=("n",))
