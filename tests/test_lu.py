@@ -80,7 +80,8 @@ def test_native_and_jax_paths_agree(monkeypatch):
     """With ``HBJAX_NATIVE_LU=0`` the functions trace JAX's LAPACK path: the same pivots, factors and solution to
     1e-13 (relative)."""
     if not _lu.available():
-        pytest.skip("the native kernel is used only on the CPU backend: here both calls trace JAX's path")
+        pytest.skip("the native LU kernel is not used here (a non-CPU backend, no Numba, or HBJAX_NATIVE_LU=0): "
+                    "both calls trace JAX's LAPACK path, so there is nothing to compare")
     rng = np.random.default_rng(9)
     J, b = (jnp.asarray(a[0]) for a in matrices(rng, 12, 1))
     native = [np.asarray(a) for a in jax.jit(_lu.factor_solve)(J, b)]

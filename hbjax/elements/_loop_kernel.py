@@ -324,19 +324,9 @@ def _search(U, S, kd, n, out):
     out[6 * L + 5] = 1.0 if smin <= 0 else 0.0
 
 @_jit
-def _add_multiples(x, w, M, DS, DC):
-    """DS[m] += w·sin mx, DC[m] += w·cos mx for m = 0..M (angle-addition recurrence)."""
-    c1, s1 = math.cos(x), math.sin(x)
-    cm, sm = 1.0, 0.0
-    for k in range(M + 1):
-        DS[k] += w * sm
-        DC[k] += w * cm
-        cm, sm = cm * c1 - sm * s1, sm * c1 + cm * s1
-
-@_jit
 def _integrals(DS, DC, DT, M):
     """(Ic, Is): Ic[m] = Σ w∫cos mθ = DS[m]/m (Ic[0] = DT), Is[m] = Σ w∫sin mθ = −DC[m]/m (Is[0] = 0), from the
-    moments; the product integrals are then :func:`_product_sum` of them."""
+    moments; the product integrals are then :func:`_product_row` of them."""
     Ic, Is = np.empty(M + 1), np.empty(M + 1)
     Ic[0], Is[0] = DT, 0.0
     for k in range(1, M + 1):
@@ -427,8 +417,8 @@ def _closed_form(lp, P, kd, rows, AB):
                 gb[p] += wd * Phi[j, p]
         hk = int(rows[r, 0])
         norm = 1.0 / (2 * np.pi) if hk == 0 else 1.0 / np.pi
-        _product_row(hk, rows[r, 1] > 0.5, P, Ict, Ist, norm, -1.0, ga, AB[0, r])
-        _product_row(hk, rows[r, 1] > 0.5, P, Ics, Iss, norm, 1.0, gb, AB[1, r])
+        _product_row(hk, rows[r, 1] > 0.5, P, Ict, Ist, norm, -norm, ga, AB[0, r])
+        _product_row(hk, rows[r, 1] > 0.5, P, Ics, Iss, norm, norm, gb, AB[1, r])
 
 
 @_jit
@@ -441,10 +431,12 @@ def _multiples(x, M, C, S):
 
 
 @_jit
-def _product_row(hk, sk, P, Cm, Sm, norm, sign, extra, out):
-    """out[p] = norm·(Σ w φ_k φ_p + sign·extra[p]) over the full layout's columns p, for the row φ_k (harmonic hk,
-    sine if sk): :func:`_product_sum` written per harmonic pair, its zero terms dropped."""
-    out[0] = norm * ((Sm[hk] if sk else Cm[hk]) + sign * extra[0])
+def _product_row(hk, sk, P, Cm, Sm, norm, weight, extra, out):
+    """out[p] = norm·Σ_j w_j φ_k φ_p + weight·extra[p] over the full layout's columns p, for the row φ_k (harmonic
+    hk, sine if sk), by product-to-sum (as ``_trig.ProductIntegrals``) from the weighted sums of cos mθ, sin mθ
+    (m ≥ 0): samples (Cm[m] = Σ w_j cos mθ_j) or integrals over intervals (:func:`_integrals`). ``extra`` may
+    be ``out`` (each column reads only its own entry)."""
+    out[0] = norm * (Sm[hk] if sk else Cm[hk]) + weight * extra[0]
     for hp in range(1, P + 1):
         d, s = hk - hp, hk + hp
         sgn = 1.0
@@ -454,8 +446,8 @@ def _product_row(hk, sk, P, Cm, Sm, norm, sign, extra, out):
             a, b = 0.5 * (sgn * Sm[d] + Sm[s]), 0.5 * (Cm[d] - Cm[s])
         else:
             a, b = 0.5 * (Cm[d] + Cm[s]), 0.5 * (Sm[s] - sgn * Sm[d])
-        out[2 * hp - 1] = norm * (a + sign * extra[2 * hp - 1])
-        out[2 * hp] = norm * (b + sign * extra[2 * hp])
+        out[2 * hp - 1] = norm * a + weight * extra[2 * hp - 1]
+        out[2 * hp] = norm * b + weight * extra[2 * hp]
 
 
 @_jit
@@ -478,19 +470,6 @@ def _grid_table(n):
         for k in range(n):
             cg[k], sg[k] = math.cos(dth * k), math.sin(dth * k)
     return cg, sg
-
-
-@_jit
-def _product_sum(hk, sk, hp, sp, Cm, Sm):
-    """Σ_j w_j φ_k φ_p by product-to-sum (as ``_trig.ProductIntegrals``) from the weighted sums of cos mθ, sin mθ
-    (m ≥ 0): samples (Cm[m] = Σ w_j cos mθ_j) or integrals over intervals (:func:`_integrals`)."""
-    cc = 1.0 if (not sk) and (not sp) else 0.0
-    ss = 1.0 if sk and sp else 0.0
-    sc = 1.0 if sk and (not sp) else 0.0
-    cs = 1.0 if (not sk) and sp else 0.0
-    m = hk - hp
-    am, sgn = (m, 1.0) if m >= 0 else (-m, -1.0)
-    return 0.5 * ((cc + ss) * Cm[am] + (sc - cs) * sgn * Sm[am] + (cc - ss) * Cm[hk + hp] + (sc + cs) * Sm[hk + hp])
 
 
 @_jit
@@ -577,10 +556,8 @@ def _aft(U, S, kd, n, rows, AB):
     for r in range(nr):
         hk, sk = int(rows[r, 0]), rows[r, 1] > 0.5
         wr = (1.0 if hk == 0 else 2.0) / n
-        for p in range(m):
-            hp, sp = (p + 1) // 2, p > 0 and p % 2 == 0
-            AB[0, r, p] = wr * _product_sum(hk, sk, hp, sp, Cst, Sst) + AB[0, r, p]
-            AB[1, r, p] = wr * _product_sum(hk, sk, hp, sp, Csl, Ssl) + AB[1, r, p]
+        _product_row(hk, sk, P, Cst, Sst, wr, 1.0, AB[0, r], AB[0, r])
+        _product_row(hk, sk, P, Csl, Ssl, wr, 1.0, AB[1, r], AB[1, r])
 
 
 @_jit

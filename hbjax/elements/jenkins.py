@@ -86,7 +86,7 @@ application using harmonic balance method*, J. Sound Vib. 193 (1996) 511–523.
 
 from __future__ import annotations
 
-from functools import partial, reduce
+from functools import partial
 from typing import NamedTuple
 
 import jax
@@ -261,12 +261,17 @@ def _matrix_coefficients(pint: ProductIntegrals, rows, P: int):
         U, S, kd, loop, A, B = primals
         dU, dS, dkd = tangents[:3]
         Al, Bl = live(U, S, kd, loop, A, B)
+        value = coefficients(U, S, kd, loop, A, B)
         # symbolic zeros (a constant normal load's dS, k_d's tangent in a Jacobian in X) are skipped: each would be
         # a product with zeros in every Newton iteration
-        terms = [f() for t, f in ((dkd, lambda: dkd * (Al @ U)), (dU, lambda: kd * (Al @ dU)),
-                                  (dS, lambda: Bl @ dS)) if not isinstance(t, SymbolicZero)]
-        value = coefficients(U, S, kd, loop, A, B)
-        return value, reduce(jnp.add, terms) if terms else jnp.zeros_like(value)
+        tangent = jnp.zeros_like(value)
+        if not isinstance(dkd, SymbolicZero):
+            tangent = tangent + dkd * (Al @ U)
+        if not isinstance(dU, SymbolicZero):
+            tangent = tangent + kd * (Al @ dU)
+        if not isinstance(dS, SymbolicZero):
+            tangent = tangent + Bl @ dS
+        return value, tangent
 
     coefficients.defjvp(coefficients_jvp, symbolic_zeros=True)
     return coefficients

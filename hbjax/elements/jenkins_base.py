@@ -30,6 +30,11 @@ from .base import RelativeElement
 __all__ = ["AbstractJenkins", "check_load"]
 
 
+def _known_zero(*arrays) -> bool:
+    """Whether the arrays are concrete (not traced) and all zero."""
+    return is_concrete(*arrays) and not any(np.any(np.asarray(a)) for a in arrays)
+
+
 def _direction_rows(w, name: str):
     """Validate one direction (n,) or one per contact (m, n): finite, no all-zero row."""
     if not is_concrete(w):
@@ -99,8 +104,7 @@ class AbstractJenkins(RelativeElement):
 
     def half_wave_odd(self) -> bool:
         """A constant normal load (no load harmonics, no coupling to x): the hysteresis loop is point-symmetric."""
-        return is_concrete(self.load_cos, self.load_sin, self.coupling) and not (
-            np.any(np.asarray(self.load_cos)) or np.any(np.asarray(self.load_sin)) or np.any(np.asarray(self.coupling)))
+        return _known_zero(self.load_cos, self.load_sin, self.coupling)
 
     def degree_of(self, basis: HarmonicBasis) -> int:
         """P = max(H, H_N): degree of the trig polynomials u and S."""
@@ -118,7 +122,7 @@ class AbstractJenkins(RelativeElement):
         if hn:
             Sp = Sp.at[:, 1:2 * hn + 1:2].set(A).at[:, 2:2 * hn + 2:2].set(B)
         S = S0[:, None] * Sp
-        if not (is_concrete(self.coupling) and not np.any(np.asarray(self.coupling))):
+        if not _known_zero(self.coupling):
             S = S + (X @ Cp.T).T @ E.T           # a known zero coupling would be two products per evaluation
         return U, S, P
 
