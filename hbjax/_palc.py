@@ -23,9 +23,15 @@ iterations and the tangent turned by less than ``max_angle``; then
 ``Δs ← clip(Δs · clip(min(n_opt/iterations, target_angle/angle), ½, 2), Δs_min, Δs_max)``: long steps
 where the branch is straight and Newton is easy, short ones where it turns. A rejected step halves
 ``Δs``; below ``Δs_min`` the branch stops with ``STEP_COLLAPSED``. After three failures in a row the
-next attempts are natural-parameter steps (the constraint ``λ = λ_k ± Δs·(λ-range)``, no angle test,
+next attempts are natural-parameter steps (the constraint ``λ = λ_k ± 2Δs·(λ-range)``, no angle test,
 the tangent oriented along the step): they pass a *corner* of the branch, where the tangent jumps and
 the arclength hyperplane no longer meets the branch ahead, as where a friction contact starts to slip.
+Three halvings that leave the turn too large say the tangent jumps (on a smooth branch the turn
+shrinks with the step); the natural step is as long as the last rejected one (2Δs), so it reaches at
+least as far in λ as that converged point beyond the corner did. A shorter one can land short of the
+corner, and every further round then approaches it by a fixed fraction (steps of 10⁻⁶ and some twenty
+points at each stick–slip corner of a Jenkins FRF). The step after it predicts along the new tangent,
+not along the cubic through the corner.
 
 **Events** (:mod:`hbjax._events`) without Floquet multipliers are evaluated at every point; where one
 changes sign between two points it is located in the loop by the Illinois solver (:mod:`hbjax._bracket`)
@@ -288,7 +294,7 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
         sigma = _bracket.point(s.brk)
         natural = (s.mode == STEP) & (s.fails >= 3)
         arc = (s.mode == STEP) & ~natural
-        natural_step = e_lam * (jnp.where(t[-1] < 0, -1.0, 1.0) * jnp.abs(s.ds) * st.lam_scale / st.w_p)
+        natural_step = e_lam * (jnp.where(t[-1] < 0, -1.0, 1.0) * 2.0 * jnp.abs(s.ds) * st.lam_scale / st.w_p)
         c = jnp.select([arc, locate], [W * t, d], e_lam)
         predictor = jnp.where(s.has_prev, _hermite(s.y, t, s.y_prev, s.t_prev / _wnorm(s.t_prev, W), s.ds, W),
                               s.y + s.ds * t)
@@ -339,7 +345,7 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
                 (reach > 4.0 * seg)
             end = jnp.select([closed, s.k + 1 >= st.max_points], [RESULTS.CLOSED, RESULTS.MAX_POINTS], RESULTS.RUNNING)
             stepped = accept(s, y_new, t_new, vs, vl, end).replace(ds=jnp.where(natural, s.ds, ds), fails=0,
-                                                                   reach=reach)
+                                                                   reach=reach, has_prev=~natural)
             store = good & ~over
             retry = halve(s).replace(fails=s.fails + 1)
             return (jnp.select([store, good & over], [ravel(stepped), ravel(to_bound)], ravel(retry)), store,
