@@ -68,12 +68,15 @@ def _norm2(r):
 
 
 def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
-           value_and_jac: Callable | None = None, max_iter=None) -> NewtonResult:
+           value_and_jac: Callable | None = None, max_iter=None, max_evals=None) -> NewtonResult:
     """Solve ``fun(y) = 0`` (square) from ``y0`` by damped Newton in one ``lax.while_loop``.
 
     ``scale``: positive scale of the unknowns (scalar or vector) for the step test (default
     ``1 + ‖y0‖∞``). ``value_and_jac(y) -> (F, J)`` replaces forward-mode autodiff of ``fun``.
-    ``max_iter`` (may be traced) overrides ``solver.max_iter``.
+    ``max_iter`` (may be traced) overrides ``solver.max_iter``; ``max_evals`` (may be traced) also ends the
+    solve with ``MAX_ITERATIONS`` after that many evaluations, the line search's trials included (a continuation
+    corrector that backtracks ten times per iteration would otherwise cost up to 11·max_iter evaluations before
+    its step is halved; default: no such limit).
     Each loop iteration evaluates the residual and its Jacobian together at one trial point ``y + αΔ``
     (the primal comes with the forward-mode tangents), so the residual appears once in the compiled
     loop: that keeps the compile time of large elements (exact friction) down.
@@ -89,10 +92,11 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
             return r, J
     s = (1.0 + jnp.max(jnp.abs(y0))) if scale is None else jnp.asarray(scale, dtype=float)
     limit = solver.max_iter if max_iter is None else max_iter
+    eval_limit = jnp.iinfo(jnp.int32).max if max_evals is None else max_evals
     n = y0.shape[0]
 
     def body(state):
-        y, r, J, lu, piv, dy, alpha, halvings, it, _ = state
+        y, r, J, lu, piv, dy, alpha, halvings, it, evals, _ = state
         first = it == 0
         taken = jnp.where(first, 0.0, jnp.max(jnp.abs(alpha * dy) / s))  # θ is undefined at the first evaluation
         y_t = y + alpha * dy
@@ -114,7 +118,7 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         small = (step <= solver.xtol) | ((theta < 0.5) & (theta * step <= solver.xtol)) | \
             (jnp.max(jnp.abs(r)) <= solver.ftol)
         status = jnp.select(
-            [accept & ~finite, take & singular, take & small, accept & (it >= limit)],
+            [accept & ~finite, take & singular, take & small, (accept & (it >= limit)) | (evals + 1 >= eval_limit)],
             [RESULTS.NON_FINITE, RESULTS.SINGULAR, RESULTS.CONVERGED, RESULTS.MAX_ITERATIONS],
             RESULTS.RUNNING,
         )
@@ -123,11 +127,11 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         dy = jnp.where(accept, jnp.where(singular, 0.0, dy_new), dy)
         alpha = jnp.where(accept, 1.0, 0.5 * alpha)
         halvings = jnp.where(accept, 0, halvings + 1)
-        return y, r, J, lu, piv, dy, alpha, halvings, it, status
+        return y, r, J, lu, piv, dy, alpha, halvings, it, evals + 1, status
 
     init = (y0, jnp.full(n, jnp.inf), jnp.zeros((n, n)), jnp.zeros((n, n)), jnp.zeros(n, dtype=jnp.int32),
-            jnp.zeros_like(y0), jnp.asarray(1.0), jnp.asarray(0), jnp.asarray(0), jnp.asarray(RESULTS.RUNNING))
-    y, r, J, lu, piv, _, _, _, it, status = jax.lax.while_loop(lambda c: c[-1] == RESULTS.RUNNING, body, init)
+            jnp.zeros_like(y0), jnp.asarray(1.0), jnp.asarray(0), jnp.asarray(0), jnp.asarray(0), jnp.asarray(RESULTS.RUNNING))
+    y, r, J, lu, piv, _, _, _, it, _, status = jax.lax.while_loop(lambda c: c[-1] == RESULTS.RUNNING, body, init)
     return NewtonResult(y=y, status=status, iterations=it, residual_norm=jnp.max(jnp.abs(r)), jacobian=J,
                         lu=lu, pivots=piv)
 

@@ -19,7 +19,8 @@ width of its bounds. Steps are then dimensionless: ``ds`` is a fraction of the �
 amplitude (cf. the ``Dscale`` of NLvib, Krack & Gross 2019, §4.4, where the user chooses them).
 
 **Step control.** A step is accepted when the corrector converged within ``max_corrector``
-iterations and the tangent turned by less than ``max_angle``; then
+iterations (and twice as many evaluations, line-search trials included) and the tangent turned by less
+than ``max_angle``; then
 ``Δs ← clip(Δs · clip(min(n_opt/iterations, target_angle/angle), ½, 2), Δs_min, Δs_max)``: long steps
 where the branch is straight and Newton is easy, short ones where it turns. A rejected step halves
 ``Δs``; below ``Δs_min`` the branch stops with ``STEP_COLLAPSED``. After three failures in a row the
@@ -78,7 +79,9 @@ class PALC:
     - ``ds``: first step (default 0.01); ``ds_min`` (1e-8), ``ds_max`` (0.15): step limits;
     - ``max_angle``: largest accepted turn of the tangent per step, rad (0.35);
     - ``target_angle``: the turn per step the step control aims at, rad (0.12);
-    - ``n_opt``: the corrector iterations it aims at (4); ``max_corrector``: at most (10);
+    - ``n_opt``: the corrector iterations it aims at (4); ``max_corrector``: at most (10), and at most twice as
+      many evaluations of R and J, the line search's trials included (a failing corrector then costs 20 of them,
+      not ~100, before its step is halved);
     - ``weights``: ``(w_x, w_p)`` multiply the automatic inverse scales of the unknowns and of λ;
     - ``scale``: ``"auto"`` (running maximum of the amplitude) or a fixed positive number for s_X.
     """
@@ -302,8 +305,10 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
         ref = jnp.where(locate, s.seg_a, s.y)[:-1]
         t_ref = jnp.select([locate, natural], [s.seg_t, natural_step], t)
 
+        full = locate | (s.mode == START)  # a start or an event location has no shorter step to fall back on
         res = newton(problem.bordered(c, target, ref), target, solver, scale=jax.lax.rsqrt(W),
-                     max_iter=jnp.where(locate | (s.mode == START), solver.max_iter, config.max_corrector))
+                     max_iter=jnp.where(full, solver.max_iter, config.max_corrector),
+                     max_evals=jnp.where(full, jnp.iinfo(jnp.int32).max, 2 * config.max_corrector))
         y_new = res.y
         t_raw = lu_solve(res.lu, res.pivots, e_lam)
         orient = jnp.where(jnp.sum(W * t_raw * t_ref) < 0, -1.0, 1.0)

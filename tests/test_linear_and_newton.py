@@ -41,6 +41,29 @@ def test_newton_reports_non_convergence():
     assert np.all(np.isfinite(sol.X))
 
 
+def test_newton_evaluation_cap_counts_the_line_search_trials():
+    """F(y) = arctan y from y0 = 3: the full Newton step lands at −9.5, where |F| is larger, so the line search
+    backtracks. Without a cap Newton reaches the root 0 (to 1e-12); with max_evals = 3 it stops after exactly three
+    evaluations of F (counted on the host) with MAX_ITERATIONS, before its second accepted iteration."""
+    from hbjax._newton import Newton, newton
+
+    calls = []
+
+    def F(y):
+        jax.debug.callback(lambda: calls.append(1))
+        return jax.numpy.arctan(y)
+
+    free = jax.jit(lambda y0: newton(F, y0, Newton()))(jax.numpy.array([3.0]))
+    jax.effects_barrier()
+    assert int(free.status) == hb.RESULTS.CONVERGED and abs(float(free.y[0])) < 1e-12
+    assert len(calls) > 3
+    calls.clear()
+    capped = jax.jit(lambda y0: newton(F, y0, Newton(), max_evals=3))(jax.numpy.array([3.0]))
+    jax.effects_barrier()
+    assert int(capped.status) == hb.RESULTS.MAX_ITERATIONS and len(calls) == 3
+    assert int(capped.iterations) == 1 and float(capped.y[0]) == 3.0
+
+
 def _upper_branch_solution(force, zeta, omega=1.1, H=5):
     branch = hb.frf(hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1), omega=(0.5, 2.0), harmonics=H)
     amp = branch.harmonic_amplitude(0, 1)
