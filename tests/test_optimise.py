@@ -88,7 +88,7 @@ def test_griffin_beta_optimum_matches_dense_sweep_with_fewer_frfs():
 def test_active_set_keeps_the_largest_entries():
     """The epigraph polish's active set: the n + 1 largest entries within tol of the max (by value, not by index;
     an inner scenario listed first displaced the worst one and the polish could not converge), repeats once."""
-    from hbjax.studies.optimise import _active_set
+    from hbjax.studies._optimise_stages import _active_set
 
     v = np.array([1.30, 1.35, 1.38, 1.38, 1.10])  # scenario 2 and its padded repeat 3 are the max
     assert np.flatnonzero(_active_set(v, n=1, tol=0.1, scale=1.0)).tolist() == [1, 2]  # by index order: [0, 1]
