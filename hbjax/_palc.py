@@ -47,8 +47,11 @@ segment, with the tangent pointing the same way; isolas need it).
 slots) are filled, or the branch ends, and returns the loop state with the rows: the next call
 resumes from that state with the same executable, so a branch of any length costs no recompilation.
 Every iteration of the ``lax.while_loop`` is one corrector solve; the mode of the iteration (start,
-step, bound, locate) only selects the constraint row, and every transition is a ``select`` (no
-``lax.cond``), which keeps the loop body small and vmappable.
+step, bound, locate) selects the constraint row, and what follows the solve is one of two branches of
+a ``lax.switch``: locating an event, or the other three modes together (store the point, go to the
+bound, or retry), each choosing among its outcomes by ``select``, leaf by leaf, before it packs the
+state once. A branch per mode repeated the point's acceptance three times: 40 % more kernels in the
+program (234 fusions against 177 for a Duffing chunk), 12 % longer compiles and a longer step.
 """
 
 from __future__ import annotations
@@ -253,18 +256,17 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
     def bracket_for(j, ref_j, sa, la, sb, lb):
         return _bracket.start(0.0, normalised(sa[j], la[j], ref_j), 1.0, normalised(sb[j], lb[j], ref_j))
 
-    def accept(s, y_new, t_new, vs, vl, end_status, first=False):
-        """Store (y_new, t_new) as the next point; locate the events whose test changed sign on the way."""
-        changed = (s.ev_sign * vs < 0) & ((directions == 0) | (jnp.sign(vs - s.ev_sign) == directions))
-        if first:
-            changed = jnp.zeros_like(changed)
+    def accept(s, y_new, t_new, vs, vl, end_status, first):
+        """Store (y_new, t_new) as the next point; locate the events whose test changed sign on the way (none
+        at the ``first`` point)."""
+        changed = (s.ev_sign * vs < 0) & ((directions == 0) | (jnp.sign(vs - s.ev_sign) == directions)) & ~first
         any_change = jnp.any(changed)
         j0 = jnp.argmax(changed)
         ref0 = 0.5 * (s.ev_log[j0] + vl[j0])
         scale = s.scale if config.fixed_scale else jnp.maximum(s.scale, group_max(y_new[:-1]))
         return s.replace(
             y=y_new, t=t_new, k=s.k + 1, scale=scale, ev_sign=vs, ev_log=vl, y_prev=s.y, t_prev=s.t,
-            has_prev=not first,
+            has_prev=~first,
             mode=jnp.where(any_change, LOCATE, STEP), status=jnp.where(any_change, RESULTS.RUNNING, end_status),
             then_status=end_status,
             seg_a=jnp.where(any_change, s.y, s.seg_a), seg_t=jnp.where(any_change, s.t, s.seg_t),
@@ -320,27 +322,13 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
         vs, vl = values(info)
         ok = (res.status == RESULTS.CONVERGED) & jnp.all(jnp.isfinite(t_new)) & jnp.all(jnp.isfinite(y_new))
 
-        def after_start(s):
-            s2 = accept(s, y_new, t_new, vs, vl, jnp.where(st.max_points <= 1, RESULTS.MAX_POINTS, RESULTS.RUNNING),
-                        first=True)
-            if not config.fixed_scale:
-                # a branch that starts at rest: at least a tenth of the change the start tangent predicts over the
-                # λ-range (only where the start tangent runs mostly along λ, so the prediction is finite)
-                predicted = 0.1 * st.lam_scale * group_max(t_new[:-1]) / jnp.abs(t_new[-1])
-                along_lam = jnp.abs(t_new[-1]) * st.w_p / st.lam_scale > 0.1
-                s2 = s2.replace(scale=jnp.where(along_lam, jnp.maximum(s2.scale, predicted), s2.scale))
-            s2 = s2.replace(y0=y_new, t0=t_new)
-            failed = s.replace(status=RESULTS.START_FAILED)
-            return jnp.where(ok, ravel(s2), ravel(failed)), ok, False
-
-        def after_step(s):
+        def advance(s):
+            """START, STEP and BOUND: the corrector's point is stored, sent on to the bound, or retried."""
+            start, step = s.mode == START, s.mode == STEP
             angle = jnp.arccos(jnp.clip(jnp.sum(W * t_new * s.t), -1.0, 1.0))
-            good = ok & ((angle <= st.max_angle) | natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
+            good = ok & (~step | (angle <= st.max_angle) | natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
             lam = y_new[-1]
-            over = (lam > st.lam_max) | (lam < st.lam_min)
-            bound = jnp.where(lam > st.lam_max, st.lam_max, st.lam_min)
-            frac = (bound - s.y[-1]) / jnp.where(lam != s.y[-1], lam - s.y[-1], 1.0)
-            to_bound = s.replace(mode=BOUND, target=(s.y + frac * (y_new - s.y)).at[-1].set(bound))
+            over = step & ((lam > st.lam_max) | (lam < st.lam_min))
             factor = jnp.minimum(st.n_opt / jnp.maximum(res.iterations, 1), st.target_angle / jnp.maximum(angle, 1e-12))
             ds = jnp.sign(s.ds) * jnp.clip(jnp.abs(s.ds) * jnp.clip(factor, 0.5, 2.0), st.ds_min, st.ds_max)
             dist, seg = _distance_to_segment(s.y0, s.y, y_new, W)
@@ -348,25 +336,36 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
             reach = jnp.maximum(s.reach, _wnorm(y_new - s.y0, W))
             closed = (s.k >= 4) & (dist < 0.5 * seg) & (jnp.sum(W * t_new * s.t0) > 0.5 * _wnorm(s.t0, W)) & \
                 (reach > 4.0 * seg)
-            end = jnp.select([closed, s.k + 1 >= st.max_points], [RESULTS.CLOSED, RESULTS.MAX_POINTS], RESULTS.RUNNING)
-            stepped = accept(s, y_new, t_new, vs, vl, end).replace(ds=jnp.where(natural, s.ds, ds), fails=0,
-                                                                   reach=reach, has_prev=~natural)
+            end = jnp.select([start, s.mode == BOUND, closed, s.k + 1 >= st.max_points],
+                             [jnp.where(st.max_points <= 1, RESULTS.MAX_POINTS, RESULTS.RUNNING), RESULTS.REACHED_BOUND,
+                              RESULTS.CLOSED, RESULTS.MAX_POINTS], RESULTS.RUNNING)
+            stored = accept(s, y_new, t_new, vs, vl, end, start)
+            scale = stored.scale
+            if not config.fixed_scale:
+                # a branch that starts at rest: at least a tenth of the change the start tangent predicts over the
+                # λ-range (only where the start tangent runs mostly along λ, so the prediction is finite)
+                predicted = 0.1 * st.lam_scale * group_max(t_new[:-1]) / jnp.abs(t_new[-1])
+                along_lam = jnp.abs(t_new[-1]) * st.w_p / st.lam_scale > 0.1
+                scale = jnp.where(start & along_lam, jnp.maximum(scale, predicted), scale)
+            stored = stored.replace(
+                scale=scale, y0=jnp.where(start, y_new, s.y0), t0=jnp.where(start, t_new, s.t0),
+                ds=jnp.where(step & ~natural, ds, s.ds), fails=jnp.where(step, 0, s.fails),
+                reach=jnp.where(step, reach, s.reach), has_prev=jnp.where(step, ~natural, stored.has_prev))
+            bound = jnp.where(lam > st.lam_max, st.lam_max, st.lam_min)
+            frac = (bound - s.y[-1]) / jnp.where(lam != s.y[-1], lam - s.y[-1], 1.0)
+            to_bound = s.replace(mode=BOUND, target=(s.y + frac * (y_new - s.y)).at[-1].set(bound))
+            failed = s.replace(status=RESULTS.START_FAILED)
+            retry = halve(s).replace(fails=jnp.where(step, s.fails + 1, s.fails))
             store = good & ~over
-            retry = halve(s).replace(fails=s.fails + 1)
-            return (jnp.select([store, good & over], [ravel(stepped), ravel(to_bound)], ravel(retry)), store,
-                    False)
+            return _select([store, good & over, start], [stored, to_bound, failed], retry), store, False
 
-        def after_bound(s):
-            done = accept(s, y_new, t_new, vs, vl, jnp.asarray(RESULTS.REACHED_BOUND))
-            return jnp.where(ok, ravel(done), ravel(halve(s))), ok, False
-
-        def after_locate(s):
+        def locate_step(s):
             # a corrector that ends far from its start on the secant has slid onto another branch (next to a
             # branch point both cross the hyperplane): that evaluation is a failure, the last good one stands
             good = ok & (_wnorm(y_new - target, W) <= 0.25 * _wnorm(d, W))
             j = s.loc_j
             g = normalised(vs[j], vl[j], s.loc_ref)
-            brk = jax.tree_util.tree_map(lambda a, b: jnp.where(good, a, b), _bracket.update(s.brk, sigma, g), s.brk)
+            brk = _select([good], [_bracket.update(s.brk, sigma, g)], s.brk)
             small = vl[j] - jnp.maximum(s.seg_log[j], s.ev_log[j]) < jnp.log(1e-11)
             finish = (~good) | small | (_bracket.width(brk) < 1e-10) | (brk.it >= 40)
             s = s.replace(loc_y=jnp.where(good, y_new, s.loc_y), loc_ok=s.loc_ok | good)
@@ -378,16 +377,18 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
             going = s.replace(brk=brk)
             nxt = s.replace(pending=pending, loc_j=j_next, loc_ref=ref_next, brk=next_brk, loc_ok=False)
             resume = s.replace(pending=pending, mode=STEP, status=s.then_status)
-            return (jnp.select([finish & more, finish], [ravel(nxt), ravel(resume)], ravel(going)), jnp.asarray(False),
-                    finish)
+            return _select([finish & more, finish], [nxt, resume], going), jnp.asarray(False), finish
 
         # the branches take the flat state and unravel it themselves: a state passed into the switch would be
-        # sliced into ~20 separate kernels per iteration, where inside a branch the slices fuse into their consumers
+        # sliced into ~20 separate kernels per iteration, where inside a branch the slices fuse into their
+        # consumers; each branch selects among its outcomes leaf by leaf and ravels once
         def unravelled(branch):
-            return lambda v_: branch(_cast(unravel(v_)).replace(t=t))
+            def run(v_):
+                out, store_, record_ = branch(_cast(unravel(v_)).replace(t=t))
+                return ravel(_cast(out)), store_, record_
+            return run
 
-        v2, store, record = jax.lax.switch(s.mode, [unravelled(b) for b in (after_start, after_step, after_bound,
-                                                                            after_locate)], v)
+        v2, store, record = jax.lax.switch(locate.astype(int), [unravelled(advance), unravelled(locate_step)], v)
         v2_state = unravel(v2)
 
         # -- the chunk's rows (row C and event slot E are scratch) ------------------------------------
@@ -419,6 +420,11 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
     rows = dict(Y=Y[:C], T=T[:C], iters=iters[:C], det=dets[:C], n=n, ev_y=ev_y[:E], ev_event=ev_event[:E],
                 ev_index=ev_index[:E], ev_ok=ev_ok[:E], n_ev=n_ev, status=s.status)
     return ravel_pytree(s)[0], rows
+
+
+def _select(conditions, cases, default):
+    """``jnp.select`` leaf by leaf over pytrees of one structure."""
+    return jax.tree_util.tree_map(lambda d, *c: jnp.select(conditions, list(c), d), default, *cases)
 
 
 def _cast(state: LoopState) -> LoopState:
