@@ -37,6 +37,13 @@ class Element(Pytree):
         concrete field values; False when unknown (the default: correct, only slower)."""
         return False
 
+    def stuck_tangent(self, n: int):
+        """The element's tangent ``(K_e, C_e)``, two ``(n, n)`` matrices, at small amplitude about rest: stuck
+        friction, a closed (pre-loaded) contact, a spring's linear part. Default starts of ``hb.solve``/``hb.frf``
+        add them to the model's K and C for their linear guess. The default is no contribution (zeros)."""
+        zero = jnp.zeros((n, n))
+        return zero, zero
+
     def fourier_force(self, basis: HarmonicBasis, X, Xdot, omega):
         """Fourier coefficients ``(n_rows, n)`` of the force, from coefficient matrices of x and ẋ (AFT)."""
         x = basis.to_time(X)
