@@ -33,7 +33,7 @@ from scipy.optimize import brentq
 
 import hbjax  # noqa: F401
 from hbjax.studies import coulomb as C
-from hbjax.timeint import coulomb_shooting as CS
+from hbjax.timeint.coulomb import shooting as CS
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 import coulomb_reference

@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 
 import hbjax as hb  # noqa: E402
 from hbjax.elements import cubic_spring, jenkins  # noqa: E402
-from hbjax.studies.griffin import THESIS_FIG83_BETAS  # noqa: E402
+from hbjax.thesis.ch8_griffin.study import THESIS_FIG83_BETAS  # noqa: E402
 
 
 def cases():

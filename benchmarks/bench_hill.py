@@ -20,10 +20,12 @@ from pathlib import Path
 import numpy as np
 
 import hbjax as hb
-from hbjax._continuation import continuation
+from hbjax._continuation._driver._entry import continuation
 from hbjax._residual import make_basis
 from hbjax.models.ring import ring
-from hbjax.studies.isolas import _as_solutions, anticontinuum_seeds, block_patterns
+from hbjax.studies.isolas._trace._trace import _as_solutions
+from hbjax.studies.isolas import anticontinuum_seeds
+from hbjax.thesis.ch9_ring.study import block_patterns
 
 OUT = Path(__file__).resolve().parent / "results" / "hill.json"
 

@@ -153,7 +153,7 @@ def demo_time():
 
 
 def fig87_batched():
-    from hbjax.studies.griffin import frf_family
+    from hbjax.thesis.ch8_griffin.study import frf_family
     cases = ((0.0, 0.0), (0.9, 0.0), (0.9, np.pi / 2))
     models = [hb.models.griffin(kd_over_k=1.5, zeta=0.1, beta=b, eta=e, delta=d)
               for e, d in cases for b in np.geomspace(0.1, 10.0, 60)]

@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/bench_ring.py [--harmonics 1] [--no-switch] [--compare]
 
-Runs :func:`hbjax.studies.isolas.ring_snaking` (time-integration seeds, anti-continuum seeds, isola
+Runs :func:`hbjax.thesis.ch9_ring.study.ring_snaking` (time-integration seeds, anti-continuum seeds, isola
 tracing with Hill stability, branch switching, the TI checks both ways) in a fresh process per
 configuration and reports wall time, branches (raw, modulo symmetry, closed), points and points per
 second. ``--compare`` also runs the same catalogue with ``batch=1`` (one branch per compiled call:

@@ -26,25 +26,26 @@ from ._problem import AbstractProblem as AbstractProblem, ForcedFRF as ForcedFRF
 from ._problem import ForcedInParam as ForcedInParam, Autonomous as Autonomous
 from ._newton import Newton as Newton
 from ._solve import Solution as Solution, solve as solve
-from ._branch import Branch as Branch, Event as Event
-from ._events import AbstractEvent as AbstractEvent, Fold as Fold, BranchPoint as BranchPoint
-from ._events import PeriodDoubling as PeriodDoubling, NeimarkSacker as NeimarkSacker
-from ._events import AmplitudePeak as AmplitudePeak
-from ._palc import PALC as PALC
+from ._continuation import Branch as Branch, Event as Event
+from ._continuation import AbstractEvent as AbstractEvent, Fold as Fold, BranchPoint as BranchPoint
+from ._continuation import PeriodDoubling as PeriodDoubling, NeimarkSacker as NeimarkSacker
+from ._continuation import AmplitudePeak as AmplitudePeak
+from ._continuation import PALC as PALC
 from ._continuation import ContinuationOptions as ContinuationOptions, continue_branch as continue_branch
 from ._continuation import continuation as continuation, frf as frf
 from ._stability import Floquet as Floquet, Hill as Hill, floquet as floquet
-from ._bifurcation import stability as stability, locate_events as locate_events
-from ._bifurcation import switch_branch as switch_branch
-from ._codim2 import fold_curve as fold_curve, FoldCurve as FoldCurve
+from ._stability import stability as stability, locate_events as locate_events
+from ._continuation import switch_branch as switch_branch
+from ._continuation import fold_curve as fold_curve, FoldCurve as FoldCurve
 from ._modes import NonlinearMode as NonlinearMode, ModeBranch as ModeBranch, ModeSolution as ModeSolution
 from ._modes import nonlinear_mode as nonlinear_mode, nonlinear_mode_at as nonlinear_mode_at
 from ._modes import linear_modes as linear_modes
-from ._mode_frf import synthesise_frf as synthesise_frf, synthesised_peak as synthesised_peak
-from ._mode_frf import SynthesisedFRF as SynthesisedFRF, SynthesisedPeak as SynthesisedPeak
+from ._modes import synthesise_frf as synthesise_frf, synthesised_peak as synthesised_peak
+from ._modes import SynthesisedFRF as SynthesisedFRF, SynthesisedPeak as SynthesisedPeak
 from ._truncation import truncation_error as truncation_error, TruncationError as TruncationError
-from ._truncation import auto_harmonics as auto_harmonics, AutoHarmonics as AutoHarmonics
-from ._monodromy import Monodromy as Monodromy
+from ._truncation import AutoHarmonics as AutoHarmonics
+from ._solve import auto_harmonics as auto_harmonics
+from ._stability import Monodromy as Monodromy
 from . import io as io
 from . import plot as plot
 
@@ -52,7 +53,7 @@ from . import plot as plot
 NewtonStatus = BranchStatus = RESULTS
 NewtonOptions = Newton
 
-__version__ = "0.2.0.dev0"
+from ._config import __version__ as __version__  # noqa: E402
 
 __all__ = [
     "RESULTS", "HBError", "NewtonStatus", "BranchStatus",
@@ -73,9 +74,9 @@ _LAZY = {
     "studies": ("hbjax.studies", None),
     "timeint": ("hbjax.timeint", None),
     "sweep": ("hbjax.sweep", None),
-    "monodromy": ("hbjax._monodromy", "monodromy"),
-    "fd_monodromy": ("hbjax._monodromy", "fd_monodromy"),
-    "Saltation": ("hbjax._piecewise_monodromy", "Saltation"),
+    "monodromy": ("hbjax._stability._hill._monodromy", "monodromy"),
+    "fd_monodromy": ("hbjax._stability._hill._monodromy", "fd_monodromy"),
+    "Saltation": ("hbjax._stability._hill._saltation", "Saltation"),
 }
 
 

@@ -213,11 +213,11 @@ def _prepare_backend() -> None:
     """Register the CPU LAPACK kernels a deserialised executable calls (JAX registers them lazily, on the
     first lowering of a linear-algebra op; running an executable that needs them before would crash), and
     hbjax's own FFI kernels (Newton's LU, :mod:`hbjax._lu`, and the Jenkins loop search,
-    :mod:`hbjax.elements._loop_native`)."""
+    :mod:`hbjax.elements.jenkins._loop_ffi`)."""
     from jaxlib import lapack
 
     from . import _lu
-    from .elements import _loop_native
+    from .elements.jenkins import _loop_ffi as _loop_native
 
     lapack.prepare_lapack_call("getrf_ffi", np.dtype(np.float64))
     for kernels in (_lu, _loop_native):

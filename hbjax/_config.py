@@ -7,6 +7,9 @@ from pathlib import Path
 
 import jax
 
+#: the package version (also ``hbjax.__version__``; pyproject.toml holds the same string)
+__version__ = "0.2.0.dev0"
+
 jax.config.update("jax_enable_x64", True)
 
 

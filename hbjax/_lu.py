@@ -7,7 +7,7 @@ calls and their fix-ups): ~5 µs at n = 16, most of it launching them. :func:`fa
 :func:`solve` are one native kernel each there (:mod:`._lu_kernel`, LAPACK's unblocked getf2 with partial
 pivoting, ~2.5 µs), and JAX's own operations elsewhere (GPU) or with ``HBJAX_NATIVE_LU=0``. Both return
 the factors in LAPACK's convention (as ``lu_factor``: L's multipliers below the diagonal, U on and above,
-0-based row swaps), so :func:`hbjax._palc._lu_det` reads either.
+0-based row swaps), so :func:`hbjax._continuation._palc._lu_det` reads either.
 
 Derivatives: the solution x carries its tangent :math:`\dot x = J^{-1}(\dot b - \dot J x)`; the factors
 carry none (nothing in hbjax differentiates them: the continuation and Newton's iterations are never

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from numba import carray, cfunc, njit, types
 
-from ._numba_ffi import buffer, frame, ptr
+from ._native._ffi import buffer, frame, ptr
 
 _jit = njit(cache=True, fastmath=False, error_model="numpy")
 

@@ -19,7 +19,7 @@ The types:
   integral phase condition :math:`\langle D X_{ref}, X - X_{ref}\rangle = 0` (no DOF is pinned, so it
   stays regular for localised states where some masses are at rest; cf. Doedel's AUTO).
 
-The fold system of two-parameter continuation lives with it in :mod:`hbjax._codim2`.
+The fold system of two-parameter continuation lives with it in :mod:`hbjax._continuation._codim2`.
 """
 
 from __future__ import annotations

@@ -7,6 +7,7 @@ ever seeing tracers or placeholder leaves from JAX transformations.
 from __future__ import annotations
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 
@@ -82,3 +83,8 @@ def is_concrete(*values) -> bool:
         if isinstance(v, jax.core.Tracer):
             return False
     return True
+
+
+def stack(trees):
+    """Stack pytrees with equal structure along a new leading axis (a batch of models or problems)."""
+    return jax.tree_util.tree_map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]), *trees)

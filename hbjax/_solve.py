@@ -1,5 +1,6 @@
 r"""``hb.solve``: one periodic solution by Newton (:mod:`hbjax._newton`), differentiable by the
-implicit function theorem; the linear response as the default guess; the :class:`Solution` type.
+implicit function theorem; the linear response as the default guess; the :class:`Solution` type; and
+``harmonics="auto"`` (:func:`auto_harmonics`, the ladder of :mod:`hbjax._truncation` over single solutions).
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ from ._newton import Newton, NewtonResult, implicit_root, newton
 from ._problem import AbstractProblem, Autonomous, ForcedFRF
 from ._pytree import Pytree, is_concrete
 from ._residual import external_force, make_basis
-from ._results import RESULTS, report
-from .fourier import HarmonicBasis, max_abs
+from ._results import RESULTS, HBError, report
+from ._truncation import AutoHarmonics, Truncated, TruncationError, check_tol, estimates, ladder_search, restrict_rows
+from .fourier import HarmonicBasis, embed, max_abs
 from .model import Model
 
 
@@ -55,6 +57,17 @@ class Solution(Pytree):
     @property
     def converged(self):
         return self.status == RESULTS.CONVERGED
+
+    @property
+    def problem(self) -> AbstractProblem:
+        """The problem this solution solves: :class:`hbjax.Autonomous` or :class:`hbjax.ForcedFRF` on its basis."""
+        return Autonomous(self.model, self.basis) if self.model.autonomous else ForcedFRF(self.model, self.basis)
+
+    @property
+    def y(self):
+        """The solution as a row of its :attr:`problem`: ``[X, ω]`` (forced) or ``[X, ω, 0]`` (autonomous)."""
+        tail = [self.omega, 0.0] if self.model.autonomous else [self.omega]
+        return jnp.concatenate([jnp.asarray(self.X), jnp.asarray(tail, dtype=float)])
 
 
 def _problem_residual(z, args):
@@ -108,8 +121,6 @@ def solve(
     if isinstance(harmonics, str):
         if harmonics != "auto":
             raise ValueError(f"harmonics: expected an int H, a harmonic set or 'auto', got {harmonics!r}")
-        from ._truncation import auto_harmonics
-
         return auto_harmonics(model, omega, tol=tol, max_harmonics=max_harmonics, guess=guess, n_time=n_time,
                               solver=solver).result
     if tol is not None or max_harmonics is not None:
@@ -137,3 +148,71 @@ def solve(
     if is_concrete(res.status) and (warn or throw):
         report(res.status, "hb.solve", throw=throw)
     return sol
+
+
+def auto_harmonics(model: Model, omega=None, *, tol: float | None = None, max_harmonics: int | None = None,
+                   guess=None, n_time: int | None = None, solver: Newton | None = None) -> AutoHarmonics:
+    """The smallest H whose truncation-error estimate of one periodic solution (``hb.solve``'s problem at
+    ``omega``; an autonomous model needs ``guess``: a :class:`hbjax.Solution`, or coefficients on a basis
+    0..H_g, with ``omega`` the guess of its frequency) is ≤ ``tol`` (default
+    1e-3), trying H = 1, 2, ... up to ``max_harmonics`` (default 32). Returns an :class:`AutoHarmonics`."""
+    tol, max_h = check_tol(tol, max_harmonics)
+    solver = solver or Newton()
+    if n_time is not None:
+        raise ValueError("n_time: harmonics='auto' picks the sample count per H (leave n_time None)")
+    if omega is None or not np.isfinite(omega) or omega <= 0:
+        raise ValueError(f"omega: must be a frequency > 0, got {omega!r}")
+    guess_basis = None
+    if model.autonomous:
+        if guess is None:
+            raise ValueError("guess: an autonomous model needs an initial guess (a hb.Solution, or X on 0..H)")
+        if isinstance(guess, Solution):
+            guess_basis = (guess.basis, np.asarray(guess.X))
+        else:
+            g = np.asarray(guess, dtype=float).reshape(-1)
+            rows, rem = divmod(g.size, model.n_dof)
+            if rem or rows % 2 == 0:
+                raise ValueError(f"guess: {g.size} coefficients are not a basis 0..H for {model.n_dof} DOFs")
+            guess_basis = (make_basis(model, rows // 2), g)
+
+    @partial(jit, static_argnames=("solver",))
+    def solve_masked(P, z0, lam, solver):
+        return newton(lambda z: P.residual(z, lam, z0), z0, solver)
+
+    def make_trial(ref):
+        basis = make_basis(model, ref)
+        if model.autonomous:
+            gb, g = guess_basis
+            inner = Autonomous(model, basis)
+            z0 = np.append(np.asarray(embed(gb, basis, jnp.asarray(g))), float(omega))
+            lam = 0.0
+        else:
+            inner = ForcedFRF(model, basis)
+            z0 = np.asarray(linear_guess(model, basis, omega))
+            lam = float(omega)
+
+        def run(H):
+            P = Truncated(inner, H)
+            z_init = np.where(np.concatenate([np.repeat(basis.row_harmonic, model.n_dof) > H,
+                                              np.zeros(len(z0) - basis.n_coef, bool)]), 0.0, z0)
+            res = solve_masked(P, jnp.asarray(z_init), lam, solver)
+            if int(res.status) != RESULTS.CONVERGED:
+                raise HBError(f"hb.solve (harmonics='auto'): H = {H}: {RESULTS(int(res.status)).message}",
+                              RESULTS(int(res.status)))
+            y = np.append(np.asarray(res.y), lam)
+            d, o, m = estimates(inner, y[None], 1)
+            est = TruncationError(displacement=float(d[0]), omega=None if o is None else float(o[0]), damping=None,
+                                  harmonics=H, reference=ref)
+            return (inner, y), est
+        return run
+
+    def restrict(res, H):
+        inner, y = res
+        b = make_basis(model, H)
+        y = restrict_rows(inner, H, y)
+        N = b.n_coef
+        om = y[N] if model.autonomous else omega
+        return Solution(X=jnp.asarray(y[:N]), omega=jnp.asarray(float(om)), status=jnp.asarray(RESULTS.CONVERGED),
+                        iterations=jnp.asarray(0), residual_norm=jnp.asarray(0.0), model=model, basis=b)
+
+    return ladder_search(make_trial, restrict, tol, max_h, "hb.solve (harmonics='auto')")

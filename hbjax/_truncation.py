@@ -31,24 +31,22 @@ call of it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
-from functools import partial
+from dataclasses import dataclass, field
 from typing import Any
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._branch import Branch
 from ._jit import jit
-from ._newton import Newton
-from ._problem import AbstractProblem, Autonomous, ForcedFRF
+from ._problem import AbstractProblem
 from ._residual import make_basis
 from ._results import RESULTS, HBError
 from .fourier import HarmonicBasis, embed
 from .model import Model
 
-__all__ = ["TruncationError", "Truncated", "truncation_error", "AutoHarmonics", "auto_harmonics"]
+__all__ = ["TruncationError", "Truncated", "truncation_error", "AutoHarmonics", "check_tol", "ladder_search",
+           "restrict_rows", "estimates"]
 
 #: floor of |D| in the relative damping-ratio estimate
 DAMPING_FLOOR = 1e-4
@@ -179,7 +177,7 @@ def _padded(Y):
     return jnp.concatenate([Y, jnp.repeat(Y[-1:], size - k, axis=0)]) if size > k else Y
 
 
-def _estimates(problem: AbstractProblem, Y, k: int):
+def estimates(problem: AbstractProblem, Y, k: int):
     d, o, m = (np.asarray(v)[:k] for v in _estimate_rows(problem, _padded(jnp.asarray(Y))))
     autonomous_omega = bool(problem.autonomous)
     return d, (o if autonomous_omega else None), (m if hasattr(problem, "xi_of") else None)
@@ -188,29 +186,19 @@ def _estimates(problem: AbstractProblem, Y, k: int):
 def truncation_error(result, reference: int | None = None) -> TruncationError:
     """Estimated truncation error of a :class:`hbjax.Solution`, :class:`hbjax.Branch` (any problem: FRF,
     continuation, nonlinear mode) or :class:`hbjax.ModeSolution` (module notes), against a reference basis with
-    ``reference`` harmonics (default 2H + 1)."""
-    from ._modes import ModeSolution
-    from ._solve import Solution
-
-    if isinstance(result, Branch):
-        problem, Y = result.problem, np.asarray(result.y)
-    elif isinstance(result, ModeSolution):
-        problem, Y = result.problem, np.asarray(result.y)[None]
-    elif isinstance(result, Solution):
-        if result.model.autonomous:
-            problem = Autonomous(result.model, result.basis)
-            Y = np.append(np.append(np.asarray(result.X), float(result.omega)), 0.0)[None]
-        else:
-            problem = ForcedFRF(result.model, result.basis)
-            Y = np.append(np.asarray(result.X), float(result.omega))[None]
-    else:
+    ``reference`` harmonics (default 2H + 1). Any result with a ``problem`` and its rows ``y`` (one point
+    ``[z, λ]``, or a branch of them) will do."""
+    problem, y = getattr(result, "problem", None), getattr(result, "y", None)
+    if not isinstance(problem, AbstractProblem) or y is None:
         raise ValueError(f"result: expected a hb.Solution, hb.Branch or hb.ModeSolution, got {type(result).__name__}")
+    y = np.asarray(y, dtype=float)
+    scalar = y.ndim == 1
+    Y = np.atleast_2d(y)
     if len(Y) == 0:
         raise ValueError("result: the branch has no points")
     ref = _reference_basis(problem.model, problem.basis, reference)
     P = problem.replace(basis=ref)
-    d, o, m = _estimates(P, _embed_rows(problem, ref, Y), len(Y))
-    scalar = not isinstance(result, Branch)
+    d, o, m = estimates(P, _embed_rows(problem, ref, Y), len(Y))
     pick = (lambda v: None if v is None else float(v[0])) if scalar else (lambda v: v)
     return TruncationError(displacement=pick(d), omega=pick(o), damping=pick(m), harmonics=problem.basis.h_max,
                            reference=ref.h_max)
@@ -229,7 +217,7 @@ class AutoHarmonics:
     errors: dict = field(default_factory=dict)
 
 
-def _check_tol(tol, max_harmonics):
+def check_tol(tol, max_harmonics):
     tol = 1e-3 if tol is None else tol
     if not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol: must be a finite number > 0 (a relative error), got {tol!r}")
@@ -248,23 +236,14 @@ def _ladder(max_h: int):
         lo, ref = hi + 1, 2 * ref
 
 
-def _restrict_rows(problem: AbstractProblem, H: int, Y):
+def restrict_rows(problem: AbstractProblem, H: int, Y):
     """Columns of rows ``Y`` (points or tangents, ``[z, λ]``) of the harmonics 0..H only."""
     b = problem.basis
     keep = np.concatenate([np.repeat(b.row_harmonic, b.n_dof) <= H, np.ones(Y.shape[-1] - b.n_coef, dtype=bool)])
     return np.asarray(Y)[..., keep]
 
 
-def _restrict_branch(branch: Branch, inner: AbstractProblem, H: int, model: Model) -> Branch:
-    basis = make_basis(model, H)
-    P = inner.replace(basis=basis)
-    cut = partial(_restrict_rows, inner, H)
-    evs = tuple(replace(e, y=cut(e.y), X=P.X_of(cut(e.y))) for e in branch.events)
-    return Branch(**{**{f.name: getattr(branch, f.name) for f in fields(Branch)}, "problem": P, "y": cut(branch.y),
-                     "tangent": cut(branch.tangent), "events": evs})
-
-
-def _auto(make_trial, restrict, tol, max_h, where):
+def ladder_search(make_trial, restrict, tol, max_h, where):
     """The ladder loop: ``make_trial(ref_basis_size)`` -> ``run(H) -> (result on ref basis, estimate rows)``."""
     estimates, errors = {}, {}
     for ref, trials in _ladder(max_h):
@@ -280,152 +259,3 @@ def _auto(make_trial, restrict, tol, max_h, where):
                   "or tol", RESULTS.MAX_ITERATIONS)
 
 
-def auto_harmonics(model: Model, omega=None, *, tol: float | None = None, max_harmonics: int | None = None,
-                   guess=None, n_time: int | None = None, solver: Newton | None = None) -> AutoHarmonics:
-    """The smallest H whose truncation-error estimate of one periodic solution (``hb.solve``'s problem at
-    ``omega``; an autonomous model needs ``guess``: a :class:`hbjax.Solution`, or coefficients on a basis
-    0..H_g, with ``omega`` the guess of its frequency) is ≤ ``tol`` (default
-    1e-3), trying H = 1, 2, ... up to ``max_harmonics`` (default 32). Returns an :class:`AutoHarmonics`."""
-    from ._newton import newton
-    from ._solve import Solution, linear_guess
-
-    tol, max_h = _check_tol(tol, max_harmonics)
-    solver = solver or Newton()
-    if n_time is not None:
-        raise ValueError("n_time: harmonics='auto' picks the sample count per H (leave n_time None)")
-    if omega is None or not np.isfinite(omega) or omega <= 0:
-        raise ValueError(f"omega: must be a frequency > 0, got {omega!r}")
-    guess_basis = None
-    if model.autonomous:
-        if guess is None:
-            raise ValueError("guess: an autonomous model needs an initial guess (a hb.Solution, or X on 0..H)")
-        if isinstance(guess, Solution):
-            guess_basis = (guess.basis, np.asarray(guess.X))
-        else:
-            g = np.asarray(guess, dtype=float).reshape(-1)
-            rows, rem = divmod(g.size, model.n_dof)
-            if rem or rows % 2 == 0:
-                raise ValueError(f"guess: {g.size} coefficients are not a basis 0..H for {model.n_dof} DOFs")
-            guess_basis = (make_basis(model, rows // 2), g)
-
-    @partial(jit, static_argnames=("solver",))
-    def solve_masked(P, z0, lam, solver):
-        return newton(lambda z: P.residual(z, lam, z0), z0, solver)
-
-    def make_trial(ref):
-        basis = make_basis(model, ref)
-        if model.autonomous:
-            gb, g = guess_basis
-            inner = Autonomous(model, basis)
-            z0 = np.append(np.asarray(embed(gb, basis, jnp.asarray(g))), float(omega))
-            lam = 0.0
-        else:
-            inner = ForcedFRF(model, basis)
-            z0 = np.asarray(linear_guess(model, basis, omega))
-            lam = float(omega)
-
-        def run(H):
-            P = Truncated(inner, H)
-            z_init = np.where(np.concatenate([np.repeat(basis.row_harmonic, model.n_dof) > H,
-                                              np.zeros(len(z0) - basis.n_coef, bool)]), 0.0, z0)
-            res = solve_masked(P, jnp.asarray(z_init), lam, solver)
-            if int(res.status) != RESULTS.CONVERGED:
-                raise HBError(f"hb.solve (harmonics='auto'): H = {H}: {RESULTS(int(res.status)).message}",
-                              RESULTS(int(res.status)))
-            y = np.append(np.asarray(res.y), lam)
-            d, o, m = _estimates(inner, y[None], 1)
-            est = TruncationError(displacement=float(d[0]), omega=None if o is None else float(o[0]), damping=None,
-                                  harmonics=H, reference=ref)
-            return (inner, y), est
-        return run
-
-    def restrict(res, H):
-        inner, y = res
-        b = make_basis(model, H)
-        y = _restrict_rows(inner, H, y)
-        N = b.n_coef
-        om = y[N] if model.autonomous else omega
-        return Solution(X=jnp.asarray(y[:N]), omega=jnp.asarray(float(om)), status=jnp.asarray(RESULTS.CONVERGED),
-                        iterations=jnp.asarray(0), residual_norm=jnp.asarray(0.0), model=model, basis=b)
-
-    return _auto(make_trial, restrict, tol, max_h, "hb.solve (harmonics='auto')")
-
-
-def auto_mode(model, *, mode: int, amplitude, tol, max_harmonics, n_time, palc, ds, ds_min, ds_max, weights, events,
-              max_points, max_events, chunk, newton, batching, throw, warn):
-    """``hb.nonlinear_mode(..., harmonics="auto")``: the ladder of :func:`auto_harmonics` over whole branches
-    (module notes); the returned :class:`hbjax.ModeBranch` has ``info["truncation"]`` (an :class:`AutoHarmonics`
-    without its result)."""
-    from ._continuation import continue_branch, resolve
-    from ._modes import _as_mode_branch, _check_models, _start_compiled
-
-    if isinstance(model, (list, tuple)):
-        raise ValueError("harmonics='auto': one model at a time (each model may need another H)")
-    (model,) = _check_models(model)
-    if n_time is not None:
-        raise ValueError("n_time: harmonics='auto' picks the sample count per H (leave n_time None)")
-    tol, max_h = _check_tol(tol, max_harmonics)
-    palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, max_points=max_points,
-                         max_events=max_events, newton=newton, batching=batching)
-    lam0, lam1 = float(np.log10(amplitude[0])), float(np.log10(amplitude[1]))
-
-    def make_trial(ref):
-        basis = make_basis(model, ref)
-        p, z0 = _start_compiled(model, basis, mode - 1, lam0)
-        inner = p.replace(model=model)
-
-        def run(H):
-            br = continue_branch(Truncated(inner, H), np.append(np.asarray(z0), lam0), (lam0, lam1), palc=palc,
-                                 events=events, chunk=chunk, throw=throw, warn=warn,
-                                 where=f"nonlinear mode (hb.nonlinear_mode, auto: H = {H})", **loop)
-            d, o, m = _estimates(inner, br.y, br.n_points)
-            est = TruncationError(displacement=d, omega=o, damping=m, harmonics=H, reference=ref)
-            return (br, inner), est
-        return run
-
-    def restrict(res, H):
-        br, inner = res
-        return _restrict_branch(br, inner, H, model)
-
-    auto = _auto(make_trial, restrict, tol, max_h, "hb.nonlinear_mode (harmonics='auto')")
-    out = _as_mode_branch(auto.result)
-    return out.replace(info={**out.info, "truncation": replace(auto, result=None)})
-
-
-def auto_frf(model, omega, *, tol, max_harmonics, n_time, start, direction, palc, loop, events, chunk, progress,
-             save_to, throw, warn):
-    """``hb.frf(..., harmonics="auto")``: the ladder of :func:`auto_harmonics` over whole FRF branches from the
-    linear start at ``omega[0]`` (``start="min"``) or ``omega[1]`` (``"max"``); ``Branch.info["truncation"]``."""
-    from ._continuation import continue_branch
-    from ._solve import linear_guess
-
-    if isinstance(model, (list, tuple)):
-        raise ValueError("harmonics='auto': one model at a time (each model may need another H)")
-    if n_time is not None:
-        raise ValueError("n_time: harmonics='auto' picks the sample count per H (leave n_time None)")
-    if not isinstance(start, str) or direction is not None:
-        raise ValueError("start: harmonics='auto' starts from the linear response (start='min' or 'max')")
-    tol, max_h = _check_tol(tol, max_harmonics)
-    a, b = omega
-    w0, sense = (a, 1.0) if start == "min" else (b, -1.0)
-
-    def make_trial(ref):
-        basis = make_basis(model, ref)
-        inner = ForcedFRF(model, basis)
-        y0 = np.append(np.asarray(linear_guess(model, basis, w0)), w0)
-
-        def run(H):
-            keep = np.append(np.repeat(basis.row_harmonic, model.n_dof) <= H, True)
-            br = continue_branch(Truncated(inner, H), np.where(keep, y0, 0.0), (a, b), direction=sense, palc=palc,
-                                 events=events, chunk=chunk, progress=progress, save_to=save_to, throw=throw,
-                                 warn=warn, where=f"continuation (hb.frf, auto: H = {H})", **loop)
-            d, _, _ = _estimates(inner, br.y, br.n_points)
-            return (br, inner), TruncationError(displacement=d, omega=None, damping=None, harmonics=H, reference=ref)
-        return run
-
-    def restrict(res, H):
-        br, inner = res
-        return _restrict_branch(br, inner, H, model)
-
-    auto = _auto(make_trial, restrict, tol, max_h, "hb.frf (harmonics='auto')")
-    return auto.result.replace(info={**auto.result.info, "truncation": replace(auto, result=None)})

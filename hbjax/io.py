@@ -30,7 +30,7 @@ from typing import Any
 import jax.numpy as jnp
 import numpy as np
 
-from ._branch import Branch, Event
+from ._continuation._branch import Branch, Event
 from ._problem import AbstractProblem, Autonomous, ForcedFRF, ForcedInParam, problem_for
 from ._results import RESULTS
 from .fourier import HarmonicBasis
@@ -141,7 +141,7 @@ def _split_extras(extras: dict, prefix: str) -> tuple[dict, dict]:
 
 def branch_metadata(branch: Branch) -> dict[str, Any]:
     """The JSON document :func:`save_branch` writes (schema version :data:`SCHEMA_VERSION`)."""
-    from . import __version__
+    from ._config import __version__
 
     p = branch.problem
     info_json, _ = _split_extras(branch.info, "info.")

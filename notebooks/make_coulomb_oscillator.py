@@ -16,8 +16,8 @@ with $\beta = fN_0/Q_1$, $\eta = N_1/N_0$, $\Omega = \omega/\omega_n$, $\xi = c/
 Dimensionless ($m = k = Q_1 = 1$): displacement in $Q_1/k$, velocity in $\omega Q_1/k$, dissipation in $Q_1^2/k$
 (the thesis's $\tilde W = W/(fN_0Q_1/k) = W/\beta$ where stated).
 
-DYN = the exact piecewise-analytical event-driven solution (`hbjax.timeint.coulomb_exact`); steady states are
-exact periodic orbits (shooting on its period map, `hbjax.timeint.coulomb_shooting`, through
+DYN = the exact piecewise-analytical event-driven solution (`hbjax.timeint.coulomb.exact`); steady states are
+exact periodic orbits (shooting on its period map, `hbjax.timeint.coulomb.shooting`, through
 `hb.studies.coulomb_steady_state` / `sweep`), checked against Newmark time marching (`coulomb_newmark`).
 QSTC = the massless closed forms (`hbjax.studies.qstc`, each checked against a numerical quasi-static march in
 `tests/test_coulomb_qstc.py`). """ + nb.stored("coarse grids: 8 × 8 stop maps, 4 η × 8 Ω in Figs 7.16–7.17",
@@ -30,7 +30,7 @@ nb.setup(r"""
 import math
 import jax
 from hbjax.studies import coulomb as C, qstc
-from hbjax.timeint import coulomb_exact as CE, coulomb_newmark as CN
+from hbjax.timeint.coulomb import exact as CE, newmark as CN
 
 B = 32 if SMALL else 625          # one batch size for every dynamic call: one compiled executable
 OPTS = dict(n_per=8, max_cycles=400, tol=1e-4, regime="general")   # the march to the thesis's criterion (raw)

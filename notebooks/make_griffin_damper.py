@@ -18,7 +18,7 @@ in units of Q1/k; we use H harmonics (H = 5; 3 with `HBJAX_SMALL`, which also ma
    + " Set `HBJAX_NOTEBOOK_OUT` to also write every figure as a PNG.")
 
 nb.setup("""
-from hbjax.studies import griffin as G
+from hbjax.thesis.ch8_griffin import study as G
 from hbjax.timeint.newmark import newmark_steady, newmark_transient
 
 H = 3 if SMALL else 5

@@ -13,8 +13,8 @@ import pytest
 import hbjax as hb
 from hbjax.studies import coulomb as C
 from hbjax.studies import qstc
-from hbjax.timeint import coulomb_exact as CE
-from hbjax.timeint import coulomb_newmark as CN
+from hbjax.timeint.coulomb import exact as CE
+from hbjax.timeint.coulomb import newmark as CN
 
 # (beta, omega, eta, delta, xi)
 CASES = {

@@ -1,4 +1,4 @@
-"""Coulomb steady states as exact periodic orbits (hbjax.timeint.coulomb_shooting via hb.studies.coulomb_steady_state)
+"""Coulomb steady states as exact periodic orbits (hbjax.timeint.coulomb.shooting via hb.studies.coulomb_steady_state)
 against an independent NumPy/SciPy event-driven march run for many cycles (tests/coulomb_reference.py), closed forms
 (Den Hartog's zero-stop motion) and finite differences of the period map.
 
@@ -17,8 +17,8 @@ import pytest
 import hbjax as hb
 from hbjax.studies import coulomb as C
 from hbjax.studies import qstc
-from hbjax.timeint import coulomb_exact as CE
-from hbjax.timeint import coulomb_shooting as CS
+from hbjax.timeint.coulomb import exact as CE
+from hbjax.timeint.coulomb import shooting as CS
 
 # Fig 7.5's ranges: β ∈ [0.02, 0.98] with Ω ∈ [0.02, 0.1] and Ω ∈ [0.1, 1.5]; constant and varying normal load
 CONFIGS = {

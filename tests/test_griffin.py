@@ -6,7 +6,7 @@ from scipy.optimize import fsolve
 
 import hbjax as hb
 from hbjax.elements.jenkins import griffin_describing_function
-from hbjax.studies import griffin as G
+from hbjax.thesis.ch8_griffin import study as G
 
 
 def closed_form_single_harmonic(w, kd, beta, zeta):

@@ -1,4 +1,4 @@
-"""Hill's odd/even block split for half-wave symmetric orbits (hbjax._stability, "Half-wave symmetry").
+"""Hill's odd/even block split for half-wave symmetric orbits (hbjax._stability._hill, "Half-wave symmetry").
 
 References: each element's ``half_wave_odd`` flag against the numerical equivariance F(PX) = P F(X) of its
 Fourier force; the split spectrum against the full Hill matrix's (same multipliers to round-off)."""
@@ -7,12 +7,13 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax import _stability as st
+from hbjax._stability._hill import _hill as st
 from hbjax._residual import make_basis, nonlinear_force
 from hbjax.elements import JenkinsAFT
 from hbjax.fourier import HarmonicBasis
 from hbjax.models.ring import RingDamper, ring
-from hbjax.studies.isolas import anticontinuum_seeds, block_patterns
+from hbjax.studies.isolas import anticontinuum_seeds
+from hbjax.thesis.ch9_ring.study import block_patterns
 
 W = np.array([1.0, -1.0])
 

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax.studies.isolas import (Catalogue, _on_branch, anticontinuum_seeds, canonical_pattern,
-                                  hb_stable_states_by_ti, recount_unique, symmetry_images, trace_isolas)
+from hbjax.studies.isolas import Catalogue, anticontinuum_seeds, canonical_pattern, recount_unique, symmetry_images, trace_isolas
+from hbjax.studies.isolas._trace._trace import on_branch
+from hbjax.thesis.ch9_ring.study import hb_stable_states_by_ti
 from hbjax.timeint import smooth
 
 N = 3
@@ -47,10 +48,10 @@ def test_seed_orbits_and_deduplication(traced):
     b0 = cat.branches[0]
     img = np.stack([symmetry_images(cat.basis, x, k=1, reflect=True, sign=-1, phase=0.9) for x in b0.X])
     idx = np.linspace(0, len(img) - 1, 8).astype(int)
-    ok, _, dist = _on_branch(cat.basis, img[idx], b0.param[idx], b0.X, b0.param, 0.015)
+    ok, _, dist = on_branch(cat.basis, img[idx], b0.param[idx], b0.X, b0.param, 0.015)
     assert ok and dist < 1e-9
     for b in cat.branches[1:]:
-        assert not _on_branch(cat.basis, img[idx], b0.param[idx], b.X, b.param, 0.015)[0]
+        assert not on_branch(cat.basis, img[idx], b0.param[idx], b.X, b.param, 0.015)[0]
 
 
 def test_isola_closes_and_contains_time_integration_state(traced):
@@ -69,7 +70,7 @@ def test_isola_closes_and_contains_time_integration_state(traced):
     x = np.asarray(sol.X)
     hits = []
     for b in cat.unique:
-        ok, (perm, sign), d = _on_branch(cat.basis, x[None], np.array([0.1]), b.X, b.param, 1e-3)
+        ok, (perm, sign), d = on_branch(cat.basis, x[None], np.array([0.1]), b.X, b.param, 1e-3)
         if ok:
             hits.append(b)
     assert hits, "the TI state is on no traced branch"

@@ -1,7 +1,7 @@
 """The native (Numba, typed FFI) Jenkins loop search against the XLA one it replaces on the CPU.
 
-References: :func:`hbjax.elements._transitions.find_loop` (the loop search written in JAX, still what a GPU
-runs) and :func:`hbjax.elements.jenkins._loop_coefficients` (the closed form written in JAX); the element's
+References: :func:`hbjax.elements.jenkins._loop.find_loop` (the loop search written in JAX, still what a GPU
+runs) and :func:`hbjax.elements.jenkins._exact._loop_coefficients` (the closed form written in JAX); the element's
 coefficients, Jacobian and Hessian with the native kernel switched off.
 """
 
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax.elements import _loop_native
-from hbjax.elements._transitions import find_loop
-from hbjax.elements._trig import ProductIntegrals, embed_matrix
-from hbjax.elements.jenkins import _loop_coefficients
+from hbjax.elements.jenkins import _loop_ffi as _loop_native
+from hbjax.elements.jenkins._exact._loop import find_loop
+from hbjax.elements.jenkins._exact._trig import ProductIntegrals, embed_matrix
+from hbjax.elements.jenkins._exact._exact import _loop_coefficients
 
 # the native kernel exists only for the CPU backend: elsewhere (GPU) the element runs the JAX search these tests
 # compare against, so there is nothing to compare

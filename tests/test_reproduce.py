@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from hbjax.cli import main
-from hbjax.studies import reproduction as rep
-from hbjax.studies.reproduction.core import Claim
+from hbjax import thesis as rep
+from hbjax.thesis.registry import Claim
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs" / "reproduction"
@@ -110,7 +110,7 @@ def test_committed_numbers_against_closed_forms():
     """Stored full-run numbers, re-derived here from closed forms that do not need the engine."""
     stored = _committed()
     by = {c["key"]: Claim(**c) for o in stored.values() for c in o["claims"]}
-    from hbjax.studies.reproduction.griffin_peaks import griffin_single_harmonic_peak, stuck_peak
+    from hbjax.thesis.ch8_griffin.peaks import griffin_single_harmonic_peak, stuck_peak
 
     A, w = stuck_peak(1.5, 0.1)
     assert abs(by["8.7-stuck-peak"].ours / A - 1) < 1e-6
@@ -135,7 +135,7 @@ def test_committed_numbers_against_closed_forms():
 
 
 def test_compare_against_the_committed_run_finds_missing_rows_and_moved_numbers():
-    from hbjax.studies.reproduction.core import Outcome
+    from hbjax.thesis.registry import Outcome
 
     stored = _committed()
     outcomes = [Outcome(s, {}, [Claim(**c) for c in stored[s.key]["claims"]], 0.0, True) for s in rep.STUDIES]

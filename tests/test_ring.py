@@ -179,7 +179,8 @@ def test_stability_at_harmonics_1_3_against_the_converged_orbit():
     # 1e-3 of the converged multiplier (its truncation compensates the orbit's)
     from hbjax._residual import make_basis
     from hbjax.fourier import embed
-    from hbjax.studies.isolas import anticontinuum_seeds, block_patterns
+    from hbjax.studies.isolas import anticontinuum_seeds
+    from hbjax.thesis.ch9_ring.study import block_patterns
 
     model = hb.models.ring(n=12, xi1=0.1)
     X0, om0 = anticontinuum_seeds(model, block_patterns(12, ("alternating",)), (1, 3))[1]

@@ -21,9 +21,10 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax.studies.isolas import Catalogue, anticontinuum_seeds, block_patterns, recount_unique, trace_isolas
-from hbjax.studies.reproduction.ring_claims import CATALOGUE_DIR, small_catalogue
-from hbjax.studies.snaking_steps import snaking_steps
+from hbjax.studies.isolas import Catalogue, anticontinuum_seeds, recount_unique, trace_isolas
+from hbjax.thesis.ch9_ring.study import block_patterns
+from hbjax.thesis.ch9_ring.claims import CATALOGUE_DIR, small_catalogue
+from hbjax.thesis.ch9_ring.snaking_steps import snaking_steps
 
 ROOT = Path(__file__).resolve().parent.parent
 CACHE = ROOT / "docs" / "reproduction" / "cache"
@@ -211,7 +212,7 @@ def test_fig911_pairs_against_the_stored_catalogue():
     """Figs 9.11–9.12 (study ``fig9.11-9.12``): the committed numbers against the stored catalogue's records, a
     fresh Newton solve of the marked points and the energy distances recomputed from their definitions."""
     from hbjax.studies.isolas import energy_shares, symmetric_period, u_max
-    from hbjax.studies.reproduction.ring_pairs import SAME_TOL, energy_distances
+    from hbjax.thesis.ch9_ring.pairs import SAME_TOL, energy_distances
 
     claims, tables = _stored("fig9.11-9.12")
     meta = json.loads((CATALOGUE_DIR / "catalogue.json").read_text())

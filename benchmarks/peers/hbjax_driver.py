@@ -124,10 +124,10 @@ if a.batch:
 
 if a.profile:
     prof = {}
-    try:  # reaches into the compiled chunk of the continuation (hbjax._continuation), which may move
+    try:  # reaches into the compiled chunk of the continuation (hbjax._continuation._driver), which may move
         import jax.numpy as jnp
-        from hbjax import _continuation as C
-        from hbjax._palc import LoopConfig, make_settings
+        from hbjax._continuation._driver import _driver as C
+        from hbjax._continuation._driver._palc import LoopConfig, make_settings
         from hbjax._solve import linear_guess
 
         basis = hb.make_basis(m, H, None)

@@ -14,7 +14,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from .. import _aot
-    from ..studies.griffin import fig83_family
+    from ..thesis.ch8_griffin.study import fig83_family
     from .common import out_dir
 
     d = out_dir(args.out)

@@ -1,6 +1,6 @@
 """``hbjax reproduce``: the studies of the thesis's chapters 7–9, with a self-checking report.
 
-Runs every registered study (:mod:`hbjax.studies.reproduction`) of the chosen chapters, resumable: each study's
+Runs every registered study (:mod:`hbjax.thesis`) of the chosen chapters, resumable: each study's
 data is cached under ``DIR/cache`` (npz + json) and a rerun skips what is done (``--force`` recomputes). Writes
 ``DIR/report.md`` (the table of every quantitative statement, one section per figure), one PNG per figure and
 one CSV per data table. ``--small`` uses the CI settings (fewer harmonics and grid points); exit status 1 if an
@@ -31,7 +31,7 @@ def register(sub) -> None:
 def run(args) -> int:
     import sys
 
-    from ..studies import reproduction as rep
+    from .. import thesis as rep
     from .common import out_dir
 
     studies = rep.select(args.chapter, args.only)

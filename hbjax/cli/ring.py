@@ -1,6 +1,6 @@
 """``hbjax ring isolas --out DIR [--n 12] [--xi1 0.1] [--harmonics 1] [--small] [--switch] [--json]``.
 
-Runs :func:`hbjax.studies.isolas.ring_snaking` (time-integration seeds, anti-continuum seeds, isola
+Runs :func:`hbjax.thesis.ch9_ring.study.ring_snaking` (time-integration seeds, anti-continuum seeds, isola
 tracing with stability, the TI check) and writes ``DIR/catalogue/`` (NPZ + JSON, resumable),
 ``DIR/summary.json`` and ``DIR/snaking.png`` (U_max vs ξ1, Fig. 9.5).
 """
@@ -34,7 +34,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from .. import _aot
-    from ..studies.isolas import ring_snaking
+    from ..thesis.ch9_ring.study import ring_snaking
     from .common import Timings
 
     tm = Timings()

@@ -4,7 +4,6 @@ from .base import Element as Element, RelativeElement as RelativeElement
 from .base import FunctionElement as FunctionElement, custom as custom
 from .polynomial import Polynomial as Polynomial, cubic_spring as cubic_spring
 from .polynomial import velocity_polynomial as velocity_polynomial
-from .jenkins_base import AbstractJenkins as AbstractJenkins
-from .jenkins_aft import JenkinsAFT as JenkinsAFT
+from .jenkins import AbstractJenkins as AbstractJenkins, JenkinsAFT as JenkinsAFT
 from .jenkins import Jenkins as Jenkins, JenkinsEvents as JenkinsEvents, jenkins as jenkins
 from .jenkins import griffin_describing_function as griffin_describing_function

@@ -33,7 +33,7 @@ class Element(Pytree):
 
     def half_wave_odd(self) -> bool:
         """True if the force law is odd under the half-period shift, ``f(−x, −ẋ, θ + π) = −f(x, ẋ, θ)`` for all
-        motions (then Hill's matrix of an odd-harmonic orbit splits, :mod:`hbjax._stability`). Decided from
+        motions (then Hill's matrix of an odd-harmonic orbit splits, :mod:`hbjax._stability._hill`). Decided from
         concrete field values; False when unknown (the default: correct, only slower)."""
         return False
 

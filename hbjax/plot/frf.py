@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._branch import amplitudes
+from .._continuation._branch import amplitudes
 from ._style import colour_scale, curve, finish, legend, mark_events, new_axes
 
 #: default axis labels; models are dimensionless unless stated, so the unit is that of the model's variables

@@ -5,7 +5,7 @@ Model (dimensionless, m = k = Q1 = 1): ``v'' + 2ξv' + v = sin(Ωt) - sign(v') �
 thesis's normalisation of Fig 7.7: dv/dt divided by ω Q1/k), dissipation per cycle Q1²/k.
 
 * :func:`coulomb_steady_state` solves for the steady state as an exact periodic orbit (shooting on the
-  event-driven period map, :mod:`hbjax.timeint.coulomb_shooting`), in balanced compiled batches; arrays in,
+  event-driven period map, :mod:`hbjax.timeint.coulomb.shooting`), in balanced compiled batches; arrays in,
   arrays out, every point with a status and a reason (:attr:`CoulombSteadyState.message`).
 * :func:`stops_map` runs a (β, Ω) grid (Fig 7.5); :func:`hbjax.plot.stops_map` draws it with its failures marked;
   :func:`one_stop_band_widths` measures the width in Ω of the one-stop bands between the zero- and two-stop
@@ -24,8 +24,8 @@ import numpy as np
 
 from .. import _validate
 from .._pytree import Pytree, is_concrete
-from ..timeint import coulomb_exact as _exact
-from ..timeint import coulomb_shooting as _shoot
+from ..timeint.coulomb import exact as _exact
+from ..timeint.coulomb import shooting as _shoot
 
 __all__ = [
     "CoulombSteadyState", "coulomb_steady_state", "sweep", "StopsMap", "stops_map",
@@ -107,20 +107,20 @@ def coulomb_steady_state(beta, omega, eta=0.0, delta=0.0, xi=0.0, *, batch: int 
 
     **Arguments** (broadcast arrays): ``beta`` = fN0/Q1 > 0, ``omega`` = Ω > 0, ``eta`` = N1/N0 ∈ [0, 1),
     ``delta`` phase of the normal load (rad), ``xi`` viscous damping ratio ≥ 0. ``options`` are those of
-    :class:`hbjax.timeint.coulomb_shooting.Options`: ``n_per`` (grid steps per shortest period, event
+    :class:`hbjax.timeint.coulomb.shooting.Options`: ``n_per`` (grid steps per shortest period, event
     bracketing only), ``n_march`` (cycles marched from rest before Newton), ``max_newton``, ``max_cycles``,
     ``tol`` (periodicity of the orbit, default 1e-11), ``v_cap`` (amplitudes above count as unbounded),
     ``max_iter``, ``regime`` (damping regime of the closed form; default from ``xi``).
 
     **Returns** a :class:`CoulombSteadyState`. Concrete inputs run in balanced batches of ``batch`` lanes
-    (:func:`hbjax.timeint.coulomb_shooting.solve_queued`; ``progress`` shows a bar); under ``jit``/``vmap`` the
+    (:func:`hbjax.timeint.coulomb.shooting.solve_queued`; ``progress`` shows a bar); under ``jit``/``vmap`` the
     points are one vmapped lane program each. Points without a steady state keep a nonzero ``status`` (see
     ``.message``) and raise one warning that counts them by reason.
     """
     validate(beta, omega, eta, delta, xi)
     o = _options(xi, options)
     if not is_concrete(beta, omega, eta, delta, xi):
-        shape, p = _shoot._flat_params(beta, omega, eta, delta, xi)
+        shape, p = _shoot.flat_params(beta, omega, eta, delta, xi)
         r = jax.vmap(lambda q: _shoot.solve(q, o))(p)
         r = jax.tree_util.tree_map(lambda x: x.reshape(shape), r)
         return _steady_state(r, omega)

@@ -16,7 +16,7 @@ every vibration level a, so a damper can be designed without any forced response
 
 Each entry is the value :math:`q(y(p))` of a root :math:`R(y, p) = 0` of a square system: the EPMC equations
 (:class:`hbjax.NonlinearMode`) at the fixed level :math:`\log_{10} a_i` with :math:`y = [Ψ, ω, ξ]`, or the
-synthesised-peak system (:func:`hbjax._mode_frf.synthesised_peak_residual`) with :math:`y = [Ψ, ω, ξ, \log_{10} a, Ω]`.
+synthesised-peak system (:func:`hbjax._modes._synthesis.synthesised_peak_residual`) with :math:`y = [Ψ, ω, ξ, \log_{10} a, Ω]`.
 Its exact gradient and Hessian (:func:`hbjax.studies.design.root_derivatives`) feed the optimistix L-BFGS, the
 preconditioning and the KKT Newton. Each point is solved by Newton from the last converged one (warm start);
 the seeds come from a continuation of the mode (:func:`hbjax.nonlinear_mode`), counted in
@@ -38,8 +38,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._modes import NonlinearMode, nonlinear_mode
-from .._mode_frf import modal_forcing, synthesised_peak, synthesised_peak_residual
+from .._modes._epmc import NonlinearMode, nonlinear_mode
+from .._modes._synthesis import modal_forcing, synthesised_peak, synthesised_peak_residual
 from .._newton import Newton, newton
 from .._pytree import Pytree
 from .._solve import correct

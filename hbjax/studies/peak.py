@@ -16,7 +16,7 @@ r"""FRF peak tracking: the largest value of an amplitude measure over a forced r
 ``∇A·t_X`` is ``dA/ds`` along the branch up to a positive factor, so the system needs no
 parametrisation by ω: it stays regular next to a fold (where ``t_ω = 0``), as on a hardening
 Duffing branch whose peak lies just before its fold (cf. the minimally augmented fold system of
-:mod:`hbjax._codim2`; Govaerts 2000, §4; Krack & Gross 2019, §4.5 on peak tracking / "extremum
+:mod:`hbjax._continuation._codim2`; Govaerts 2000, §4; Krack & Gross 2019, §4.5 on peak tracking / "extremum
 continuation"). Newton on ``F`` converges quadratically from a seed on the continued branch.
 
 **Derivatives.** The peak value ``P(p) = A(X*(p))`` has, by the implicit function theorem applied to
@@ -363,7 +363,7 @@ def peak(
                 "outside and pass seed=<that Peak> (or use hb.studies.peak_function)")
         branches = [branch] if branch is not None else []
         if branch is None:
-            from .._continuation import frf
+            from .._continuation._entry import frf
 
             branch = frf(primal, omega=(a, b), harmonics=basis.harmonics, n_time=basis.n_time, warn=False,
                          **frf_kwargs)

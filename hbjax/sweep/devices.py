@@ -4,7 +4,7 @@ A :class:`Devices` holds a one-axis :class:`jax.sharding.Mesh` (axis ``"sets"``)
 
 - **Compiled stages** of a job (a user function of the model, the peak's extended-system Newton) are one
   ``jax.jit(jax.shard_map(local, mesh, P("sets"), P("sets")))`` call per chunk: each device runs ``local``
-  on its block of the sets, ``lax.map`` on a CPU or ``vmap`` on accelerators (:func:`hbjax._continuation.batch_mode`,
+  on its block of the sets, ``lax.map`` on a CPU or ``vmap`` on accelerators (:func:`hbjax._continuation._driver.batch_mode`,
   the same choice as :func:`hbjax.frf`). ``lax.map`` inside the shard rather than a sharded ``vmap``:
   on a CPU, a vmapped Newton runs every lane to the slowest lane's iteration count and both sides of every
   select (measured in ``benchmarks/bench_sweep.py``).
@@ -26,7 +26,7 @@ import jax
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from .._continuation import batch_mode
+from .._continuation._driver import batch_mode
 from .._jit import jit
 
 __all__ = ["Devices"]

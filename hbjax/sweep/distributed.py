@@ -8,7 +8,7 @@ Install the extra: ``pip install 'hbjax[distributed]'``. ``scheduler``:
   dask-jobqueue (see the docs' sweeps page); the client connects and leaves the cluster running;
 - a :class:`distributed.Client`.
 
-The :class:`~hbjax.sweep.runner.Plan` goes to every worker once (``Client.scatter(broadcast=True)``), then one
+The :class:`~hbjax.sweep._plan.Plan` goes to every worker once (``Client.scatter(broadcast=True)``), then one
 task per unfinished chunk. A worker process keeps its :class:`~hbjax.sweep.devices.Devices` and JAX's
 in-memory executables between tasks, and uses the persistent compilation cache, so it compiles each program
 once (the log's ``programs`` column counts them). Results come back to this process, which writes the part
@@ -22,7 +22,7 @@ from __future__ import annotations
 import logging
 
 from .devices import Devices
-from .runner import compute_chunk
+from ._plan import compute_chunk
 
 __all__ = ["run_chunks", "connect"]
 

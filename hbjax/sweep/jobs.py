@@ -24,8 +24,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._continuation import frf, stack
+from .._continuation._entry import frf
 from .._newton import Newton
+from .._pytree import stack
 from .._results import RESULTS
 
 __all__ = ["Job", "FRFSummary", "Peak", "Coulomb", "Function", "SWEEP_CODES", "COULOMB_LABELS", "status_info", "JOBS"]
@@ -37,7 +38,7 @@ SWEEP_CODES = {
     -3: ("invalid", "the constructor rejected this parameter set (message in the row)"),
     -4: ("non_finite", "an output is NaN or inf although the solver reported success"),
 }
-#: the :class:`Coulomb` job's codes: -10 - the lane status of :mod:`hbjax.timeint.coulomb_shooting` (its
+#: the :class:`Coulomb` job's codes: -10 - the lane status of :mod:`hbjax.timeint.coulomb.shooting` (its
 #: explanations, :data:`hbjax.studies.coulomb.MESSAGES`, are looked up when needed: that module imports diffrax)
 COULOMB_LABELS = {1: "no_orbit", 2: "unbounded", 3: "unstable", 4: "multi_periodic", 5: "max_iter"}
 SWEEP_CODES.update({-10 - k: (label, None) for k, label in COULOMB_LABELS.items()})

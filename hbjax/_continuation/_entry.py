@@ -1,0 +1,211 @@
+r"""The entry points ``hb.frf`` (forced response curves over ω) and ``hb.continuation`` (any parameter of the model,
+forced or autonomous), which build the problem and its start and hand it to :func:`continue_branch`
+(:mod:`._driver`); and frf's ``harmonics="auto"`` (:func:`auto_frf`, the ladder of :mod:`hbjax._truncation` over
+whole branches), with :func:`restrict_branch` (a branch on the reference basis cut to the harmonics 0..H), which
+``hb.nonlinear_mode``'s ladder shares.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields, replace
+from functools import partial
+
+import numpy as np
+
+from .. import _validate
+from .._newton import Newton
+from .._problem import AbstractProblem, ForcedFRF, problem_for
+from .._residual import make_basis
+from .._solve import Solution, linear_guess
+from .._truncation import Truncated, TruncationError, check_tol, estimates, ladder_search, restrict_rows
+from ..model import Model
+from ._branch import Branch
+from ._driver import ContinuationOptions, continue_branch, resolve
+from ._events import DEFAULT_EVENTS, AbstractEvent
+from ._palc import PALC
+
+
+def frf(
+    model: Model | list[Model],
+    omega: tuple[float, float] = (0.5, 2.0),
+    harmonics=5,
+    *,
+    n_time: int | None = None,
+    start="min",
+    direction: float | None = None,
+    palc: PALC | None = None,
+    ds: float | None = None,
+    ds_min: float | None = None,
+    ds_max: float | None = None,
+    weights=None,
+    events: tuple[AbstractEvent, ...] = DEFAULT_EVENTS,
+    max_points: int | None = None,
+    max_events: int | None = None,
+    chunk: int = 128,
+    newton: Newton | None = None,
+    options: ContinuationOptions | None = None,
+    batching: str = "auto",
+    progress: bool = False,
+    save_to=None,
+    throw: bool = False,
+    warn: bool = True,
+    tol: float | None = None,
+    max_harmonics: int | None = None,
+) -> Branch | list[Branch]:
+    """Forced response curve over ``omega = (ω_min, ω_max)`` by pseudo-arclength continuation.
+
+    Starts from the linear response at ``ω_min`` (``start="min"``) or ``ω_max`` (``"max"``), or from a
+    :class:`hbjax.Solution` (or one per model) of ``hb.solve`` inside the range (``direction`` ±1, default +1),
+    and follows the branch through folds to a bound. A list of models (same constructor and element
+    types, different parameter values) is one batch and gives a list of branches. Steps are in the
+    scaled arclength of :class:`hbjax.PALC` (``ds``, ``ds_min``, ``ds_max``, ``weights`` are its fields,
+    given directly). No point cap unless ``max_points``. Folds and branch points are located
+    (``events``); ``progress``, ``save_to``, ``throw``, ``warn`` as in :func:`continue_branch`.
+    ``harmonics="auto"``: the smallest H whose truncation-error bound over the branch is ≤ ``tol``
+    (:mod:`hbjax._truncation`; ``Branch.info["truncation"]`` has the trials).
+    """
+    a, b = _validate.interval("omega", omega)
+    if a <= 0:
+        raise ValueError(f"omega: frequencies must be > 0, got {omega}")
+    models = list(model) if isinstance(model, (list, tuple)) else [model]
+    if not models:
+        raise ValueError("model: the batch of models is empty")
+    for m in models:
+        if not isinstance(m, Model):
+            raise ValueError(f"model: expected hb.Model, got {type(m).__name__}")
+        if m.autonomous:
+            raise ValueError("model: hb.frf needs a forced model; use hb.continuation for autonomous ones")
+    palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, options=options,
+                         max_points=max_points, max_events=max_events, newton=newton, batching=batching)
+    if isinstance(harmonics, str):  # hook of issue 14: harmonics="auto" (hbjax._truncation)
+        if harmonics != "auto":
+            raise ValueError(f"harmonics: expected an int H, a harmonic set or 'auto', got {harmonics!r}")
+        return auto_frf(model, (a, b), tol=tol, max_harmonics=max_harmonics, n_time=n_time, start=start,
+                        direction=direction, palc=palc, loop=loop, events=events, chunk=chunk, progress=progress,
+                        save_to=save_to, throw=throw, warn=warn)
+    if tol is not None or max_harmonics is not None:
+        raise ValueError("tol/max_harmonics: only with harmonics='auto'")
+    if isinstance(start, str):
+        if start not in ("min", "max"):
+            raise ValueError(f"start: must be 'min', 'max' or a hb.Solution, got {start!r}")
+        basis = make_basis(models[0], harmonics, n_time)
+        w0 = a if start == "min" else b
+        y0s = [np.append(np.asarray(linear_guess(m, basis, w0)), w0) for m in models]
+        dirs = 1.0 if start == "min" else -1.0
+        if direction is not None:
+            raise ValueError("direction: only with start=<hb.Solution>; 'min'/'max' fix the direction")
+    else:
+        sols = list(start) if isinstance(start, (list, tuple)) else [start] * len(models)
+        if len(sols) != len(models) or not all(isinstance(s, Solution) for s in sols):
+            raise ValueError("start: expected 'min', 'max', a hb.Solution or one hb.Solution per model")
+        basis = sols[0].basis
+        y0s = [np.append(np.asarray(s.X), float(s.omega)) for s in sols]
+        dirs = 1.0 if direction is None else direction
+    problems = [problem_for(m, basis, "omega") for m in models]
+    branches = continue_branch(problems, y0s, (a, b), direction=dirs, palc=palc, events=events, chunk=chunk,
+                               progress=progress, save_to=save_to, throw=throw, warn=warn,
+                               where="continuation (hb.frf)",
+                               **loop)
+    return branches if isinstance(model, (list, tuple)) else branches[0]
+
+
+def continuation(
+    model: Model,
+    param: str,
+    start: Solution | list[Solution],
+    bounds: tuple[float, float],
+    *,
+    direction: float = 1.0,
+    palc: PALC | None = None,
+    ds: float | None = None,
+    ds_min: float | None = None,
+    ds_max: float | None = None,
+    weights=None,
+    events: tuple[AbstractEvent, ...] = DEFAULT_EVENTS,
+    max_points: int | None = None,
+    max_events: int | None = None,
+    chunk: int = 128,
+    newton: Newton | None = None,
+    options: ContinuationOptions | None = None,
+    batching: str = "auto",
+    progress: bool = False,
+    save_to=None,
+    throw: bool = False,
+    warn: bool = True,
+) -> Branch | list[Branch]:
+    """Continue a solution (or a batch of them) in ``param``, a name in ``model.params``.
+
+    ``start`` is a :class:`hbjax.Solution` (from :func:`hbjax.solve`) of ``model``; for a forced
+    model the frequency stays at ``start.omega``; for an autonomous model ω is an unknown.
+    ``direction`` ±1 chooses increasing or decreasing ``param`` at the start. Other keywords as in
+    :func:`frf`.
+    """
+    lo, hi = _validate.interval("bounds", bounds)
+    if param not in model.params:
+        raise ValueError(f"param: {param!r} is not a parameter of this model; choose one of {sorted(model.params)}")
+    starts = list(start) if isinstance(start, (list, tuple)) else [start]
+    if not starts:
+        raise ValueError("start: the batch of start solutions is empty")
+    lam0 = float(model.params[param])
+    if not lo <= lam0 <= hi:
+        raise ValueError(f"bounds: the start value {param} = {lam0} lies outside {bounds}")
+    palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, options=options,
+                         max_points=max_points, max_events=max_events, newton=newton, batching=batching)
+    problems, y0s = [], []
+    for s in starts:
+        if not isinstance(s, Solution):
+            raise ValueError(f"start: expected hb.Solution, got {type(s).__name__}")
+        problems.append(problem_for(s.model, s.basis, param, s.omega))
+        z0 = np.asarray(s.X)
+        if model.autonomous:
+            z0 = np.append(z0, float(s.omega))
+        y0s.append(np.append(z0, float(s.model.params[param])))
+    branches = continue_branch(problems, y0s, (lo, hi), direction=direction, palc=palc, events=events,
+                               chunk=chunk, progress=progress, save_to=save_to, throw=throw, warn=warn,
+                               where="continuation", **loop)
+    return branches if isinstance(start, (list, tuple)) else branches[0]
+
+
+def restrict_branch(branch: Branch, inner: AbstractProblem, H: int, model: Model) -> Branch:
+    basis = make_basis(model, H)
+    P = inner.replace(basis=basis)
+    cut = partial(restrict_rows, inner, H)
+    evs = tuple(replace(e, y=cut(e.y), X=P.X_of(cut(e.y))) for e in branch.events)
+    return Branch(**{**{f.name: getattr(branch, f.name) for f in fields(Branch)}, "problem": P, "y": cut(branch.y),
+                     "tangent": cut(branch.tangent), "events": evs})
+
+
+def auto_frf(model, omega, *, tol, max_harmonics, n_time, start, direction, palc, loop, events, chunk, progress,
+             save_to, throw, warn):
+    """``hb.frf(..., harmonics="auto")``: the ladder of :func:`auto_harmonics` over whole FRF branches from the
+    linear start at ``omega[0]`` (``start="min"``) or ``omega[1]`` (``"max"``); ``Branch.info["truncation"]``."""
+    if isinstance(model, (list, tuple)):
+        raise ValueError("harmonics='auto': one model at a time (each model may need another H)")
+    if n_time is not None:
+        raise ValueError("n_time: harmonics='auto' picks the sample count per H (leave n_time None)")
+    if not isinstance(start, str) or direction is not None:
+        raise ValueError("start: harmonics='auto' starts from the linear response (start='min' or 'max')")
+    tol, max_h = check_tol(tol, max_harmonics)
+    a, b = omega
+    w0, sense = (a, 1.0) if start == "min" else (b, -1.0)
+
+    def make_trial(ref):
+        basis = make_basis(model, ref)
+        inner = ForcedFRF(model, basis)
+        y0 = np.append(np.asarray(linear_guess(model, basis, w0)), w0)
+
+        def run(H):
+            keep = np.append(np.repeat(basis.row_harmonic, model.n_dof) <= H, True)
+            br = continue_branch(Truncated(inner, H), np.where(keep, y0, 0.0), (a, b), direction=sense, palc=palc,
+                                 events=events, chunk=chunk, progress=progress, save_to=save_to, throw=throw,
+                                 warn=warn, where=f"continuation (hb.frf, auto: H = {H})", **loop)
+            d, _, _ = estimates(inner, br.y, br.n_points)
+            return (br, inner), TruncationError(displacement=d, omega=None, damping=None, harmonics=H, reference=ref)
+        return run
+
+    def restrict(res, H):
+        br, inner = res
+        return restrict_branch(br, inner, H, model)
+
+    auto = ladder_search(make_trial, restrict, tol, max_h, "hb.frf (harmonics='auto')")
+    return auto.result.replace(info={**auto.result.info, "truncation": replace(auto, result=None)})

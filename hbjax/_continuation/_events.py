@@ -1,0 +1,157 @@
+r"""Events along a branch as objects: one test function each, located by one mechanism.
+
+An event is a root of a scalar *test function* ``φ`` evaluated at points of a branch. Each test
+function is returned as ``(sign, log|φ|)`` so that determinants and products of multipliers never
+over- or underflow; locating a root uses ``sign·exp(log|φ| − ref)``, which is linear in the
+distance to a simple root (regula falsi needs that; a power ``|φ|^{1/m}`` would make it crawl).
+
+- :class:`Fold`: ``φ = t_λ``, the parameter component of the unit tangent (a limit point in λ);
+- :class:`BranchPoint`: ``φ = det [J_y; (W t)ᵀ]`` (J_y the ``nz × (nz+1)`` Jacobian of R in
+  ``[z, λ]``), which changes sign where a second branch crosses (Keller 1977; Allgower & Georg,
+  *Introduction to Numerical Continuation Methods*, 2003, §8);
+- :class:`PeriodDoubling`: ``φ = Π_i (1 + μ_i)`` over the Floquet multipliers (a real μ through −1);
+- :class:`NeimarkSacker`: ``φ = Π_{i<j} (μ_i μ_j − 1)`` (the bialternate-product test: a complex pair
+  through |μ| = 1, Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed. 2004, §10.2); it also
+  vanishes at *neutral saddles* (real μ_i μ_j = 1), which :meth:`NeimarkSacker.check` discards;
+- :class:`AmplitudePeak`: ``φ = ∇A(X)·t_X``, the derivative of an amplitude measure along the branch,
+  from + to − at a local maximum of the response.
+
+Events whose test needs no Floquet multipliers (``needs_floquet = False``) are evaluated at every
+point inside the compiled continuation loop and located there, between the two points where the
+sign changed, by the bracketing solver of :mod:`hbjax._bracket` on the corrected points of the
+step's secant. Those that need multipliers are located the same way after :func:`hbjax.stability`
+(:func:`hbjax.locate_events`). A new kind of event is a new subclass with a ``value`` method.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .._pytree import Pytree
+
+__all__ = ["PointInfo", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker",
+           "AmplitudePeak", "DEFAULT_EVENTS"]
+
+
+class PointInfo(Pytree):
+    """What a test function may use at one point: ``y`` = [z, λ]; ``tangent`` (unit in the continuation's
+    scaled norm, oriented along the branch); ``bp_sign``/``bp_log`` of the bordered determinant;
+    ``multipliers`` (Floquet; None inside the continuation loop)."""
+
+    _data = ("y", "tangent", "bp_sign", "bp_log", "multipliers")
+
+
+def _sign_log(x):
+    x = jnp.asarray(x, dtype=float)
+    return jnp.sign(x), jnp.log(jnp.maximum(jnp.abs(x), 1e-300))
+
+
+def _log_product(factors):
+    """(sign, log|·|) of the real part of a product of complex factors closed under conjugation."""
+    p = jnp.prod(factors / jnp.maximum(jnp.abs(factors), 1e-300))
+    return jnp.sign(jnp.real(p)), jnp.sum(jnp.log(jnp.maximum(jnp.abs(factors), 1e-300)))
+
+
+@dataclass(frozen=True)
+class AbstractEvent:
+    """Base of the event kinds. ``kind``: the label of the located :class:`hbjax.Event`;
+    ``direction``: +1 locates only sign changes from − to + along the branch, −1 only + to −, 0 both."""
+
+    kind: ClassVar[str] = "event"
+    needs_floquet: ClassVar[bool] = False
+    direction: ClassVar[int] = 0
+
+    def value(self, problem, info: PointInfo):
+        """``(sign, log|φ|)`` of the test function at one point (pure JAX)."""
+        raise NotImplementedError
+
+    def check(self, info: PointInfo) -> tuple[bool, dict]:
+        """After locating (host side, NumPy values): ``(keep, extra data)``."""
+        return True, {}
+
+
+@dataclass(frozen=True)
+class Fold(AbstractEvent):
+    kind: ClassVar[str] = "fold"
+
+    def value(self, problem, info):
+        return _sign_log(info.tangent[-1])
+
+
+@dataclass(frozen=True)
+class BranchPoint(AbstractEvent):
+    kind: ClassVar[str] = "branch_point"
+
+    def value(self, problem, info):
+        return info.bp_sign, info.bp_log
+
+
+@dataclass(frozen=True)
+class PeriodDoubling(AbstractEvent):
+    kind: ClassVar[str] = "period_doubling"
+    needs_floquet: ClassVar[bool] = True
+
+    def value(self, problem, info):
+        return _log_product(1.0 + info.multipliers)
+
+    def n_factors(self, n_multipliers: int) -> int:
+        return n_multipliers
+
+    def check(self, info):
+        return True, {"converged": bool(np.min(np.abs(np.asarray(info.multipliers) + 1)) <= 1e-3)}
+
+
+@dataclass(frozen=True)
+class NeimarkSacker(AbstractEvent):
+    kind: ClassVar[str] = "neimark_sacker"
+    needs_floquet: ClassVar[bool] = True
+
+    def value(self, problem, info):
+        mu = info.multipliers
+        iu, ju = np.triu_indices(mu.shape[0], 1)
+        if len(iu) == 0:
+            return jnp.asarray(1.0), jnp.asarray(0.0)
+        return _log_product(mu[iu] * mu[ju] - 1.0)
+
+    def n_factors(self, n_multipliers: int) -> int:
+        return max(n_multipliers * (n_multipliers - 1) // 2, 1)
+
+    def check(self, info):
+        """Keep a complex pair on the unit circle (its angle arg μ is the torus frequency ratio × 2π);
+        a real pair with μ_a μ_b = 1 is a neutral saddle, not a bifurcation."""
+        m = np.asarray(info.multipliers)
+        _, a = min((abs(m[i] * m[j] - 1), i) for i in range(len(m)) for j in range(i + 1, len(m)))
+        if abs(m[a].imag) < 1e-8 * max(1.0, abs(m[a])) or abs(abs(m[a]) - 1) > 1e-3:
+            return False, {}
+        return True, {"angle": float(abs(np.angle(m[a])))}
+
+
+@dataclass(frozen=True)
+class AmplitudePeak(AbstractEvent):
+    """A local maximum along the branch of the first-harmonic amplitude (``measure="h1"``) or of the
+    largest displacement max_t |x| (``"max"``) of DOF ``dof``."""
+
+    dof: int = 0
+    measure: str = "max"
+    kind: ClassVar[str] = "peak"
+    direction: ClassVar[int] = -1
+
+    def value(self, problem, info):
+        from ..fourier import max_abs
+
+        basis = problem.basis
+        if self.measure == "h1":
+            A = lambda X: basis.harmonic_amplitude(X, self.dof, 1)  # noqa: E731
+        else:
+            A = lambda X: max_abs(basis, basis.as_matrix(X)[:, self.dof])  # noqa: E731
+        X = problem.X_of(info.y)
+        g = jax.grad(A)(X)
+        return _sign_log(jnp.dot(g, problem.X_of(info.tangent)))
+
+
+DEFAULT_EVENTS = (Fold(), BranchPoint())

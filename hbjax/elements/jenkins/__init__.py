@@ -1,0 +1,10 @@
+"""The Jenkins (elastic dry friction) element family: :class:`AbstractJenkins` (``_base``: contact geometry,
+the time-domain law) and its two implementations, :class:`Jenkins` (``_exact``: Fourier coefficients from the
+stick/slip transition angles, ``_trig`` their closed forms) and :class:`JenkinsAFT` (``_aft``: alternating
+frequency/time). The loop search that finds the transition angles is :mod:`._loop` (JAX) with its native twin
+:mod:`._loop_kernel` (Numba) behind :mod:`._loop_ffi` (the ``jax.ffi`` calls)."""
+
+from ._base import AbstractJenkins as AbstractJenkins
+from ._aft import JenkinsAFT as JenkinsAFT
+from ._exact import Jenkins as Jenkins, JenkinsEvents as JenkinsEvents, jenkins as jenkins
+from ._exact import griffin_describing_function as griffin_describing_function
