@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 import hbjax as hb
-from hbjax._continuation._driver._entry import continuation
+from hbjax._continuation._entry import continuation
 from hbjax._residual import make_basis
 from hbjax.models.ring import ring
-from hbjax.studies.isolas._trace._trace import _as_solutions
+from hbjax.studies.isolas._trace import _as_solutions
 from hbjax.studies.isolas import anticontinuum_seeds
 from hbjax.thesis.ch9_ring.study import block_patterns
 

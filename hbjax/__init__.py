@@ -74,9 +74,9 @@ _LAZY = {
     "studies": ("hbjax.studies", None),
     "timeint": ("hbjax.timeint", None),
     "sweep": ("hbjax.sweep", None),
-    "monodromy": ("hbjax._stability._hill._monodromy", "monodromy"),
-    "fd_monodromy": ("hbjax._stability._hill._monodromy", "fd_monodromy"),
-    "Saltation": ("hbjax._stability._hill._saltation", "Saltation"),
+    "monodromy": ("hbjax._stability._monodromy", "monodromy"),
+    "fd_monodromy": ("hbjax._stability._monodromy", "fd_monodromy"),
+    "Saltation": ("hbjax._stability._saltation", "Saltation"),
 }
 
 

@@ -217,10 +217,10 @@ def _prepare_backend() -> None:
     from jaxlib import lapack
 
     from . import _lu
-    from .elements.jenkins import _loop_ffi as _loop_native
+    from .elements.jenkins import _loop_ffi
 
     lapack.prepare_lapack_call("getrf_ffi", np.dtype(np.float64))
-    for kernels in (_lu, _loop_native):
+    for kernels in (_lu, _loop_ffi):
         if kernels.available():
             kernels.register()
 

@@ -1,5 +1,5 @@
 """The Numba kernels behind :mod:`._lu`: LU factorisation with partial pivoting of small dense matrices and the
-solve with its factors, and the typed-FFI handlers that XLA calls (:mod:`._numba_ffi`). Imported only on first
+solve with its factors, and the typed-FFI handlers that XLA calls (:mod:`._native._ffi`). Imported only on first
 use; compiled once per machine into Numba's on-disk cache."""
 
 from __future__ import annotations

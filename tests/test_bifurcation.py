@@ -8,12 +8,12 @@ from scipy.optimize import brentq
 from scipy.special import mathieu_a, mathieu_b
 
 import hbjax as hb
-from hbjax._continuation._driver import _switch as bif
-from hbjax._continuation._driver import _codim2 as codim2
+from hbjax._continuation import _switch as bif
+from hbjax._continuation import _codim2 as codim2
 from hbjax.elements.base import RelativeElement, direction
 from hbjax.timeint import smooth
 
-from hbjax._stability._hill import _monodromy as mono
+from hbjax._stability import _monodromy as mono
 
 
 # -- period doubling: the first instability tongue of the Mathieu equation ------------------------

@@ -6,7 +6,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
 import hbjax as hb
-from hbjax._continuation._driver._driver import _chunk_one
+from hbjax._continuation._driver import _chunk_one
 from hbjax.models.duffing import single_harmonic_omega
 
 CASES = [dict(zeta=0.05, gamma=0.5, force=0.1), dict(zeta=0.02, gamma=1.0, force=0.05)]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax._continuation._driver._driver import _chunk_one
+from hbjax._continuation._driver import _chunk_one
 from hbjax.timeint.newmark import newmark_steady
 
 

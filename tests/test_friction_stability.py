@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax._stability._hill._saltation import orbit_state
+from hbjax._stability._saltation import orbit_state
 from hbjax.elements import cubic_spring, jenkins
 from hbjax.timeint.newmark import newmark_period_map
 

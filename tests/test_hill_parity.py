@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax._stability._hill import _hill as st
+from hbjax._stability import _hill as st
 from hbjax._residual import make_basis, nonlinear_force
 from hbjax.elements import JenkinsAFT
 from hbjax.fourier import HarmonicBasis

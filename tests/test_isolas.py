@@ -9,7 +9,7 @@ import pytest
 
 import hbjax as hb
 from hbjax.studies.isolas import Catalogue, anticontinuum_seeds, canonical_pattern, recount_unique, symmetry_images, trace_isolas
-from hbjax.studies.isolas._trace._trace import on_branch
+from hbjax.studies.isolas._trace import on_branch
 from hbjax.thesis.ch9_ring.study import hb_stable_states_by_ti
 from hbjax.timeint import smooth
 

@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import hbjax as hb
-from hbjax._stability._hill._saltation import orbit_state
+from hbjax._stability._saltation import orbit_state
 from hbjax.timeint.newmark import newmark_period_map
 
 H, OMEGA, KD, ZETA = 11, 1.2, 1.5, 0.1

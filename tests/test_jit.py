@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax._continuation._driver import _driver as _continuation
+from hbjax._continuation import _driver as _continuation
 from hbjax import _jit
-from hbjax._continuation._driver._palc import run_chunk
+from hbjax._continuation._palc import run_chunk
 
 
 @pytest.fixture

@@ -35,7 +35,9 @@ PENDING_LONG = {
 }
 #: modules that may name the thesis package in strings: the forwards of former names (hbjax._deprecated)
 THESIS_FORWARDS = {"hbjax.studies", "hbjax.studies.isolas", "hbjax.studies.griffin", "hbjax.studies.snaking_steps",
-                   "hbjax.studies.reproduction"}
+                   "hbjax.studies.reproduction"} | {
+    f"hbjax.studies.reproduction.{m}"
+    for m in ("core", "coulomb_claims", "griffin_claims", "griffin_peaks", "ring_claims", "ring_pairs")}
 
 
 def _modules() -> dict[str, tuple[Path, bool, ast.Module]]:
@@ -141,7 +143,7 @@ def _is_private(name: str) -> bool:
 
 def test_no_module_uses_a_private_name_of_another():
     found = []
-    for m, (path, _, tree) in MODULES.items():
+    for m, (_path, _, tree) in MODULES.items():
         modules_bound = {}
         for target, name, line in _imports(m):
             if name is not None and _is_private(name) and target != m:
@@ -203,7 +205,7 @@ def test_the_thesis_is_imported_by_the_cli_only():
 def test_former_module_files_only_forward():
     """A former module path (``moved_module``) holds its docstring, one import and the forward, nothing else."""
     shims = []
-    for m, (path, _, tree) in MODULES.items():
+    for m, (_path, _, tree) in MODULES.items():
         calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "moved_module"]
         if calls:
             shims.append(m)
@@ -216,7 +218,7 @@ def test_former_module_files_only_forward():
 
 def _long_functions() -> dict[str, int]:
     out = {}
-    for m, (path, _, tree) in MODULES.items():
+    for _m, (path, _, tree) in MODULES.items():
         rel = path.relative_to(ROOT).as_posix()
         for node in ast.walk(tree):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):

@@ -12,9 +12,9 @@ import pytest
 
 import hbjax as hb
 from hbjax.elements.jenkins import _loop_ffi as _loop_native
-from hbjax.elements.jenkins._exact._loop import find_loop
-from hbjax.elements.jenkins._exact._trig import ProductIntegrals, embed_matrix
-from hbjax.elements.jenkins._exact._exact import _loop_coefficients
+from hbjax.elements.jenkins._loop import find_loop
+from hbjax.elements.jenkins._trig import ProductIntegrals, embed_matrix
+from hbjax.elements.jenkins._exact import _loop_coefficients
 
 # the native kernel exists only for the CPU backend: elsewhere (GPU) the element runs the JAX search these tests
 # compare against, so there is nothing to compare

@@ -6,8 +6,8 @@ import pytest
 
 import hbjax as hb
 
-from hbjax._stability._hill import _hill as st
-from hbjax._stability._hill import _monodromy as mono
+from hbjax._stability import _hill as st
+from hbjax._stability import _monodromy as mono
 
 ZETA, GAMMA, FORCE = 0.05, 0.5, 0.1
 

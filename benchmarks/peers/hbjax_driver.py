@@ -126,8 +126,8 @@ if a.profile:
     prof = {}
     try:  # reaches into the compiled chunk of the continuation (hbjax._continuation._driver), which may move
         import jax.numpy as jnp
-        from hbjax._continuation._driver import _driver as C
-        from hbjax._continuation._driver._palc import LoopConfig, make_settings
+        from hbjax._continuation import _driver as C
+        from hbjax._continuation._palc import LoopConfig, make_settings
         from hbjax._solve import linear_guess
 
         basis = hb.make_basis(m, H, None)

@@ -11,7 +11,7 @@ autodiff of that JVP. ``φ_ref`` is the null vector at the previous point of the
 normalisation stays regular however far φ turns. The curve is followed by the same compiled
 pseudo-arclength loop as branches (:func:`hbjax.continue_branch`), in p; its own folds in p are
 **cusps** of the FRF family (where the two folds of the response curve merge and the bistable
-interval closes), located in the loop like any fold (:class:`hbjax.events.Fold`).
+interval closes), located in the loop like any fold (:class:`hbjax.Fold`).
 
 Example: the Duffing bistability boundary in (force, ω), whose single-harmonic closed form is in
 ``tests/test_bifurcation.py``.

@@ -2,7 +2,7 @@ r"""Branches of any length: the Python driver of the compiled PALC chunks (the e
 ``hb.continuation`` that call it are :mod:`._entry`).
 
 :func:`continue_branch` traces one branch of any :mod:`problem <hbjax._problem>` (or a batch of
-them with one structure) by calling the compiled chunk of :mod:`hbjax._continuation._driver._palc` until every branch has
+them with one structure) by calling the compiled chunk of :mod:`hbjax._continuation._palc` until every branch has
 reached a bound, closed or failed. Each call resumes from the loop state of the last with the same
 executable, so a long branch costs no recompilation; ``progress=True`` shows a bar (points, current
 λ) and ``save_to=DIR`` writes every finished chunk to ``DIR/chunk_XXXXX.npz`` as it comes, so an

@@ -3,7 +3,7 @@ r"""Branch points and branch switching.
 Branch switching at a simple branch point (Keller 1977): the kernel of the ``nz × (nz+1)`` Jacobian
 is two-dimensional there, spanned by the tangent ``t1`` of the branch we came along and that of the
 crossing branch; the latter is the unit vector of that plane orthogonal to ``t1``. The geometry shared with
-:func:`hbjax.locate_events` (:mod:`hbjax._stability._hill._along_branch`) lives here: the corrected point of a step's
+:func:`hbjax.locate_events` (:mod:`hbjax._stability._along_branch`) lives here: the corrected point of a step's
 secant (:func:`segment_point`), the kernel of ``J_y`` (:func:`null_vectors`) and the regular branch-point system
 (:func:`refine_branch_point`).
 """

@@ -1,8 +1,8 @@
 """hbjax's native CPU kernels: Numba ``cfunc`` handlers that XLA calls through the typed FFI
 (``jax.ffi.ffi_call``), one kernel where a few hundred small XLA kernels would spend their time being launched.
-Two kinds: the Jenkins element's loop search (:mod:`.elements._loop_native`) and Newton's small dense LU
+Two kinds: the Jenkins element's loop search (:mod:`hbjax.elements.jenkins._loop_ffi`) and Newton's small dense LU
 (:mod:`._lu`). Each runs on the CPU backend with Numba installed unless its switch is ``0``; elsewhere (GPU)
-hbjax traces JAX's own operations. The call frame as Numba reads it: :mod:`._numba_ffi`."""
+hbjax traces JAX's own operations. The call frame as Numba reads it: :mod:`._ffi`."""
 
 from __future__ import annotations
 

@@ -1,16 +1,16 @@
 r"""Stability along a branch (:func:`stability`), the events that need Floquet multipliers (:func:`locate_events`),
 and the Floquet method used when none is given (:func:`default_floquet_method`).
 
-:func:`stability` runs a Floquet method at every point (Hill's, :mod:`hbjax._stability._hill._hill`, or the saltation
-monodromy for exact friction elements, :mod:`hbjax._stability._hill._saltation`; one batched pass) and
+:func:`stability` runs a Floquet method at every point (Hill's, :mod:`hbjax._stability._hill`, or the saltation
+monodromy for exact friction elements, :mod:`hbjax._stability._saltation`; one batched pass) and
 then :func:`locate_events`: the events whose test functions need multipliers (period doubling,
-Neimark–Sacker, :mod:`hbjax._continuation._driver._events`) are bracketed by sign changes between consecutive points and
+Neimark–Sacker, :mod:`hbjax._continuation._events`) are bracketed by sign changes between consecutive points and
 located by the same Illinois solver as the in-loop events (:mod:`hbjax._bracket`), on the corrected
 points ``y(σ)`` of the step's secant ``d``, each solved on the hyperplane ``dᵀ(y − y_a − σd) = 0``.
 Every evaluation is a Newton correction plus a Hill eigendecomposition; all brackets of one kind are
 located in one compiled, vmapped call. Folds and branch points, located during the continuation,
 get their multipliers; branch points also the two right singular vectors of ``J_y`` (the kernel
-plane that :func:`hbjax.switch_branch` needs, :mod:`hbjax._continuation._driver._switch`).
+plane that :func:`hbjax.switch_branch` needs, :mod:`hbjax._continuation._switch`).
 """
 
 from __future__ import annotations

@@ -7,3 +7,10 @@ from .polynomial import velocity_polynomial as velocity_polynomial
 from .jenkins import AbstractJenkins as AbstractJenkins, JenkinsAFT as JenkinsAFT
 from .jenkins import Jenkins as Jenkins, JenkinsEvents as JenkinsEvents, jenkins as jenkins
 from .jenkins import griffin_describing_function as griffin_describing_function
+
+from .._deprecated import forward as _forward  # noqa: E402
+
+__getattr__ = _forward(globals(), {
+    "jenkins_aft": ("hbjax.elements.jenkins._aft", "hbjax.elements.jenkins"),
+    "jenkins_base": ("hbjax.elements.jenkins._base", "hbjax.elements.jenkins"),
+})

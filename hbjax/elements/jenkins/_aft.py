@@ -28,7 +28,7 @@ converge as :math:`O(N^{-2})` (the slider's stopping position errs by :math:`O(\
 :math:`O(\Delta\theta^2)`). Derivatives: the scan also tracks which sample bound each slider
 position equals, so the exact derivative of this piecewise-linear map is a gather (custom JVP).
 
-**On the CPU** the march runs sequentially in the native kernel of :mod:`._loop_native` (the same clamps;
+**On the CPU** the march runs sequentially in the native kernel of :mod:`._loop_ffi` (the same clamps;
 the prefix form stays for other backends and as the reference), which returns the projected force as
 :math:`c_T = k_d A U + B S`: every slider position is one sample bound (or the mean of two), so given where the
 march clamps the force is linear in (U, S) and the Jacobian is A, B themselves.
@@ -47,7 +47,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...fourier import HarmonicBasis
-from . import _loop_ffi as _loop_native
+from . import _loop_ffi
 from ._base import AbstractJenkins
 from ._trig import full_layout, phi
 
@@ -135,11 +135,11 @@ class JenkinsAFT(AbstractJenkins):
 
     def contact_coefficients(self, basis: HarmonicBasis, U, S, kd, P: int):
         th, Ph = self._samples(basis, P)
-        if _loop_native.available():
+        if _loop_ffi.available():
             # the march in the native kernel; given where it clamps, the projected force is k_d A U + B S exactly, so
             # value and Jacobian are products (the derivative aft_hysteresis' gather gives; NaN on separation)
             sg = jax.lax.stop_gradient
-            A, B = _loop_native.aft_matrices(sg(U), sg(S), sg(kd), th.size, basis.row_harmonic, basis.row_is_sin)
+            A, B = _loop_ffi.aft_matrices(sg(U), sg(S), sg(kd), th.size, basis.row_harmonic, basis.row_is_sin)
             return kd[:, None] * jnp.einsum("mrp,mp->mr", A, U) + jnp.einsum("mrp,mp->mr", B, S)
         u, Sv = U @ Ph.T, S @ Ph.T                                   # (m, N)
         T = aft_hysteresis(u, Sv, kd[:, None])

@@ -30,7 +30,7 @@ stop → next stop, found by pointer doubling.
 :math:`c_T = k_d A U + B S`) are one native kernel (:mod:`hbjax.elements.jenkins._loop_ffi`, the same algorithm
 compiled by Numba and called through the XLA FFI): one kernel instead of a few hundred small XLA ones, ~6×
 cheaper per residual + Jacobian. On other backends, or with ``HBJAX_NATIVE_SEARCH=0``, the JAX search and
-closed form (:func:`._transitions.find_loop`, :func:`_loop_coefficients`) run; both give the same numbers
+closed form (:func:`._loop.find_loop`, :func:`_loop_coefficients`) run; both give the same numbers
 (``tests/test_loop_native.py``).
 
 **Closed forms.** On the loop, stick arcs :math:`[\theta_c, \sigma_c]` carry
@@ -97,7 +97,7 @@ from jax.custom_derivatives import SymbolicZero
 from ... import _validate
 from ...fourier import HarmonicBasis
 from ..base import direction
-from . import _loop_ffi as _loop_native
+from . import _loop_ffi
 from ._aft import JenkinsAFT
 from ._base import AbstractJenkins, check_load
 from ._loop import Loop, find_loop
@@ -232,7 +232,7 @@ def _coefficients(pint: ProductIntegrals, rows, P: int):
 
 
 def _matrix_coefficients(pint: ProductIntegrals, rows, P: int):
-    r""":func:`_coefficients` from the native kernel's matrices (:func:`._loop_native.loop_matrices`):
+    r""":func:`_coefficients` from the native kernel's matrices (:func:`._loop_ffi.loop_matrices`):
     :math:`c = k_d A U + B S`, A and B the closed form's matrices at the loop's angles, so the value and the
     first derivative (angles held fixed) are small products. For second derivatives the tangent uses
     A, B through :func:`live`, whose own derivative moves the angles (:func:`_angle_tangents`) in the JAX
@@ -319,16 +319,16 @@ class Jenkins(AbstractJenkins):
         """The steady loop of every contact (leading contact axis), from full-layout U, S (m, 2P+1)."""
         sg = jax.lax.stop_gradient
         n_grid = self._sizes(P)[0]
-        if _loop_native.available():
-            return _loop_native.find_loop_native(sg(U), sg(S), sg(kd), P, n_grid)
+        if _loop_ffi.available():
+            return _loop_ffi.find_loop_native(sg(U), sg(S), sg(kd), P, n_grid)
         return jax.vmap(partial(find_loop, P=P, n_grid=n_grid))(sg(U), sg(S), sg(kd))
 
     def contact_coefficients(self, basis: HarmonicBasis, U, S, kd, P: int):
         pint = ProductIntegrals(basis, P)
         rows = embed_matrix(basis, P).T          # NumPy: a jax constant made here would leak into the lazily traced JVP
-        if _loop_native.available():             # the search and the closed form's matrices in one native kernel
+        if _loop_ffi.available():             # the search and the closed form's matrices in one native kernel
             sg = jax.lax.stop_gradient
-            loops, A, B = _loop_native.loop_matrices(sg(U), sg(S), sg(kd), P, self._sizes(P)[0],
+            loops, A, B = _loop_ffi.loop_matrices(sg(U), sg(S), sg(kd), P, self._sizes(P)[0],
                                                      basis.row_harmonic, basis.row_is_sin)
             return jax.vmap(_matrix_coefficients(pint, rows, P))(U, S, kd, loops, A, B)
         return jax.vmap(_coefficients(pint, rows, P))(U, S, kd, self.loops(basis, U, S, kd, P))

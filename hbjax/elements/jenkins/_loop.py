@@ -46,7 +46,7 @@ order (T is continuous at every event and the slider velocity vanishes at stops)
 Failures (more zeros of g± than a degree-P polynomial can have, a slip-start window whose ends
 do not bracket, or more than 2P loop stops) set ``overflow``.
 
-On the CPU the element runs this algorithm as one native kernel (:mod:`._loop_native`, the same steps as
+On the CPU the element runs this algorithm as one native kernel (:mod:`._loop_ffi`, the same steps as
 scalar loops); this JAX version is what other backends run and the reference it is tested against.
 """
 

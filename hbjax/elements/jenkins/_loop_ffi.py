@@ -1,20 +1,20 @@
-r"""The Jenkins loop search (:func:`._transitions.find_loop`) as one native CPU kernel.
+r"""The Jenkins loop search (:func:`._loop.find_loop`) as one native CPU kernel.
 
-:func:`~._transitions.find_loop` is a few hundred small XLA kernels (grid brackets, lanes, two
+:func:`~._loop.find_loop` is a few hundred small XLA kernels (grid brackets, lanes, two
 ``while_loop`` Newton refinements, small reductions): on a CPU their launch cost, not their
 arithmetic, made one evaluation of the exact element ~100 µs. This module runs the *same algorithm*
 (the same grid, the same Hermite brackets and starts, the same safeguarded Newton steps and stopping
-rules, the same loop and slip-start selection; the module notes of :mod:`._transitions` derive it)
+rules, the same loop and slip-start selection; the module notes of :mod:`._loop` derive it)
 as scalar loops compiled by Numba and called from the XLA program through the typed FFI
 (``jax.ffi.ffi_call``): one kernel per call, a few µs.
 
 The kernel also returns the closed form's matrices at the loop's angles, :math:`c_T = k_d A U + B S`
 (:func:`loop_matrices`), so the element's value and first derivatives are two small products; it is never
 differentiated (stop_gradient-ed inputs), and second derivatives move the angles in the JAX closed form
-(:func:`..jenkins._matrix_coefficients`). A second kernel marches :class:`~.jenkins_aft.JenkinsAFT`'s sampled
+(:func:`._exact._matrix_coefficients`). A second kernel marches :class:`~._aft.JenkinsAFT`'s sampled
 hysteresis and returns its A, B the same way (:func:`aft_matrices`). The kernels are used on the CPU backend
 (:func:`available`); elsewhere (GPU) and with ``HBJAX_NATIVE_SEARCH=0`` the elements trace the JAX versions
-(:func:`~._transitions.find_loop`, :func:`..jenkins._loop_coefficients`, :func:`.jenkins_aft.aft_hysteresis`).
+(:func:`~._loop.find_loop`, :func:`._exact._loop_coefficients`, :func:`._aft.aft_hysteresis`).
 ``tests/test_loop_native.py`` checks both give the same numbers on random cases.
 
 **The FFI bridge** (:mod:`hbjax._native`, :mod:`hbjax._native._ffi`). Inputs (float64, broadcast to one batch
@@ -61,7 +61,7 @@ def loop_matrices(U, S, kd, P: int, n_grid: int, row_harmonic, row_is_sin):
     """The loops of contacts with leading batch axes (``U``, ``S`` (..., 2P+1), ``kd`` (...); no gradients:
     call with ``stop_gradient``-ed inputs) and each contact's coefficient matrices A, B (..., n_rows, 2P+1)
     at its loop's angles, :math:`c_T = k_d A U + B S` (NaN on a failed search), for basis rows of the given
-    harmonics and sine flags. The same loop as :func:`~._transitions.find_loop`."""
+    harmonics and sine flags. The same loop as :func:`~._loop.find_loop`."""
     args, shape = _kernel_inputs(U, S, kd, n_grid, row_harmonic, row_is_sin)
     m, L = 2 * P + 1, 2 * P
     out, AB = jax.ffi.ffi_call(_TARGET, (jax.ShapeDtypeStruct(shape + (6 * L + 6,), jnp.float64),
@@ -76,12 +76,12 @@ def loop_matrices(U, S, kd, P: int, n_grid: int, row_harmonic, row_is_sin):
 
 
 def find_loop_native(U, S, kd, P: int, n_grid: int) -> Loop:
-    """:func:`~._transitions.find_loop` for contacts with leading batch axes (see :func:`loop_matrices`)."""
+    """:func:`~._loop.find_loop` for contacts with leading batch axes (see :func:`loop_matrices`)."""
     return loop_matrices(U, S, kd, P, n_grid, [0], [False])[0]
 
 
 def aft_matrices(U, S, kd, n_samples: int, row_harmonic, row_is_sin):
-    r"""The sampled hysteresis of :class:`~.jenkins_aft.JenkinsAFT` on ``n_samples`` samples per period, by a
+    r"""The sampled hysteresis of :class:`~._aft.JenkinsAFT` on ``n_samples`` samples per period, by a
     sequential march in the native kernel, projected on the basis rows: matrices A, B (..., n_rows, 2P+1) with
     :math:`c_T = k_d A U + B S` (exact given where the march clamps; NaN on separation). Leading batch axes as in
     :func:`loop_matrices`; no gradients."""

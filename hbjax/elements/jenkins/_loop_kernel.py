@@ -1,4 +1,4 @@
-r"""The Numba kernel behind :mod:`._loop_native`: the Jenkins loop search of :func:`._transitions.find_loop` and the
+r"""The Numba kernel behind :mod:`._loop_ffi`: the Jenkins loop search of :func:`._loop.find_loop` and the
 closed form's matrices of :func:`.jenkins._loop_coefficients` as scalar loops, and the typed-FFI handler that XLA
 calls. Imported only on first use (importing Numba takes ~0.5 s); compiled once per machine into Numba's on-disk
 cache (``__pycache__``; ~10 s the first time, ~0.6 s to load after)."""
@@ -53,7 +53,7 @@ def _on_grid(C, P, cg, sg, ch, sh, v, dv, d2v):
 
 @_jit
 def _rel(a, b):
-    """Angle from a to b, in (ε, 2π + ε] (as ``_transitions._rel``)."""
+    """Angle from a to b, in (ε, 2π + ε] (as ``_loop._rel``)."""
     d = b - a - EPS
     return d - _TWO_PI * math.floor(d / _TWO_PI) + EPS
 
@@ -347,7 +347,7 @@ def _layout(x, P, out):
 def _closed_form(lp, P, kd, rows, AB):
     r"""The coefficient matrices of one contact at its loop ``lp`` (the packed output of
     :func:`_search`): :math:`c_T = k_d A U + B S` with the angles held fixed, A = AB[0], B = AB[1]
-    (n_rows, 2P+1); the closed form of :func:`..jenkins._loop_coefficients`, NaN on failure."""
+    (n_rows, 2P+1); the closed form of :func:`._exact._loop_coefficients`, NaN on failure."""
     L, nf, nr = 2 * P, 2 * P + 1, rows.shape[0]
     hmax = 0
     for r in range(nr):
@@ -474,7 +474,7 @@ def _grid_table(n):
 
 @_jit
 def _aft(U, S, kd, n, rows, AB):
-    r"""The sampled hysteresis of :func:`.jenkins_aft.aft_hysteresis` by a sequential march, as the matrices of
+    r"""The sampled hysteresis of :func:`._aft.aft_hysteresis` by a sequential march, as the matrices of
     its projected force, :math:`c_T = k_d A U + B S` (A = AB[0], B = AB[1], (n_rows, 2P+1)). Given where the march
     clamps, each slider position is a sample bound :math:`y_j = u_k \mp S_k/k_d` (or the centre of the period
     map's range, the mean of two), so :math:`T_j = k_d(u_j - u_k) \pm S_k` is linear in (U, S): slipping samples
