@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out/demo
 
-.PHONY: demo test lint docs bench install clean reproduce reproduce-small
+.PHONY: demo test test-fast lint docs bench install clean reproduce reproduce-small
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,11 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 -q --durations=20
+
+# the lane to run while working: everything but the tests marked slow (long studies, notebooks, README blocks,
+# CLI subprocesses); a few minutes on 2 cores, and it still imports and exercises every module
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -n 2 -q -m "not slow" --durations=10
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

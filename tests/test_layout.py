@@ -231,3 +231,46 @@ def _long_functions() -> dict[str, int]:
 def test_no_function_runs_over_120_lines_but_the_pending_ones():
     long = _long_functions()
     assert set(long) == PENDING_LONG, {k: long.get(k) for k in set(long) ^ PENDING_LONG}
+
+
+def _drawn_tree() -> tuple[set[str], set[str]]:
+    """The modules and folders drawn in docs/design.md's package tree (the fenced block after its marker): two
+    spaces of indentation per level; a line starts with one ``folder/`` or with one or more ``module.py``,
+    the rest of the line is its description."""
+    import re
+
+    text = (ROOT / "docs" / "design.md").read_text()
+    block = text.split("<!-- the package tree: tests/test_layout.py compares it with hbjax/ -->", 1)[1]
+    lines = block.split("```", 2)[1].strip("\n").splitlines()
+    assert lines[0] == "hbjax/"
+    token = re.compile(r"^(?:__\w+__|[A-Za-z_]\w*)(?:\.py|/)$")
+    files, folders, stack = set(), {"hbjax"}, ["hbjax"]
+    for line in lines[1:]:
+        indent = len(line) - len(line.lstrip(" "))
+        assert indent % 2 == 0 and indent >= 2, line
+        del stack[indent // 2:]
+        assert len(stack) == indent // 2, f"indented too far: {line!r}"
+        paths = []
+        for word in line.split():
+            if not token.match(word):
+                break
+            paths.append(word)
+        assert paths, f"no module or folder at the start of {line!r}"
+        if paths[0].endswith("/"):
+            assert len(paths) == 1, line
+            stack.append(paths[0][:-1])
+            folders.add("/".join(stack))
+        else:
+            assert all(p.endswith(".py") for p in paths), line
+            files |= {"/".join(stack + [p]) for p in paths}
+    return files, folders
+
+
+def test_the_drawn_tree_is_the_package():
+    files, folders = _drawn_tree()
+    actual = {p.relative_to(ROOT).as_posix() for p in PKG.rglob("*.py")}
+    actual_folders = {p.parent.relative_to(ROOT).as_posix() for p in PKG.rglob("*.py")}
+    assert len(actual) > 100 and "hbjax/_continuation/_palc.py" in files
+    assert {"missing from the drawing": sorted(actual - files), "drawn but absent": sorted(files - actual)} == {
+        "missing from the drawing": [], "drawn but absent": []}
+    assert folders == actual_folders
