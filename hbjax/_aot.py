@@ -217,12 +217,12 @@ def _prepare_backend() -> None:
     from jaxlib import lapack
 
     from . import _lu
-    from .elements.jenkins import _loop_ffi
+    from .elements.jenkins import native_available, register_native
 
     lapack.prepare_lapack_call("getrf_ffi", np.dtype(np.float64))
-    for kernels in (_lu, _loop_ffi):
-        if kernels.available():
-            kernels.register()
+    for available, register in ((_lu.available, _lu.register), (native_available, register_native)):
+        if available():
+            register()
 
 
 def _platform_supported() -> bool:

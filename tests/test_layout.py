@@ -1,5 +1,5 @@
 """The package's layout, read from its syntax trees (no import of hbjax): the import graph has no cycle, no module
-imports another module's private name, the root holds at most 20 modules, the thesis (``hbjax/thesis``) is
+imports another module's private name, a private module is imported from inside its package only, the root holds at most 20 modules, the thesis (``hbjax/thesis``) is
 imported by the CLI only, and no function runs over 120 lines.
 
 The import graph has one node per module (a package is its ``__init__``) and an arrow for every import statement,
@@ -167,6 +167,22 @@ def test_no_module_uses_a_private_name_of_another():
     assert found == []
 
 
+def test_private_modules_stay_in_their_package():
+    """A private module (or package) ``P._m`` is imported only from inside ``P``: the families' internals
+    (``hbjax.studies.isolas._trace``, ``hbjax.elements.jenkins._exact``) are reached through their package."""
+    found = []
+    for m in MODULES:
+        for target, _, line in _imports(m):
+            parts = target.split(".")
+            for k in range(2, len(parts) + 1):
+                if _is_private(parts[k - 1]):
+                    owner = ".".join(parts[: k - 1])
+                    if not (m == owner or m.startswith(owner + ".")):
+                        found.append(f"{m}:{line} imports {'.'.join(parts[:k])}")
+                    break
+    assert found == []
+
+
 def test_the_root_holds_few_modules():
     root = sorted(p.name for p in PKG.glob("*.py"))
     assert "__init__.py" in root and "_newton.py" in root
@@ -264,6 +280,23 @@ def _drawn_tree() -> tuple[set[str], set[str]]:
             assert all(p.endswith(".py") for p in paths), line
             files |= {"/".join(stack + [p]) for p in paths}
     return files, folders
+
+
+def test_the_readme_layout_names_the_families():
+    """README.md's layout block: one line per subpackage of hbjax (``name/`` two spaces in), every one of them, and
+    every root module it names exists."""
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    block = text.split("## Layout", 1)[1].split("```", 2)[1]
+    lines = block.strip("\n").splitlines()
+    assert lines[0] == "hbjax/"
+    inner = [ln for ln in lines[1:] if ln.startswith("  ") and not ln.startswith("   ")]
+    drawn = {ln.split()[0][:-1] for ln in inner if ln.split()[0].endswith("/")}
+    named = {w for ln in inner for w in ln.split() if re.fullmatch(r"\w+\.py", w)}
+    packages = {p.parent.name for p in PKG.glob("*/__init__.py")}
+    assert drawn == packages
+    assert named and all((PKG / f).exists() for f in named), sorted(f for f in named if not (PKG / f).exists())
 
 
 def test_the_drawn_tree_is_the_package():

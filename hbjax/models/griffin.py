@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import _validate
 from .._pytree import is_concrete
-from ..elements.jenkins._exact import jenkins
+from ..elements.jenkins import jenkins
 from ..model import Model, model_constructor
 
 

@@ -37,7 +37,7 @@ import numpy as np
 
 from .._jit import jit
 from .._pytree import Pytree
-from ..elements.jenkins._base import AbstractJenkins
+from ..elements.jenkins import AbstractJenkins
 from ..model import Model
 
 __all__ = ["newmark_steady", "newmark_transient", "newmark_period_map", "NewmarkResult", "NewmarkHistory"]

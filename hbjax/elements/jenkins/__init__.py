@@ -8,3 +8,8 @@ from ._base import AbstractJenkins as AbstractJenkins
 from ._aft import JenkinsAFT as JenkinsAFT
 from ._exact import Jenkins as Jenkins, JenkinsEvents as JenkinsEvents, jenkins as jenkins
 from ._exact import griffin_describing_function as griffin_describing_function
+# the native loop search (Numba behind jax.ffi): whether it is used here, and its registration with XLA
+from ._loop_ffi import available as native_available, register as register_native
+
+__all__ = ["AbstractJenkins", "JenkinsAFT", "Jenkins", "JenkinsEvents", "jenkins", "griffin_describing_function",
+           "native_available", "register_native"]

@@ -67,20 +67,21 @@ from ..._results import RESULTS
 from ..._solve import Solution, solve
 from ...fourier import HarmonicBasis
 from ...model import Model
+from ._group import SymmetryGroup
 
-__all__ = ["trace_isolas", "anticontinuum_seeds", "kicked_initial_conditions", "Catalogue", "CatalogueBranch",
+__all__ = ["trace_isolas", "SymmetryGroup", "anticontinuum_seeds", "kicked_initial_conditions", "Catalogue", "CatalogueBranch",
            "symmetry_images", "symmetric_distance", "symmetric_period", "localisation_pattern", "canonical_pattern",
            "u_max", "x_max", "energy_shares", "orbit_size", "recount_unique", "phase_windings", "is_phase_loop"]
 
 
 # -- symmetry ------------------------------------------------------------------------------------
-def _group(n: int):
-    """The 2n mass permutations of D_n (rotations, reflections) as index arrays: new[:, j] = old[:, p[j]]."""
-    base = np.arange(n)
-    perms = [np.roll(base, k) for k in range(n)]
-    perms += [np.roll(base[::-1], k) for k in range(n)]
-    uniq = {tuple(p) for p in perms}
-    return [np.array(p) for p in sorted(uniq)]
+def _the_group(group: SymmetryGroup | None, basis: HarmonicBasis) -> SymmetryGroup:
+    """``group`` checked against the basis's masses; ``None``: the ring's D_n × {±1}."""
+    if group is None:
+        return SymmetryGroup.dihedral(basis.n_dof)
+    if not isinstance(group, SymmetryGroup):
+        raise ValueError(f"group: must be a hbjax.studies.isolas.SymmetryGroup (or None for D_n), got {group!r}")
+    return group.check(basis.n_dof)
 
 
 def _complex(basis: HarmonicBasis, X):
@@ -133,23 +134,23 @@ def _mapped(basis, X, perm, sign):
     return (sign * Xm[..., perm]).reshape(X.shape)
 
 
-def symmetric_distance(basis: HarmonicBasis, a, b):
-    """min over D_n × {±1} × S¹ of the L2 distance (time-averaged, ½(c²+s²) per harmonic) between X_a and X_b."""
+def symmetric_distance(basis: HarmonicBasis, a, b, group: SymmetryGroup | None = None):
+    """min over ``group`` × S¹ (default D_n × {±1} × S¹) of the L2 distance (time-averaged, ½(c²+s²) per harmonic)
+    between X_a and X_b."""
     a = np.atleast_2d(a)
     b = np.atleast_2d(b)
     best = np.inf
-    for perm in _group(basis.n_dof):
-        for sign in (1.0, -1.0):
-            d2, _ = _aligned_sq_dist(basis, _mapped(basis, a, perm, sign), b)
-            best = min(best, float(np.sqrt(d2.min())))
+    for perm, sign in _the_group(group, basis).elements():
+        d2, _ = _aligned_sq_dist(basis, _mapped(basis, a, perm, sign), b)
+        best = min(best, float(np.sqrt(d2.min())))
     return best
 
 
-def symmetric_period(basis: HarmonicBasis, branch, tol: float = 0.5) -> int | None:
+def symmetric_period(basis: HarmonicBasis, branch, tol: float = 0.5, group: SymmetryGroup | None = None) -> int | None:
     """The number of stored points after which ``branch`` comes back onto a symmetric image of itself, or None.
 
     A branch that the tracer reports open (it stopped at ``max_points``) may be an isola closed modulo the ring's
-    symmetry: it reaches g·X_0 (g in D_n × {±1} × time shift, :func:`symmetric_distance`) at the same parameter
+    symmetry: it reaches g·X_0 (g in ``group`` × time shift, default D_n × {±1}, :func:`symmetric_distance`) at the same parameter
     and retraces the same curve from there, forward or backward (in the (λ, U_max) plane points 0…j then draw the
     whole branch). Returned: the first j in 3…n-3 with |λ_j - λ_0| < ``tol`` × (median |Δλ|) and d(X_k, X_{j±k}) <
     ``tol`` × (median spacing of consecutive points) for k = 0, 1, 2 (one sign for all k); j ≤ n - 3 rules out a
@@ -158,24 +159,26 @@ def symmetric_period(basis: HarmonicBasis, branch, tol: float = 0.5) -> int | No
     n = len(X)
     if n < 6:
         return None
-    spacing = float(np.median([symmetric_distance(basis, X[j], X[j + 1]) for j in range(0, n - 1, max(1, n // 20))]))
+    group = _the_group(group, basis)
+    dist = lambda a, b: symmetric_distance(basis, a, b, group)  # noqa: E731
+    spacing = float(np.median([dist(X[j], X[j + 1]) for j in range(0, n - 1, max(1, n // 20))]))
     dlam = float(np.median(np.abs(np.diff(lam))))
     for j in range(3, n - 2):
-        if abs(lam[j] - lam[0]) < tol * dlam and symmetric_distance(basis, X[0], X[j]) < tol * spacing and any(
-                all(symmetric_distance(basis, X[k], X[j + s * k]) < tol * spacing for k in (1, 2)) for s in (1, -1)):
+        if abs(lam[j] - lam[0]) < tol * dlam and dist(X[0], X[j]) < tol * spacing and any(
+                all(dist(X[k], X[j + s * k]) < tol * spacing for k in (1, 2)) for s in (1, -1)):
             return j
     return None
 
 
-def on_branch(basis, samples, lam_s, Y_X, Y_lam, tol, lam_weight=1.0, elements=None):
+def on_branch(basis, samples, lam_s, Y_X, Y_lam, tol, lam_weight=1.0, elements=None, group=None):
     """(match, element, distance): whether every sample lies on the polyline (Y_X, Y_lam) for one group element.
 
-    Nearest-point distances for every element of D_n × {±1} (time shift aligned; ``elements``: only these
-    ``(perm, sign)`` pairs), then, for the best element, the distance to the two segments around each nearest point.
+    Nearest-point distances for every element of ``group`` (a :class:`SymmetryGroup`, default D_n × {±1}; time
+    shift aligned; ``elements``: only these ``(perm, sign)`` pairs), then, for the best element, the distance to the two segments around each nearest point.
     A group-invariant lower bound rejects far samples first (then the identity element and the bound are returned).
     """
     samples = np.asarray(samples)
-    # a necessary condition first, on invariants of the whole group (masses' first-harmonic amplitudes, sorted):
+    # a necessary condition first, on invariants of any permutation group (masses' first-harmonic amplitudes, sorted):
     # ½‖Δ sorted|z1|‖² + w·Δλ² ≤ ½‖Δz1‖² + w·Δλ² ≤ d², so a sample farther than 4·tol from every vertex by it
     # fails the test below as well
     amp = lambda X: np.sort(np.abs(_complex(basis, np.asarray(X))[0][..., 0, :]), axis=-1)  # noqa: E731
@@ -185,7 +188,7 @@ def on_branch(basis, samples, lam_s, Y_X, Y_lam, tol, lam_weight=1.0, elements=N
     if bound > 4 * tol:
         return False, (list(range(basis.n_dof)), 1.0), bound
     if elements is None:
-        elements = [(perm, sign) for perm in _group(basis.n_dof) for sign in (1.0, -1.0)]
+        elements = _the_group(group, basis).elements()
     n_s = samples.shape[0]
     # all elements in one distance evaluation: (E·S, P)
     mapped_all = np.stack([_mapped(basis, samples, perm, sign) for perm, sign in elements])
@@ -233,27 +236,29 @@ def _rotate(basis, X, phi):
     return out.reshape(-1)
 
 
-def orbit_size(basis: HarmonicBasis, branch, tol: float = 0.015) -> int:
-    """Number of distinct images of a branch under the rotations and reflections D_n (each image taken modulo
-    the time shift and the sign flip): |D_n| / |stabiliser|, the stabiliser being the elements that map eight
-    sampled points of the branch onto its own polyline (within ``tol``). Summed over the symmetry-unique
-    branches it counts the branches of the unreduced problem."""
+def orbit_size(basis: HarmonicBasis, branch, tol: float = 0.015, group: SymmetryGroup | None = None) -> int:
+    """Number of distinct images of a branch under the mass permutations of ``group`` (default D_n: rotations and
+    reflections; each image taken modulo the time shift and the group's sign flip): |perms| / |stabiliser|, the
+    stabiliser being the permutations that map eight sampled points of the branch onto its own polyline (within
+    ``tol``). Summed over the symmetry-unique branches it counts the branches of the unreduced problem."""
     idx = _spread(len(branch.y))
     X, lam = branch.X, branch.param
-    group = _group(basis.n_dof)
-    stab = sum(on_branch(basis, X[idx], lam[idx], X, lam, tol, elements=[(p, 1.0), (p, -1.0)])[0] for p in group)
-    return len(group) // max(stab, 1)
+    group = _the_group(group, basis)
+    stab = sum(on_branch(basis, X[idx], lam[idx], X, lam, tol, elements=[(p, s) for s in group.signs])[0]
+               for p in group.perms())
+    return len(group.permutations) // max(stab, 1)
 
 
 def recount_unique(cat, tol: float | None = None) -> int:
     """Symmetry-unique branches recounted from scratch: a branch is new unless its samples lie on a kept branch
     or a kept branch's samples lie on it (both directions, every kept branch; the tracing's own bookkeeping is
-    one-directional and incremental)."""
+    one-directional and incremental), modulo the catalogue's group."""
     tol = 0.015 if tol is None else tol
     kept = []
+    g = cat.group
     for b in cat.branches:
         si = _samples(b)
-        if not any(_lies_on(cat.basis, b, si, k, tol) or _lies_on(cat.basis, k, sk, b, tol) for k, sk in kept):
+        if not any(_lies_on(cat.basis, b, si, k, tol, g) or _lies_on(cat.basis, k, sk, b, tol, g) for k, sk in kept):
             kept.append((b, si))
     return len(kept)
 
@@ -277,11 +282,11 @@ def _near(lam, U, b, tol) -> bool:
                 or U.min() < b.U_max.min() - 0.1 or U.max() > b.U_max.max() + 0.1)
 
 
-def _lies_on(basis, a, sa, b, tol):
-    """Whether the points ``sa`` of branch ``a`` lie on branch ``b`` modulo symmetry (:func:`_near`, then
+def _lies_on(basis, a, sa, b, tol, group):
+    """Whether the points ``sa`` of branch ``a`` lie on branch ``b`` modulo ``group`` (:func:`_near`, then
     :func:`on_branch`)."""
     lam = a.param[sa]
-    return _near(lam, a.U_max[sa], b, tol) and on_branch(basis, a.X[sa], lam, b.X, b.param, tol)[0]
+    return _near(lam, a.U_max[sa], b, tol) and on_branch(basis, a.X[sa], lam, b.X, b.param, tol, group=group)[0]
 
 
 # -- classification ------------------------------------------------------------------------------
@@ -341,15 +346,10 @@ def localisation_pattern(basis: HarmonicBasis, X, vib_tol: float = 0.05) -> str:
     return "".join("0" if ui < vib_tol else "+i-j"[s] for ui, s in zip(u, sector))
 
 
-def canonical_pattern(pattern: str) -> str:
-    """Representative of a pattern string under rotations, reflections and the global sign flip (+↔−, i↔j)."""
-    n = len(pattern)
-    flip = pattern.translate(str.maketrans("+-ij", "-+ji"))
-    cands = []
-    for p in (pattern, flip):
-        for q in (p, p[::-1]):
-            cands += [q[k:] + q[:k] for k in range(n)]
-    return min(cands)
+def canonical_pattern(pattern: str, group: SymmetryGroup | None = None) -> str:
+    """Representative of a pattern string under ``group`` (:meth:`SymmetryGroup.canonical_pattern`; default the
+    ring's rotations, reflections and the global sign flip, +↔−, i↔j)."""
+    return (SymmetryGroup.dihedral(len(pattern)) if group is None else group).canonical_pattern(pattern)
 
 
 def _segments(stable):
@@ -424,6 +424,11 @@ class Catalogue:
     seconds: float = 0.0
     points: int = 0
     switches: list = field(default_factory=list)
+    #: the symmetry group the branches are deduplicated modulo (``None``: D_n × {±1} of the basis's n masses)
+    group: SymmetryGroup | None = None
+
+    def __post_init__(self):
+        self.group = _the_group(self.group, self.basis)
 
     @property
     def branch_points(self) -> int:
@@ -472,6 +477,7 @@ class Catalogue:
                 tmp.replace(f)
         meta = {"param": self.param, "harmonics": list(self.basis.harmonics), "n_dof": self.basis.n_dof,
                 "n_time": self.basis.n_time, "layout": "y = [X (harmonic-major), omega, param]",
+                "group": self.group.record(),
                 "summary": self.summary(), "seeds_done": self.seeds_done,
                 "seeds_skipped": {str(k): v for k, v in self.seeds_skipped.items()},
                 "switches": self.switches, "branches": [b.record() for b in self.branches]}
@@ -488,7 +494,8 @@ class Catalogue:
         cat = cls(basis=basis, param=meta["param"], seeds_done=list(meta["seeds_done"]),
                   seeds_skipped={int(k): v for k, v in meta["seeds_skipped"].items()},
                   seconds=float(meta["summary"]["seconds"]), points=int(meta["summary"]["points"]),
-                  switches=list(meta.get("switches", [])))
+                  switches=list(meta.get("switches", [])),
+                  group=SymmetryGroup.from_record(meta["group"]) if "group" in meta else None)
         for r in meta["branches"]:
             with np.load(d / f"branch_{r['id']:04d}.npz") as a:
                 stable = a["stable"] if a["stable"].size else None
@@ -589,6 +596,7 @@ def trace_isolas(
     match_tol: float | None = None,
     vib_tol: float = 0.05,
     rest_tol: float = 1e-6,
+    group: SymmetryGroup | None = None,
     progress=print,
 ) -> Catalogue:
     """Trace the branches through ``seeds`` of an autonomous ``model`` in ``param`` (see the module docstring).
@@ -604,6 +612,9 @@ def trace_isolas(
       ``max_switches`` (``None``: no cap) is an optional safety cap, each side counting one; the branch-point
       sides left unvisited are ``Catalogue.switches_pending``.
     - ``match_tol``: distance below which a point counts as lying on a branch (default ``0.75·ds_max``).
+    - ``group``: the :class:`SymmetryGroup` the branches are deduplicated and classified modulo (its permutations
+      act on the model's masses; the time shift is always included); ``None``: the ring's D_n × {±1}
+      (``SymmetryGroup.dihedral(n)``), right for :func:`hbjax.models.ring`. A resumed catalogue must have the same.
     - ``out``: catalogue directory, written after every branch and read back to resume.
     - ``progress``: callable receiving one line per branch (``None`` for silence).
 
@@ -625,17 +636,18 @@ def trace_isolas(
         raise ValueError(f"batch: must be an integer >= 1, got {batch!r}")
     say = progress or (lambda *_: None)
     basis = make_basis(model, harmonics)
+    group = _the_group(group, basis)
     tol = 0.75 * ds_max if match_tol is None else float(match_tol)
     cont_kw = dict(bounds=(lo, hi), ds=ds, ds_max=ds_max, max_points=max_points, max_events=32)
 
     cat = None
     if out is not None and (Path(out) / "catalogue.json").exists():
         cat = Catalogue.load(out)
-        if cat.basis != basis or cat.param != param:
-            raise ValueError(f"out: {out} holds a catalogue for another basis/parameter; choose a new directory")
+        if cat.basis != basis or cat.param != param or cat.group != group:
+            raise ValueError(f"out: {out} holds a catalogue for another basis/parameter/group; choose a new directory")
         say(f"resuming from {out}: {len(cat.branches)} branches, {len(cat.seeds_done)} seeds done")
     if cat is None:
-        cat = Catalogue(basis=basis, param=param)
+        cat = Catalogue(basis=basis, param=param, group=group)
     t_start = time.perf_counter() - cat.seconds
 
     def save():
@@ -646,7 +658,7 @@ def trace_isolas(
     def lies_on_any(Xs, lams):
         U = u_max(basis, Xs)
         for b in cat.branches:
-            if _near(lams, U, b, tol) and on_branch(basis, Xs, lams, b.X, b.param, tol)[0]:
+            if _near(lams, U, b, tol) and on_branch(basis, Xs, lams, b.X, b.param, tol, group=group)[0]:
                 return b.id
         return None
 
@@ -658,7 +670,7 @@ def trace_isolas(
         for b in cat.branches:
             if not _near(lam[sample], U[sample], b, tol):
                 continue
-            ok, g, _ = on_branch(basis, X[sample], lam[sample], b.X, b.param, tol)
+            ok, g, _ = on_branch(basis, X[sample], lam[sample], b.X, b.param, tol, group=group)
             if ok:
                 # and the other way round (a half branch inside a closed one is a duplicate, not the reverse)
                 dup, sym = b.id, g
@@ -666,7 +678,7 @@ def trace_isolas(
         pats = {}
         nv = []
         for x in X:
-            p = canonical_pattern(localisation_pattern(basis, x, vib_tol))
+            p = group.canonical_pattern(localisation_pattern(basis, x, vib_tol))
             pats[p] = pats.get(p, 0) + 1
             nv.append(len(p) - p.count("0"))
         br = CatalogueBranch(id=len(cat.branches), y=y, U_max=U, stable=stable, status=status,
@@ -677,7 +689,7 @@ def trace_isolas(
             # and the other way round: an earlier branch that is a piece of this one (e.g. it stopped at max_points
             # or at a failed step) no longer counts; its branch points stay queued and logged
             for b in cat.unique:
-                if _lies_on(basis, b, _samples(b), br, tol):
+                if _lies_on(basis, b, _samples(b), br, tol, group):
                     b.subsumed_by = br.id
                     subsumed.append(b.id)
         cat.branches.append(br)
@@ -741,8 +753,8 @@ def trace_isolas(
     switch_queue = _stored_switches(cat, problem_for(model, basis, param)) if switch else []
     pos = 0
     while pos < len(todo):
-        group = []
-        while pos < len(todo) and len(group) < batch:
+        batch_ids = []
+        while pos < len(todo) and len(batch_ids) < batch:
             i = todo[pos]
             pos += 1
             s = sols[i]
@@ -751,25 +763,25 @@ def trace_isolas(
                 cat.seeds_skipped[i] = f"on branch {on}"
                 cat.seeds_done.append(i)
                 continue
-            # also skip seeds equivalent to another seed of this group
-            if any(symmetric_distance(basis, np.asarray(s.X), np.asarray(sols[j].X)) < tol for j in group):
+            # also skip seeds equivalent to another seed of this batch
+            if any(symmetric_distance(basis, np.asarray(s.X), np.asarray(sols[j].X), group) < tol for j in batch_ids):
                 cat.seeds_skipped[i] = "symmetric image of a seed in the same batch"
                 cat.seeds_done.append(i)
                 continue
-            group.append(i)
+            batch_ids.append(i)
         save()
-        if not group:
+        if not batch_ids:
             continue
-        starts = [sols[i] for i in group]
+        starts = [sols[i] for i in batch_ids]
         # padded to `batch` starts: every round reuses one compiled, vmapped executable
         fwd = continuation(model, param, _pad(starts, batch), direction=1.0, warn=False, **cont_kw)
-        need = [k for k, b in enumerate(fwd[: len(group)]) if b.status.name != "CLOSED"]
+        need = [k for k, b in enumerate(fwd[: len(batch_ids)]) if b.status.name != "CLOSED"]
         bwd = {}
         if need:
             back = [starts[k] for k in need]
             res = continuation(model, param, _pad(back, batch), direction=-1.0, warn=False, **cont_kw)
             bwd = {k: r for k, r in zip(need, res)}
-        for k, i in enumerate(group):
+        for k, i in enumerate(batch_ids):
             parts = [fwd[k]] + ([bwd[k]] if k in bwd else [])
             # a seed lying on a branch traced earlier in this same batch
             on = lies_on_any(np.asarray(sols[i].X)[None], np.array([float(model.params[param])]))

@@ -106,7 +106,7 @@ register("fig9.3", 9, "Fig 9.3: force law (a, not drawn before) and single-oscil
 def full_catalogue(progress=print):
     """The harmonics-(1, 3) catalogue of the 12-ring and its run summary: loaded from :data:`CATALOGUE_DIR`, or
     computed by :func:`hbjax.thesis.ch9_ring.study.ring_snaking` (switching to exhaustion) and stored there, thinned."""
-    from ...studies.isolas._trace import Catalogue
+    from ...studies.isolas import Catalogue
     from .study import ring_snaking
 
     if not (CATALOGUE_DIR / "catalogue.json").exists():
@@ -121,12 +121,12 @@ def full_catalogue(progress=print):
 def small_catalogue(progress=None):
     """A 3-mass ring, harmonics (1, 3), the anti-continuum seeds ``+00``, ``+-0``, ``+-+``, at most 300 points per
     branch, switching to exhaustion (CI size: ~20 CPU s)."""
-    from ...studies.isolas._trace import anticontinuum_seeds, trace_isolas
-    from .study import block_patterns
+    from ...studies.isolas import anticontinuum_seeds, trace_isolas
+    from .study import block_patterns, ring_group
 
     m = ring(n=3, xi1=0.1)
     seeds = anticontinuum_seeds(m, block_patterns(3, ("alternating",)), (1, 3))
-    cat = trace_isolas(m, seeds, harmonics=(1, 3), switch=True, max_switches=None, max_points=300, batch=4,
+    cat = trace_isolas(m, seeds, harmonics=(1, 3), group=ring_group(3), switch=True, max_switches=None, max_points=300, batch=4,
                        progress=progress)
     return cat, {"seconds": cat.seconds}
 
@@ -144,7 +144,7 @@ def branch_curves(cat, branches=None):
 
 def _shapes(cat, branches, per_branch: int = 4):
     """Figs 9.10–9.12: ``per_branch`` points spread along each branch, with u_i = x_max,i²/max x_max² (eq 9.14)."""
-    from ...studies.isolas._trace import energy_shares
+    from ...studies.isolas import energy_shares
 
     rows = {"branch": [], "xi1": [], "U_max": []}
     us = []
@@ -161,7 +161,7 @@ def _shapes(cat, branches, per_branch: int = 4):
 
 
 def _isolas(small):
-    from ...studies.isolas._trace import recount_unique
+    from ...studies.isolas import recount_unique
 
     cat, summary = small_catalogue() if small else full_catalogue()
     s = cat.summary()
@@ -185,12 +185,12 @@ def _isolas(small):
           "n_vib_max": np.array([b.n_vibrating[1] for b in cat.unique], float),
           "xi1_min": np.array([b.param.min() for b in cat.unique]), "xi1_max": np.array([b.param.max() for b in cat.unique]),
           "origin_switch": np.array([b.origin.startswith("switch") for b in cat.unique], float)}
-    from ...studies.isolas._trace import is_phase_loop, orbit_size, phase_windings, symmetric_period
+    from ...studies.isolas import is_phase_loop, orbit_size, phase_windings, symmetric_period
 
-    nv["orbit"] = np.array([orbit_size(cat.basis, b) for b in cat.unique], float)
+    nv["orbit"] = np.array([orbit_size(cat.basis, b, group=cat.group) for b in cat.unique], float)
     counts["unreduced"] = int(nv["orbit"].sum())
     # open as traced (stopped at max_points) but back on a symmetric image of their first point: isolas too
-    nv["symmetric_period"] = np.array([np.nan if b.closed or (j := symmetric_period(cat.basis, b)) is None else j
+    nv["symmetric_period"] = np.array([np.nan if b.closed or (j := symmetric_period(cat.basis, b, group=cat.group)) is None else j
                                        for b in cat.unique], float)
     counts["closed_modulo_symmetry"] = int(np.isfinite(nv["symmetric_period"]).sum())
     # loops at one ξ1 along which separated groups of vibrating masses turn their relative phase: points in Fig 9.5

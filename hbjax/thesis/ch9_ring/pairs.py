@@ -48,12 +48,6 @@ SAME_TOL = 0.05
 ENERGY_TOL = 0.10
 
 
-def _ring_group(n):
-    """The index maps of D_n acting on the masses: rotations and reflections (2n permutations)."""
-    idx = np.arange(n)
-    return [np.roll(idx, k) for k in range(n)] + [np.roll(idx[::-1], k) for k in range(n)]
-
-
 def energy_distances(u, v):
     """(d_perm, d_sym, d_swap, swap): max_i |Δũ_i| between ``u`` and ``v`` after sorting both, after the best
     element g of D_n (u∘g), and after the best u∘g∘τ_k with τ_k the exchange of masses k, k+1 (0-based k of the
@@ -63,7 +57,9 @@ def energy_distances(u, v):
         raise ValueError(f"u, v: must be two 1-D energy vectors of one length >= 2, got shapes {u.shape}, {v.shape}")
     n = len(u)
     d_perm = float(np.max(np.abs(np.sort(u) - np.sort(v))))
-    group = _ring_group(n)
+    from .study import ring_group
+
+    group = ring_group(n).perms()
     d_sym = min(float(np.max(np.abs(u[g] - v))) for g in group)
     best = (np.inf, -1)
     for k in range(n):
@@ -77,7 +73,7 @@ def energy_distances(u, v):
 
 
 def _counts(basis, b):
-    from ...studies.isolas._trace import energy_shares
+    from ...studies.isolas import energy_shares
 
     return np.sum(energy_shares(basis, b.X) >= VIB_TOL, axis=-1)
 
@@ -163,7 +159,7 @@ def find_pair(cat):
     else all), ``found`` (a closed pair with exactly the thesis's counts), ``n_closed_pairs`` (such pairs among the
     branches the tracer reports closed), ``table`` (per unique branch: counts, fractions, period), ``gaps`` (per
     point of A's lap: relative Ũ_max gap to B at the same ξ1)."""
-    from ...studies.isolas._trace import symmetric_period
+    from ...studies.isolas import symmetric_period
 
     rows = {k: [] for k in ("id", "closed", "period", "n_min", "n_max", "fraction_A", "fraction_B")}
     counts, period = {}, {}
@@ -172,7 +168,7 @@ def find_pair(cat):
         counts[b.id] = c
         fa, fb = _fraction(c, SET_A), _fraction(c, SET_B)
         if max(fa, fb) >= CANDIDATE_FRACTION:  # the period costs ~1 s a branch: candidates only
-            p = symmetric_period(cat.basis, b)
+            p = symmetric_period(cat.basis, b, group=cat.group)
             period[b.id] = p if p is not None else (len(b.y) - 1 if b.closed else None)
         for k, v in (("id", b.id), ("closed", b.closed), ("n_min", c.min()), ("n_max", c.max()),
                      ("fraction_A", fa), ("fraction_B", fb),
@@ -222,7 +218,7 @@ def find_pair(cat):
 
 
 def _pairs(small):
-    from ...studies.isolas._trace import (
+    from ...studies.isolas import (
         canonical_pattern,
         energy_shares,
         localisation_pattern,
@@ -251,7 +247,7 @@ def _pairs(small):
     us, shapes, patterns = [], [], []
     for lab, br, y, u_stored in points:
         X, om, ok = _resolve(cat, y)
-        patterns.append(canonical_pattern(localisation_pattern(basis, X, VIB_TOL)))
+        patterns.append(canonical_pattern(localisation_pattern(basis, X, VIB_TOL), cat.group))
         u = energy_shares(basis, X)
         for k, v in (("label", lab), ("branch", br.id), ("xi1", y[-1]), ("omega", om), ("U_max", u_max(basis, X)),
                      ("U_stored", u_stored), ("n_vibrating", np.sum(u >= VIB_TOL)), ("converged", ok)):
@@ -309,7 +305,7 @@ def _pairs(small):
         closure.append(Claim(f"9.11-{name}-closed", where, "In this case the two patterns have both a figure eight "
                              "shape", f"branch {name} = {b.id} (open: max_points) back on its own D_12 orbit after {p} "
                              "stored points: symmetric distance of its point 0 and its point p, both re-solved at ξ1 of "
-                             "point 0, over |X_0|", symmetric_distance(basis, X0, X1) / np.linalg.norm(X0), check=0.0,
+                             "point 0, over |X_0|", symmetric_distance(basis, X0, X1, cat.group) / np.linalg.norm(X0), check=0.0,
                              check_abs=True, check_tol=1e-6, check_how="0 for a closed isola (Newton at 1e-10)",
                              note="so an isola modulo symmetry, not flagged closed by the tracer"))
 

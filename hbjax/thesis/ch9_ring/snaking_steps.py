@@ -37,7 +37,7 @@ from ..._residual import make_basis
 from ..._results import RESULTS
 from ..._solve import solve
 from ...fourier import embed
-from ...studies.isolas._trace import (
+from ...studies.isolas import (
     Catalogue,
     canonical_pattern,
     kicked_initial_conditions,
@@ -45,7 +45,7 @@ from ...studies.isolas._trace import (
     symmetric_distance,
     u_max,
 )
-from .study import ti_multipliers
+from .study import ring_group, ti_multipliers
 
 __all__ = ["snaking_steps", "place_on_catalogue"]
 
@@ -71,18 +71,18 @@ def place_on_catalogue(model, cat: Catalogue, X, omega: float, *, value: float |
         for i in idx:
             w = 0.0 if lam[i + 1] == lam[i] else (value - lam[i]) / (lam[i + 1] - lam[i])
             y = (1 - w) * b.y[i] + w * b.y[i + 1]
-            cands.append((symmetric_distance(basis, X, y[:-2]), b, int(i), y))
+            cands.append((symmetric_distance(basis, X, y[:-2], cat.group), b, int(i), y))
     cands.sort(key=lambda c: c[0])
     for d0, b, i, y in cands[:candidates]:
         sol = solve(m, omega=float(y[-2]), harmonics=basis.harmonics, guess=y[:-2], warn=False)
         if int(sol.status) != RESULTS.CONVERGED:
             continue
-        d = symmetric_distance(basis, X, np.asarray(sol.X))
+        d = symmetric_distance(basis, X, np.asarray(sol.X), cat.group)
         if d < match_tol:
             st = None
             if b.stable is not None and bool(b.stable[i]) == bool(b.stable[i + 1]):
                 st = bool(b.stable[i])
-            pat = canonical_pattern(localisation_pattern(basis, y[:-2]))
+            pat = canonical_pattern(localisation_pattern(basis, y[:-2]), cat.group)
             return {"branch": int(b.id), "index": i, "distance_interp": float(d0), "distance": float(d),
                     "stable_hill": st, "n_vibrating": len(pat) - pat.count("0")}
     return None
@@ -154,7 +154,7 @@ def snaking_steps(n: int = 12, xi1: float = 0.1, *, ks=None, kinds=("in_phase", 
         nv = int((u > vib_tol).sum()) if amp.max() > 1e-6 else 0
         rec = {"label": lab, "k": k, "kind": lab.split()[1], "status": smooth.SteadyStatus(int(ss.status[j])).name.lower(),
                "t_end": float(t_end[i]), "n_vibrating": nv, "persists": nv == k, "settled": bool(ss.periodic[j]),
-               "pattern": canonical_pattern(localisation_pattern(ss.basis, np.asarray(ss.X[j]), vib_tol)) if nv else "",
+               "pattern": canonical_pattern(localisation_pattern(ss.basis, np.asarray(ss.X[j]), vib_tol), ring_group(n)) if nv else "",
                "U_max_ti": float(0.5 * np.sum(amp**2)), "x_max_ti": amp.tolist(), "mu_ti": np.nan, "stable_ti": None, "hb_converged": False,
                "n_vibrating_hb": 0, "U_max_hb": np.nan, "mu_hill": np.nan, "stable_hill": None, "omega_ti":
                float(ss.omega[j]), "omega_hb": np.nan, "on_catalogue": None, "U_max_ref": np.nan, "omega_ref": np.nan,
@@ -181,7 +181,7 @@ def snaking_steps(n: int = 12, xi1: float = 0.1, *, ks=None, kinds=("in_phase", 
             continue
         basis_hb = sol.basis
         X = np.asarray(sol.X)
-        pat = canonical_pattern(localisation_pattern(basis_hb, X, vib_tol))
+        pat = canonical_pattern(localisation_pattern(basis_hb, X, vib_tol), ring_group(n))
         fl = floquet(sol)
         mu = float(np.max(np.abs(np.asarray(fl.multipliers))))
         states[i].update(hb_converged=True, n_vibrating_hb=len(pat) - pat.count("0"), U_max_hb=float(u_max(basis_hb, X)),

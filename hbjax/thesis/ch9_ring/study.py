@@ -13,7 +13,8 @@ import numpy as np
 
 from ..._results import RESULTS
 from ..._solve import solve
-from ...studies.isolas._trace import (
+from ...studies.isolas import (
+    SymmetryGroup,
     anticontinuum_seeds,
     canonical_pattern,
     kicked_initial_conditions,
@@ -23,7 +24,14 @@ from ...studies.isolas._trace import (
     u_max,
 )
 
-__all__ = ["block_patterns", "ring_snaking", "ti_multipliers", "hb_stable_states_by_ti"]
+__all__ = ["block_patterns", "ring_group", "ring_snaking", "ti_multipliers", "hb_stable_states_by_ti"]
+
+
+def ring_group(n: int) -> SymmetryGroup:
+    """The symmetry group of the ring of ``n`` identical self-excited oscillators (eq. 9.1, :func:`hbjax.models.ring`):
+    D_n (its rotations and reflections: every mass couples to its two neighbours alike) × the sign flip (the forces
+    are odd), the time shift implied; the group chapter 9 counts its branches modulo (D_12 for the thesis's ring)."""
+    return SymmetryGroup.dihedral(n, sign_flip=True)
 
 
 # -- the chapter-9 study -------------------------------------------------------------------------
@@ -93,7 +101,7 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
     seeds = ti_seeds + ac
     t1 = time.perf_counter()
     cat = trace_isolas(model, seeds, harmonics=harmonics, out=None if out is None else Path(out) / "catalogue",
-                       switch=switch, max_switches=max_switches, max_points=max_points, batch=batch, progress=say)
+                       group=ring_group(n), switch=switch, max_switches=max_switches, max_points=max_points, batch=batch, progress=say)
     t_trace = time.perf_counter() - t1
     basis = cat.basis
     checks = []
@@ -105,12 +113,12 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
             x = np.asarray(s.X)
             hit = None
             for b in cat.branches:
-                ok, _, d = on_branch(basis, x[None], np.array([xi1]), b.X, b.param, 1e-3)
+                ok, _, d = on_branch(basis, x[None], np.array([xi1]), b.X, b.param, 1e-3, group=cat.group)
                 if ok:
                     near = int(np.argmin(np.abs(b.param - xi1) * 10 + np.abs(b.U_max - float(u_max(basis, x)))))
                     hit = {"branch": b.id, "distance": d, "stable_hb": None if b.stable is None else bool(b.stable[near])}
                     break
-            rec.update(pattern=canonical_pattern(localisation_pattern(basis, x)), on_branch=hit,
+            rec.update(pattern=canonical_pattern(localisation_pattern(basis, x), cat.group), on_branch=hit,
                        U_max_hb=float(u_max(basis, x)))
         checks.append(rec)
     stable_checks = [c for c in checks if c["ti_stable"] and "on_branch" in c]
@@ -201,7 +209,7 @@ def hb_stable_states_by_ti(model, cat, value: float, *, t_settle: float = 2000.0
                 continue
             w = 0.0 if lam[i + 1] == lam[i] else (value - lam[i]) / (lam[i + 1] - lam[i])
             y = (1 - w) * b.y[i] + w * b.y[i + 1]
-            pat = canonical_pattern(localisation_pattern(basis, y[:-2]))
+            pat = canonical_pattern(localisation_pattern(basis, y[:-2]), cat.group)
             if (b.id, pat) not in seen and len(picks) < limit:
                 seen.add((b.id, pat))
                 picks.append((b.id, pat, y))
