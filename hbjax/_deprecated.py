@@ -5,7 +5,8 @@ A namespace lists its former names in a table ``{name: (target, replacement)}``:
 the text the warning recommends. :func:`forward` makes the module ``__getattr__`` of such a namespace (PEP 562:
 called only for names the module does not define; the value is then stored, so the warning comes once per name and
 process). :func:`moved_module` is the whole body of a former module file: the module becomes its new home.
-Nothing of the library itself uses a former name (tests/test_layout.py, tests/test_deprecated.py).
+Nothing of the library itself uses a former name (tests/test_layout.py); every former public name still resolves
+(tests/test_public_names.py, tests/test_imports.py).
 """
 
 from __future__ import annotations

@@ -11,6 +11,7 @@ from pathlib import Path
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 from hbjax import _aot
 
@@ -42,6 +43,7 @@ def _run(tmp_path, force, mode, **switches):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.slow  # five CLI-like subprocesses
 def test_executables_across_processes_match_plain_jit(tmp_path):
     # 1. plain jit fills JAX's persistent cache (the state of every machine that ran the CLI before)
     ref = _run(tmp_path, 0.1, "jit")

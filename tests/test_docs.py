@@ -44,6 +44,7 @@ def test_collector_finds_the_blocks():
 @pytest.mark.timeout(2400)  # the README runs two optimisations and two friction FRF families
 @pytest.mark.parametrize("path", FILES, ids=[f"{p.relative_to(ROOT).as_posix()} ({len(blocks(p))} blocks)"
                                              for p in FILES])
+@pytest.mark.slow  # the README and docs pages run whole studies
 def test_code_blocks_run(path, tmp_path, monkeypatch):
     matplotlib.use("Agg")
     monkeypatch.chdir(tmp_path)

@@ -34,6 +34,7 @@ def _texts(cell):
             yield "\n".join(out["traceback"])
 
 
+@pytest.mark.slow  # each notebook runs its study in a kernel
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_runs_and_shows_its_figures(path, tmp_path, monkeypatch):
     import nbformat

@@ -56,6 +56,7 @@ def _rows(report: str) -> list[str]:
     return [ln for ln in report.splitlines() if ln.startswith("| ") and not ln.startswith("| #")]
 
 
+@pytest.mark.slow  # the CLI reproduces the cheap studies twice
 def test_small_cli_run_checks_and_resumes(tmp_path, capsys):
     args = ["reproduce", "--small", "--out", str(tmp_path)] + [a for k in CHEAP for a in ("--only", k)]
     assert main(args) == 0

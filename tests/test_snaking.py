@@ -103,6 +103,7 @@ def small():
     return small_catalogue()[0]
 
 
+@pytest.mark.slow  # switching to exhaustion on the 3-ring
 def test_small_catalogue_switched_to_exhaustion(small):
     cat = small
     assert _bookkept(cat) == 0  # switching ran to exhaustion
@@ -116,6 +117,7 @@ def test_small_catalogue_switched_to_exhaustion(small):
             assert float(np.max(np.abs(np.asarray(r)))) < 1e-8
 
 
+@pytest.mark.slow  # two resumed catalogues
 def test_interrupted_switching_resumes_to_the_uninterrupted_catalogue(small, tmp_path):
     # the settings of small_catalogue, interrupted by max_switches, then resumed from its directory (the queue is
     # rebuilt from the catalogue's branch points and switch log) and from a legacy copy: every 3rd point in
@@ -186,6 +188,7 @@ def test_stored_steps():
     assert claims["9.7-last-mode"]["ours"] > 0.98
 
 
+@pytest.mark.slow  # time integration of the step states
 def test_steps_small_recompute_matches_stored():
     _, tables = _stored("steps")
     st = tables["states"]

@@ -157,6 +157,7 @@ def test_coulomb_job_den_hartog_unbounded_status_and_bad_set(tmp_path):
     assert not (tmp_path / "bad").exists()
 
 
+@pytest.mark.slow  # CLI subprocesses
 def test_two_cpu_devices_sigkill_then_resume_completes_without_recomputing(reference, cache, tmp_path, capsys):
     """The CLI on 2 forced CPU devices (each chunk of 2 sets sharded, one per device), SIGKILLed after 2 of its
     8 chunks, then resumed: the table equals the in-process one, and no finished chunk was computed again."""
@@ -195,6 +196,7 @@ def test_two_cpu_devices_sigkill_then_resume_completes_without_recomputing(refer
     assert all(e["devices"] == 2 for e in log), log
 
 
+@pytest.mark.slow  # a Dask LocalCluster
 def test_local_cluster_with_a_killed_worker_gives_the_same_table(reference, cache, tmp_path):
     import distributed  # in the test extra
     assert os.environ["HBJAX_CACHE_DIR"] == str(cache)  # the workers inherit the run's cache
