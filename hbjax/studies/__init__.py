@@ -6,7 +6,7 @@ from .peak import peak as peak, peak_function as peak_function, Peak as Peak, Pe
 from . import coulomb as coulomb
 from . import qstc as qstc
 from .coulomb import coulomb_steady_state as coulomb_steady_state, stops_map as stops_map
-from .isolas import trace_isolas as trace_isolas, Catalogue as Catalogue
+from .isolas import trace_isolas as trace_isolas, Catalogue as Catalogue, SymmetryGroup as SymmetryGroup
 from .optimise import optimise as optimise, OptimiseResult as OptimiseResult
 from . import modal_design as modal_design
 
