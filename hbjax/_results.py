@@ -11,7 +11,10 @@ from __future__ import annotations
 import enum
 import warnings
 
-__all__ = ["RESULTS", "HBError", "report"]
+import jax
+import numpy as np
+
+__all__ = ["RESULTS", "HBError", "report", "as_status"]
 
 
 class RESULTS(enum.IntEnum):
@@ -42,6 +45,17 @@ class RESULTS(enum.IntEnum):
     def message(self) -> str:
         return _MESSAGES[self]
 
+    def __str__(self) -> str:
+        """``NAME: message``: ``print(branch.status)`` says ``REACHED_BOUND: reached the parameter bound``.
+
+        The member stays an ``int`` everywhere else: ``status == RESULTS.X``, ``int(status)``, NumPy/JAX arrays,
+        ``json.dumps`` (the code) and ``repr`` are unchanged."""
+        return f"{self.name}: {self.message}"
+
+    def __format__(self, spec: str) -> str:
+        # f"{status}" reads as print(status) does; a format spec (f"{status:d}", f"{status:>3}") formats the code
+        return str(self) if not spec else format(int(self), spec)
+
 
 _OK = frozenset({RESULTS.CONVERGED, RESULTS.REACHED_BOUND, RESULTS.MAX_POINTS, RESULTS.CLOSED})
 
@@ -59,6 +73,18 @@ _MESSAGES = {
         "solution); try a smaller ds_max, more harmonics, or another start"),
     RESULTS.START_FAILED: "the start point did not converge: give a better guess or check the parameters",
 }
+
+
+def as_status(code):
+    """``code`` as its :class:`RESULTS` member when it is one concrete integer (a solve outside transformations), so
+    that it prints as ``NAME: message``; an array of codes (from ``vmap``), a tracer or an unknown code comes back as
+    it is."""
+    if isinstance(code, RESULTS) or isinstance(code, jax.core.Tracer) or np.ndim(code) != 0:
+        return code
+    a = np.asarray(code)
+    if a.dtype.kind not in "iu" or int(a) not in RESULTS._value2member_map_:
+        return code
+    return RESULTS(int(a))
 
 
 class HBError(RuntimeError):

@@ -17,7 +17,7 @@ from ._newton import Newton, NewtonResult, implicit_root, newton
 from ._problem import AbstractProblem, Autonomous, ForcedFRF
 from ._pytree import Pytree, is_concrete
 from ._residual import external_force, make_basis
-from ._results import RESULTS, HBError, report
+from ._results import RESULTS, HBError, as_status, report
 from ._truncation import AutoHarmonics, Truncated, TruncationError, check_tol, estimates, ladder_search, restrict_rows
 from .fourier import HarmonicBasis, embed, max_abs
 from .model import Model
@@ -39,6 +39,10 @@ class Solution(Pytree):
 
     _data = ("X", "omega", "status", "iterations", "residual_norm", "model")
     _static = ("basis",)
+
+    def __init__(self, **fields):
+        # a concrete status as its RESULTS member: print(sol.status) -> "CONVERGED: converged"
+        super().__init__(**{**fields, **({"status": as_status(fields["status"])} if "status" in fields else {})})
 
     def harmonic_amplitude(self, dof: int = 0, h: int = 1):
         """sqrt(c_h² + s_h²) of DOF ``dof``."""

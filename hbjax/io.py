@@ -1,10 +1,16 @@
 """Branch files that last: CSV (one row per point), NPZ (all arrays) and JSON (metadata, events, versions).
 
-:func:`save_branch` writes ``name.csv``, ``name.npz`` and ``name.json``; :func:`load_branch` rebuilds the
-:class:`hbjax.Branch` from the NPZ and the JSON (model, basis, status, events, stability), so the loaded
-branch can be plotted, re-saved, continued or switched like the original.
+:func:`save_branch` writes ``name.csv``, ``name.npz`` and ``name.json`` into a folder; :func:`load_branch`
+takes that folder (or either file) and rebuilds the :class:`hbjax.Branch` from the NPZ and the JSON (model,
+basis, status, events, stability), so the loaded branch can be plotted, re-saved, continued or switched like
+the original::
 
-**Format (schema version 2).** The JSON carries ``schema_version`` and the ``hbjax_version`` that wrote it,
+    paths = hb.io.save_branch(branch, "out")   # out/branch.csv, out/branch.npz, out/branch.json
+    again = hb.io.load_branch("out")           # = load_branch(paths["npz"]) = load_branch(paths["json"])
+
+**Format (schema version 2).** The JSON carries ``schema_version`` and the ``hbjax_version`` that wrote it
+(the NPZ carries the same ``schema_version`` as a 0-d array, so each file says what it is; the CSV is a plain
+table for spreadsheets, not read back),
 the problem (``kind``, ``param``, ``omega``; the harmonic basis; the model as the import path of its
 ``@model_constructor`` plus its numeric parameters and static arguments), the status, the events and the
 scalar entries of ``branch.info``. The NPZ holds plain numeric arrays only and is read with
@@ -13,8 +19,8 @@ save → load → save writes identical files (fixed ZIP timestamps, sorted keys
 
 Version 1 files (hbjax 0.1.0: no ``schema_version``) lack the model's constructor; their arrays and
 metadata still load with :func:`load_branch_arrays`, and :func:`load_branch` rebuilds them when given the
-model (``load_branch(path, model=m)``). A file from a newer schema fails with a message naming both
-versions.
+model (``load_branch(path, model=m)``). A file from a newer schema is refused with a message naming both
+versions (upgrade hbjax to read it).
 """
 
 from __future__ import annotations
@@ -213,7 +219,7 @@ def save_branch(branch: Branch, directory: str | Path, name: str = "branch") -> 
     paths = {"csv": d / f"{name}.csv", "npz": d / f"{name}.npz", "json": d / f"{name}.json"}
     arrays = _branch_arrays(branch)
     _write_csv(paths["csv"], branch, arrays["amplitude"])
-    _write_npz(paths["npz"], arrays)
+    _write_npz(paths["npz"], {**arrays, "schema_version": np.asarray(SCHEMA_VERSION, dtype=np.int64)})
     paths["json"].write_text(json.dumps(branch_metadata(branch), indent=2) + "\n")
     return paths
 
@@ -221,29 +227,57 @@ def save_branch(branch: Branch, directory: str | Path, name: str = "branch") -> 
 # ---------------------------------------------------------------------------------------------
 # reading
 # ---------------------------------------------------------------------------------------------
-def load_branch_arrays(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+def _files(path: str | Path, name: str | None) -> tuple[Path, Path]:
+    """``(npz, json)`` of one saved branch. ``path``: the folder :func:`save_branch` wrote (``name``: which branch
+    in it; None: its only one), the ``.npz``, the ``.json``, the ``.csv`` or their common stem."""
+    p = Path(path)
+    if p.is_dir():
+        if name is None:
+            names = sorted(f.name[:-5] for f in p.glob("*.json") if (p / (f.name[:-5] + ".npz")).is_file())
+            if len(names) != 1:
+                raise FileNotFoundError(
+                    f"path: the folder {p} holds no saved branch (no NAME.npz beside a NAME.json)" if not names else
+                    f"path: the folder {p} holds {len(names)} saved branches {names}: load_branch(path, name=...)")
+            name = names[0]
+        stem = p / name
+    elif name is not None:
+        raise ValueError(f"name: only with a folder as path (save_branch's directory), got the file {p}")
+    else:
+        stem = p.parent / p.stem if p.suffix in (".npz", ".json", ".csv") else p
+    npz, js = stem.parent / (stem.name + ".npz"), stem.parent / (stem.name + ".json")
+    missing = [f.name for f in (npz, js) if not f.is_file()]
+    if missing:
+        raise FileNotFoundError(f"path: no saved branch at {path}: {' and '.join(missing)} missing in {stem.parent} "
+                                "(save_branch writes NAME.npz and NAME.json into a folder)")
+    return npz, js
+
+
+def load_branch_arrays(path: str | Path, *, name: str | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """Read back the arrays and the metadata :func:`save_branch` wrote (any schema version):
-    ``(arrays, metadata)``. ``path`` may name the ``.npz``, the ``.json`` or the common stem."""
-    stem = Path(path)
-    stem = stem.with_suffix("") if stem.suffix in (".npz", ".json", ".csv") else stem
+    ``(arrays, metadata)``. ``path``: the folder it wrote (``name`` as given to it when the folder holds several
+    branches), the ``.npz``, the ``.json`` or their common stem."""
+    npz, js = _files(path, name)
     try:
-        with np.load(stem.with_suffix(".npz"), allow_pickle=False) as z:
+        with np.load(npz, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
     except ValueError as err:
-        raise ValueError(f"path: {stem.with_suffix('.npz')} holds a non-numeric (object) array, which hbjax "
+        raise ValueError(f"path: {npz} holds a non-numeric (object) array, which hbjax "
                          f"never writes; refusing to unpickle it ({err})") from None
-    meta = json.loads(stem.with_suffix(".json").read_text())
+    meta = json.loads(js.read_text())
     return arrays, meta
 
 
-def _schema_version(meta: dict) -> int:
+def _schema_version(meta: dict, arrays: dict) -> int:
     v = meta.get("schema_version", 1)
-    if not isinstance(v, int) or v < 1:
+    if not isinstance(v, int) or isinstance(v, bool) or v < 1:
         raise ValueError(f"schema_version: expected a positive integer, got {v!r}")
     if v > SCHEMA_VERSION:
         raise ValueError(f"schema_version: the file has schema version {v} (written by hbjax "
                          f"{meta.get('hbjax_version', '?')}); this hbjax reads up to version {SCHEMA_VERSION}: "
                          "upgrade hbjax")
+    if "schema_version" in arrays and int(arrays["schema_version"]) != v:
+        raise ValueError(f"schema_version: the .npz has schema version {int(arrays['schema_version'])} but the "
+                         f".json {v}: they are not the two files of one save_branch")
     return v
 
 
@@ -263,15 +297,17 @@ def _extras(arrays: dict, js: dict, prefix: str) -> dict:
     return out
 
 
-def load_branch(path: str | Path, model: Model | None = None) -> Branch:
+def load_branch(path: str | Path, model: Model | None = None, *, name: str | None = None) -> Branch:
     """Rebuild the :class:`hbjax.Branch` that :func:`save_branch` wrote.
 
-    ``path``: the ``.npz``, the ``.json`` or their common stem. ``model``: use this model instead of the
+    ``path``: the folder it wrote (``name``: the ``name`` given to it, needed only when the folder holds several
+    branches), the ``.npz``, the ``.json`` or their common stem. ``model``: use this model instead of the
     stored one (required for a model built directly with ``hb.Model`` and for schema-version-1 files).
-    Raises ``ValueError`` naming the schema version when the file cannot be read by this hbjax.
+    Raises ``ValueError`` naming the schema version when the file cannot be read by this hbjax, and
+    ``FileNotFoundError`` naming what is missing when ``path`` holds no saved branch.
     """
-    arrays, meta = load_branch_arrays(path)
-    version = _schema_version(meta)
+    arrays, meta = load_branch_arrays(path, name=name)
+    version = _schema_version(meta, arrays)
     problem = problem_from_dict(meta["problem"], model) if version >= 2 else _problem_v1(meta, model)
     nc = problem.basis.n_coef
     events = tuple(

@@ -60,6 +60,8 @@ def test_object_arrays_and_unknown_versions_are_refused(branch, tmp_path):
                                "status_message", "n_points", "layout")}
     v1["events"] = [{k: e[k] for k in ("kind", "index", "omega", "param", "converged")} for e in meta["events"]]
     paths["json"].write_text(json.dumps(v1))
+    with np.load(paths["npz"]) as z:  # and its NPZ had no schema_version entry
+        np.savez(paths["npz"], **{k: z[k] for k in z.files if k != "schema_version"})
     with pytest.raises(ValueError, match="schema version 1"):
         hb.io.load_branch(paths["json"])
     old = hb.io.load_branch(paths["json"], model=branch.problem.model)

@@ -6,7 +6,8 @@ them with one structure) by calling the compiled chunk of :mod:`hbjax._continuat
 reached a bound, closed or failed. Each call resumes from the loop state of the last with the same
 executable, so a long branch costs no recompilation; ``progress=True`` shows a bar (points, current
 λ) and ``save_to=DIR`` writes every finished chunk to ``DIR/chunk_XXXXX.npz`` as it comes, so an
-interrupted long branch keeps what it computed. A batch runs as one compiled call per chunk, vmapped
+interrupted long branch keeps what it computed (``format_version``: :data:`CHUNK_FORMAT`; ``status``; per lane
+``b`` the chunk's points ``Y_b`` and tangents ``T_b``). A batch runs as one compiled call per chunk, vmapped
 on accelerators and ``lax.map``-ped over the lanes on a CPU (where vmap gains nothing: every lane
 would wait for the longest, and both sides of every select run), see ``batching``.
 
@@ -35,6 +36,9 @@ from ._events import DEFAULT_EVENTS, AbstractEvent
 from ._palc import PALC, LoopConfig, flat_state, initial_state, make_settings, run_chunk
 
 __all__ = ["ContinuationOptions", "continue_branch", "batch_mode", "resolve"]
+
+#: version of the layout of the ``save_to`` chunk files (stored in each as ``format_version``)
+CHUNK_FORMAT = 1
 
 
 @dataclass(frozen=True)
@@ -198,7 +202,7 @@ def continue_branch(
             found[b].extend((int(rows["ev_event"][b][j]), int(rows["ev_index"][b][j]), rows["ev_y"][b][j],
                              bool(rows["ev_ok"][b][j])) for j in range(ne))
         if out_dir is not None:
-            np.savez(out_dir / f"chunk_{n_chunks:05d}.npz", status=status,
+            np.savez(out_dir / f"chunk_{n_chunks:05d}.npz", format_version=np.int64(CHUNK_FORMAT), status=status,
                      **{f"{k}_{b}": np.concatenate([p[k] for p in pieces[b][-1:]]) for b in range(n_lanes)
                         for k in ("Y", "T")})
         n_chunks += 1

@@ -65,7 +65,7 @@ class Store:
         path = Path(path)
         spec_file = path / "sweep.json"
         if spec_file.exists():
-            old = json.loads(spec_file.read_text())
+            old = _checked(json.loads(spec_file.read_text()), path)
             if old.get("identity") != meta["identity"]:
                 raise ValueError(
                     f"out: {path} holds another sweep (its spec differs: {_diff(old, meta)}); "
@@ -155,16 +155,24 @@ def load(path) -> Table:
     spec = path / "sweep.json"
     if not spec.exists():
         raise ValueError(f"path: {path} holds no sweep (no sweep.json)")
-    meta = json.loads(spec.read_text())
-    if int(meta.get("schema_version", 0)) > SCHEMA_VERSION:
-        raise ValueError(f"{path}: written with store schema {meta['schema_version']}, this hbjax reads up to "
-                         f"{SCHEMA_VERSION}: upgrade hbjax")
+    meta = _checked(json.loads(spec.read_text()), path)
     files = sorted(f for f in (path / "parts").iterdir() if _PART.match(f.name)) if (path / "parts").is_dir() else []
     if not files:
         return Table(pa.table({}), meta)
     table = pa.concat_tables([pq.read_table(f) for f in files])
     table = table.sort_by("set")
     return Table(table, meta)
+
+
+def _checked(meta: dict, path) -> dict:
+    """``meta`` (a sweep.json) if this hbjax reads its schema version; a newer one is refused (resuming or reading
+    it could misread its columns)."""
+    v = meta.get("schema_version", 0)
+    if not isinstance(v, int) or v > SCHEMA_VERSION:
+        raise ValueError(f"path: {path} holds a sweep of store schema version {v!r} (written by hbjax "
+                         f"{meta.get('hbjax_version', '?')}); this hbjax reads up to version {SCHEMA_VERSION}: "
+                         "upgrade hbjax")
+    return meta
 
 
 def _diff(old: dict, new: dict) -> str:

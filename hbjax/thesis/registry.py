@@ -31,7 +31,8 @@ import numpy as np
 __all__ = ["Claim", "Comparison", "Study", "STUDIES", "compare", "register", "select", "run", "write_report",
            "CACHE_FORMAT", "figure", "style"]
 
-#: bumped when the cache layout changes (every cached study is then recomputed)
+#: bumped when the cache layout changes (every cached study of an older format is then recomputed; an entry of a
+#: newer format is refused)
 CACHE_FORMAT = 1
 
 
@@ -193,7 +194,11 @@ def _load(cache: Path, study: Study, small: bool):
     if not (npz.exists() and js.exists()):
         return None
     meta = json.loads(js.read_text())
-    if meta.get("format") != CACHE_FORMAT or meta.get("version") != study.version:
+    fmt = meta.get("format")
+    if isinstance(fmt, int) and fmt > CACHE_FORMAT:  # a newer hbjax's entry: neither misread nor overwritten
+        raise ValueError(f"cache: {js} has cache format {fmt} (a newer hbjax wrote it); this hbjax reads format "
+                         f"{CACHE_FORMAT}: upgrade hbjax, or give another --out")
+    if fmt != CACHE_FORMAT or meta.get("version") != study.version:  # older layout or study: recomputed
         return None
     with np.load(npz) as z:
         tables = {t: {c: z[f"{t}/{c}"] for c in cols} for t, cols in meta["tables"].items()}

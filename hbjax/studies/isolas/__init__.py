@@ -9,6 +9,7 @@ from ._trace import trace_isolas as trace_isolas, Catalogue as Catalogue, Catalo
 from ._trace import anticontinuum_seeds as anticontinuum_seeds, kicked_initial_conditions as kicked_initial_conditions
 from ._trace import symmetry_images as symmetry_images, symmetric_distance as symmetric_distance
 from ._trace import on_branch as on_branch
+from ._trace import CATALOGUE_SCHEMA as CATALOGUE_SCHEMA  # the version in catalogue.json and summary.json
 from ._trace import symmetric_period as symmetric_period, orbit_size as orbit_size, recount_unique as recount_unique
 from ._trace import localisation_pattern as localisation_pattern, canonical_pattern as canonical_pattern
 from ._trace import u_max as u_max, x_max as x_max, energy_shares as energy_shares

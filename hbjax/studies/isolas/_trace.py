@@ -412,6 +412,10 @@ class CatalogueBranch:
         }
 
 
+#: version of the layout of ``catalogue.json`` + ``branch_XXXX.npz`` (and of ``summary.json`` beside them)
+CATALOGUE_SCHEMA = 1
+
+
 @dataclass
 class Catalogue:
     """All traced branches (``branches``, including symmetric duplicates) and the bookkeeping to resume."""
@@ -475,7 +479,10 @@ class Catalogue:
                 np.savez(tmp, y=np.asarray(b.y[keep], dtype=dtype), U_max=np.asarray(b.U_max[keep], dtype=dtype),
                          stable=np.array([]) if b.stable is None else np.asarray(b.stable, dtype=bool)[keep], **bp)
                 tmp.replace(f)
-        meta = {"param": self.param, "harmonics": list(self.basis.harmonics), "n_dof": self.basis.n_dof,
+        from .. import __version__
+
+        meta = {"schema_version": CATALOGUE_SCHEMA, "hbjax_version": __version__,
+                "param": self.param, "harmonics": list(self.basis.harmonics), "n_dof": self.basis.n_dof,
                 "n_time": self.basis.n_time, "layout": "y = [X (harmonic-major), omega, param]",
                 "group": self.group.record(),
                 "summary": self.summary(), "seeds_done": self.seeds_done,
@@ -489,7 +496,7 @@ class Catalogue:
     @classmethod
     def load(cls, directory) -> "Catalogue":
         d = Path(directory)
-        meta = json.loads((d / "catalogue.json").read_text())
+        meta = _catalogue_schema(json.loads((d / "catalogue.json").read_text()), d / "catalogue.json")
         basis = HarmonicBasis(tuple(meta["harmonics"]), int(meta["n_dof"]), int(meta["n_time"]))
         cat = cls(basis=basis, param=meta["param"], seeds_done=list(meta["seeds_done"]),
                   seeds_skipped={int(k): v for k, v in meta["seeds_skipped"].items()},
@@ -508,6 +515,17 @@ class Catalogue:
                     patterns=r["patterns"], n_vibrating=tuple(r["n_vibrating"]), events=r["events"],
                     bp_y=bp_y, bp_t=bp_t, n_points=int(r.get("n_points", len(a["y"])))))
         return cat
+
+
+def _catalogue_schema(meta: dict, path) -> dict:
+    """``meta`` (a catalogue.json) if this hbjax reads its version (no ``schema_version``: version 1, the first
+    layout); a newer one is refused, so that a resume never misreads (or overwrites) a newer catalogue."""
+    v = meta.get("schema_version", 1)
+    if not isinstance(v, int) or v > CATALOGUE_SCHEMA:
+        raise ValueError(f"path: {path} is an isola catalogue of schema version {v!r} (written by hbjax "
+                         f"{meta.get('hbjax_version', '?')}); this hbjax reads up to version {CATALOGUE_SCHEMA}: "
+                         "upgrade hbjax, or trace into another folder")
+    return meta
 
 
 _PHASOR = {"+": 1.0, "-": -1.0, "i": 1j, "j": -1j, "0": 0.0}
@@ -931,5 +949,3 @@ def _reindex(bwd, fwd):
     evs = [replace(e, index=nb - 2 - e.index) for e in bwd.events]
     evs += [replace(e, index=e.index + nb - 1) for e in fwd.events]
     return tuple(sorted(evs, key=lambda e: e.index))
-
-

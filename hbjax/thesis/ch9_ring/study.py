@@ -14,6 +14,7 @@ import numpy as np
 from ..._results import RESULTS
 from ..._solve import solve
 from ...studies.isolas import (
+    CATALOGUE_SCHEMA,
     SymmetryGroup,
     anticontinuum_seeds,
     canonical_pattern,
@@ -145,7 +146,7 @@ def ring_snaking(n: int = 12, xi1: float = 0.1, harmonics=(1,), *, out=None, sma
     }
     if out is not None:
         Path(out).mkdir(parents=True, exist_ok=True)
-        (Path(out) / "summary.json").write_text(json.dumps(summary, indent=1))
+        (Path(out) / "summary.json").write_text(json.dumps({"schema_version": CATALOGUE_SCHEMA, **summary}, indent=1))
     summary["catalogue"] = cat
     summary["ti"]["state"] = ss
     summary["ti"]["polished"] = polished
