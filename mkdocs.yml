@@ -9,11 +9,19 @@ exclude_docs: |
   hooks.py
   griffe_rst.py
   make_gallery.py
+  vendor_mathjax.py
+  check_site.py
   gallery/captions.json
 
+# The site works without a network, served or opened from disk (file://): MathJax is shipped with it
+# (docs/vendor_mathjax.py), the theme's Google fonts are off (system fonts), and the offline plugin makes the
+# search work from file:// (it sets use_directory_urls: false, so links name page.html files, never folders).
+# `make docs-check` loads pages in headless Chromium with the network blocked to keep it so.
 theme:
   name: material
+  font: false
   features:
+    - navigation.indexes
     - navigation.sections
     - navigation.top
     - content.code.copy
@@ -27,6 +35,7 @@ hooks:
 
 plugins:
   - search
+  - offline
   - mkdocs-jupyter:
       execute: false
       include: ["*.ipynb"]
@@ -68,7 +77,10 @@ markdown_extensions:
 
 extra_javascript:
   - javascripts/mathjax.js
-  - https://unpkg.com/mathjax@3/es5/tex-mml-chtml.js
+  - javascripts/mathjax/tex-mml-chtml.js
+
+extra_css:
+  - stylesheets/hbjax.css
 
 nav:
   - Home: index.md
@@ -97,6 +109,7 @@ nav:
       - Robust design: notebooks/robust_design.ipynb
   - Figure gallery: gallery.md
   - API reference:
+      - api/index.md
       - hbjax: api/hbjax.md
       - hb.studies: api/studies.md
       - hb.elements: api/elements.md

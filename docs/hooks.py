@@ -2,17 +2,20 @@
 
 - ``api/*.md``: one page per public namespace, one ``::: identifier`` (mkdocstrings) per public name;
   the names come from the modules themselves (``__all__``, or the ``import X as X`` re-exports of
-  ``hbjax/__init__.py`` plus its lazy names).
+  ``hbjax/__init__.py`` plus its lazy names); ``api/index.md``, the landing page, lists the namespaces.
 - ``cli.md``: the ``--help`` of every ``hbjax`` subcommand, from :func:`hbjax.cli.build_parser`.
 - ``gallery.md``: every figure in ``docs/gallery/`` with its caption from ``docs/gallery/captions.json``.
 - ``notebooks/*``: the study notebooks from ``notebooks/`` (rendered by mkdocs-jupyter from their stored
   outputs, never executed by the build).
+- ``javascripts/mathjax/*``: MathJax, vendored into ``.cache/mathjax`` by ``docs/vendor_mathjax.py`` (``make docs``
+  runs it), so that the site's mathematics renders without a network.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
 import inspect
 import json
 import re
@@ -28,6 +31,12 @@ except ModuleNotFoundError:  # tests/test_docs.py imports the hook without the d
 
 
 ROOT = Path(__file__).resolve().parent.parent
+
+#: the site's landing page of the API reference, and where a new reader starts: (namespace, name)
+API_INDEX = "api/index.md"
+START_HERE = (("hbjax", "solve"), ("hbjax", "frf"), ("hbjax", "continuation"), ("hbjax", "stability"),
+              ("hbjax", "Branch"), ("hbjax", "RESULTS"), ("hbjax.io", "save_branch"), ("hbjax.io", "load_branch"),
+              ("hbjax.plot", "frf"))
 
 #: (page, module, title) of the API reference, in navigation order
 NAMESPACES = (
@@ -86,6 +95,50 @@ def api_page(module_name: str, title: str) -> str:
     return "\n".join(lines)
 
 
+def _summary(module_name: str) -> str:
+    """The first paragraph of a module's docstring, on one line (Markdown table cell)."""
+    doc = (importlib.import_module(module_name).__doc__ or "").strip()
+    return " ".join(doc.split("\n\n")[0].split()).replace("|", "\\|")
+
+
+def api_index_page() -> str:
+    """The landing page of ``api/``: every namespace with its summary and its number of public names, then the
+    names a new reader starts from (each must exist: the build fails on a stale entry)."""
+    lines = ["# API reference", "",
+             "One page per public namespace, generated from the package at build time (every public name with its",
+             "docstring, signature and equations), so that the reference cannot drift from the code.", "",
+             "| namespace | what it holds | public names |", "|---|---|---|"]
+    for page, module, title in NAMESPACES:
+        target = Path(page).relative_to("api").as_posix()
+        lines.append(f"| [`{title}`]({target}) | {_summary(module)} | {len(public_names(module))} |")
+    lines += ["", "## Where to start", ""]
+    pages = {module: Path(page).relative_to("api").as_posix() for page, module, _ in NAMESPACES}
+    for module, name in START_HERE:
+        if name not in public_names(module):
+            raise ValueError(f"docs/hooks.py START_HERE: {module}.{name} is not a public name")
+        obj = getattr(importlib.import_module(module), name)
+        first = (inspect.getdoc(obj) or "").split("\n\n")[0].replace("\n", " ").replace("|", "\\|")
+        short = "hb" if module == "hbjax" else "hb." + module.split(".", 1)[1]
+        lines.append(f"- [`{short}.{name}`]({pages[module]}#{identifier(module, name)}): {first}")
+    lines += ["", "The command line is described in [Command line](../cli.md); the statuses every solver reports are",
+              "the members of `hb.RESULTS` (each prints as `NAME: message`).", ""]
+    return "\n".join(lines)
+
+
+def _mathjax_files(config):
+    """MathJax's files from ``.cache/mathjax`` as site files under ``javascripts/mathjax/``."""
+    from mkdocs.structure.files import File
+
+    spec = importlib.util.spec_from_file_location("vendor_mathjax", ROOT / "docs" / "vendor_mathjax.py")
+    vendor = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(vendor)
+    if not vendor.vendored():
+        raise RuntimeError(f"MathJax {vendor.MATHJAX_VERSION} is not in {vendor.DEST}: run `make docs`, or "
+                           "`python docs/vendor_mathjax.py` once (it takes MathJax from the npm registry)")
+    return [File.generated(config, f"javascripts/mathjax/{f.relative_to(vendor.DEST).as_posix()}", abs_src_path=str(f))
+            for f in sorted(vendor.DEST.rglob("*")) if f.is_file()]
+
+
 def _subparsers(parser: argparse.ArgumentParser):
     for action in parser._actions:  # argparse has no public accessor for its subparsers
         if isinstance(action, argparse._SubParsersAction):
@@ -126,8 +179,11 @@ def gallery_page() -> str:
 def on_files(files, config):
     from mkdocs.structure.files import File
 
+    files.append(File.generated(config, API_INDEX, content=api_index_page()))
     for page, module, title in NAMESPACES:
         files.append(File.generated(config, page, content=api_page(module, title)))
+    for f in _mathjax_files(config):
+        files.append(f)
     files.append(File.generated(config, "cli.md", content=cli_page()))
     files.append(File.generated(config, "gallery.md", content=gallery_page()))
     for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
