@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out/demo
 
-.PHONY: demo test test-fast lint docs bench install clean reproduce reproduce-small
+.PHONY: demo test test-fast lint docs docs-check bench install clean reproduce reproduce-small
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -37,9 +37,22 @@ $(DOCS_STAMP): pyproject.toml | $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[test,docs]"
 	touch $(DOCS_STAMP)
 
-# the documentation site, warnings as errors -> site/
+# the documentation site, warnings as errors -> site/ (its JavaScript vendored from the npm registry into .cache/vendor
+# first, once: the site reads nothing from the network)
 docs: $(DOCS_STAMP)
+	$(BIN)/python docs/vendor_js.py
 	$(BIN)/python -m mkdocs build --strict --site-dir site
+
+# the built site/ in a real browser with the network blocked (docs/check_site.py): five pages must render their
+# mathematics, images, internal links and tables; screenshots -> site/_check/. The browser is Debian's chromium,
+# driven over its DevTools pipe by the standard library: no chromedriver, no selenium/playwright (and no browser
+# download of theirs), so the only thing installed is the chromium package, here when it is missing.
+CHROMIUM ?= chromium
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+docs-check: $(DOCS_STAMP)
+	@command -v $(CHROMIUM) >/dev/null || { $(SUDO) apt-get update -q && \
+		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends chromium; }
+	$(BIN)/python docs/check_site.py site --chromium $(CHROMIUM)
 
 # the thesis's chapters 7-9 at full settings, resumable (REPRO_FLAGS=--small for the CI size) -> out/reproduction
 # (--compare: every row of the committed report must be there, and a full run's numbers must equal its to 1e-6)

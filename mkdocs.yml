@@ -9,12 +9,13 @@ exclude_docs: |
   hooks.py
   griffe_rst.py
   make_gallery.py
-  vendor_mathjax.py
+  vendor_js.py
   check_site.py
   gallery/captions.json
 
-# The site works without a network, served or opened from disk (file://): MathJax is shipped with it
-# (docs/vendor_mathjax.py), the theme's Google fonts are off (system fonts), and the offline plugin makes the
+# The site works without a network, served or opened from disk (file://): MathJax and the offline search's
+# iframe-worker shim are shipped with it (docs/vendor_js.py; extra.polyfills below stops the offline plugin from
+# adding the shim from unpkg), the theme's Google fonts are off (system fonts), and the offline plugin makes the
 # search work from file:// (it sets use_directory_urls: false, so links name page.html files, never folders).
 # `make docs-check` loads pages in headless Chromium with the network blocked to keep it so.
 theme:
@@ -74,6 +75,10 @@ markdown_extensions:
   - pymdownx.snippets:
       base_path: ["."]
       check_paths: true
+
+extra:
+  polyfills:
+    - javascripts/iframe-worker/shim/index.js
 
 extra_javascript:
   - javascripts/mathjax.js

@@ -7,8 +7,9 @@
 - ``gallery.md``: every figure in ``docs/gallery/`` with its caption from ``docs/gallery/captions.json``.
 - ``notebooks/*``: the study notebooks from ``notebooks/`` (rendered by mkdocs-jupyter from their stored
   outputs, never executed by the build).
-- ``javascripts/mathjax/*``: MathJax, vendored into ``.cache/mathjax`` by ``docs/vendor_mathjax.py`` (``make docs``
-  runs it), so that the site's mathematics renders without a network.
+- ``javascripts/<package>/*``: the JavaScript the site runs (MathJax, the offline search's iframe-worker shim),
+  vendored from the npm registry into ``.cache/vendor`` by ``docs/vendor_js.py`` (``make docs`` runs it), so that
+  the site's mathematics and search work without a network.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import importlib.util
 import inspect
 import json
 import re
+import sys
 import types
 from pathlib import Path
 
@@ -125,18 +127,18 @@ def api_index_page() -> str:
     return "\n".join(lines)
 
 
-def _mathjax_files(config):
-    """MathJax's files from ``.cache/mathjax`` as site files under ``javascripts/mathjax/``."""
+def _vendored_files(config):
+    """The vendored JavaScript (``docs/vendor_js.py``) as site files under ``javascripts/<package>/``."""
     from mkdocs.structure.files import File
 
-    spec = importlib.util.spec_from_file_location("vendor_mathjax", ROOT / "docs" / "vendor_mathjax.py")
+    spec = importlib.util.spec_from_file_location("vendor_js", ROOT / "docs" / "vendor_js.py")
     vendor = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = vendor  # its dataclass looks its module up there
     spec.loader.exec_module(vendor)
     if not vendor.vendored():
-        raise RuntimeError(f"MathJax {vendor.MATHJAX_VERSION} is not in {vendor.DEST}: run `make docs`, or "
-                           "`python docs/vendor_mathjax.py` once (it takes MathJax from the npm registry)")
-    return [File.generated(config, f"javascripts/mathjax/{f.relative_to(vendor.DEST).as_posix()}", abs_src_path=str(f))
-            for f in sorted(vendor.DEST.rglob("*")) if f.is_file()]
+        raise RuntimeError(f"the site's JavaScript is not in {vendor.CACHE}: run `make docs`, or "
+                           "`python docs/vendor_js.py` once (it takes MathJax and iframe-worker from the npm registry)")
+    return [File.generated(config, dest, abs_src_path=str(src)) for dest, src in vendor.site_files()]
 
 
 def _subparsers(parser: argparse.ArgumentParser):
@@ -182,7 +184,7 @@ def on_files(files, config):
     files.append(File.generated(config, API_INDEX, content=api_index_page()))
     for page, module, title in NAMESPACES:
         files.append(File.generated(config, page, content=api_page(module, title)))
-    for f in _mathjax_files(config):
+    for f in _vendored_files(config):
         files.append(f)
     files.append(File.generated(config, "cli.md", content=cli_page()))
     files.append(File.generated(config, "gallery.md", content=gallery_page()))
