@@ -1,7 +1,8 @@
 """Write notebooks/robust_design.ipynb (run: .venv/bin/python notebooks/make_robust_design.py [--execute [--full]]).
 
-Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (8 samples, H = 1, one compiled chunk: seconds); the figure is shown inline and
-also written to $HBJAX_NOTEBOOK_OUT/robust_design/ when that is set.
+Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (8 samples, H = 1, one compiled chunk); its three figures (the
+FRFs of the nominal and the extreme designs, the peak against each parameter, the peak's distribution) are shown inline
+and also written to $HBJAX_NOTEBOOK_OUT/robust_design/ when that is set.
 """
 
 from _nbgen import Notebook
@@ -73,6 +74,56 @@ A = np.column_stack([np.ones(N)] + [np.log(table[k]) for k in NOMINAL])
 coef = np.linalg.lstsq(A, np.log(table["amplitude"]), rcond=None)[0]
 print("d ln(peak) / d ln(p):", {k: round(float(c), 3) for k, c in zip(NOMINAL, coef[1:])})
 assert coef[3] < 0""")
+
+md(r"""## The nominal design and the extremes of the sample
+
+The FRFs (max|v| over the period) of the nominal design and of the sampled designs with the lowest and the
+highest peak, continued over the whole range and their stability computed (`hb.stability`: stable parts solid,
+unstable parts dashed); the stars are the peaks the sweep located. Each star lies on or just above its curve's
+highest point: the continued FRF is a second, independent route to the same peak.""")
+
+code(r"""lo, hi = int(np.argmin(table["amplitude"])), int(np.argmax(table["amplitude"]))
+designs = {"nominal": NOMINAL, f"lowest peak (set {lo})": sets.row(lo), f"highest peak (set {hi})": sets.row(hi)}
+peaks = {"nominal": (float(nominal["omega"][0]), A0)} | {
+    name: (float(table["omega"][i]), float(table["amplitude"][i])) for name, i in zip(list(designs)[1:], (lo, hi))}
+branches = [hb.stability(b) for b in hb.frf([hb.models.griffin(**p) for p in designs.values()], omega=OMEGA,
+                                           harmonics=H)]
+colors = ["black", "tab:blue", "tab:red"]
+SYMBOL = {"beta": "β", "kd_over_k": "k_d/k", "zeta": "ζ"}
+fig = hb.plot.frf(branches, labels=[f"{n}: " + ", ".join(f"{SYMBOL[k]} = {v:.3g}" for k, v in p.items())
+                                    for n, p in designs.items()], colors=colors, xlabel="excitation frequency Ω (–)",
+                  ylabel="max|v| (Q1/k)", title=f"Griffin damper, H = {H}: the nominal design and the sample's extremes")
+ax = fig.axes[0]
+ax.set_ylim(top=1.4 * max(a for _, a in peaks.values()))   # room for the legend above the curves
+hb.plot.legend(ax, stability=not all(b.stable.all() for b in branches), loc="upper right")
+for (w_pk, a_pk), c in zip(peaks.values(), colors):
+    ax.plot(w_pk, a_pk, "*", ms=13, color=c)
+for b, (name, (w_pk, a_pk)) in zip(branches, peaks.items()):
+    top = float(np.max(b.amplitude(0)))
+    print(f"{name:>24}: {int((~b.stable).sum())} of {b.n_points} points unstable; "
+          f"peak {a_pk:.6f} at Ω = {w_pk:.4f}, highest FRF point {top:.6f}")
+    assert top <= a_pk * (1 + 1e-9) and a_pk - top < 1e-2 * a_pk
+save(fig, "frf_extremes")""", figure=True)
+
+md(r"""## The peak against each parameter
+
+Each sampled design against β, k_d/k and ζ in turn, with the fitted power law through the nominal values of the
+other two (the regression of the checks above): the scatter about the line is what the other two parameters add.""")
+
+code(r"""fig, axs = plt.subplots(1, 3, figsize=(11, 3.6), sharey=True, layout="constrained")
+for j, (ax, (k, v0)) in enumerate(zip(axs, NOMINAL.items())):
+    ax.plot(table[k], table["amplitude"], "o", ms=3 if N > 100 else 5, alpha=0.35 if N > 100 else 0.8,
+            color="tab:blue", label="sampled designs")
+    grid = np.linspace(0.8 * v0, 1.2 * v0, 50)
+    others = sum(c * np.log(NOMINAL[n]) for i, (n, c) in enumerate(zip(NOMINAL, coef[1:])) if i != j)
+    ax.plot(grid, np.exp(coef[0] + others + coef[1 + j] * np.log(grid)), "k-", lw=1.2,
+            label=f"fit: peak ∝ ({SYMBOL[k]})^{coef[1 + j]:.2f}")
+    ax.plot(v0, A0, "*", ms=13, color="tab:red", label="nominal design")
+    ax.set_xlabel(f"{SYMBOL[k]} (–)")
+    ax.legend(fontsize=7)
+axs[0].set_ylabel("peak max|v| (Q1/k)")
+fig.suptitle(f"Griffin damper, {N} samples (±20 %), H = {H}", fontsize=9)
+save(fig, "peak_vs_parameters")""", figure=True)
 
 md(r"""## The distribution of the peak
 
