@@ -52,6 +52,14 @@ TEX_DELIMITERS = re.compile(r"\\\(|\\\)|\\\[|\\\]|\$\$")
 #: elements whose text is not prose: code, the typeset math itself, scripts
 SKIP_TEXT = {"script", "style", "pre", "code", "kbd", "samp", "textarea", "noscript", "template", "svg",
              "mjx-container", "mjx-assistive-mml", "math"}
+#: the classes of the elements MathJax typesets (docs/javascripts/mathjax.js: processHtmlClass; it ignores the rest)
+MATH_CLASSES = {"arithmatex", "jp-RenderedMarkdown"}
+#: a notebook's Markdown cell (mkdocs-jupyter): its inline math is $...$, so once MathJax has typeset the page no
+#: "$" may remain in its prose (a literal dollar there would be written \$, which MathJax also turns into "$":
+#: the notebooks have none)
+NOTEBOOK_MD = "jp-RenderedMarkdown"
+#: the URL the static pass (:func:`static_problems`) places the site at: only for resolving links, never requested
+STATIC_BASE = "http://127.0.0.1/"
 VOID = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source", "track", "wbr"}
 
 #: run in the page once it has loaded: wait for MathJax's first typesetting, the fonts and the images, then mark
@@ -89,6 +97,10 @@ class _Page(HTMLParser):
         self.ids: set[str] = set()
         self.tables: list[dict] = []
         self.math: list[dict] = []  # each element of class arithmatex: {"typeset": bool, "source": str}
+        self.in_math_class = 0  # depth inside elements MathJax processes (MATH_CLASSES)
+        self.loose_text: list[str] = []  # prose text outside them: TeX there stays raw in a browser
+        self.in_notebook_md = 0  # depth inside a notebook's Markdown cell (its math is $...$ and $$...$$)
+        self.notebook_text: list[str] = []  # prose text of those cells
 
     def handle_starttag(self, tag, attrs):
         a = {k: (v or "") for k, v in attrs}
@@ -113,14 +125,22 @@ class _Page(HTMLParser):
         self.stack.append((tag, a))
         if tag in SKIP_TEXT:
             self.skip += 1
+        if MATH_CLASSES & set(a.get("class", "").split()):
+            self.in_math_class += 1
+        if NOTEBOOK_MD in a.get("class", "").split():
+            self.in_notebook_md += 1
 
     def handle_endtag(self, tag):
         if tag in VOID:
             return
         while self.stack:
-            open_tag, _ = self.stack.pop()
+            open_tag, open_attrs = self.stack.pop()
             if open_tag in SKIP_TEXT:
                 self.skip -= 1
+            if MATH_CLASSES & set(open_attrs.get("class", "").split()):
+                self.in_math_class -= 1
+            if NOTEBOOK_MD in open_attrs.get("class", "").split():
+                self.in_notebook_md -= 1
             for entry in self.math:
                 if entry["open"] and entry["depth"] == len(self.stack):
                     entry["open"] = False
@@ -135,6 +155,10 @@ class _Page(HTMLParser):
                 entry["source"] += data
         if not self.skip:
             self.text.append(data)
+            if not self.in_math_class:
+                self.loose_text.append(data)
+            if self.in_notebook_md:
+                self.notebook_text.append(data)
 
 
 @functools.lru_cache(maxsize=None)
@@ -163,6 +187,9 @@ def analyse_page(html: str, url: str, site: Path, base: str) -> list[str]:
     text = "".join(page.text)
     for m in TEX_DELIMITERS.finditer(text):
         problems.append(f"raw TeX in the rendered text: {m.group()!r} in '{_snippet(text, m.start())}'")
+    notebook = "".join(page.notebook_text)
+    for m in re.finditer(r"(?<!\$)\$(?!\$)", notebook):
+        problems.append(f"raw TeX in a notebook cell: {m.group()!r} in '{_snippet(notebook, m.start())}'")
     for entry in page.math:
         if not entry["typeset"]:
             problems.append(f"math not typeset by MathJax: '{' '.join(entry['source'].split())[:80]}'")
@@ -173,13 +200,28 @@ def analyse_page(html: str, url: str, site: Path, base: str) -> list[str]:
     for table in page.tables:
         if table.get("data-check-overflow") == "1":
             problems.append(f"a table is wider than its column at {WIDTH} px (class {table.get('class', '')!r})")
+    return problems + _link_problems(page, url, site, base)
+
+
+def _site_file(url: str, site: Path, base: str) -> tuple[str, Path] | None:
+    """``(relative path, file of the site)`` that ``url`` names, or None for a URL outside ``base``."""
+    target = urlsplit(url)
+    if target.scheme not in ("http", "https", "file") or not url.startswith(base):
+        return None
+    rel = unquote(target.path[len(urlsplit(base).path):])
+    return rel, site / rel
+
+
+def _link_problems(page: _Page, url: str, site: Path, base: str) -> list[str]:
+    """The links of ``page`` (at ``url``) under ``base`` that name no file, anchor or index of ``site``."""
+    problems = []
     here = urlsplit(url)
     for href in sorted(set(page.links)):
-        target = urlsplit(urljoin(url, href))
-        if target.scheme not in ("http", "https", "file") or not urljoin(url, href).startswith(base):
+        found = _site_file(urljoin(url, href), site, base)
+        if found is None:
             continue
-        rel = unquote(target.path[len(urlsplit(base).path):])
-        path = site / rel
+        rel, path = found
+        target = urlsplit(urljoin(url, href))
         if path.is_dir():
             if not (path / "index.html").is_file():
                 problems.append(f"link {href!r} opens a directory listing ({rel or '/'} has no index.html)")
@@ -194,6 +236,33 @@ def analyse_page(html: str, url: str, site: Path, base: str) -> list[str]:
             if unquote(target.fragment) not in ids:
                 problems.append(f"broken link {href!r}: no id {unquote(target.fragment)!r} in {rel}")
     return problems
+
+
+def static_problems(site: Path, base: str = STATIC_BASE) -> dict[str, list[str]]:
+    """Every HTML page of the built ``site`` as written (no browser, no JavaScript), by page: links to a file,
+    anchor or folder index of the site that does not exist, images of the site whose file is missing, and TeX
+    delimiters outside the elements MathJax typesets (:data:`MATH_CLASSES`) and outside code, which a browser
+    would show as they are. ``site/_check`` (the screenshots) is left out."""
+    site = Path(site).resolve()
+    results = {}
+    for path in sorted(site.rglob("*.html")):
+        rel = path.relative_to(site).as_posix()
+        if rel.startswith("_check/"):
+            continue
+        page = _Page()
+        page.feed(path.read_text(errors="replace"))
+        url = base + rel
+        problems = []
+        text = "".join(page.loose_text)
+        for m in TEX_DELIMITERS.finditer(text):
+            problems.append(f"TeX outside the math MathJax typesets: {m.group()!r} in '{_snippet(text, m.start())}'")
+        for img in page.images:
+            src = img.get("src", "")
+            found = _site_file(urljoin(url, src), site, base) if src else None
+            if found is not None and not found[1].is_file():
+                problems.append(f"image missing: {src!r} ({found[0]} is not in the site)")
+        results[rel] = problems + _link_problems(page, url, site, base)
+    return results
 
 
 class Chromium:
@@ -384,6 +453,65 @@ def check(site: Path, pages=PAGES, chromium: str = "chromium", shots: Path | Non
             browser.close()
     return results
 
+#: the canary site (:func:`write_canary_site`): a page with one fault of every kind the check looks for, and a folder
+#: without index.html. Each page's problems must include every listed text, in the browser (:func:`check`) and,
+#: where the fault is visible without one, in the HTML as written (:func:`static_problems`); otherwise the checker
+#: has gone blind and ``make docs-check`` fails, so it cannot pass vacuously.
+CANARY_PAGE = """<!doctype html>
+<html><head><meta charset="utf-8"><title>canary</title></head><body>
+<h1 id="top">A page with every fault</h1>
+<p>Prose with raw TeX: \\(M\\ddot x + Kx = f\\), which nothing typesets.</p>
+<p>Math left for MathJax, which this page does not load: <span class="arithmatex">\\(\\omega t\\)</span>.</p>
+<div class="jp-RenderedMarkdown"><p>A notebook cell's math, not typeset either: $\\beta = fN_0/Q_1$.</p></div>
+<p><a href="missing.html">a page that is not there</a>, <a href="#nowhere">an anchor that is not there</a>,
+<a href="#top">an anchor that is</a>, <a href="sub/">a folder without index.html</a>,
+<a href="https://example.org/">a page elsewhere (not followed)</a>.</p>
+<p><img src="gone.png" alt="an image that is not there"></p>
+<p><img src="https://cdn.example.org/logo.png" alt="an image from the network"></p>
+<div style="width: 200px; overflow-x: auto"><table><tr>
+<td style="white-space: nowrap">a cell far wider than the two hundred pixels of its column</td></tr></table></div>
+<script>throw new Error("canary: an uncaught error");</script>
+</body></html>
+"""
+CANARY_EXPECTED = {
+    "index.html": ("raw TeX in the rendered text: '\\\\('", "math not typeset by MathJax: '\\(\\omega t\\)'",
+                   "raw TeX in a notebook cell: '$'",
+                   "broken link 'missing.html'", "broken link '#nowhere': no id 'nowhere'",
+                   "link 'sub/' opens a directory listing", "image did not load: 'gone.png'",
+                   "image did not load: 'https://cdn.example.org/logo.png'",
+                   "HTTP 404 for", "requested the network: https://cdn.example.org/logo.png",
+                   "a table is wider than its column", "JavaScript error: Error: canary"),
+    "sub/": ("is a directory listing",),
+}
+CANARY_STATIC = ("TeX outside the math MathJax typesets: '\\\\('", "image missing: 'gone.png'",
+                 "broken link 'missing.html'", "broken link '#nowhere': no id 'nowhere'",
+                 "link 'sub/' opens a directory listing")
+
+
+def write_canary_site(folder: Path) -> Path:
+    """The canary site (:data:`CANARY_PAGE`, a folder ``sub/`` holding one text file) in ``folder``."""
+    folder = Path(folder)
+    (folder / "sub").mkdir(parents=True, exist_ok=True)
+    (folder / "index.html").write_text(CANARY_PAGE)
+    (folder / "sub" / "notes.txt").write_text("a file in a folder without index.html\n")
+    return folder
+
+
+def missed(problems: dict[str, list[str]], expected: dict[str, tuple[str, ...]]) -> list[str]:
+    """The texts of ``expected`` (by page) that no problem of that page contains."""
+    return [f"{page}: {text}" for page, texts in expected.items() for text in texts
+            if not any(text in p for p in problems.get(page, ()))]
+
+
+def canary(chromium: str = "chromium", timeout: float = 60.0) -> list[str]:
+    """What the checker failed to report on the canary site, in the browser and in the static pass (empty: the
+    checker sees every kind of fault)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        site = write_canary_site(Path(tmp) / "site")
+        found = check(site, tuple(CANARY_EXPECTED), chromium, shots=Path(tmp) / "shots", timeout=timeout)
+        static = static_problems(site)
+    return missed(found, CANARY_EXPECTED) + [f"(static) {m}" for m in missed(static, {"index.html": CANARY_STATIC})]
+
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -396,17 +524,31 @@ def main(argv=None) -> int:
     if shutil.which(args.chromium) is None:
         parser.error(f"{args.chromium} not found: `make docs-check` installs Debian's chromium")
     t0 = time.perf_counter()
+    blind = canary(args.chromium)
+    t1 = time.perf_counter()
+    for m in blind:
+        print(f"FAIL the checker missed a fault of the canary site: {m}")
+    static = static_problems(args.site)
+    t2 = time.perf_counter()
     results = check(args.site, tuple(args.page or PAGES), args.chromium)
-    seconds = time.perf_counter() - t0
+    t3 = time.perf_counter()
     bad = 0
     for rel, problems in results.items():
         print(f"{'FAIL' if problems else 'ok  '} {rel}" + (f": {len(problems)} problem(s)" if problems else ""))
         for p in problems:
             print(f"       - {p}")
         bad += bool(problems)
-    print(f"docs-check: {len(results) - bad} of {len(results)} pages fine, network blocked, {seconds:.1f} s; "
+    static_bad = {rel: problems for rel, problems in static.items() if problems}
+    for rel, problems in static_bad.items():
+        print(f"FAIL {rel} (as written): {len(problems)} problem(s)")
+        for p in problems:
+            print(f"       - {p}")
+    print(f"docs-check: the canary site's {sum(map(len, CANARY_EXPECTED.values())) + len(CANARY_STATIC)} faults "
+          f"{'all found' if not blind else f'{len(blind)} MISSED'} ({t1 - t0:.1f} s); "
+          f"{len(static) - len(static_bad)} of {len(static)} pages fine as written ({t2 - t1:.1f} s); "
+          f"{len(results) - bad} of {len(results)} pages fine in the browser, network blocked ({t3 - t2:.1f} s); "
           f"screenshots in {args.site / '_check'}")
-    return 1 if bad else 0
+    return 1 if bad or static_bad or blind else 0
 
 
 if __name__ == "__main__":

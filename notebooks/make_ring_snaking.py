@@ -12,8 +12,8 @@ md, code = nb.md, nb.code
 md(r"""
 # Chapter 9 — snaking in a self-excited oscillator chain with cyclic symmetry
 
-The ring of `hb.models.ring` (eq. 9.3): $\tilde x_n'' + q_2\tilde x_n' - q_3\tilde x_n'^3 + q_4\tilde x_n'^5 + \tilde x_n
-- \eta_\Delta(\tilde x_{n+1} + \tilde x_{n-1} - 2\tilde x_n) = 0$, $q_2 = 2\xi_1$, $q_3 = 2\xi_3\omega_0^2x_0^2$,
+The ring of `hb.models.ring` (eq. 9.3): $\tilde x_n'' + q_2\tilde x_n' - q_3\tilde x_n'^3 + q_4\tilde x_n'^5 + \tilde x_n -
+\eta_\Delta(\tilde x_{n+1} + \tilde x_{n-1} - 2\tilde x_n) = 0$, $q_2 = 2\xi_1$, $q_3 = 2\xi_3\omega_0^2x_0^2$,
 $q_4 = 2\xi_5\omega_0^4x_0^4$ with $\omega_0 = 2\pi$, $x_0 = 1$, $\xi_3 = 0.3$, $\xi_5 = 0.1$, $\eta_\Delta = 0.01$.
 
 With `HBJAX_SMALL` set (CI) the notebook uses few seeds and short settling. """ + nb.stored(
