@@ -43,8 +43,10 @@ docs: $(DOCS_STAMP)
 	$(BIN)/python docs/vendor_js.py
 	$(BIN)/python -m mkdocs build --strict --site-dir site
 
-# the built site/ in a real browser with the network blocked (docs/check_site.py): five pages must render their
-# mathematics, images, internal links and tables; screenshots -> site/_check/. The browser is Debian's chromium,
+# the built site/ in a real browser with the network blocked (docs/check_site.py): every page must render its
+# mathematics, images, internal links and tables (a canary site with planted faults first, so that the check cannot
+# pass blind; five pages must exist: home, a concept, the API landing page, a notebook, the report); screenshots ->
+# site/_check/. The browser is Debian's chromium,
 # driven over its DevTools pipe by the standard library: no chromedriver, no selenium/playwright (and no browser
 # download of theirs), so the only thing installed is the chromium package, here when it is missing.
 CHROMIUM ?= chromium

@@ -1,13 +1,14 @@
 """The built documentation site in a real browser with the network blocked: ``make docs-check``.
 
-``python docs/check_site.py site`` serves ``site/`` on 127.0.0.1 and loads five pages (the home page, a concepts
-page, the API landing page, a notebook page, the reproduction report) in headless Chromium at 1400 x 1000 px, every
-name resolution and every request that leaves the machine blocked (``--host-resolver-rules`` and a proxy to a closed
-port). The site's own JavaScript runs (MathJax typesets the mathematics), then :func:`analyse_page` reads the
-rendered page and the check fails, listing every problem, if a page
+``python docs/check_site.py site`` serves ``site/`` on 127.0.0.1 and loads every page of it (among them the five
+that must be there: :data:`PAGES`, the home page, a concepts page, the API landing page, a notebook page, the
+reproduction report) in headless Chromium at 1400 x 1000 px, every name resolution and every request that leaves
+the machine blocked (``--host-resolver-rules`` and a proxy to a closed port). The site's own JavaScript runs
+(MathJax typesets the mathematics), then :func:`analyse_page` reads the rendered page and the check fails, listing
+every problem, if a page
 
-- shows a TeX delimiter (``\\(``, ``\\)``, ``\\[``, ``\\]``, ``$$``) in its rendered text outside code, or holds
-  math that MathJax did not typeset,
+- shows a TeX delimiter (``\\(``, ``\\)``, ``\\[``, ``\\]``, ``$$``; in a notebook's Markdown cell also ``$``) in
+  its rendered text outside code, or holds math that MathJax did not typeset,
 - has an image that did not load (``naturalWidth`` 0),
 - links to a page, file or anchor of the site that does not exist, or to a folder without ``index.html``,
 - is a directory listing, or
@@ -16,6 +17,10 @@ rendered page and the check fails, listing every problem, if a page
 Besides, the browser's own record fails the check on any request that left the machine, any request of the site
 that failed and any uncaught JavaScript error. A screenshot of each page (its first 6000 px) goes to
 ``site/_check/`` for a person to look at (``site/`` is ignored by git).
+
+So that the check cannot pass vacuously, it first loads a canary site with one fault of every kind planted
+(:func:`canary`) and fails unless each is reported; and :func:`static_problems` reads every page as written, without
+a browser (links, anchors, folder indexes, image files, TeX outside the elements MathJax typesets).
 
 Chromium is driven over ``--remote-debugging-pipe`` (the DevTools protocol as NUL-terminated JSON on file
 descriptors 3 and 4) with the standard library alone: no chromedriver, selenium or playwright to install or keep in
@@ -43,7 +48,8 @@ from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote, urljoin, urlsplit
 
-#: the pages loaded, relative to the site (use_directory_urls is off: the offline plugin)
+#: the pages that must be in the site and are loaded first, relative to it (use_directory_urls is off: the offline
+#: plugin); then every other page
 PAGES = ("index.html", "concepts/harmonic-balance.html", "api/index.html", "notebooks/robust_design.html",
          "reproduction/report.html")
 WIDTH, HEIGHT, SHOT_MAX = 1400, 1000, 6000
@@ -517,7 +523,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("site", type=Path, nargs="?", default=Path("site"), help="the built site (make docs)")
     parser.add_argument("--chromium", default="chromium", help="the browser executable (default: chromium)")
-    parser.add_argument("--page", action="append", help="a page to load instead of the default five (repeatable)")
+    parser.add_argument("--page", action="append", help="a page to load instead of every page (repeatable)")
     args = parser.parse_args(argv)
     if not (args.site / "index.html").is_file():
         parser.error(f"{args.site}/index.html missing: run `make docs` first")
@@ -530,7 +536,11 @@ def main(argv=None) -> int:
         print(f"FAIL the checker missed a fault of the canary site: {m}")
     static = static_problems(args.site)
     t2 = time.perf_counter()
-    results = check(args.site, tuple(args.page or PAGES), args.chromium)
+    missing = [rel for rel in PAGES if not (args.site / rel).is_file()]
+    for rel in missing:
+        print(f"FAIL {rel}: not in the site (one of the pages that must be there)")
+    pages = args.page or [*PAGES, *(rel for rel in static if rel not in PAGES)]
+    results = check(args.site, tuple(rel for rel in pages if rel not in missing), args.chromium)
     t3 = time.perf_counter()
     bad = 0
     for rel, problems in results.items():
@@ -548,7 +558,7 @@ def main(argv=None) -> int:
           f"{len(static) - len(static_bad)} of {len(static)} pages fine as written ({t2 - t1:.1f} s); "
           f"{len(results) - bad} of {len(results)} pages fine in the browser, network blocked ({t3 - t2:.1f} s); "
           f"screenshots in {args.site / '_check'}")
-    return 1 if bad or static_bad or blind else 0
+    return 1 if bad or static_bad or blind or missing else 0
 
 
 if __name__ == "__main__":
