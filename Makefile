@@ -46,9 +46,9 @@ docs: $(DOCS_STAMP)
 # the built site/ in a real browser with the network blocked (docs/check_site.py): every page must render its
 # mathematics, images, internal links and tables (a canary site with planted faults first, so that the check cannot
 # pass blind; five pages must exist: home, a concept, the API landing page, a notebook, the report); screenshots ->
-# site/_check/. The browser is Debian's chromium,
-# driven over its DevTools pipe by the standard library: no chromedriver, no selenium/playwright (and no browser
-# download of theirs), so the only thing installed is the chromium package, here when it is missing.
+# site/_check/. The browser is Debian's chromium, driven over its DevTools pipe by the standard library: no
+# chromedriver, no selenium/playwright (and no browser download of theirs), so the only thing installed is the
+# chromium package, here when it is missing.
 CHROMIUM ?= chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 docs-check: $(DOCS_STAMP)
