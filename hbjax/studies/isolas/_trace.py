@@ -479,7 +479,7 @@ class Catalogue:
                 np.savez(tmp, y=np.asarray(b.y[keep], dtype=dtype), U_max=np.asarray(b.U_max[keep], dtype=dtype),
                          stable=np.array([]) if b.stable is None else np.asarray(b.stable, dtype=bool)[keep], **bp)
                 tmp.replace(f)
-        from .. import __version__
+        from ... import __version__
 
         meta = {"schema_version": CATALOGUE_SCHEMA, "hbjax_version": __version__,
                 "param": self.param, "harmonics": list(self.basis.harmonics), "n_dof": self.basis.n_dof,
