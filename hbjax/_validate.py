@@ -49,3 +49,18 @@ def interval(name: str, bounds) -> tuple[float, float]:
     if not a < b:
         raise ValueError(f"{name}: empty range, need min < max, got {bounds!r}")
     return a, b
+
+
+def format_version(meta: dict, current: int, *, what: str, path, first: int = 1, key: str = "schema_version",
+                   name: str = "schema version", hint: str = "upgrade hbjax") -> int:
+    """The format version ``meta[key]`` of a file hbjax wrote (``first``, the oldest layout, where the file records
+    none), checked: it must be an integer ≥ ``first``, and one above ``current`` (a newer hbjax's file) is refused
+    with a message naming ``path``, ``what`` it is and the hbjax that wrote it, and ``hint``, so that a newer file is
+    never misread, or overwritten by a resume."""
+    v = meta.get(key, first)
+    if not isinstance(v, int) or isinstance(v, bool) or v < first:
+        raise ValueError(f"{key}: {path} records {name} {v!r}; expected an integer ≥ {first}")
+    if v > current:
+        raise ValueError(f"{key}: {path} is {what} of {name} {v} (written by hbjax {meta.get('hbjax_version', '?')}); "
+                         f"this hbjax reads up to version {current}: {hint}")
+    return v

@@ -39,6 +39,7 @@ import numpy as np
 from ._continuation._branch import Branch, Event
 from ._problem import AbstractProblem, Autonomous, ForcedFRF, ForcedInParam, problem_for
 from ._results import RESULTS
+from ._validate import format_version
 from .fourier import HarmonicBasis
 from .model import Model
 
@@ -268,13 +269,7 @@ def load_branch_arrays(path: str | Path, *, name: str | None = None) -> tuple[di
 
 
 def _schema_version(meta: dict, arrays: dict) -> int:
-    v = meta.get("schema_version", 1)
-    if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-        raise ValueError(f"schema_version: expected a positive integer, got {v!r}")
-    if v > SCHEMA_VERSION:
-        raise ValueError(f"schema_version: the file has schema version {v} (written by hbjax "
-                         f"{meta.get('hbjax_version', '?')}); this hbjax reads up to version {SCHEMA_VERSION}: "
-                         "upgrade hbjax")
+    v = format_version(meta, SCHEMA_VERSION, what="a saved branch", path="the file")
     if "schema_version" in arrays and int(arrays["schema_version"]) != v:
         raise ValueError(f"schema_version: the .npz has schema version {int(arrays['schema_version'])} but the "
                          f".json {v}: they are not the two files of one save_branch")

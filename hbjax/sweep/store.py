@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._validate import format_version
+
 __all__ = ["SCHEMA_VERSION", "Store", "Table", "load"]
 
 #: version of the store's layout (sweep.json, the part files' columns)
@@ -167,11 +169,7 @@ def load(path) -> Table:
 def _checked(meta: dict, path) -> dict:
     """``meta`` (a sweep.json) if this hbjax reads its schema version; a newer one is refused (resuming or reading
     it could misread its columns)."""
-    v = meta.get("schema_version", 0)
-    if not isinstance(v, int) or v > SCHEMA_VERSION:
-        raise ValueError(f"path: {path} holds a sweep of store schema version {v!r} (written by hbjax "
-                         f"{meta.get('hbjax_version', '?')}); this hbjax reads up to version {SCHEMA_VERSION}: "
-                         "upgrade hbjax")
+    format_version(meta, SCHEMA_VERSION, what="a sweep", path=path, first=0, name="store schema version")
     return meta
 
 

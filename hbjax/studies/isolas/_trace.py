@@ -520,11 +520,8 @@ class Catalogue:
 def _catalogue_schema(meta: dict, path) -> dict:
     """``meta`` (a catalogue.json) if this hbjax reads its version (no ``schema_version``: version 1, the first
     layout); a newer one is refused, so that a resume never misreads (or overwrites) a newer catalogue."""
-    v = meta.get("schema_version", 1)
-    if not isinstance(v, int) or v > CATALOGUE_SCHEMA:
-        raise ValueError(f"path: {path} is an isola catalogue of schema version {v!r} (written by hbjax "
-                         f"{meta.get('hbjax_version', '?')}); this hbjax reads up to version {CATALOGUE_SCHEMA}: "
-                         "upgrade hbjax, or trace into another folder")
+    _validate.format_version(meta, CATALOGUE_SCHEMA, what="an isola catalogue", path=path,
+                             hint="upgrade hbjax, or trace into another folder")
     return meta
 
 
