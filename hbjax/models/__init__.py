@@ -4,3 +4,4 @@ from .duffing import duffing as duffing
 from .ring import ring as ring
 from .griffin import griffin as griffin
 from .tmd import tuned_mass_damper as tuned_mass_damper
+from .cyclic import cyclic as cyclic, CyclicModel as CyclicModel, Coupling as Coupling
