@@ -139,3 +139,20 @@ def test_mistuning_forms():
         q, b = 3 * j + PLATFORM, 3 * j + TIP
         np.testing.assert_allclose(dK[np.ix_([q, b], [q, b])], d[j] * np.array([[1, -1], [-1, 1]]), atol=1e-15)
     assert np.count_nonzero(np.abs(dK) > 1e-15) == 4 * 6
+
+
+def test_travelling_wave_frf_equals_full_24_sector_hb(disk):
+    """N = 24, EO = 3, slipping dampers, H = 3: the one-sector FRF = the full 24-sector HB solution at the same points,
+    to 1e-10 (relative to the largest coefficient), and the dampers do slip (the response is not the stuck one)."""
+    br = hb.frf(disk, (0.76, 0.90), 3, max_points=30)
+    assert br.n_points >= 10
+    full = disk.full()
+    basis = hb._residual.make_basis(disk, 3)
+    stuck = np.abs(disk.linear_response(br.omega)[:, TIP])
+    tip = br.harmonic_amplitude(dof=TIP)
+    assert np.max(np.abs(tip - stuck) / stuck) > 0.1
+    for i in np.linspace(0, br.n_points - 1, 5).astype(int):
+        f = hb.solve(full, float(br.omega[i]), 3)
+        assert f.converged
+        Xs = disk.expand(np.asarray(br.X[i]), basis)
+        assert np.max(np.abs(Xs - np.asarray(f.X))) < 1e-10 * np.max(np.abs(Xs))
