@@ -112,6 +112,14 @@ class CyclicModel(Model):
         M, C, K, fc, fs, els = assembly.assemble(self.sector, self.coupling, self.n_sectors, self.phase)
         return Model(M, C, K, fc, els, force_sin=fs, autonomous=self.autonomous)
 
+    def mistune(self, **deviations) -> "CyclicModel":
+        """This (tuned) disk with per-blade relative deviations, e.g. ``model.mistune(stiffness=delta)`` (keys of
+        :data:`hbjax._cyclic.assembly.MISTUNING_KEYS`, each (N,)): the full assembly, as ``cyclic(..., mistuning=)``."""
+        if not self.tuned:
+            raise ValueError("mistune: this model is already mistuned; mistune the tuned model")
+        return cyclic(self.sector, self.n_sectors, self.coupling, engine_order=self.engine_order,
+                      mistuning=deviations or None, blade_stiffness=self.blade_stiffness, blade_tip=self.blade_tip)
+
     def fixed_interface(self) -> Model:
         """One sector with both neighbours held at rest (its interface springs and contacts to ground): the
         reference cost of the travelling-wave sector in ``benchmarks/bench_disk.py``."""
