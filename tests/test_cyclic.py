@@ -19,7 +19,7 @@ def disk():
     return hb.models.bladed_disk(n_sectors=N, engine_order=EO)
 
 
-def _full_by_hand(p, n):
+def _full_by_hand(p, n, eo=EO):
     """The bladed disk's full K (stuck dampers), M and f_c, f_s from the equations of the module notes, blade by blade."""
     K = np.zeros((3 * n, 3 * n))
     M = np.zeros((3 * n, 3 * n))
@@ -40,8 +40,8 @@ def _full_by_hand(p, n):
         spring(q, b, p["k_blade"])
         spring(d, dn, p["k_coupling"])
         spring(q, qn, p["k_contact"])          # stuck damper
-        fc[b] = p["force"] * np.cos(2 * np.pi * EO * j / n)
-        fs[b] = -p["force"] * np.sin(2 * np.pi * EO * j / n)
+        fc[b] = p["force"] * np.cos(2 * np.pi * eo * j / n)
+        fs[b] = -p["force"] * np.sin(2 * np.pi * eo * j / n)
     return K, M, fc, fs
 
 

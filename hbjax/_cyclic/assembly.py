@@ -25,7 +25,7 @@ from ..elements.base import Element
 from ..elements.jenkins_base import AbstractJenkins
 from .interface import Coupling
 
-__all__ = ["MISTUNING_KEYS", "sector_indices", "contact_indices", "assemble", "fixed_interface", "check_placeable"]
+__all__ = ["MISTUNING_KEYS", "sector_indices", "contact_indices", "engine_order_force", "assemble", "fixed_interface", "check_placeable"]
 
 #: per-blade scatter a mistuning dict may hold (relative deviations, one per blade)
 MISTUNING_KEYS = ("stiffness", "slip_force", "contact_stiffness")
@@ -90,6 +90,15 @@ def _scatter_blocks(n_full: int, index, block):
     return out.at[index[:, :, None], index[:, None, :]].add(jnp.broadcast_to(block, (N, k, k)))
 
 
+def engine_order_force(sector, n_sectors: int, phase: float):
+    """``(f_c, f_s)`` (N·n,) of the full assembly: blade j forced by :math:`f(\theta + j\varphi)` (module notes)."""
+    phases = phase * np.arange(int(n_sectors))
+    cj, sj = jnp.cos(phases)[:, None], jnp.sin(phases)[:, None]
+    fc = (sector.force[None] * cj + sector.force_sin[None] * sj).reshape(-1)
+    fs = (-sector.force[None] * sj + sector.force_sin[None] * cj).reshape(-1)
+    return fc, fs
+
+
 def assemble(sector, coupling: Coupling, n_sectors: int, phase: float, mistuning=None, blade_stiffness=None):
     """``(M, C, K, force, force_sin, elements)`` of the full N-sector model (module notes). ``mistuning``: None or a
     dict over :data:`MISTUNING_KEYS` of (N,) relative deviations; ``blade_stiffness``: K_m (n, n)."""
@@ -104,9 +113,7 @@ def assemble(sector, coupling: Coupling, n_sectors: int, phase: float, mistuning
     if "stiffness" in mis:
         K = K + jnp.kron(jnp.diag(jnp.asarray(mis["stiffness"], dtype=float)), blade_stiffness)
     phases = phase * np.arange(N)
-    cj, sj = jnp.cos(phases)[:, None], jnp.sin(phases)[:, None]
-    fc = (sector.force[None] * cj + sector.force_sin[None] * sj).reshape(-1)
-    fs = (-sector.force[None] * sj + sector.force_sin[None] * cj).reshape(-1)
+    fc, fs = engine_order_force(sector, N, phase)
     scales = dict(slip_scale=mis.get("slip_force"), kd_scale=mis.get("contact_stiffness"))
     elements = []
     for e in sector.elements:

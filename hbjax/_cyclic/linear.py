@@ -27,6 +27,8 @@ tuned disk gives :math:`\hat x_j = \hat x\,e^{ij\varphi}` with
 
 from __future__ import annotations
 
+from functools import partial
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -35,13 +37,20 @@ from ..fourier import HarmonicBasis
 from .interface import Coupling
 
 __all__ = ["element_tangent", "circulant_blocks", "nodal_matrices", "nodal_frequencies", "tw_linear_response",
-           "full_linear_response", "full_tangent"]
+           "full_linear_response", "full_tangent", "circulant_full",
+           "jenkins_tangents"]
 
 
 
 def element_tangent(element, n_loc: int):
     """``(K_e, C_e)`` (n_loc, n_loc) of one element at rest: the HB Jacobian of its first harmonic at a tiny motion
-    :math:`\\varepsilon d\\cos\\theta` (ω = 1), symmetrised: K_e = ∂f_c1/∂c_1, C_e = −∂f_s1/∂c_1."""
+    :math:`\\varepsilon d\\cos\\theta` (ω = 1), symmetrised: K_e = ∂f_c1/∂c_1, C_e = −∂f_s1/∂c_1. Compiled once per
+    element structure and size."""
+    return _element_tangent(element, int(n_loc))
+
+
+@partial(jax.jit, static_argnums=1)
+def _element_tangent(element, n_loc: int):
     basis = HarmonicBasis((0, 1), n_loc, 8 if element.degree is None else max(8, 2 * (element.degree + 1) + 1))
     D = jnp.asarray(basis.D)
     d = jnp.linspace(1.0, 2.0, n_loc)
@@ -125,6 +134,27 @@ def tw_linear_response(sector, coupling: Coupling, phase: float, omega, dampers:
     M = np.asarray(sector.M)
     f = np.asarray(sector.force) - 1j * np.asarray(sector.force_sin)
     return np.array([np.linalg.solve(K + 1j * w * C - w * w * M, f) for w in np.atleast_1d(omega)])
+
+
+def circulant_full(blocks, n_sectors: int) -> np.ndarray:
+    """The full block-circulant matrix (N·n, N·n), sector-major, from one set of blocks ``(D0, D+, D-)``: block (j, j)
+    is D0, (j, j+1) is D+, (j, j−1) is D− (indices modulo N)."""
+    P = np.roll(np.eye(int(n_sectors)), 1, axis=1)             # P[j, j+1] = 1
+    D0, Dp, Dm = blocks
+    return np.kron(np.eye(int(n_sectors)), D0) + np.kron(P, Dp) + np.kron(P.T, Dm)
+
+
+def jenkins_tangents(sector, coupling: Coupling):
+    """``(K_s, K_q)``: the stuck tangents of the Jenkins contacts alone, on the sector (n, n) and on the interface
+    vector q (2n_i, 2n_i): what a relative deviation of every contact stiffness of one blade adds, per unit."""
+    from ..elements.jenkins_base import AbstractJenkins
+
+    Ks = sum((element_tangent(e, sector.n_dof)[0] for e in sector.elements if isinstance(e, AbstractJenkins)),
+             np.zeros((sector.n_dof, sector.n_dof)))
+    n_q = 2 * coupling.n_interface
+    Kq = sum((element_tangent(e, n_q)[0] for e in coupling.elements if isinstance(e, AbstractJenkins)),
+             np.zeros((n_q, n_q)))
+    return np.asarray(Ks), np.asarray(Kq)
 
 
 def full_tangent(model, dampers: str = "stuck"):

@@ -1,0 +1,55 @@
+r"""Mistuned bladed disks: per-blade peaks, the amplification factor against the tuned disk, the localisation
+(``hb.studies.mistuned_peaks``).
+
+Given a *tuned* cyclic model (:func:`hbjax.models.cyclic`, :func:`hbjax.models.bladed_disk`) and S samples of per-blade
+relative deviations (S, N) of one parameter, each sample is the full N-sector assembly and its forced response gives,
+per blade j, the peak :math:`a_j` of the blade tip's first-harmonic amplitude over the band; the amplification factor
+:math:`A = \max_j a_j / a_{\mathrm{tuned}}` and the localisation :math:`L = N\sum a_j^4/(\sum a_j^2)^2`
+(:mod:`hbjax._cyclic.mistuning`, where the equations and the two methods are). Whitehead's bound
+:math:`(1+\sqrt N)/2` (Whitehead 1966) holds for the linear, lightly damped disk with one blade mode family.
+
+Usage::
+
+    disk = hb.models.bladed_disk(n_sectors=24, engine_order=3)
+    dev = hb.studies.sample_deviations(sigma=0.02, n_samples=100, n_sectors=24, seed=0)
+    lin = hb.studies.mistuned_peaks(disk, dev, np.linspace(0.7, 1.0, 301))                 # dampers stuck, linear
+    nl = hb.studies.mistuned_peaks(disk, dev[:8], (0.8, 0.95), method="hb", harmonics=1)    # friction, full HB
+    lin.amplification, lin.bound, nl.localisation
+
+Reference: D.S. Whitehead, *Effect of mistuning on the vibration of turbo-machine blades induced by wakes*, J. Mech.
+Eng. Sci. 8 (1966) 15–21; M.P. Castanier, C. Pierre, *Modeling and analysis of mistuned bladed disk vibration: status
+and emerging directions*, J. Propulsion Power 22 (2006) 384–396 (the amplification factor, the localisation).
+"""
+
+from __future__ import annotations
+
+from .._cyclic.mistuning import (MistuningResult, hb_peaks, linear_peaks, localisation, sample_deviations,
+                                 whitehead_bound)
+
+__all__ = ["mistuned_peaks", "MistuningResult", "whitehead_bound", "sample_deviations", "localisation"]
+
+METHODS = ("linear", "hb")
+
+
+def mistuned_peaks(model, deviations, omega, *, method: str = "linear", key: str = "stiffness", harmonics=1,
+                   dampers: str = "stuck", **frf_options) -> MistuningResult:
+    """Per-blade peaks, amplification factors and localisations of the tuned cyclic ``model`` mistuned by each row of
+    ``deviations`` (S, N) of parameter ``key`` (``"stiffness"``, ``"slip_force"``, ``"contact_stiffness"``).
+
+    - ``method="linear"``: ``omega`` an increasing grid (rad per unit time); the contacts by their stuck tangent
+      (``dampers="stuck"``) or left out (``"free"``); the direct complex solve of the full assembly, vmapped over
+      samples and frequencies, each peak refined by Newton on dA/dω = 0.
+    - ``method="hb"``: ``omega = (ω_min, ω_max)``; the nonlinear full-assembly HB FRFs with ``harmonics`` (all samples
+      one batch of :func:`hbjax.frf`, extra keywords passed on), each blade's peak the largest branch sample refined by
+      a parabola (error O(Δω³): choose ``ds_max``); the tuned peak by ``hb.studies.peak`` on the travelling-wave sector.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method: one of {METHODS}, got {method!r}")
+    if method == "linear":
+        if frf_options:
+            raise ValueError(f"method='linear' takes no continuation options, got {sorted(frf_options)}")
+        return linear_peaks(model, deviations, omega, key=key, dampers=dampers)
+    if dampers != "stuck":
+        raise ValueError("dampers: only for method='linear'; the HB method keeps the contacts as they are "
+                         "(build the model with damper=False for none)")
+    return hb_peaks(model, deviations, omega, harmonics, key=key, **frf_options)
