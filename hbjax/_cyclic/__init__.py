@@ -7,5 +7,5 @@ The public names are in :mod:`hbjax.models.cyclic` (``hb.models.cyclic``, ``hb.m
 - :mod:`.interface`: the inter-sector coupling and the element through which one sector sees its neighbours;
 - :mod:`.assembly`: the full N-sector model (sector-major DOFs), mistuning, the fixed-interface sector;
 - :mod:`.linear`: block-circulant linear algebra per nodal diameter (frequencies, exact linear responses);
-- :mod:`.floquet`: Hill's method per nodal diameter for the stability of a travelling wave on the full disk.
+- :mod:`.mistuning`: the linear mistuned system per sample, blade peaks, amplification factor, localisation.
 """

@@ -22,7 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..elements.base import Element
-from ..elements.jenkins_base import AbstractJenkins
+from ..elements.jenkins import AbstractJenkins
 from .interface import Coupling
 
 __all__ = ["MISTUNING_KEYS", "sector_indices", "contact_indices", "engine_order_force", "assemble", "fixed_interface", "check_placeable"]

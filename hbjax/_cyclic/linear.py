@@ -147,7 +147,7 @@ def circulant_full(blocks, n_sectors: int) -> np.ndarray:
 def jenkins_tangents(sector, coupling: Coupling):
     """``(K_s, K_q)``: the stuck tangents of the Jenkins contacts alone, on the sector (n, n) and on the interface
     vector q (2n_i, 2n_i): what a relative deviation of every contact stiffness of one blade adds, per unit."""
-    from ..elements.jenkins_base import AbstractJenkins
+    from ..elements.jenkins import AbstractJenkins
 
     Ks = sum((element_tangent(e, sector.n_dof)[0] for e in sector.elements if isinstance(e, AbstractJenkins)),
              np.zeros((sector.n_dof, sector.n_dof)))

@@ -17,7 +17,7 @@ Two ways:
 
 - ``method="linear"``: the contacts by their stuck tangent (or left out), the direct complex solve of the full
   assembly on an ω grid, batched over samples and frequencies with ``jax.vmap``;
-- ``method="hb"``: the nonlinear full-assembly HB FRF of every sample by continuation (``hb.frf`` on the batch of
+- ``method="hb"``: (:func:`hbjax.studies.mistuning.hb_peaks`) the nonlinear full-assembly HB FRF of every sample by continuation (``hb.frf`` on the batch of
   full models, one compiled program), the blade peaks over the branch points.
 
 The full assembly is dense here (N·n DOFs); the condensation onto the contact DOFs (issue 29) replaces it.
@@ -33,7 +33,8 @@ import numpy as np
 
 from .linear import check_dampers
 
-__all__ = ["whitehead_bound", "localisation", "sample_deviations", "MistuningResult", "linear_peaks", "linear_system", "hb_peaks", "newton_peak", "grid_peak_start",
+__all__ = ["check_deviations", "make_result", "whitehead_bound", "localisation", "sample_deviations", "MistuningResult",
+           "linear_peaks", "linear_system", "newton_peak", "grid_peak_start",
            "branch_peak", "tuned_linear_peak"]
 
 
@@ -73,7 +74,7 @@ class MistuningResult:
     bound: float
 
 
-def _result(peaks, omega_peak, tuned_peak, deviations, key, method):
+def make_result(peaks, omega_peak, tuned_peak, deviations, key, method):
     peaks = np.asarray(peaks)
     return MistuningResult(peaks=peaks, omega_peak=np.asarray(omega_peak), tuned_peak=float(tuned_peak),
                            amplification=peaks.max(-1) / float(tuned_peak), localisation=localisation(peaks),
@@ -81,7 +82,7 @@ def _result(peaks, omega_peak, tuned_peak, deviations, key, method):
                            bound=whitehead_bound(peaks.shape[-1]))
 
 
-def _check_deviations(model, deviations, key):
+def check_deviations(model, deviations, key):
     from .assembly import MISTUNING_KEYS
 
     if key not in MISTUNING_KEYS:
@@ -175,7 +176,7 @@ def linear_peaks(model, deviations, omega, key: str = "stiffness", dampers: str 
     its sampled maximum. Only ``key="stiffness"`` changes the linear system unless ``dampers="stuck"`` (then
     ``"contact_stiffness"`` does too); the tuned peak from the block-circulant sector solve, refined alike."""
     check_dampers(dampers)
-    d = _check_deviations(model, deviations, key)
+    d = check_deviations(model, deviations, key)
     omega = np.asarray(omega, dtype=float)
     if omega.ndim != 1 or omega.size < 3 or not np.all(np.diff(omega) > 0):
         raise ValueError("omega: an increasing grid of at least 3 frequencies")
@@ -199,7 +200,7 @@ def linear_peaks(model, deviations, omega, key: str = "stiffness", dampers: str 
     w0, lo, hi = grid_peak_start(omega, amp)
     where, peaks = jax.jit(jax.vmap(refine))(dj, *(jnp.asarray(a) for a in (w0, lo, hi)))
     tuned = tuned_linear_peak(model, omega, dampers)
-    return _result(peaks, where, tuned[1], d, key, "linear")
+    return make_result(peaks, where, tuned[1], d, key, "linear")
 
 
 def tuned_linear_peak(model, omega, dampers: str = "stuck"):
@@ -238,27 +239,3 @@ def branch_peak(omega, amp):
         if np.all(np.diff(w) > 0) or np.all(np.diff(w) < 0):
             return _parabola_peak(w, amp[i - 1:i + 2])
     return float(omega[i]), float(amp[i])
-
-
-def hb_peaks(model, deviations, omega, harmonics=1, key: str = "stiffness", **frf_options) -> MistuningResult:
-    """Per-blade first-harmonic peaks of the nonlinear full-assembly FRFs over ``omega = (a, b)`` (module notes,
-    ``method="hb"``), all samples one batch of ``hb.frf``, each blade's peak by :func:`branch_peak`; the tuned peak
-    located exactly on the travelling-wave sector (``hb.studies.peak``, measure "h1")."""
-    from .._continuation import frf
-    from ..studies.peak import peak
-
-    d = _check_deviations(model, deviations, key)
-    n, N, tip = model.n_sector_dofs, model.n_sectors, model.blade_tip
-    if tip is None:
-        raise ValueError("model: the cyclic model needs a blade_tip to report blade peaks")
-    models = [model.mistune(**{key: row}).full() for row in d]
-    branches = frf(models, omega, harmonics, **frf_options)
-    for br in branches:
-        if not br.ok:
-            raise RuntimeError(f"hb_peaks: a mistuned FRF did not reach the end of the band (status {br.status})")
-    peaks, where = np.zeros((len(d), N)), np.zeros((len(d), N))
-    for s, br in enumerate(branches):
-        for j in range(N):
-            where[s, j], peaks[s, j] = branch_peak(np.asarray(br.omega), br.harmonic_amplitude(dof=j * n + tip))
-    tuned = peak(model, omega, harmonics, dof=tip, measure="h1", **frf_options)
-    return _result(peaks, where, float(tuned.amplitude), d, key, "hb")

@@ -169,13 +169,6 @@ class CyclicModel(Model):
             return linear.tw_linear_response(self.sector, self.coupling, self.phase, omega, dampers)
         return linear.full_linear_response(self, omega, dampers)
 
-    # -- stability on the full disk --------------------------------------------------------------------
-    def floquet(self, solution, method=None):
-        """Per-nodal-diameter Floquet analysis of a tuned travelling-wave solution (:mod:`hbjax._cyclic.floquet`)."""
-        from .._cyclic.floquet import nodal_floquet
-
-        return nodal_floquet(self, solution.basis, solution.X, solution.omega, method=method)
-
 
 def _check_sector(sector, coupling: Coupling):
     if isinstance(sector, CyclicModel) or not isinstance(sector, Model):

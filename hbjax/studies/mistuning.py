@@ -23,10 +23,14 @@ and emerging directions*, J. Propulsion Power 22 (2006) 384–396 (the amplifica
 
 from __future__ import annotations
 
-from .._cyclic.mistuning import (MistuningResult, hb_peaks, linear_peaks, localisation, sample_deviations,
-                                 whitehead_bound)
+import numpy as np
 
-__all__ = ["mistuned_peaks", "MistuningResult", "whitehead_bound", "sample_deviations", "localisation"]
+from .._continuation import frf
+from .._cyclic.mistuning import (MistuningResult, branch_peak, check_deviations, linear_peaks, localisation,
+                                 make_result, sample_deviations, whitehead_bound)
+from .peak import peak
+
+__all__ = ["mistuned_peaks", "hb_peaks", "MistuningResult", "whitehead_bound", "sample_deviations", "localisation"]
 
 METHODS = ("linear", "hb")
 
@@ -53,3 +57,24 @@ def mistuned_peaks(model, deviations, omega, *, method: str = "linear", key: str
         raise ValueError("dampers: only for method='linear'; the HB method keeps the contacts as they are "
                          "(build the model with damper=False for none)")
     return hb_peaks(model, deviations, omega, harmonics, key=key, **frf_options)
+
+
+def hb_peaks(model, deviations, omega, harmonics=1, key: str = "stiffness", **frf_options) -> MistuningResult:
+    """Per-blade first-harmonic peaks of the nonlinear full-assembly FRFs over ``omega = (a, b)`` (module notes,
+    ``method="hb"``), all samples one batch of ``hb.frf``, each blade's peak by :func:`branch_peak`; the tuned peak
+    located exactly on the travelling-wave sector (``hb.studies.peak``, measure "h1")."""
+    d = check_deviations(model, deviations, key)
+    n, N, tip = model.n_sector_dofs, model.n_sectors, model.blade_tip
+    if tip is None:
+        raise ValueError("model: the cyclic model needs a blade_tip to report blade peaks")
+    models = [model.mistune(**{key: row}).full() for row in d]
+    branches = frf(models, omega, harmonics, **frf_options)
+    for br in branches:
+        if not br.ok:
+            raise RuntimeError(f"hb_peaks: a mistuned FRF did not reach the end of the band (status {br.status})")
+    peaks, where = np.zeros((len(d), N)), np.zeros((len(d), N))
+    for s, br in enumerate(branches):
+        for j in range(N):
+            where[s, j], peaks[s, j] = branch_peak(np.asarray(br.omega), br.harmonic_amplitude(dof=j * n + tip))
+    tuned = peak(model, omega, harmonics, dof=tip, measure="h1", **frf_options)
+    return make_result(peaks, where, float(tuned.amplitude), d, key, "hb")
