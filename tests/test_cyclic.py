@@ -156,3 +156,26 @@ def test_travelling_wave_frf_equals_full_24_sector_hb(disk):
         assert f.converged
         Xs = disk.expand(np.asarray(br.X[i]), basis)
         assert np.max(np.abs(Xs - np.asarray(f.X))) < 1e-10 * np.max(np.abs(Xs))
+
+
+def test_zzenf_closed_form(disk):
+    """The ZZENF diagram = the roots λ = ω² of the sector's characteristic cubic by nodal diameter k, written out:
+    det(K(κ) − λM) = (a − λm_d)[(b − λm_p)(k_b − λm_b) − k_b²] − k_r²(k_b − λm_b), κ = 2πk/N,
+    a = k_g + k_r + 2k_c(1 − cos κ), b = k_r + k_b + 2k_t(1 − cos κ) (dampers stuck; k_t = 0 free), to 1e-10."""
+    p = {k: float(v) for k, v in disk.params.items()}
+    P = np.polynomial.polynomial
+    for dampers, kt in (("stuck", p["k_contact"]), ("free", 0.0)):
+        zz = disk.frequencies(dampers)
+        for k in range(N):
+            c = 1 - np.cos(2 * np.pi * k / N)
+            a = p["k_ground"] + p["k_root"] + 2 * p["k_coupling"] * c
+            b = p["k_root"] + p["k_blade"] + 2 * kt * c
+            lin = lambda s, m: np.array([s, -m])                 # s − λm, coefficients in ascending powers of λ
+            char = P.polysub(P.polymul(lin(a, p["m_disk"]), P.polysub(P.polymul(lin(b, p["m_platform"]),
+                             lin(p["k_blade"], p["m_blade"])), [p["k_blade"] ** 2])),
+                             P.polymul([p["k_root"] ** 2], lin(p["k_blade"], p["m_blade"])))
+            lam = np.sort(P.polyroots(char).real)
+            assert np.max(np.abs(zz[k] - np.sqrt(lam))) < 1e-10
+    # the lowest family rises with the nodal diameter up to k = N/2 (the rim stiffens it), below the blade alone (1)
+    low = disk.frequencies("stuck")[: N // 2 + 1, 0]
+    assert np.all(np.diff(low) > 0) and np.all(low < 1.0)
