@@ -1,0 +1,99 @@
+"""Bladed disk benchmark: the one-sector travelling-wave HB against the full N-sector HB, per FRF point.
+
+    .venv/bin/python benchmarks/bench_disk.py [--sectors 12,24,48,96] [--max-full 48] [--harmonics 3] [--repeat 3]
+
+For each N, the tuned ``hb.models.bladed_disk(n_sectors=N, engine_order=3)`` with its under-platform dampers
+(slipping: the default load) is continued over ω in (0.80, 0.95) three ways, each compiled first and then timed (best
+of ``--repeat``):
+
+- ``sector``: the travelling-wave sector (3 DOFs, the neighbours by rotation), what ``hb.frf(disk, ...)`` runs;
+- ``fixed``: one sector with its neighbours held at rest (``disk.fixed_interface()``), the reference cost of a
+  single sector: the issue asks the travelling-wave sector to cost at most 1.5x this, whatever N;
+- ``full``: the full 3N-DOF assembly (``disk.full()``), for N <= ``--max-full`` (its dense Newton grows as N^3).
+
+Per-point cost = the FRF's wall time / its number of points, and, separately, one compiled ``hb.solve`` at
+ω = 0.87 (best of 5 after a warm-up). The sector's and the full disk's peak amplitudes are printed side by side
+(they agree to the continuation's sampling). No open friction-HB code offers cyclic symmetry (the issue), so the
+comparison is between ways of running hbjax. Writes ``benchmarks/results/disk.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _best(fn, repeat: int):
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def measure(model, tip: int, harmonics: int, repeat: int, ds_max: float) -> dict:
+    import hbjax as hb
+
+    run = lambda: hb.frf(model, (0.80, 0.95), harmonics, ds_max=ds_max)
+    t0 = time.perf_counter()
+    br = run()                                                  # compile + first run
+    first = time.perf_counter() - t0
+    wall, br = _best(run, repeat)
+    hb.solve(model, 0.87, harmonics)
+    solve_s, sol = _best(lambda: hb.solve(model, 0.87, harmonics), 5)
+    return {"n_dof": model.n_dof, "points": br.n_points, "status": br.status.name, "first_s": first,
+            "frf_s": wall, "per_point_s": wall / br.n_points, "solve_s": solve_s, "solve_iterations": int(sol.iterations),
+            "peak": float(br.harmonic_amplitude(dof=tip).max())}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sectors", default="12,24,48,96", help="comma-separated N (default 12,24,48,96)")
+    ap.add_argument("--max-full", type=int, default=48, help="largest N whose full assembly is run (default 48)")
+    ap.add_argument("--harmonics", type=int, default=3, help="H (default 3)")
+    ap.add_argument("--repeat", type=int, default=3, help="timed runs per FRF, best kept (default 3)")
+    ap.add_argument("--ds-max", type=float, default=0.01, help="largest continuation step (default 0.01)")
+    args = ap.parse_args(argv)
+    import hbjax as hb
+    from hbjax.models.bladed_disk import TIP
+
+    rows = []
+    for N in (int(s) for s in args.sectors.split(",")):
+        disk = hb.models.bladed_disk(n_sectors=N, engine_order=3)
+        row = {"N": N}
+        for name, model, tip in (("sector", disk, TIP), ("fixed", disk.fixed_interface(), TIP),
+                                 ("full", disk.full() if N <= args.max_full else None, TIP)):
+            if model is None:
+                continue
+            print(f"N = {N}: {name} ({model.n_dof} DOFs) ...", flush=True)
+            row[name] = measure(model, tip, args.harmonics, 1 if name == "full" else args.repeat, args.ds_max)
+        rows.append(row)
+
+    print(f"\nbladed disk, EO = 3, H = {args.harmonics}, omega in (0.80, 0.95), ds_max = {args.ds_max}; "
+          f"per FRF point (wall / points) and one compiled hb.solve; best of {args.repeat} (full: 1)")
+    print(f"{'N':>4} {'sector ms/pt':>12} {'fixed ms/pt':>11} {'sector/fixed':>12} {'full ms/pt':>10} "
+          f"{'full/sector':>11} {'solve: sector':>13} {'fixed':>7} {'full ms':>8} {'peak sector':>11} {'peak full':>10}")
+    for r in rows:
+        s, f, u = r["sector"], r["fixed"], r.get("full")
+        full_pt = f"{1e3 * u['per_point_s']:10.2f} {u['per_point_s'] / s['per_point_s']:11.1f}" if u else f"{'-':>10} {'-':>11}"
+        full_solve = f"{1e3 * u['solve_s']:8.2f}" if u else f"{'-':>8}"
+        print(f"{r['N']:>4} {1e3 * s['per_point_s']:12.3f} {1e3 * f['per_point_s']:11.3f} "
+              f"{s['per_point_s'] / f['per_point_s']:12.2f} {full_pt} {1e3 * s['solve_s']:13.3f} "
+              f"{1e3 * f['solve_s']:7.3f} {full_solve} {s['peak']:11.6f} "
+              f"{u['peak'] if u else float('nan'):10.6f}")
+    out = ROOT / "benchmarks" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "disk.json").write_text(json.dumps({"rows": rows, "harmonics": args.harmonics, "ds_max": args.ds_max,
+                                               "repeat": args.repeat, "cpu_count": os.cpu_count()}, indent=1))
+    print(f"wrote {out / 'disk.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
