@@ -104,6 +104,7 @@ nav:
       - Damper design: studies/damper-design.md
       - Nonlinear modes: studies/nonlinear-modes.md
       - Sweeps: studies/sweeps.md
+      - Bladed disks: studies/bladed-disk.md
       - "The thesis reproduced (ch. 7–9)": reproduction/report.md
   - Notebooks:
       - Coulomb oscillator: notebooks/coulomb_oscillator.ipynb
@@ -112,6 +113,7 @@ nav:
       - Nonlinear modes: notebooks/nonlinear_modes.ipynb
       - Ring snaking: notebooks/ring_snaking.ipynb
       - Robust design: notebooks/robust_design.ipynb
+      - Bladed disk: notebooks/bladed_disk.ipynb
   - Figure gallery: gallery.md
   - API reference:
       - api/index.md

@@ -9,7 +9,8 @@ from .coulomb import coulomb_steady_state as coulomb_steady_state, stops_map as 
 from .isolas import trace_isolas as trace_isolas, Catalogue as Catalogue, SymmetryGroup as SymmetryGroup
 from .optimise import optimise as optimise, OptimiseResult as OptimiseResult
 from . import modal_design as modal_design
-from .mistuning import mistuned_peaks as mistuned_peaks, whitehead_bound as whitehead_bound, sample_deviations as sample_deviations
+from .mistuning import mistuned_peaks as mistuned_peaks, MistuningResult as MistuningResult
+from .mistuning import whitehead_bound as whitehead_bound, sample_deviations as sample_deviations
 
 __getattr__ = _forward(globals(), {
     "griffin": ("hbjax.thesis.ch8_griffin.study", "hbjax.thesis.ch8_griffin.study"),
