@@ -179,3 +179,22 @@ def test_zzenf_closed_form(disk):
     # the lowest family rises with the nodal diameter up to k = N/2 (the rim stiffens it), below the blade alone (1)
     low = disk.frequencies("stuck")[: N // 2 + 1, 0]
     assert np.all(np.diff(low) > 0) and np.all(low < 1.0)
+
+
+def test_travelling_wave_gradient_equals_full_disk_and_finite_differences():
+    """d(blade-tip first harmonic)/d(contact stiffness) at ω = 0.86, slipping dampers (N = 6, EO = 2, H = 3): jax.grad
+    through the one-sector solve = jax.grad through the full 6-sector solve to 1e-12, and = central differences
+    (h = 1e-5, error O(h²)) to 1e-6 relative."""
+    import jax
+
+    disk6 = hb.models.bladed_disk(n_sectors=6, engine_order=2, force=0.05)
+
+    def tip(kc, full=False):
+        m = disk6.with_params(k_contact=kc)
+        s = hb.solve(m.full() if full else m, 0.86, 3)
+        return s.basis.harmonic_amplitude(s.X, TIP, 1)
+
+    g_sector, g_full = float(jax.grad(tip)(2.0)), float(jax.grad(lambda k: tip(k, True))(2.0))
+    fd = (float(tip(2.0 + 1e-5)) - float(tip(2.0 - 1e-5))) / 2e-5
+    assert abs(g_sector - g_full) < 1e-12 * abs(g_full)
+    assert abs(g_sector - fd) < 1e-6 * abs(fd) and abs(g_sector) > 1e-4
