@@ -52,29 +52,8 @@ def measure(model, tip: int, harmonics: int, repeat: int, ds_max: float) -> dict
             "peak": float(br.harmonic_amplitude(dof=tip).max())}
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sectors", default="12,24,48,96", help="comma-separated N (default 12,24,48,96)")
-    ap.add_argument("--max-full", type=int, default=48, help="largest N whose full assembly is run (default 48)")
-    ap.add_argument("--harmonics", type=int, default=3, help="H (default 3)")
-    ap.add_argument("--repeat", type=int, default=3, help="timed runs per FRF, best kept (default 3)")
-    ap.add_argument("--ds-max", type=float, default=0.01, help="largest continuation step (default 0.01)")
-    args = ap.parse_args(argv)
-    import hbjax as hb
-    from hbjax.models.bladed_disk import TIP
-
-    rows = []
-    for N in (int(s) for s in args.sectors.split(",")):
-        disk = hb.models.bladed_disk(n_sectors=N, engine_order=3)
-        row = {"N": N}
-        for name, model, tip in (("sector", disk, TIP), ("fixed", disk.fixed_interface(), TIP),
-                                 ("full", disk.full() if N <= args.max_full else None, TIP)):
-            if model is None:
-                continue
-            print(f"N = {N}: {name} ({model.n_dof} DOFs) ...", flush=True)
-            row[name] = measure(model, tip, args.harmonics, 1 if name == "full" else args.repeat, args.ds_max)
-        rows.append(row)
-
+def table(rows, args) -> None:
+    """The table of per-point costs and ratios (module notes)."""
     print(f"\nbladed disk, EO = 3, H = {args.harmonics}, omega in (0.80, 0.95), ds_max = {args.ds_max}; "
           f"per FRF point (wall / points) and one compiled hb.solve; best of {args.repeat} (full: 1)")
     print(f"{'N':>4} {'sector ms/pt':>12} {'fixed ms/pt':>11} {'sector/fixed':>12} {'full ms/pt':>10} "
@@ -87,10 +66,37 @@ def main(argv=None) -> int:
               f"{s['per_point_s'] / f['per_point_s']:12.2f} {full_pt} {1e3 * s['solve_s']:13.3f} "
               f"{1e3 * f['solve_s']:7.3f} {full_solve} {s['peak']:11.6f} "
               f"{u['peak'] if u else float('nan'):10.6f}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sectors", default="12,24,48,96", help="comma-separated N (default 12,24,48,96)")
+    ap.add_argument("--max-full", type=int, default=48, help="largest N whose full assembly is run (default 48)")
+    ap.add_argument("--harmonics", type=int, default=3, help="H (default 3)")
+    ap.add_argument("--repeat", type=int, default=3, help="timed runs per FRF, best kept (default 3)")
+    ap.add_argument("--ds-max", type=float, default=0.01, help="largest continuation step (default 0.01)")
+    args = ap.parse_args(argv)
+    import hbjax as hb
+    from hbjax.models.bladed_disk import TIP
+
+    rows = []
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
-    (out / "disk.json").write_text(json.dumps({"rows": rows, "harmonics": args.harmonics, "ds_max": args.ds_max,
-                                               "repeat": args.repeat, "cpu_count": os.cpu_count()}, indent=1))
+    for N in (int(s) for s in args.sectors.split(",")):
+        disk = hb.models.bladed_disk(n_sectors=N, engine_order=3)
+        row = {"N": N}
+        for name, model, tip in (("sector", disk, TIP), ("fixed", disk.fixed_interface(), TIP),
+                                 ("full", disk.full() if N <= args.max_full else None, TIP)):
+            if model is None:
+                continue
+            print(f"N = {N}: {name} ({model.n_dof} DOFs) ...", flush=True)
+            row[name] = measure(model, tip, args.harmonics, 1 if name == "full" else args.repeat, args.ds_max)
+            print("   ", json.dumps(row[name]), flush=True)
+        rows.append(row)
+        # written after every N, so that an interrupted run keeps what it measured
+        (out / "disk.json").write_text(json.dumps({"rows": rows, "harmonics": args.harmonics, "ds_max": args.ds_max,
+                                                   "repeat": args.repeat, "cpu_count": os.cpu_count()}, indent=1))
+    table(rows, args)
     print(f"wrote {out / 'disk.json'}")
     return 0
 
