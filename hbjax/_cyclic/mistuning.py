@@ -232,10 +232,13 @@ def _parabola_peak(w, a):
 
 def branch_peak(omega, amp):
     """Peak ``(ω*, a*)`` of an amplitude sampled along a continued branch: its largest sample, refined by the parabola
-    through it and its two neighbours where ω is monotone there (error O(Δω³) in the peak value); the sample otherwise."""
+    through it and its two neighbours where ω is monotone there (error O(Δω³) in the peak value); the sample otherwise. A largest sample at
+    an end of the branch is no peak: ValueError."""
     i = int(np.argmax(amp))
-    if 0 < i < len(amp) - 1:
-        w = omega[i - 1:i + 2]
-        if np.all(np.diff(w) > 0) or np.all(np.diff(w) < 0):
-            return _parabola_peak(w, amp[i - 1:i + 2])
+    if i == 0 or i == len(amp) - 1:
+        raise ValueError(f"omega: a blade's largest response lies at an end of the band (omega = {omega[i]:.6g}), "
+                         f"not at a peak inside it; widen omega")
+    w = omega[i - 1:i + 2]
+    if np.all(np.diff(w) > 0) or np.all(np.diff(w) < 0):
+        return _parabola_peak(w, amp[i - 1:i + 2])
     return float(omega[i]), float(amp[i])
