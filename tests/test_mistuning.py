@@ -36,6 +36,8 @@ def test_sampled_mistuning_is_the_first_sample():
         hb.studies.mistuned_peaks(disk, np.zeros((3, 11)), np.linspace(0.7, 1.0, 11))
     with pytest.raises(ValueError, match="method"):
         hb.studies.mistuned_peaks(disk, np.zeros((1, 12)), np.linspace(0.7, 1.0, 11), method="cms")
+    with pytest.raises(ValueError, match="widen omega"):      # stuck ND-2 resonance 0.90: not in the grid
+        hb.studies.mistuned_peaks(disk, np.zeros((1, 12)), np.linspace(0.7, 0.8, 11))
     with pytest.raises(ValueError, match="tuned"):
         hb.studies.mistuned_peaks(m, np.zeros((1, 12)), np.linspace(0.7, 1.0, 11))
 
