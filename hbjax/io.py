@@ -42,10 +42,11 @@ from ._results import RESULTS
 from ._validate import format_version
 from .fourier import HarmonicBasis
 from .model import Model
+from ._structure._readers import read_matrices as read_matrices  # finite-element matrices from .mat/.mtx/.npz
 
 _PROBLEMS = {cls.__name__: cls for cls in (ForcedFRF, ForcedInParam, Autonomous)}
 
-__all__ = ["SCHEMA_VERSION", "save_branch", "load_branch", "load_branch_arrays", "branch_metadata"]
+__all__ = ["SCHEMA_VERSION", "save_branch", "load_branch", "load_branch_arrays", "branch_metadata", "read_matrices"]
 
 #: version of the JSON/NPZ layout written by :func:`save_branch`
 SCHEMA_VERSION = 2

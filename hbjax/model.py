@@ -33,10 +33,14 @@ class Model(Pytree):
     - ``elements``: nonlinear elements (:mod:`hbjax.elements`).
     - ``autonomous``: defaults to "no forcing given"; set it explicitly for a forced model whose
       forcing starts at zero.
+    - ``dof_labels``: optional names of the DOFs (distinct strings), see :meth:`dof`.
+
+    Finite-element matrices (dense or ``scipy.sparse``, modal or Rayleigh damping, files): :meth:`from_matrices`,
+    :meth:`from_file` (:mod:`hbjax._structure`).
     """
 
     _data = ("M", "C", "K", "force", "force_sin", "elements", "params")
-    _static = ("builder", "autonomous")
+    _static = ("builder", "autonomous", "dof_labels")
 
     def __init__(
         self,
@@ -50,8 +54,9 @@ class Model(Pytree):
         autonomous: bool | None = None,
         params: dict | None = None,
         builder: Callable | None = None,
+        dof_labels: Sequence[str] | None = None,
     ):
-        M, C, K = (jnp.atleast_2d(jnp.asarray(a, dtype=float)) for a in (M, C, K))
+        M, C, K = (jnp.atleast_2d(jnp.asarray(_dense(a), dtype=float)) for a in (M, C, K))
         n = M.shape[0]
         for name, A in (("M", M), ("C", C), ("K", K)):
             if A.shape != (n, n):
@@ -69,8 +74,32 @@ class Model(Pytree):
             _check_matrices(np.asarray(M), np.asarray(C), np.asarray(K), np.asarray(fc), np.asarray(fs))
             if autonomous is None:
                 autonomous = not (np.any(np.asarray(fc) != 0) or np.any(np.asarray(fs) != 0))
+        if dof_labels is not None:
+            from ._structure._intake import resolve_labels
+
+            dof_labels = resolve_labels(dof_labels, n)
         self._set(M=M, C=C, K=K, force=fc, force_sin=fs, elements=elements,
-                  params=dict(params or {}), builder=builder, autonomous=bool(autonomous))
+                  params=dict(params or {}), builder=builder, autonomous=bool(autonomous), dof_labels=dof_labels)
+
+    @classmethod
+    def from_matrices(cls, M, K, C=None, **kwargs) -> "Model":
+        """A model from finite-element matrices: see :func:`hbjax._structure.from_matrices`."""
+        from ._structure import from_matrices
+
+        return from_matrices(M, K, C, **kwargs)
+
+    @classmethod
+    def from_file(cls, path, **kwargs) -> "Model":
+        """A model from a ``.mat``, ``.npz`` or ``.mtx`` file: see :func:`hbjax._structure.from_file`."""
+        from ._structure import from_file
+
+        return from_file(path, **kwargs)
+
+    def dof(self, label) -> int:
+        """The index of a DOF given by its label (or an index, checked)."""
+        from ._structure._intake import dof_index
+
+        return dof_index(self.dof_labels, self.n_dof, label)
 
     @property
     def n_dof(self) -> int:
@@ -99,6 +128,13 @@ class Model(Pytree):
         if unknown:
             raise ValueError(f"unknown parameter(s) {sorted(unknown)}; this model has {sorted(self.params)}")
         return self.builder(**{**self.params, **values})
+
+
+def _dense(A):
+    """A ``scipy.sparse`` matrix as a dense array (the uncondensed HB residual uses dense M, C, K)."""
+    from ._structure._intake import as_dense, is_sparse
+
+    return as_dense("matrix", A) if is_sparse(A) else A
 
 
 def _check_matrices(M, C, K, fc, fs):
