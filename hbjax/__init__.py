@@ -47,6 +47,7 @@ from ._truncation import AutoHarmonics as AutoHarmonics
 from ._solve import auto_harmonics as auto_harmonics
 from ._stability import Monodromy as Monodromy
 from . import io as io
+from . import reduce as reduce
 from . import plot as plot
 
 #: former names of :class:`RESULTS` and :class:`Newton`, kept for existing code
@@ -66,7 +67,7 @@ __all__ = [
     "NonlinearMode", "ModeBranch", "ModeSolution", "nonlinear_mode", "nonlinear_mode_at", "linear_modes",
     "synthesise_frf", "synthesised_peak", "SynthesisedFRF", "SynthesisedPeak",
     "truncation_error", "TruncationError", "auto_harmonics", "AutoHarmonics",
-    "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy", "sweep",
+    "elements", "models", "io", "reduce", "plot", "studies", "timeint", "monodromy", "fd_monodromy", "sweep",
     "Saltation",
 ]
 

@@ -14,10 +14,11 @@ import numpy as np
 from . import _intake
 from ._readers import read_matrices
 
-__all__ = ["from_matrices", "from_file"]
+__all__ = ["from_matrices", "from_file", "physical_force"]
 
 
-def _force(name, value, labels, n):
+def physical_force(name, value, labels, n):
+    """A forcing vector (n,) from an array or a ``{dof: amplitude}`` dict; ValueError naming ``name``."""
     if value is None:
         return None
     if isinstance(value, dict):
@@ -61,8 +62,8 @@ def from_matrices(M, K, C=None, *, damping_ratios=None, rayleigh=None, force=Non
     elif Cm is None:
         Cm = np.zeros((n, n))
     labels = _intake.resolve_labels(dof_labels, n)
-    fc = _force("force", force, labels, n)
-    fs = _force("force_sin", force_sin, labels, n)
+    fc = physical_force("force", force, labels, n)
+    fs = physical_force("force_sin", force_sin, labels, n)
     from ..model import Model
 
     return Model(M, Cm, K, fc, tuple(elements), force_sin=fs, autonomous=autonomous, dof_labels=labels)
