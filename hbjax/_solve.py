@@ -107,6 +107,7 @@ def solve(
     max_harmonics: int | None = None,
     throw: bool = False,
     warn: bool = True,
+    condense="auto",
 ) -> Solution:
     """One periodic solution by Newton (:class:`hbjax.Newton` settings in ``solver``).
 
@@ -120,6 +121,10 @@ def solve(
 
     ``harmonics="auto"``: the smallest H whose truncation-error estimate is ≤ ``tol`` (default 1e-3), up to
     ``max_harmonics`` (:func:`hbjax.auto_harmonics`, which also reports the estimates of every trial).
+
+    ``condense``: solve for the nonlinear DOFs' coefficients only, the linear DOFs eliminated exactly per
+    harmonic, every DOF recovered (:mod:`hbjax._structure._condense`); ``"auto"`` does so for structures whose
+    nonlinear DOFs are a small part of the model.
     """
     solver = solver or options or Newton()
     if isinstance(harmonics, str):
@@ -142,11 +147,20 @@ def solve(
         res = _solve_compiled(Autonomous(model, basis), z0, 0.0, solver)
         X, om = res.y[:-1], res.y[-1]
     else:
-        z0 = linear_guess(model, basis, omega) if guess is None else jnp.asarray(guess, dtype=float)
-        if z0.shape != (basis.n_coef,):
-            raise ValueError(f"guess: expected shape ({basis.n_coef},), got {z0.shape}")
-        res = _solve_compiled(ForcedFRF(model, basis), z0, jnp.asarray(omega, dtype=float), solver)
-        X, om = res.y, jnp.asarray(omega, dtype=float)
+        from ._structure._condense import plan
+
+        cond = plan(model, basis, condense)
+        om = jnp.asarray(omega, dtype=float)
+        if guess is not None and jnp.shape(guess) != (basis.n_coef,):
+            raise ValueError(f"guess: expected shape ({basis.n_coef},), got {jnp.shape(guess)}")
+        if cond is not None:
+            z0 = cond.problem.linear_guess(om) if guess is None else cond.restrict(jnp.asarray(guess, dtype=float))
+            res = _solve_compiled(cond.problem, z0, om, solver)
+            X = cond.recover(res.y, om)
+        else:
+            z0 = linear_guess(model, basis, omega) if guess is None else jnp.asarray(guess, dtype=float)
+            res = _solve_compiled(ForcedFRF(model, basis), z0, om, solver)
+            X = res.y
     sol = Solution(X=X, omega=om, status=res.status, iterations=res.iterations,
                    residual_norm=res.residual_norm, model=model, basis=basis)
     if is_concrete(res.status) and (warn or throw):

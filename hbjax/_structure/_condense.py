@@ -1,0 +1,274 @@
+r"""Condensation onto the nonlinear DOFs: harmonic balance with the contact DOFs' coefficients as the only unknowns,
+exact for the linear part; every DOF recovered afterwards.
+
+For the model :math:`M\ddot x + C\dot x + Kx + f_{nl}(x_N) = f` whose elements touch only the DOFs N (the
+*nonlinear DOFs*, :func:`._dofs.support`), each harmonic h of the HB equations is, in complex amplitudes
+:math:`\hat x_h = c_h - i s_h` (so :math:`x = \mathrm{Re}\,\hat x_h e^{ih\theta}`),
+
+.. math::  Z(h\omega)\,\hat x_h + \hat f_{nl,h} = \hat f_h,\qquad Z(\Omega) = K - \Omega^2 M + i\Omega C .
+
+Eliminating the linear DOFs exactly leaves, on N,
+
+.. math::  Z_N(\Omega)\,\big(\hat x_{N,h} - \hat x^{lin}_{N,h}\big) + \hat f_{nl,h}(x_N) = 0,\qquad
+           Z_N = H_{NN}^{-1},\quad \hat x^{lin} = H\hat f,
+
+with the receptance :math:`H(\Omega) = Z(\Omega)^{-1}` by modal superposition over **all** n modes
+(:math:`K\Phi = M\Phi\Lambda`, :math:`\Phi^TM\Phi = I`, classical damping :math:`\Phi^TC\Phi = \mathrm{diag}(c_j)`):
+
+.. math::  H(\Omega) = \Phi\,\mathrm{diag}\Big(\frac{1}{\lambda_j - \Omega^2 + i\Omega c_j}\Big)\Phi^T ,
+
+so nothing is truncated: ``Z_N`` is the Schur complement of the dynamic stiffness (Craig & Kurdila,
+*Fundamentals of Structural Dynamics*, 2006, §10; Krack & Gross, *Harmonic Balance for Nonlinear Vibration
+Problems*, 2019, §4.3). An evaluation costs :math:`O(n_h\, n\, |N|^2)` (forming :math:`H_{NN}`) instead of
+the full problem's :math:`O((n\,n_h)^3)` Newton solves. The ω-derivative of the linear blocks is computed once
+per evaluation from the primals (a custom JVP), so a Jacobian by forward mode over all unknowns costs
+:math:`|N|` columns of cheap products, not :math:`n` full evaluations.
+
+**Recovery** of every DOF: with :math:`\hat f_{nl} = -Z_N(\hat x_N - \hat x^{lin}_N)` from the condensed
+equation, :math:`\hat x = \Phi\,\mathrm{diag}(g)\,\big(\Phi^T\hat f + \Phi_N^T Z_N(\hat x_N - \hat x^{lin}_N)\big)`
+(exact; equal to :math:`\hat x_N` on N).
+
+Requirements, checked in Python (:func:`plan`): every element acts through ``w`` (and ``coupling``) only; C is
+classical (diagonal in the modes, to 1e-9 of its largest modal entry: zero, Rayleigh or modal damping); K is
+positive definite when the constant term is in the harmonic set. ``condense="auto"`` condenses when these hold,
+the model has at least :data:`AUTO_MIN_DOFS` DOFs and the nonlinear DOFs are at most :data:`AUTO_MAX_SHARE`
+of them; ``True`` raises a ValueError naming ``condense`` when they do not hold.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax.custom_derivatives import SymbolicZero
+
+from .._problem import AbstractProblem
+from .._pytree import Pytree, is_concrete
+from ..fourier import HarmonicBasis
+from ..model import Model
+from ._dofs import restrict_element, support
+
+__all__ = ["AUTO_MIN_DOFS", "AUTO_MAX_SHARE", "Modal", "modal", "plan", "CondensedFRF", "Plan"]
+
+#: ``condense="auto"`` condenses models of at least this many DOFs ...
+AUTO_MIN_DOFS = 24
+#: ... whose nonlinear DOFs are at most this share of all DOFs
+AUTO_MAX_SHARE = 0.5
+
+
+class Modal(Pytree):
+    """All modes of (K, M) and the classical modal damping: ``lam`` (n,) = ω_j², ``Phi`` (n, n) M-normalised,
+    ``c`` (n,) = diag(ΦᵀCΦ), ``pc``, ``ps`` (n,) = Φᵀf_c, Φᵀf_s."""
+
+    _data = ("lam", "Phi", "c", "pc", "ps")
+
+
+def modal(model: Model) -> Modal:
+    """:class:`Modal` of ``model`` in JAX (differentiable for distinct eigenvalues): M = LLᵀ,
+    L⁻¹KL⁻ᵀ = VΛVᵀ, Φ = L⁻ᵀV."""
+    from jax.scipy.linalg import solve_triangular
+
+    L = jnp.linalg.cholesky(model.M)
+    A = solve_triangular(L, solve_triangular(L, model.K, lower=True).T, lower=True)
+    lam, V = jnp.linalg.eigh(0.5 * (A + A.T))
+    Phi = solve_triangular(L.T, V, lower=False)
+    c = jnp.einsum("ij,ik,kj->j", Phi, model.C, Phi)
+    return Modal(lam=lam, Phi=Phi, c=c, pc=Phi.T @ model.force, ps=Phi.T @ model.force_sin)
+
+
+def _is_classical(model: Model, m: Modal) -> tuple[bool, float]:
+    Phi = np.asarray(m.Phi)
+    Cm = Phi.T @ np.asarray(model.C) @ Phi
+    scale = max(np.abs(Cm).max(), 1e-300)
+    off = np.abs(Cm - np.diag(np.diag(Cm))).max() / scale
+    return bool(off <= 1e-9 or not np.any(Cm)), float(off)
+
+
+# -- the linear blocks ------------------------------------------------------------------------------------------
+def _blocks_impl(omega, hs, lam, PhiN, c, pc, ps, forced):
+    """(Z_N (nh, |N|, |N|), x̂_N^lin (nh, |N|)) at the harmonics hs (complex)."""
+    Om = omega * hs
+    g = 1.0 / (lam[None, :] - (Om * Om)[:, None] + 1j * Om[:, None] * c[None, :])          # (nh, n)
+    H = jnp.einsum("aj,kj,bj->kab", PhiN, g, PhiN)
+    Z = jnp.linalg.inv(H)
+    p = (pc - 1j * ps)[None, :] * forced[:, None]                                            # f̂ at h = 1 only
+    xlin = jnp.einsum("aj,kj->ka", PhiN, g * p)
+    return Z, xlin
+
+
+@jax.custom_jvp
+def _blocks(omega, hs, lam, PhiN, c, pc, ps, forced):
+    return _blocks_impl(omega, hs, lam, PhiN, c, pc, ps, forced)
+
+
+def _zero(t):
+    return t is None or isinstance(t, SymbolicZero)
+
+
+def _blocks_jvp(primals, tangents):
+    omega, hs, lam, PhiN, c, pc, ps, forced = primals
+    dom, _, dlam, dPhiN, dc, dpc, dps, _ = tangents
+    # d/dω from the primals alone: under jacfwd only the scalar dω is batched, so this costs one evaluation
+    out, d_out = jax.jvp(lambda w: _blocks_impl(w, hs, lam, PhiN, c, pc, ps, forced), (omega,),
+                         (jnp.ones_like(omega),))
+    tan = jax.tree_util.tree_map(jnp.zeros_like if _zero(dom) else (lambda d: d * dom), d_out)
+    data = (dlam, dPhiN, dc, dpc, dps)
+    if not all(_zero(t) for t in data):      # model-parameter tangents (implicit differentiation): a generic jvp
+        prim = (lam, PhiN, c, pc, ps)
+        data = tuple(jnp.zeros_like(p) if _zero(t) else t for p, t in zip(prim, data))
+        _, t2 = jax.jvp(lambda *a: _blocks_impl(omega, hs, *a, forced), prim, data)
+        tan = jax.tree_util.tree_map(jnp.add, tan, t2)
+    return out, tan
+
+
+_blocks.defjvp(_blocks_jvp, symbolic_zeros=True)
+
+
+def _to_complex(basis: HarmonicBasis, Xm):
+    """Coefficient matrix (..., n_rows, n) → complex amplitudes (..., nh, n), x̂_h = c_h − i s_h."""
+    cos = np.array([basis.cos_row(h) for h in basis.harmonics])
+    sin = np.array([basis.sin_row(h) if h else 0 for h in basis.harmonics])
+    has = jnp.asarray([h > 0 for h in basis.harmonics])[:, None]
+    return Xm[..., cos, :] - 1j * jnp.where(has, Xm[..., sin, :], 0.0)
+
+
+def _from_complex(basis: HarmonicBasis, Xh):
+    """Inverse of :func:`_to_complex`: rows c_h = Re x̂_h, s_h = −Im x̂_h."""
+    rows = []
+    for k, h in enumerate(basis.harmonics):
+        rows.append(Xh[..., k, :].real)
+        if h:
+            rows.append(-Xh[..., k, :].imag)
+    return jnp.stack(rows, axis=-2)
+
+
+class CondensedFRF(AbstractProblem):
+    """Forced response on the nonlinear DOFs ``dofs`` (module docstring): unknowns X_N (n_rows·|N|), λ = ω.
+
+    ``model`` holds the elements on the |N| DOFs (its M, C, K are placeholders: the linear part is ``lam``,
+    ``PhiN``, ``c``, ``pc``, ``ps``); ``basis`` is the basis over the |N| DOFs."""
+
+    _data = ("model", "lam", "PhiN", "c", "pc", "ps")
+    _static = ("basis",)
+    param = "omega"
+
+    def __init__(self, model, basis, lam, PhiN, c, pc, ps):
+        self._set(model=model, basis=basis, lam=lam, PhiN=PhiN, c=c, pc=pc, ps=ps)
+
+    @property
+    def n_unknowns(self) -> int:
+        return self.basis.n_coef
+
+    def _consts(self):
+        hs = jnp.asarray(self.basis.harmonics, dtype=float)
+        forced = jnp.asarray([1.0 if h == 1 else 0.0 for h in self.basis.harmonics])
+        return hs, forced
+
+    def linear_blocks(self, omega):
+        hs, forced = self._consts()
+        return _blocks(jnp.asarray(omega, dtype=float), hs, self.lam, self.PhiN, self.c, self.pc, self.ps, forced)
+
+    def linear_guess(self, omega):
+        """The linear response on N (elements dropped) at ω, as a coefficient vector."""
+        _, xlin = self.linear_blocks(omega)
+        return self.basis.as_vector(_from_complex(self.basis, xlin))
+
+    def residual(self, z, lam, ref):
+        basis = self.basis
+        Xm = basis.as_matrix(z)
+        Z, xlin = self.linear_blocks(lam)
+        r = jnp.einsum("kab,kb->ka", Z, _to_complex(basis, Xm) - xlin)
+        R = _from_complex(basis, r)
+        Xd = lam * (jnp.asarray(basis.D) @ Xm)
+        for e in self.model.elements:
+            R = R + e.fourier_force(basis, Xm, Xd, lam)
+        return basis.as_vector(R)
+
+    def split(self, z, lam):
+        return z, lam, self.model
+
+    def omega_of(self, y):
+        return y[..., -1]
+
+
+@dataclasses.dataclass(frozen=True)
+class Plan:
+    """A condensation of ``model`` onto ``dofs`` at the full basis ``full``: the problem, the modal data, and
+    the maps between full and condensed coefficients."""
+
+    model: Model
+    full: HarmonicBasis
+    dofs: np.ndarray
+    problem: CondensedFRF
+    modes: Modal
+
+    def restrict(self, X):
+        """Full coefficients (..., n_coef) → condensed (..., n_rows·|N|)."""
+        Xm = self.full.as_matrix(jnp.asarray(X))
+        return self.problem.basis.as_vector(Xm[..., jnp.asarray(self.dofs)])
+
+    def recover(self, z, omega):
+        """Every DOF's coefficients (n_coef,) from the condensed solution z at ω (module docstring)."""
+        P, basis = self.problem, self.problem.basis
+        Z, xlin = P.linear_blocks(omega)
+        v = jnp.einsum("kab,kb->ka", Z, _to_complex(basis, basis.as_matrix(z)) - xlin)
+        hs, forced = P._consts()
+        Om = omega * hs
+        m = self.modes
+        g = 1.0 / (m.lam[None, :] - (Om * Om)[:, None] + 1j * Om[:, None] * m.c[None, :])
+        q = g * ((m.pc - 1j * m.ps)[None, :] * forced[:, None] + v @ P.PhiN)
+        return self.full.as_vector(_from_complex(self.full, q @ m.Phi.T))
+
+
+def _decline(condense, msg):
+    if condense is True:
+        raise ValueError(f"condense: {msg}")
+    return None
+
+
+def plan(model: Model, full: HarmonicBasis, condense="auto", extra_dofs=()) -> Plan | None:
+    """The condensation of ``model`` (forced) at ``full``, or None when it is not chosen (module docstring).
+    ``extra_dofs``: DOFs to keep besides the elements' (an observed amplitude)."""
+    if condense not in ("auto", True, False):
+        raise ValueError(f"condense: must be 'auto', True or False, got {condense!r}")
+    if condense is False:
+        return None
+    n = model.n_dof
+    dofs = support(model.elements, n)
+    if dofs is None:
+        return _decline(condense, "an element does not act through w only (not an hb.elements.RelativeElement), "
+                                  "or its directions are traced; condensation needs to know the nonlinear DOFs")
+    dofs = np.union1d(dofs, np.asarray(extra_dofs, dtype=int)).astype(int)
+    if dofs.size == 0:
+        dofs = np.flatnonzero(np.asarray(model.force) != 0)[:1] if is_concrete(model.force) else np.zeros(0, int)
+        if dofs.size == 0:
+            dofs = np.zeros(1, dtype=int)
+    if dofs.size == n:
+        return _decline(condense, "the elements touch every DOF: nothing to eliminate")
+    if condense == "auto" and (n < AUTO_MIN_DOFS or dofs.size > AUTO_MAX_SHARE * n):
+        return None
+    if model.autonomous:
+        return _decline(condense, "only forced responses are condensed (hb.solve / hb.frf of a forced model)")
+    modes = modal(model)
+    concrete = is_concrete(model.M, model.K, model.C)
+    if concrete:
+        ok, off = _is_classical(model, modes)
+        if not ok:
+            return _decline(condense, f"C is not classical damping (ΦᵀCΦ has off-diagonal entries {off:.2g} of its "
+                                      "largest): give modal or Rayleigh damping, or condense=False")
+        lam = np.asarray(modes.lam)
+        if 0 in full.harmonics and lam.min() <= 1e-12 * max(lam.max(), 1e-300):
+            return _decline(condense, "K is singular (rigid-body modes) and the harmonic set holds the constant "
+                                      "term; restrain the structure or condense=False")
+    elif condense == "auto":
+        return None
+    idx = jnp.asarray(dofs)
+    nN = int(dofs.size)
+    elements = tuple(restrict_element(e, dofs) for e in model.elements)
+    eye = jnp.eye(nN)
+    small = Model(eye, 0 * eye, eye, None, elements, params=model.params, autonomous=False)
+    basis = HarmonicBasis(full.harmonics, nN, full.n_time)
+    problem = CondensedFRF(small, basis, modes.lam, modes.Phi[idx], modes.c, modes.pc, modes.ps)
+    return Plan(model=model, full=full, dofs=dofs, problem=problem, modes=modes)
