@@ -51,6 +51,7 @@ def frf(
     warn: bool = True,
     tol: float | None = None,
     max_harmonics: int | None = None,
+    condense="auto",
 ) -> Branch | list[Branch]:
     """Forced response curve over ``omega = (ω_min, ω_max)`` by pseudo-arclength continuation.
 
@@ -63,6 +64,9 @@ def frf(
     (``events``); ``progress``, ``save_to``, ``throw``, ``warn`` as in :func:`continue_branch`.
     ``harmonics="auto"``: the smallest H whose truncation-error bound over the branch is ≤ ``tol``
     (:mod:`hbjax._truncation`; ``Branch.info["truncation"]`` has the trials).
+    ``condense``: continue the nonlinear DOFs' coefficients only, the linear DOFs eliminated exactly per harmonic
+    and every DOF recovered at every point (:mod:`hbjax._structure._condense`; ``"auto"``: for structures whose
+    nonlinear DOFs are a small part of the model; ``Branch.info["condensed"]``: those DOFs).
     """
     a, b = _validate.interval("omega", omega)
     if a <= 0:
@@ -90,7 +94,7 @@ def frf(
             raise ValueError(f"start: must be 'min', 'max' or a hb.Solution, got {start!r}")
         basis = make_basis(models[0], harmonics, n_time)
         w0 = a if start == "min" else b
-        y0s = [np.append(np.asarray(linear_guess(m, basis, w0)), w0) for m in models]
+        y0s = None                       # the linear response at w0, below (of the condensed problem, if any)
         dirs = 1.0 if start == "min" else -1.0
         if direction is not None:
             raise ValueError("direction: only with start=<hb.Solution>; 'min'/'max' fix the direction")
@@ -101,11 +105,23 @@ def frf(
         basis = sols[0].basis
         y0s = [np.append(np.asarray(s.X), float(s.omega)) for s in sols]
         dirs = 1.0 if direction is None else direction
-    problems = [problem_for(m, basis, "omega") for m in models]
+    from .._structure._condense import expand, plan, starts   # issue 29: the linear DOFs eliminated exactly
+
+    plans = [plan(m, basis, condense) for m in models]
+    if any(p is None for p in plans):
+        plans = None
+    problems = [p.problem for p in plans] if plans else [problem_for(m, basis, "omega") for m in models]
+    if y0s is None:
+        y0s = [np.append(np.asarray(p.problem.linear_guess(w0)), w0) for p in plans] if plans else \
+            [np.append(np.asarray(linear_guess(m, basis, w0)), w0) for m in models]
+    elif plans:
+        y0s = starts(plans, y0s)
     branches = continue_branch(problems, y0s, (a, b), direction=dirs, palc=palc, events=events, chunk=chunk,
                                progress=progress, save_to=save_to, throw=throw, warn=warn,
                                where="continuation (hb.frf)",
                                **loop)
+    if plans:
+        branches = [expand(p, br) for p, br in zip(plans, branches)]
     return branches if isinstance(model, (list, tuple)) else branches[0]
 
 

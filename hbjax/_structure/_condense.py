@@ -38,6 +38,7 @@ of them; ``True`` raises a ValueError naming ``condense`` when they do not hold.
 from __future__ import annotations
 
 import dataclasses
+from functools import partial
 
 import jax
 import jax.numpy as jnp
@@ -66,9 +67,18 @@ class Modal(Pytree):
 
 
 def modal(model: Model) -> Modal:
-    """:class:`Modal` of ``model`` in JAX (differentiable for distinct eigenvalues): M = LLᵀ,
-    L⁻¹KL⁻ᵀ = VΛVᵀ, Φ = L⁻ᵀV."""
+    """:class:`Modal` of ``model``: by LAPACK's generalized symmetric eigensolver (scipy) for concrete matrices;
+    in JAX (differentiable for distinct eigenvalues) for traced ones: M = LLᵀ, L⁻¹KL⁻ᵀ = VΛVᵀ, Φ = L⁻ᵀV."""
     from jax.scipy.linalg import solve_triangular
+
+    if is_concrete(model.M, model.K, model.C, model.force, model.force_sin):
+        import scipy.linalg as sl
+
+        Mn, Kn, Cn = (np.asarray(a) for a in (model.M, model.K, model.C))
+        lam, Phi = sl.eigh(0.5 * (Kn + Kn.T), 0.5 * (Mn + Mn.T))
+        c = np.einsum("ij,ik,kj->j", Phi, Cn, Phi)
+        return Modal(lam=jnp.asarray(lam), Phi=jnp.asarray(Phi), c=jnp.asarray(c),
+                     pc=jnp.asarray(Phi.T @ np.asarray(model.force)), ps=jnp.asarray(Phi.T @ np.asarray(model.force_sin)))
 
     L = jnp.linalg.cholesky(model.M)
     A = solve_triangular(L, solve_triangular(L, model.K, lower=True).T, lower=True)
@@ -211,15 +221,29 @@ class Plan:
 
     def recover(self, z, omega):
         """Every DOF's coefficients (n_coef,) from the condensed solution z at ω (module docstring)."""
-        P, basis = self.problem, self.problem.basis
-        Z, xlin = P.linear_blocks(omega)
-        v = jnp.einsum("kab,kb->ka", Z, _to_complex(basis, basis.as_matrix(z)) - xlin)
-        hs, forced = P._consts()
-        Om = omega * hs
-        m = self.modes
-        g = 1.0 / (m.lam[None, :] - (Om * Om)[:, None] + 1j * Om[:, None] * m.c[None, :])
-        q = g * ((m.pc - 1j * m.ps)[None, :] * forced[:, None] + v @ P.PhiN)
-        return self.full.as_vector(_from_complex(self.full, q @ m.Phi.T))
+        return _recover(self.problem, self.modes, self.full, z, omega)
+
+
+def _recover(P: CondensedFRF, m: Modal, full: HarmonicBasis, z, omega):
+    basis = P.basis
+    Z, xlin = P.linear_blocks(omega)
+    v = jnp.einsum("kab,kb->ka", Z, _to_complex(basis, basis.as_matrix(z)) - xlin)
+    hs, forced = P._consts()
+    Om = omega * hs
+    g = 1.0 / (m.lam[None, :] - (Om * Om)[:, None] + 1j * Om[:, None] * m.c[None, :])
+    q = g * ((m.pc - 1j * m.ps)[None, :] * forced[:, None] + v @ P.PhiN)
+    return full.as_vector(_from_complex(full, q @ m.Phi.T))
+
+
+@partial(jax.jit, static_argnames=("full",))
+def _recover_points(P: CondensedFRF, m: Modal, full: HarmonicBasis, Y, T):
+    """Recovered points [X, ω] (k, n_coef + 1) and tangents (the recovery's derivative along T) of a branch."""
+    def rec(y):
+        return jnp.append(_recover(P, m, full, y[:-1], y[-1]), y[-1])
+
+    Yf = jax.vmap(rec)(Y)
+    Tf = jax.vmap(lambda y, t: jax.jvp(rec, (y,), (t,))[1])(Y, T)
+    return Yf, Tf / jnp.linalg.norm(Tf, axis=1, keepdims=True)
 
 
 def _decline(condense, msg):
@@ -272,3 +296,33 @@ def plan(model: Model, full: HarmonicBasis, condense="auto", extra_dofs=()) -> P
     basis = HarmonicBasis(full.harmonics, nN, full.n_time)
     problem = CondensedFRF(small, basis, modes.lam, modes.Phi[idx], modes.c, modes.pc, modes.ps)
     return Plan(model=model, full=full, dofs=dofs, problem=problem, modes=modes)
+
+
+# -- branches -----------------------------------------------------------------------------------------------------
+def starts(plans, y0s):
+    """Condensed starts ``[z, ω]`` from full ones (the FRF's linear start or a full :class:`hbjax.Solution`)."""
+    return [np.append(np.asarray(p.restrict(y[:-1])), y[-1]) for p, y in zip(plans, y0s)]
+
+
+def expand(p: Plan, branch):
+    """A condensed :class:`hbjax.Branch` as the branch of the full model: every point's (and event's)
+    coefficients recovered (:meth:`Plan.recover`), the tangents mapped by the recovery's derivative; the
+    problem is the full :class:`hbjax._problem.ForcedFRF`, so stability and events downstream see the full model.
+    ``info["condensed"]`` holds the nonlinear DOFs."""
+    from .._continuation._branch import Event
+    from .._problem import ForcedFRF
+
+    Y, T = np.asarray(branch.y), np.asarray(branch.tangent)
+    k = Y.shape[0]
+    pad = -(-max(k, 1) // 64) * 64 - k        # lengths in steps of 64: a few compiled recoveries, not one per branch
+    Yp = np.concatenate([Y, np.repeat(Y[-1:] if k else np.ones((1, Y.shape[1])), pad, axis=0)])
+    Tp = np.concatenate([T, np.repeat(T[-1:] if k else np.ones((1, T.shape[1])), pad, axis=0)])
+    Yf, Tf = (np.asarray(a)[:k] for a in _recover_points(p.problem, p.modes, p.full, jnp.asarray(Yp),
+                                                          jnp.asarray(Tp)))
+    events = []
+    for e in branch.events:
+        y = np.append(np.asarray(p.recover(jnp.asarray(e.y[:-1]), e.y[-1])), e.y[-1])
+        events.append(Event(kind=e.kind, index=e.index, omega=e.omega, param=e.param, X=y[:-1], y=y,
+                            converged=e.converged, data=e.data))
+    return branch.replace(problem=ForcedFRF(p.model, p.full), y=Yf, tangent=Tf, events=tuple(events),
+                          info={**branch.info, "condensed": p.dofs})
