@@ -32,10 +32,20 @@ _KERNELS = _native.Kernels("HBJAX_NATIVE_LU", "hbjax._lu_kernel",
 available, register = _KERNELS.available, _KERNELS.register
 
 
+#: the native (unblocked) kernel up to this size; LAPACK's blocked getrf above. Measured on the 2-core CPU
+#: (benchmarks/bench_structure.py, section "lu"): native/LAPACK 0.5-0.9 at n <= 48, ~1 at 64, 1.5-2.5 at 96-128,
+#: 6-14 at 192-1024 (issue 29: 12x at 960)
+NATIVE_MAX = 64
+
+
+def _native(n: int) -> bool:
+    return n <= NATIVE_MAX and available()
+
+
 def factor_solve(J, b):
     """(lu, pivots, x): the LU factors of J (..., n, n) with partial pivoting and the solution of J x = b
-    (b (..., n)). A singular J gives a non-finite x."""
-    if available():
+    (b (..., n)). A singular J gives a non-finite x. The kernel by size: :data:`NATIVE_MAX`."""
+    if _native(jnp.shape(J)[-1]):
         return _native_factor_solve(J, b)
     lu, piv = jax.scipy.linalg.lu_factor(J)
     return lu, piv, jax.scipy.linalg.lu_solve((lu, piv), b)
@@ -43,7 +53,7 @@ def factor_solve(J, b):
 
 def solve(lu, pivots, b):
     """x with J x = b, from the factors (lu, pivots) of :func:`factor_solve`."""
-    if available():
+    if _native(jnp.shape(lu)[-1]):
         return _native_solve(lu, pivots, b)
     return jax.scipy.linalg.lu_solve((lu, pivots), b)
 

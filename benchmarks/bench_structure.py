@@ -1,0 +1,261 @@
+"""Structures at scale (issue 29): per-point cost of a friction-damped chain against its size and its number of
+contacts, full HB model vs condensed onto the contacts vs Craig–Bampton reduced; the LU kernel by size; one Newton
+iteration with many contacts against a bare LAPACK solve of the same size.
+
+    nice -n 10 .venv/bin/python benchmarks/bench_structure.py [--quick] [--max-n 2048] [--out FILE]
+
+**The problem** (the issue's "What was measured"): a fixed-free chain of n unit masses and unit springs, modal
+damping ζ = 1 %, m Jenkins contacts to ground (k_d = 0.5) on the last m masses, a unit tip force, H = 5; Ω over
+the first resonance, from 0.85 × the free structure's first frequency to 1.15 × the stuck one's. The slip forces
+are 0.3 k_d × the stuck linear response of each contact at the stuck resonance, so every contact slips there
+whatever n and m.
+
+**How it measures.** One process; each FRF is called once to compile and then ``--repeat`` times (default 2),
+the best wall time counts ("warm"); per point = warm / points. The full model runs to n = 64 over the whole
+branch; at n = 128 it is capped at 40 points (marked "partial": a cost per point, not a branch). Condensed:
+``condense=True`` (what ``"auto"`` picks for these models); reduced: ``hb.reduce.craig_bampton`` with the contact
+DOFs and the tip as the boundary and 8 fixed-interface modes, solved as a small full model. Accuracy: the peak
+tip amplitude against the condensed branch's (condensed = full to 1e-10 is a test, tests/test_condense.py).
+Growth exponents: least-squares slopes of log(per point) against log(n) (fixed contacts) and log(m) (fixed n).
+
+Writes ``benchmarks/results/structure.json``. No peer in the same run: the issue's own measurement of the full
+model (2.3, 19.5, 111, 814 ms per point at n = 16 … 128) is the "before".
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import scipy.linalg as sl
+
+jax.config.update("jax_enable_x64", True)
+
+import hbjax as hb  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+H = 5
+KD = 0.5
+ZETA = 0.01
+
+
+def chain(n: int, m: int, harmonics=H):
+    """The chain model, its Ω range and the contact DOFs (module docstring)."""
+    K = 2.0 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1)
+    K[-1, -1] = 1.0
+    M = np.eye(n)
+    contacts = np.arange(n - m, n)
+    free = hb.Model.from_matrices(M, K, damping_ratios=ZETA)
+    Ks = K.copy()
+    Ks[contacts, contacts] += KD
+    w_free = np.sqrt(sl.eigh(K, M, eigvals_only=True, subset_by_index=[0, 0])[0])
+    w_stuck = np.sqrt(sl.eigh(Ks, M, eigvals_only=True, subset_by_index=[0, 0])[0])
+    f = np.zeros(n)
+    f[-1] = 1.0
+    C = np.asarray(free.C)
+    x = np.linalg.solve(Ks - w_stuck**2 * M + 1j * w_stuck * C, f)
+    slip = 0.3 * KD * np.abs(x[contacts])
+    W = np.zeros((m, n))
+    W[np.arange(m), contacts] = 1.0
+    el = hb.elements.jenkins(W, kd=KD, slip_force=slip)
+    model = hb.Model(M, C, K, f, (el,))
+    return model, (0.85 * w_free, 1.15 * w_stuck), contacts
+
+
+def timed(fn, repeat: int):
+    out = fn()                                   # compile
+    best = np.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return out, best
+
+
+def frf_row(n, m, kind, repeat, max_points=None):
+    model, rng, contacts = chain(n, m)
+    if kind == "reduced":
+        red = hb.reduce.craig_bampton(model.M, model.K, list(contacts) + ([n - 1] if n - 1 not in contacts else []),
+                                      8, C=model.C, force=model.force, elements=model.elements)
+        call = lambda: hb.frf(red, rng, H, condense=False, max_points=max_points)   # noqa: E731
+    else:
+        call = lambda: hb.frf(model, rng, H, condense=(kind == "condensed"), max_points=max_points)  # noqa: E731
+    t0 = time.perf_counter()
+    br, warm = timed(call, repeat)
+    total = time.perf_counter() - t0
+    if kind == "reduced":
+        X = np.asarray(red.recover(br.X))
+        basis = hb.HarmonicBasis(br.basis.harmonics, n, br.basis.n_time)
+        amp = np.asarray(basis.harmonic_amplitude(X, n - 1, 1))
+    else:
+        amp = br.harmonic_amplitude(n - 1, 1)
+    return {"n": n, "contacts": m, "kind": kind, "unknowns": (m if kind == "condensed" else
+                                                               (red.n_dof if kind == "reduced" else n)) * (2 * H + 1),
+            "points": int(br.n_points), "status": br.status.name, "partial": max_points is not None,
+            "warm_s": warm, "per_point_ms": 1e3 * warm / max(br.n_points, 1), "first_call_s": total - repeat * warm,
+            "peak_tip": float(amp.max()), "peak_omega": float(br.omega[int(np.argmax(amp))])}
+
+
+def lu_rows(sizes, repeat=5):
+    """The native LU kernel against LAPACK's (jax.scipy.linalg.lu_factor + lu_solve), same matrices."""
+    from hbjax import _lu
+
+    nat = jax.jit(_lu._native_factor_solve)
+
+    @jax.jit
+    def lap(J, b):
+        lu, piv = jax.scipy.linalg.lu_factor(J)
+        return lu, piv, jax.scipy.linalg.lu_solve((lu, piv), b)
+
+    rng = np.random.default_rng(0)
+    rows = []
+    for n in sizes:
+        J = jnp.asarray(rng.standard_normal((n, n)) + n * np.eye(n))
+        b = jnp.asarray(rng.standard_normal(n))
+        t = {}
+        for name, f in (("native", nat), ("lapack", lap)):
+            jax.block_until_ready(f(J, b))
+            reps = max(3, int(2e7 / n**3))
+            best = np.inf
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                for _ in range(reps):
+                    r = f(J, b)
+                jax.block_until_ready(r)
+                best = min(best, (time.perf_counter() - t0) / reps)
+            t[name] = best
+        rows.append({"n": n, "native_us": 1e6 * t["native"], "lapack_us": 1e6 * t["lapack"],
+                     "ratio": t["native"] / t["lapack"]})
+    return rows
+
+
+def newton_iteration(n=200, m=100, harmonics=7, repeat=3):
+    """One Newton iteration (residual + Jacobian + LU solve) of the condensed problem with m contacts on n DOFs,
+    against a bare LAPACK solve of the same size in the same process."""
+    from hbjax._lu import factor_solve
+    from hbjax._residual import make_basis
+    from hbjax._structure._condense import plan
+
+    model, rng, _ = chain(n, m, harmonics)
+    p = plan(model, make_basis(model, harmonics), True)
+    P = p.problem
+    om = 0.5 * (rng[0] + rng[1])
+    z = P.linear_guess(om)
+
+    @jax.jit
+    def iteration(z):
+        J, r = jax.jacfwd(lambda v: (P.residual(v, om, v),) * 2, has_aux=True)(z)
+        J = J[0] if isinstance(J, tuple) else J
+        return factor_solve(J, r)[2]
+
+    @jax.jit
+    def bare(J, r):
+        lu, piv = jax.scipy.linalg.lu_factor(J)
+        return jax.scipy.linalg.lu_solve((lu, piv), r)
+
+    k = P.n_unknowns
+    Jr = jnp.asarray(np.random.default_rng(1).standard_normal((k, k)) + k * np.eye(k))
+    rr = jnp.ones(k)
+    out = {}
+    for name, f, args in (("iteration", iteration, (z,)), ("lapack_solve", bare, (Jr, rr))):
+        jax.block_until_ready(f(*args))
+        best = np.inf
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            jax.block_until_ready(f(*args))
+            best = min(best, time.perf_counter() - t0)
+        out[name + "_s"] = best
+    return {"n": n, "contacts": m, "H": harmonics, "unknowns": k, **out,
+            "ratio": out["iteration_s"] / out["lapack_solve_s"]}
+
+
+def slope(x, y):
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0]) if len(x) > 1 else float("nan")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="n <= 256, contacts <= 32, no full model beyond n = 32")
+    ap.add_argument("--max-n", type=int, default=1024, help="largest chain (default 1024)")
+    ap.add_argument("--repeat", type=int, default=2, help="warm calls per FRF, the best counts (default 2)")
+    ap.add_argument("--sections", default="lu,chain,contacts,newton", help="comma list of sections to run")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "structure.json"))
+    args = ap.parse_args(argv)
+    sections = set(args.sections.split(","))
+    max_n = min(args.max_n, 256) if args.quick else args.max_n
+    res = {"cpu_count": os.cpu_count(), "H": H, "quick": args.quick}
+
+    if "lu" in sections:
+        res["lu"] = lu_rows([16, 32, 48, 64, 96, 128, 256, 512] + ([] if args.quick else [1024]))
+        print("\nLU: native kernel vs LAPACK (factor + solve), best of 5")
+        print(f"{'n':>5} {'native us':>10} {'LAPACK us':>10} {'native/LAPACK':>13}")
+        for r in res["lu"]:
+            print(f"{r['n']:>5} {r['native_us']:10.1f} {r['lapack_us']:10.1f} {r['ratio']:13.2f}")
+
+    if "chain" in sections:
+        rows = []
+        ns = [n for n in (16, 32, 64, 128, 256, 512, 1024, 2048, 4096) if n <= max_n]
+        for n in ns:
+            for kind in ("condensed", "reduced", "full"):
+                if kind == "full" and n > (32 if args.quick else 128):
+                    continue
+                mp = 40 if kind == "full" and n >= 128 else None
+                print(f"chain n={n} contacts=8 {kind} ...", flush=True)
+                rows.append(frf_row(n, 8, kind, args.repeat, mp))
+        res["chain"] = rows
+        cond = {r["n"]: r for r in rows if r["kind"] == "condensed"}
+        print(f"\nChain, 8 contacts, H = {H}: per point (warm, best of {args.repeat})")
+        print(f"{'n':>5} {'kind':>10} {'unknowns':>8} {'points':>6} {'ms/pt':>8} {'x cond':>7} {'peak tip':>10} "
+              f"{'peak err':>9} {'first s':>8}")
+        for r in rows:
+            c = cond[r["n"]]
+            print(f"{r['n']:>5} {r['kind']:>10} {r['unknowns']:>8} {r['points']:>6}{'*' if r['partial'] else ' '}"
+                  f"{r['per_point_ms']:8.2f} {r['per_point_ms'] / c['per_point_ms']:7.2f} {r['peak_tip']:10.4g} "
+                  f"{abs(r['peak_tip'] / c['peak_tip'] - 1):9.1e} {r['first_call_s']:8.1f}")
+        for kind in ("condensed", "reduced", "full"):
+            sel = [r for r in rows if r["kind"] == kind]
+            res[f"exponent_n_{kind}"] = slope([r["n"] for r in sel], [r["per_point_ms"] for r in sel])
+            print(f"growth exponent in n ({kind}): {res[f'exponent_n_{kind}']:.2f}")
+        if 128 in cond and 1024 in cond:
+            res["ratio_1024_128_condensed"] = cond[1024]["per_point_ms"] / cond[128]["per_point_ms"]
+            print(f"condensed per point n = 1024 / n = 128: {res['ratio_1024_128_condensed']:.2f} (target <= 3); "
+                  f"n = 1024: {cond[1024]['per_point_ms']:.1f} ms (target <= 20)")
+        print("(* partial branch: 40 points; the issue's full model: 2.3, 19.5, 111, 814 ms at n = 16, 32, 64, 128)")
+
+    if "contacts" in sections:
+        n = 128 if args.quick else 256
+        ms = [8, 16, 32] + ([] if args.quick else [64])
+        rows = []
+        for m in ms:
+            print(f"chain n={n} contacts={m} condensed ...", flush=True)
+            rows.append(frf_row(n, m, "condensed", args.repeat))
+        res["contacts"] = rows
+        res["exponent_contacts_condensed"] = slope(ms, [r["per_point_ms"] for r in rows])
+        print(f"\nChain n = {n}, condensed: per point against the number of contacts")
+        print(f"{'contacts':>8} {'unknowns':>8} {'points':>6} {'ms/pt':>8}")
+        for r in rows:
+            print(f"{r['contacts']:>8} {r['unknowns']:>8} {r['points']:>6} {r['per_point_ms']:8.2f}")
+        print(f"growth exponent in contacts: {res['exponent_contacts_condensed']:.2f}")
+
+    if "newton" in sections:
+        r = newton_iteration(*((100, 50, 5) if args.quick else (200, 100, 7)))
+        res["newton"] = r
+        print(f"\nOne Newton iteration, n = {r['n']}, {r['contacts']} contacts, H = {r['H']}, condensed: "
+              f"{r['unknowns']} unknowns: {1e3 * r['iteration_s']:.1f} ms; bare LAPACK solve of that size: "
+              f"{1e3 * r['lapack_solve_s']:.1f} ms; ratio {r['ratio']:.1f} (target <= 3)")
+
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(res, indent=1))
+    print(f"\nwrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
