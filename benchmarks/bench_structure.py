@@ -206,8 +206,8 @@ def main(argv=None) -> int:
                 if kind == "full" and n > (32 if args.quick else 128):
                     continue
                 mp = 40 if kind == "full" and n >= 128 else None
-                print(f"chain n={n} contacts=8 {kind} ...", flush=True)
                 rows.append(frf_row(n, 8, kind, args.repeat, mp))
+                print(f"  {rows[-1]}", flush=True)
         res["chain"] = rows
         cond = {r["n"]: r for r in rows if r["kind"] == "condensed"}
         print(f"\nChain, 8 contacts, H = {H}: per point (warm, best of {args.repeat})")
@@ -233,8 +233,8 @@ def main(argv=None) -> int:
         ms = [8, 16, 32] + ([] if args.quick else [64])
         rows = []
         for m in ms:
-            print(f"chain n={n} contacts={m} condensed ...", flush=True)
             rows.append(frf_row(n, m, "condensed", args.repeat))
+            print(f"  {rows[-1]}", flush=True)
         res["contacts"] = rows
         res["exponent_contacts_condensed"] = slope(ms, [r["per_point_ms"] for r in rows])
         print(f"\nChain n = {n}, condensed: per point against the number of contacts")

@@ -38,6 +38,7 @@ of them; ``True`` raises a ValueError naming ``condense`` when they do not hold.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from functools import partial
 
 import jax
@@ -72,13 +73,7 @@ def modal(model: Model) -> Modal:
     from jax.scipy.linalg import solve_triangular
 
     if is_concrete(model.M, model.K, model.C, model.force, model.force_sin):
-        import scipy.linalg as sl
-
-        Mn, Kn, Cn = (np.asarray(a) for a in (model.M, model.K, model.C))
-        lam, Phi = sl.eigh(0.5 * (Kn + Kn.T), 0.5 * (Mn + Mn.T))
-        c = np.einsum("ij,ik,kj->j", Phi, Cn, Phi)
-        return Modal(lam=jnp.asarray(lam), Phi=jnp.asarray(Phi), c=jnp.asarray(c),
-                     pc=jnp.asarray(Phi.T @ np.asarray(model.force)), ps=jnp.asarray(Phi.T @ np.asarray(model.force_sin)))
+        return _modal_concrete(model)[0]
 
     L = jnp.linalg.cholesky(model.M)
     A = solve_triangular(L, solve_triangular(L, model.K, lower=True).T, lower=True)
@@ -88,12 +83,32 @@ def modal(model: Model) -> Modal:
     return Modal(lam=lam, Phi=Phi, c=c, pc=Phi.T @ model.force, ps=Phi.T @ model.force_sin)
 
 
-def _is_classical(model: Model, m: Modal) -> tuple[bool, float]:
-    Phi = np.asarray(m.Phi)
-    Cm = Phi.T @ np.asarray(model.C) @ Phi
-    scale = max(np.abs(Cm).max(), 1e-300)
-    off = np.abs(Cm - np.diag(np.diag(Cm))).max() / scale
-    return bool(off <= 1e-9 or not np.any(Cm)), float(off)
+#: the modal data of the last few concrete models, by a hash of their matrices: an FRF of a large structure called
+#: again (a parameter study, a warm benchmark) does not solve its n × n eigenproblem again
+_MODAL_CACHE: dict = {}
+
+
+def _modal_concrete(model: Model) -> tuple[Modal, float]:
+    """(:class:`Modal`, the largest off-diagonal entry of ΦᵀCΦ relative to its largest entry) of a concrete model,
+    by LAPACK, cached (:data:`_MODAL_CACHE`)."""
+    arrays = tuple(np.asarray(a, dtype=float) for a in (model.M, model.K, model.C, model.force, model.force_sin))
+    key = hashlib.blake2b(b"".join(np.ascontiguousarray(a).tobytes() for a in arrays), digest_size=16).digest()
+    if key not in _MODAL_CACHE:
+        _MODAL_CACHE[key] = _modal_lapack(*arrays)
+        while len(_MODAL_CACHE) > 8:
+            _MODAL_CACHE.pop(next(iter(_MODAL_CACHE)))
+    return _MODAL_CACHE[key]
+
+
+def _modal_lapack(Mn, Kn, Cn, fc, fs) -> tuple[Modal, float]:
+    import scipy.linalg as sl
+
+    lam, Phi = sl.eigh(0.5 * (Kn + Kn.T), 0.5 * (Mn + Mn.T))
+    Cm = Phi.T @ Cn @ Phi
+    off = np.abs(Cm - np.diag(np.diag(Cm))).max() / max(np.abs(Cm).max(), 1e-300)
+    modes = Modal(lam=jnp.asarray(lam), Phi=jnp.asarray(Phi), c=jnp.asarray(np.diag(Cm).copy()),
+                  pc=jnp.asarray(Phi.T @ fc), ps=jnp.asarray(Phi.T @ fs))
+    return modes, float(off) if np.any(Cm) else 0.0
 
 
 # -- the linear blocks ------------------------------------------------------------------------------------------
@@ -232,7 +247,8 @@ def _recover(P: CondensedFRF, m: Modal, full: HarmonicBasis, z, omega):
     Om = omega * hs
     g = 1.0 / (m.lam[None, :] - (Om * Om)[:, None] + 1j * Om[:, None] * m.c[None, :])
     q = g * ((m.pc - 1j * m.ps)[None, :] * forced[:, None] + v @ P.PhiN)
-    return full.as_vector(_from_complex(full, q @ m.Phi.T))
+    # in real rows before the n × n product: one real GEMM (2H+1 rows), not a complex one (4 real products)
+    return full.as_vector(_from_complex(full, q) @ m.Phi.T)
 
 
 @partial(jax.jit, static_argnames=("full",))
@@ -275,11 +291,10 @@ def plan(model: Model, full: HarmonicBasis, condense="auto", extra_dofs=()) -> P
         return None
     if model.autonomous:
         return _decline(condense, "only forced responses are condensed (hb.solve / hb.frf of a forced model)")
-    modes = modal(model)
-    concrete = is_concrete(model.M, model.K, model.C)
+    concrete = is_concrete(model.M, model.K, model.C, model.force, model.force_sin)
     if concrete:
-        ok, off = _is_classical(model, modes)
-        if not ok:
+        modes, off = _modal_concrete(model)
+        if off > 1e-9:
             return _decline(condense, f"C is not classical damping (ΦᵀCΦ has off-diagonal entries {off:.2g} of its "
                                       "largest): give modal or Rayleigh damping, or condense=False")
         lam = np.asarray(modes.lam)
@@ -288,6 +303,8 @@ def plan(model: Model, full: HarmonicBasis, condense="auto", extra_dofs=()) -> P
                                       "term; restrain the structure or condense=False")
     elif condense == "auto":
         return None
+    else:
+        modes = modal(model)
     idx = jnp.asarray(dofs)
     nN = int(dofs.size)
     elements = tuple(restrict_element(e, dofs) for e in model.elements)
