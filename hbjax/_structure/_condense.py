@@ -201,6 +201,12 @@ class CondensedFRF(AbstractProblem):
         return self.basis.as_vector(_from_complex(self.basis, xlin))
 
     def residual(self, z, lam, ref):
+        """The HB residual on N (module docstring), differentiated by structure (:mod:`._jacobian`)."""
+        from ._jacobian import residual
+
+        return residual(z, jnp.asarray(lam, dtype=float), self)
+
+    def _plain_residual(self, z, lam):
         basis = self.basis
         Xm = basis.as_matrix(z)
         Z, xlin = self.linear_blocks(lam)
