@@ -114,3 +114,18 @@ def test_bad_condense(make, match):
     m, condense = make()
     with pytest.raises(ValueError, match=match):
         hb.solve(m, 0.3, 3, condense=condense)
+
+
+def test_structured_jacobian_is_forward_mode_over_every_unknown():
+    """The condensed residual's Jacobian by structure (closed-form linear blocks, one block per contact) equals
+    jax.jacfwd of the same residual without the structured rule, in X and in ω."""
+    from hbjax._residual import make_basis
+    from hbjax._structure._condense import plan
+
+    m = model(0.05)
+    P = plan(m, make_basis(m, 3), True).problem
+    y = np.append(3.0 * np.asarray(P.linear_guess(0.27)), 0.27)          # a slipping state
+    Js = np.asarray(jax.jit(jax.jacfwd(lambda v: P.residual(v[:-1], v[-1], v[:-1])))(y))
+    Jp = np.asarray(jax.jit(jax.jacfwd(lambda v: P._plain_residual(v[:-1], v[-1])))(y))
+    assert Js.shape == (7 * len(CONTACTS), 7 * len(CONTACTS) + 1)
+    np.testing.assert_allclose(Js, Jp, rtol=0, atol=1e-12 * np.abs(Jp).max())

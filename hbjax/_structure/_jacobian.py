@@ -8,7 +8,7 @@ The condensed residual :math:`R(X, \omega) = \mathcal{R}\big(Z_N(h\omega)(\hat x
            + \sum_{i} \big(G_i\, \dot X w_i\big)\, w_i^T ,\qquad G_i = \frac{\partial T_i}{\partial u_i}
 
 with :math:`u_i = X w_i` the basis-layout coefficients of contact i's relative displacement and :math:`T_i` the
-coefficients of its force (:class:`hbjax.elements.jenkins_base.AbstractJenkins`). :math:`G_i` is one
+coefficients of its force (:class:`hbjax.elements.jenkins._base.AbstractJenkins`). :math:`G_i` is one
 ``(n_rows, n_rows)`` block per contact, by forward mode over that contact alone (vmapped over the contacts), so
 the Jacobian of m contacts costs m·n_rows single-contact tangents instead of :math:`m \cdot n_{rows}` tangents of
 all m contacts; the linear part is block diagonal in the harmonics (one complex |N|² block each). The
@@ -24,8 +24,8 @@ import jax
 import jax.numpy as jnp
 from jax.custom_derivatives import SymbolicZero
 
-from ..elements._trig import embed_matrix
-from ..elements.jenkins_base import AbstractJenkins, _known_zero
+from ..elements.jenkins._trig import embed_matrix
+from ..elements.jenkins._base import AbstractJenkins, _known_zero
 
 __all__ = ["structured", "contact_blocks", "residual"]
 
