@@ -140,7 +140,7 @@ def newton_iteration(n=200, m=100, harmonics=7, repeat=3):
     against a bare LAPACK solve of the same size in the same process."""
     from hbjax._lu import factor_solve
     from hbjax._residual import make_basis
-    from hbjax._structure._condense import plan
+    from hbjax._structure import plan
 
     model, rng, _ = chain(n, m, harmonics)
     p = plan(model, make_basis(model, harmonics), True)
@@ -181,14 +181,15 @@ def slope(x, y):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="n <= 256, contacts <= 32, no full model beyond n = 32")
+    ap.add_argument("--quick", action="store_true",
+                    help="full model at n = 16 and reduced to n = 64, 40 points each; contacts to 32 at n = 128")
     ap.add_argument("--max-n", type=int, default=1024, help="largest chain (default 1024)")
     ap.add_argument("--repeat", type=int, default=2, help="warm calls per FRF, the best counts (default 2)")
     ap.add_argument("--sections", default="lu,chain,contacts,newton", help="comma list of sections to run")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "structure.json"))
     args = ap.parse_args(argv)
     sections = set(args.sections.split(","))
-    max_n = min(args.max_n, 256) if args.quick else args.max_n
+    max_n = args.max_n
     res = {"cpu_count": os.cpu_count(), "H": H, "quick": args.quick}
 
     if "lu" in sections:
@@ -203,9 +204,11 @@ def main(argv=None) -> int:
         ns = [n for n in (16, 32, 64, 128, 256, 512, 1024, 2048, 4096) if n <= max_n]
         for n in ns:
             for kind in ("condensed", "reduced", "full"):
-                if kind == "full" and n > (32 if args.quick else 128):
+                if kind == "full" and n > (16 if args.quick else 128):
                     continue
-                mp = 40 if kind == "full" and n >= 128 else None
+                if kind == "reduced" and args.quick and n > 64:
+                    continue
+                mp = 40 if (kind == "full" and n >= 128) or (args.quick and kind != "condensed") else None
                 rows.append(frf_row(n, 8, kind, args.repeat, mp))
                 print(f"  {rows[-1]}", flush=True)
         res["chain"] = rows
@@ -244,7 +247,7 @@ def main(argv=None) -> int:
         print(f"growth exponent in contacts: {res['exponent_contacts_condensed']:.2f}")
 
     if "newton" in sections:
-        r = newton_iteration(*((100, 50, 5) if args.quick else (200, 100, 7)))
+        r = newton_iteration(200, 100, 7)
         res["newton"] = r
         print(f"\nOne Newton iteration, n = {r['n']}, {r['contacts']} contacts, H = {r['H']}, condensed: "
               f"{r['unknowns']} unknowns: {1e3 * r['iteration_s']:.1f} ms; bare LAPACK solve of that size: "

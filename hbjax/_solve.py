@@ -147,7 +147,7 @@ def solve(
         res = _solve_compiled(Autonomous(model, basis), z0, 0.0, solver)
         X, om = res.y[:-1], res.y[-1]
     else:
-        from ._structure._condense import plan
+        from ._structure import plan
 
         cond = plan(model, basis, condense)
         om = jnp.asarray(omega, dtype=float)

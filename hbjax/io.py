@@ -42,7 +42,7 @@ from ._results import RESULTS
 from ._validate import format_version
 from .fourier import HarmonicBasis
 from .model import Model
-from ._structure._readers import read_matrices as read_matrices  # finite-element matrices from .mat/.mtx/.npz
+from ._structure import read_matrices as read_matrices  # finite-element matrices from .mat/.mtx/.npz
 
 _PROBLEMS = {cls.__name__: cls for cls in (ForcedFRF, ForcedInParam, Autonomous)}
 

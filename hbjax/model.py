@@ -14,6 +14,8 @@ parameters (``model.params``), so that any of them can be continued or different
 
 from __future__ import annotations
 
+import importlib
+
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -75,8 +77,6 @@ class Model(Pytree):
             if autonomous is None:
                 autonomous = not (np.any(np.asarray(fc) != 0) or np.any(np.asarray(fs) != 0))
         if dof_labels is not None:
-            from ._structure._intake import resolve_labels
-
             dof_labels = resolve_labels(dof_labels, n)
         self._set(M=M, C=C, K=K, force=fc, force_sin=fs, elements=elements,
                   params=dict(params or {}), builder=builder, autonomous=bool(autonomous), dof_labels=dof_labels)
@@ -84,21 +84,15 @@ class Model(Pytree):
     @classmethod
     def from_matrices(cls, M, K, C=None, **kwargs) -> "Model":
         """A model from finite-element matrices: see :func:`hbjax._structure.from_matrices`."""
-        from ._structure import from_matrices
-
-        return from_matrices(M, K, C, **kwargs)
+        return importlib.import_module("hbjax._structure").from_matrices(M, K, C, **kwargs)   # a lazy binding
 
     @classmethod
     def from_file(cls, path, **kwargs) -> "Model":
         """A model from a ``.mat``, ``.npz`` or ``.mtx`` file: see :func:`hbjax._structure.from_file`."""
-        from ._structure import from_file
-
-        return from_file(path, **kwargs)
+        return importlib.import_module("hbjax._structure").from_file(path, **kwargs)
 
     def dof(self, label) -> int:
         """The index of a DOF given by its label (or an index, checked)."""
-        from ._structure._intake import dof_index
-
         return dof_index(self.dof_labels, self.n_dof, label)
 
     @property
@@ -132,9 +126,45 @@ class Model(Pytree):
 
 def _dense(A):
     """A ``scipy.sparse`` matrix as a dense array (the uncondensed HB residual uses dense M, C, K)."""
-    from ._structure._intake import as_dense, is_sparse
+    return A.toarray() if is_sparse(A) else A
 
-    return as_dense("matrix", A) if is_sparse(A) else A
+
+def is_sparse(A) -> bool:
+    """Whether ``A`` is a ``scipy.sparse`` matrix or array (scipy imported only if it already is)."""
+    import sys
+
+    sp = sys.modules.get("scipy.sparse")
+    return sp is not None and sp.issparse(A)
+
+
+def resolve_labels(labels, n: int) -> tuple[str, ...] | None:
+    """``dof_labels`` as a tuple of n distinct strings (None stays None)."""
+    if labels is None:
+        return None
+    out = tuple(str(v) for v in labels)
+    if len(out) != n:
+        raise ValueError(f"dof_labels: expected one label per DOF ({n}), got {len(out)}")
+    if len(set(out)) != n:
+        dup = sorted({v for v in out if out.count(v) > 1})[:5]
+        raise ValueError(f"dof_labels: labels must be distinct, repeated: {dup}")
+    return out
+
+
+def dof_index(labels: Sequence[str] | None, n: int, dof) -> int:
+    """The index of ``dof`` (an int in [0, n) or a label). ValueError naming ``dof``."""
+    if isinstance(dof, (int, np.integer)) and not isinstance(dof, bool):
+        if not 0 <= int(dof) < n:
+            raise ValueError(f"dof: index {dof} out of range [0, {n})")
+        return int(dof)
+    if isinstance(dof, str):
+        if labels is None:
+            raise ValueError(f"dof: {dof!r} is a label, but this model has no dof_labels")
+        try:
+            return labels.index(dof)
+        except ValueError:
+            near = [v for v in labels if dof.split(".")[0] in v][:5]
+            raise ValueError(f"dof: no DOF labelled {dof!r}" + (f" (similar: {near})" if near else "")) from None
+    raise ValueError(f"dof: expected an index or a label, got {dof!r}")
 
 
 def _check_matrices(M, C, K, fc, fs):

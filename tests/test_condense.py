@@ -120,7 +120,7 @@ def test_structured_jacobian_is_forward_mode_over_every_unknown():
     """The condensed residual's Jacobian by structure (closed-form linear blocks, one block per contact) equals
     jax.jacfwd of the same residual without the structured rule, in X and in ω."""
     from hbjax._residual import make_basis
-    from hbjax._structure._condense import plan
+    from hbjax._structure import plan
 
     m = model(0.05)
     P = plan(m, make_basis(m, 3), True).problem

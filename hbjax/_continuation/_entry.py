@@ -105,7 +105,7 @@ def frf(
         basis = sols[0].basis
         y0s = [np.append(np.asarray(s.X), float(s.omega)) for s in sols]
         dirs = 1.0 if direction is None else direction
-    from .._structure._condense import expand, plan, starts   # issue 29: the linear DOFs eliminated exactly
+    from .._structure import expand, plan, starts   # issue 29: the linear DOFs eliminated exactly
 
     plans = [plan(m, basis, condense) for m in models]
     if any(p is None for p in plans):

@@ -51,6 +51,7 @@ from .._pytree import Pytree, is_concrete
 from ..fourier import HarmonicBasis
 from ..model import Model
 from ._dofs import restrict_element, support
+from ._jacobian import from_complex, residual as structured_residual, to_complex
 
 __all__ = ["AUTO_MIN_DOFS", "AUTO_MAX_SHARE", "Modal", "modal", "plan", "CondensedFRF", "Plan"]
 
@@ -151,24 +152,6 @@ def _blocks_jvp(primals, tangents):
 _blocks.defjvp(_blocks_jvp, symbolic_zeros=True)
 
 
-def _to_complex(basis: HarmonicBasis, Xm):
-    """Coefficient matrix (..., n_rows, n) → complex amplitudes (..., nh, n), x̂_h = c_h − i s_h."""
-    cos = np.array([basis.cos_row(h) for h in basis.harmonics])
-    sin = np.array([basis.sin_row(h) if h else 0 for h in basis.harmonics])
-    has = jnp.asarray([h > 0 for h in basis.harmonics])[:, None]
-    return Xm[..., cos, :] - 1j * jnp.where(has, Xm[..., sin, :], 0.0)
-
-
-def _from_complex(basis: HarmonicBasis, Xh):
-    """Inverse of :func:`_to_complex`: rows c_h = Re x̂_h, s_h = −Im x̂_h."""
-    rows = []
-    for k, h in enumerate(basis.harmonics):
-        rows.append(Xh[..., k, :].real)
-        if h:
-            rows.append(-Xh[..., k, :].imag)
-    return jnp.stack(rows, axis=-2)
-
-
 class CondensedFRF(AbstractProblem):
     """Forced response on the nonlinear DOFs ``dofs`` (module docstring): unknowns X_N (n_rows·|N|), λ = ω.
 
@@ -198,20 +181,18 @@ class CondensedFRF(AbstractProblem):
     def linear_guess(self, omega):
         """The linear response on N (elements dropped) at ω, as a coefficient vector."""
         _, xlin = self.linear_blocks(omega)
-        return self.basis.as_vector(_from_complex(self.basis, xlin))
+        return self.basis.as_vector(from_complex(self.basis, xlin))
 
     def residual(self, z, lam, ref):
         """The HB residual on N (module docstring), differentiated by structure (:mod:`._jacobian`)."""
-        from ._jacobian import residual
-
-        return residual(z, jnp.asarray(lam, dtype=float), self)
+        return structured_residual(z, jnp.asarray(lam, dtype=float), self)
 
     def _plain_residual(self, z, lam):
         basis = self.basis
         Xm = basis.as_matrix(z)
         Z, xlin = self.linear_blocks(lam)
-        r = jnp.einsum("kab,kb->ka", Z, _to_complex(basis, Xm) - xlin)
-        R = _from_complex(basis, r)
+        r = jnp.einsum("kab,kb->ka", Z, to_complex(basis, Xm) - xlin)
+        R = from_complex(basis, r)
         Xd = lam * (jnp.asarray(basis.D) @ Xm)
         for e in self.model.elements:
             R = R + e.fourier_force(basis, Xm, Xd, lam)
@@ -248,13 +229,13 @@ class Plan:
 def _recover(P: CondensedFRF, m: Modal, full: HarmonicBasis, z, omega):
     basis = P.basis
     Z, xlin = P.linear_blocks(omega)
-    v = jnp.einsum("kab,kb->ka", Z, _to_complex(basis, basis.as_matrix(z)) - xlin)
+    v = jnp.einsum("kab,kb->ka", Z, to_complex(basis, basis.as_matrix(z)) - xlin)
     hs, forced = P._consts()
     Om = omega * hs
     g = 1.0 / (m.lam[None, :] - (Om * Om)[:, None] + 1j * Om[:, None] * m.c[None, :])
     q = g * ((m.pc - 1j * m.ps)[None, :] * forced[:, None] + v @ P.PhiN)
     # in real rows before the n × n product: one real GEMM (2H+1 rows), not a complex one (4 real products)
-    return full.as_vector(_from_complex(full, q) @ m.Phi.T)
+    return full.as_vector(from_complex(full, q) @ m.Phi.T)
 
 
 @partial(jax.jit, static_argnames=("full",))
@@ -332,7 +313,6 @@ def expand(p: Plan, branch):
     coefficients recovered (:meth:`Plan.recover`), the tangents mapped by the recovery's derivative; the
     problem is the full :class:`hbjax._problem.ForcedFRF`, so stability and events downstream see the full model.
     ``info["condensed"]`` holds the nonlinear DOFs."""
-    from .._continuation._branch import Event
     from .._problem import ForcedFRF
 
     Y, T = np.asarray(branch.y), np.asarray(branch.tangent)
@@ -345,7 +325,6 @@ def expand(p: Plan, branch):
     events = []
     for e in branch.events:
         y = np.append(np.asarray(p.recover(jnp.asarray(e.y[:-1]), e.y[-1])), e.y[-1])
-        events.append(Event(kind=e.kind, index=e.index, omega=e.omega, param=e.param, X=y[:-1], y=y,
-                            converged=e.converged, data=e.data))
+        events.append(dataclasses.replace(e, X=y[:-1], y=y))
     return branch.replace(problem=ForcedFRF(p.model, p.full), y=Yf, tangent=Tf, events=tuple(events),
                           info={**branch.info, "condensed": p.dofs})

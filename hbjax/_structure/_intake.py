@@ -25,16 +25,10 @@ from typing import Sequence
 
 import numpy as np
 
+from ..model import dof_index as dof_index, is_sparse as is_sparse, resolve_labels as resolve_labels
+
 __all__ = ["as_dense", "is_sparse", "check_structural", "modal_damping_matrix", "rayleigh_damping_matrix",
            "resolve_labels", "dof_index", "direction"]
-
-
-def is_sparse(A) -> bool:
-    """Whether ``A`` is a ``scipy.sparse`` matrix or array (scipy imported only if it already is)."""
-    import sys
-
-    sp = sys.modules.get("scipy.sparse")
-    return sp is not None and sp.issparse(A)
 
 
 def as_dense(name: str, A, n: int | None = None) -> np.ndarray:
@@ -106,36 +100,6 @@ def rayleigh_damping_matrix(M: np.ndarray, K: np.ndarray, coefficients) -> np.nd
 
 
 # -- DOF labels --------------------------------------------------------------------------------------------
-def resolve_labels(labels, n: int) -> tuple[str, ...] | None:
-    """``dof_labels`` as a tuple of n distinct strings (None stays None)."""
-    if labels is None:
-        return None
-    out = tuple(str(v) for v in labels)
-    if len(out) != n:
-        raise ValueError(f"dof_labels: expected one label per DOF ({n}), got {len(out)}")
-    if len(set(out)) != n:
-        dup = sorted({v for v in out if out.count(v) > 1})[:5]
-        raise ValueError(f"dof_labels: labels must be distinct, repeated: {dup}")
-    return out
-
-
-def dof_index(labels: Sequence[str] | None, n: int, dof) -> int:
-    """The index of ``dof`` (an int in [0, n) or a label). ValueError naming ``dof``."""
-    if isinstance(dof, (int, np.integer)) and not isinstance(dof, bool):
-        if not 0 <= int(dof) < n:
-            raise ValueError(f"dof: index {dof} out of range [0, {n})")
-        return int(dof)
-    if isinstance(dof, str):
-        if labels is None:
-            raise ValueError(f"dof: {dof!r} is a label, but this model has no dof_labels")
-        try:
-            return labels.index(dof)
-        except ValueError:
-            near = [v for v in labels if dof.split(".")[0] in v][:5]
-            raise ValueError(f"dof: no DOF labelled {dof!r}" + (f" (similar: {near})" if near else "")) from None
-    raise ValueError(f"dof: expected an index or a label, got {dof!r}")
-
-
 def direction(labels: Sequence[str] | None, n: int, terms) -> np.ndarray:
     """A direction vector (n,) from ``terms``: a label or index (a unit vector), or a dict ``{dof: coefficient}``
     (``{"a": 1, "b": -1}``: the relative displacement x_a − x_b)."""

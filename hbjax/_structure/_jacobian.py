@@ -22,24 +22,54 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax.custom_derivatives import SymbolicZero
 
-from ..elements.jenkins._trig import embed_matrix
-from ..elements.jenkins._base import AbstractJenkins, _known_zero
+from .._pytree import is_concrete
+from ..elements.jenkins import AbstractJenkins
+from ..fourier import HarmonicBasis
 
-__all__ = ["structured", "contact_blocks", "residual"]
+__all__ = ["structured", "contact_blocks", "residual", "to_complex", "from_complex"]
 
 
 def structured(e) -> bool:
     """Whether element e's Jacobian is taken contact by contact: a Jenkins element whose normal load does not
     depend on the motion (no ``coupling``)."""
-    return isinstance(e, AbstractJenkins) and _known_zero(e.coupling)
+    return isinstance(e, AbstractJenkins) and is_concrete(e.coupling) and not np.any(np.asarray(e.coupling))
+
+
+def _embedding(basis: HarmonicBasis, P: int) -> np.ndarray:
+    """``(2P+1, n_rows)``: basis-layout rows into the Jenkins elements' full layout (1, cos θ, sin θ, … sin Pθ)."""
+    A = np.zeros((2 * P + 1, basis.n_rows))
+    for r, (h, s) in enumerate(zip(basis.row_harmonic, basis.row_is_sin)):
+        A[0 if h == 0 else 2 * h - 1 + int(s), r] = 1.0
+    return A
+
+
+def to_complex(basis: HarmonicBasis, Xm):
+    """Coefficient matrix (..., n_rows, n) → complex amplitudes (..., nh, n), x̂_h = c_h − i s_h."""
+    cos = np.array([basis.cos_row(h) for h in basis.harmonics])
+    sin = np.array([basis.sin_row(h) if h else 0 for h in basis.harmonics])
+    has = jnp.asarray([h > 0 for h in basis.harmonics])[:, None]
+    return Xm[..., cos, :] - 1j * jnp.where(has, Xm[..., sin, :], 0.0)
+
+
+def from_complex(basis: HarmonicBasis, Xh):
+    """Inverse of :func:`to_complex`: rows c_h = Re x̂_h, s_h = −Im x̂_h."""
+    rows = []
+    for k, h in enumerate(basis.harmonics):
+        rows.append(Xh[..., k, :].real)
+        if h:
+            rows.append(-Xh[..., k, :].imag)
+    return jnp.stack(rows, axis=-2)
+
+
 
 
 def contact_blocks(e, basis, Xm):
     """``G (m, n_rows, n_rows)``: d(force coefficients of contact i)/d(coefficients of u_i), for every contact."""
     P = e.degree_of(basis)
-    E = jnp.asarray(embed_matrix(basis, P))
+    E = jnp.asarray(_embedding(basis, P))
     U, S, _ = e.trig_coeffs(basis, Xm)
     W, kd = e.contact_arrays()[:2]
     u = Xm @ W.T                                     # (n_rows, m)
@@ -85,11 +115,9 @@ residual.defjvp(_residual_jvp, symbolic_zeros=True)
 
 def _apply_z(problem, Xm, lam, dXm):
     """∂R/∂X · dX (module docstring), as a vector."""
-    from ._condense import _from_complex, _to_complex
-
     basis = problem.basis
     Z, _ = problem.linear_blocks(lam)
-    dR = _from_complex(basis, jnp.einsum("kab,kb->ka", Z, _to_complex(basis, dXm)))
+    dR = from_complex(basis, jnp.einsum("kab,kb->ka", Z, to_complex(basis, dXm)))
     for e in problem.model.elements:
         if structured(e):
             G = contact_blocks(e, basis, Xm)
