@@ -13,3 +13,4 @@ from .ch7_coulomb import claims as coulomb_claims  # noqa: E402, F401  (register
 from .ch8_griffin import claims as griffin_claims  # noqa: E402, F401  (registers chapter 8)
 from .ch9_ring import claims as ring_claims  # noqa: E402, F401  (registers chapter 9)
 from .ch9_ring import pairs as ring_pairs  # noqa: E402, F401  (registers Figs 9.11–9.12)
+from .ch7_coulomb import dissipation as coulomb_dissipation  # noqa: E402, F401  (Fig 7.13, registered last)
