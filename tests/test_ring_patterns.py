@@ -11,6 +11,7 @@ import pytest
 from hbjax.fourier import HarmonicBasis
 from hbjax.studies.isolas import symmetry_images
 from hbjax.thesis.ch9_ring.patterns import (
+    QUARTER,
     VIB_FRAC,
     StateIndex,
     canonical_key,
@@ -85,7 +86,11 @@ def test_single_cluster_rule():
     a, p = block("++++", start=0)
     p[:4] = [0.0, 90.0, 180.0, 270.0]
     pat = classify(B1, state(B1, a, p))
-    assert not pat.single_cluster and "neither in phase nor in anti-phase" in pat.why
+    assert not pat.single_cluster and "not within 45° of 0, 180°" in pat.why
+    # admitted with the quarter-period variant (one-harmonic states lock a quarter period apart)
+    assert classify(B1, state(B1, a, p), phase_tol_deg=22.5, phases=QUARTER).single_cluster
+    p[1] = 45.0
+    assert not classify(B1, state(B1, a, p), phase_tol_deg=22.5, phases=QUARTER).single_cluster
     # 50° off anti-phase fails, 40° passes (the stated tolerance is 45°)
     a, p = block("+-", start=0)
     p[1] = 180.0 - 50.0

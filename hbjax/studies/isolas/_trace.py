@@ -946,3 +946,11 @@ def _reindex(bwd, fwd):
     evs = [replace(e, index=nb - 2 - e.index) for e in bwd.events]
     evs += [replace(e, index=e.index + nb - 1) for e in fwd.events]
     return tuple(sorted(evs, key=lambda e: e.index))
+
+
+# public names of the helpers above for the chapter-9 snaking catalogue (hbjax.thesis.ch9_ring.catalogue, .patterns)
+complex_amplitudes = _complex
+aligned_sq_dist = _aligned_sq_dist
+as_solutions = _as_solutions
+pad_batch = _pad
+join_events = _reindex

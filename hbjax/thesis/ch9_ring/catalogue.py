@@ -51,8 +51,8 @@ from ..._residual import make_basis
 from ..._results import RESULTS
 from ...fourier import HarmonicBasis
 from ...model import Model
-from ...studies.isolas._trace import _as_solutions, _pad, _reindex, u_max
-from .patterns import PHASE_TOL_DEG, VIB_FRAC, StateIndex, classify
+from ...studies.isolas._trace import as_solutions, join_events, pad_batch, u_max
+from .patterns import IN_ANTI, PHASE_TOL_DEG, VIB_FRAC, StateIndex, classify
 
 __all__ = ["WINDOW", "SnakingBranch", "SnakingCatalogue", "snaking_catalogue", "step_seeds"]
 
@@ -61,20 +61,15 @@ WINDOW = (0.0, 0.2025)
 _FORMAT = 1
 
 
-def step_seeds(model: Model, ks=None, kinds=("in_phase", "alternating")):
-    """Anti-continuum seeds of the steps of Fig 9.5: k = 1 … n adjacent masses at the single oscillator's upper
-    amplitude, in phase (``+ + +``) and alternating (``+ − +``), the rest at rest; returns (patterns, seeds)."""
+def step_seeds(model: Model, kinds=("in_phase", "alternating")):
+    """Anti-continuum seeds of the steps of Fig 9.5: blocks of k = 1 … n adjacent masses at the single
+    oscillator's upper amplitude, the rest at rest, with the phase patterns ``kinds`` of
+    :func:`hbjax.thesis.ch9_ring.study.block_patterns` (``in_phase`` + + +, ``alternating`` + − +, ``quadrature``
+    + i + j, ``travelling`` + i − j); returns (patterns, seeds)."""
     from ...studies.isolas._trace import anticontinuum_seeds
+    from .study import block_patterns
 
-    n = model.n_dof
-    ks = range(1, n + 1) if ks is None else ks
-    pats = []
-    for k in ks:
-        for kind in kinds:
-            b = "+" * k if kind == "in_phase" else "".join("+-"[j % 2] for j in range(k))
-            p = b + "0" * (n - k)
-            if p not in pats:
-                pats.append(p)
+    pats = block_patterns(model.n_dof, kinds)
     return pats, anticontinuum_seeds(model, pats, (1,))
 
 
@@ -133,6 +128,7 @@ class SnakingCatalogue:
     seeds_skipped: dict = field(default_factory=dict)
     growth: list = field(default_factory=list)
     seconds: float = 0.0
+    settings: dict = field(default_factory=dict)
 
     @property
     def pending(self) -> int:
@@ -153,7 +149,7 @@ class SnakingCatalogue:
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
         meta = {"format": _FORMAT, "harmonics": list(self.basis.harmonics), "n_dof": self.basis.n_dof,
-                "n_time": self.basis.n_time, "rule": self.rule, "window": list(self.window),
+                "n_time": self.basis.n_time, "rule": self.rule, "window": list(self.window), "settings": self.settings,
                 "summary": self.summary(), "seeds_done": self.seeds_done,
                 "seeds_skipped": {str(k): v for k, v in self.seeds_skipped.items()}, "sides": self.sides,
                 "growth": self.growth, "branches": [b.record() for b in self.branches]}
@@ -177,7 +173,8 @@ class SnakingCatalogue:
         basis = HarmonicBasis(tuple(meta["harmonics"]), int(meta["n_dof"]), int(meta["n_time"]))
         cat = cls(basis=basis, rule=bool(meta["rule"]), window=tuple(meta["window"]), sides=list(meta["sides"]),
                   seeds_done=list(meta["seeds_done"]), seeds_skipped={int(k): v for k, v in meta["seeds_skipped"].items()},
-                  growth=list(meta["growth"]), seconds=float(meta["summary"]["seconds"]))
+                  growth=list(meta["growth"]), seconds=float(meta["summary"]["seconds"]),
+                  settings=dict(meta.get("settings", {})))
         for r in meta["branches"]:
             with np.load(d / f"branch_{r['id']:04d}.npz") as a:
                 cat.branches.append(SnakingBranch(
@@ -187,23 +184,15 @@ class SnakingCatalogue:
         return cat
 
 
-def _classify_all(basis, X, vib_frac, phase_tol_deg):
-    return [classify(basis, x, vib_frac, phase_tol_deg) for x in X]
-
-
 def snaking_catalogue(model: Model, seeds, *, out=None, window=WINDOW, rule: bool = True, max_sides: int | None = None,
                       harmonics=(1,), ds: float = 0.005, ds_max: float = 0.02, max_points: int = 800, batch: int = 8,
-                      vib_frac: float = VIB_FRAC, phase_tol_deg: float = PHASE_TOL_DEG, match_tol: float | None = None,
-                      progress=print) -> SnakingCatalogue:
+                      vib_frac: float = VIB_FRAC, phase_tol_deg: float = PHASE_TOL_DEG, phases=IN_ANTI,
+                      match_tol: float | None = None, progress=print) -> SnakingCatalogue:
     """The snaking catalogue (``rule=True``) or the open tree (``rule=False``, ``max_sides``) from ``seeds``
     (module docstring). ``window``: the ξ1 interval; ``ds``/``ds_max``/``max_points``: continuation steps and the
-    point cap per direction; ``batch``: continuations advanced together; ``match_tol``: the distance below which a
-    point lies on a catalogued branch (default 0.75·ds_max); ``out``: the resumable directory."""
-    from ..._continuation._entry import continuation
-    from ..._continuation._switch import branch_point_source, switch_start, trace_switches
-    from ..._stability._along_branch import locate_events
-    from ..._stability._along_branch import stability as _stability
-
+    point cap per direction; ``batch``: continuations advanced together; ``vib_frac``, ``phases``,
+    ``phase_tol_deg``: the rule (:func:`hbjax.thesis.ch9_ring.patterns.classify`); ``match_tol``: the distance below
+    which a point lies on a catalogued branch (default 0.75·ds_max); ``out``: the resumable directory."""
     if not isinstance(model, Model) or not model.autonomous or "xi1" not in model.params:
         raise ValueError("model: snaking_catalogue needs an autonomous ring model (hbjax.models.ring)")
     lo, hi = _validate.interval("window", window)
@@ -211,44 +200,84 @@ def snaking_catalogue(model: Model, seeds, *, out=None, window=WINDOW, rule: boo
         raise ValueError(f"batch: must be an integer >= 1, got {batch!r}")
     if max_sides is not None and (not isinstance(max_sides, int) or max_sides < 0):
         raise ValueError(f"max_sides: must be None or an integer >= 0, got {max_sides!r}")
-    say = progress or (lambda *_: None)
-    basis = make_basis(model, harmonics)
-    problem = problem_for(model, basis, "xi1")
-    tol = 0.75 * ds_max if match_tol is None else float(match_tol)
-    cont_kw = dict(bounds=(lo, hi), ds=ds, ds_max=ds_max, max_points=max_points, max_events=32)
-    d = None if out is None else Path(out)
+    _validate.positive("ds", ds)
+    _validate.positive("ds_max", ds_max)
+    run = _Run(model, (lo, hi), rule, harmonics, dict(ds=ds, ds_max=ds_max, max_points=max_points), batch,
+               dict(vib_frac=vib_frac, phase_tol_deg=phase_tol_deg, phases=tuple(float(x) for x in phases)),
+               0.75 * ds_max if match_tol is None else float(match_tol), out, progress)
+    run.seeds(seeds)
+    run.switches(np.inf if max_sides is None else max_sides)
+    run.save()
+    return run.cat
 
-    if d is not None and (d / "catalogue.json").exists():
-        cat = SnakingCatalogue.load(d)
-        if cat.basis != basis or cat.rule != rule or tuple(cat.window) != (lo, hi):
-            raise ValueError(f"out: {d} holds a catalogue of other settings; choose a new directory")
-        say(f"resuming from {d}: {len(cat.branches)} branches, {len(cat.sides)} sides visited")
-    else:
-        cat = SnakingCatalogue(basis=basis, rule=rule, window=(lo, hi))
-    index = StateIndex(basis, vib_frac)
-    for b in cat.branches:
-        index.add(b.id, b.y)
-    t_start = time.perf_counter() - cat.seconds
 
-    def save(branch=None):
-        cat.seconds = time.perf_counter() - t_start
-        if d is not None:
-            d.mkdir(parents=True, exist_ok=True)
-            if branch is not None:
-                cat._write_branch(d, branch)
-            cat.save(d)
+def _settings(how, steps) -> dict:
+    return json.loads(json.dumps({**how, **steps}))  # as the journal stores it (tuples as lists)
 
-    def analyse(parts):
-        """Join the two directions, stability and located branch points: (y, stable, bp_y, bp_t, status, closed)."""
-        fwd = parts[0]
-        if len(parts) == 1:
-            br = fwd
+
+class _Run:
+    """One (possibly resumed) catalogue run: the catalogue, its key index and the steps of the algorithm."""
+
+    def __init__(self, model, window, rule, harmonics, steps, batch, how, tol, out, progress):
+        self.model, self.window, self.rule, self.batch, self.tol = model, window, rule, batch, tol
+        self.how, self.steps = how, steps  # how: the classifier's settings
+        self.say = progress or (lambda *_: None)
+        self.basis = make_basis(model, harmonics)
+        self.problem = problem_for(model, self.basis, "xi1")
+        self.dir = None if out is None else Path(out)
+        if self.dir is not None and (self.dir / "catalogue.json").exists():
+            self.cat = SnakingCatalogue.load(self.dir)
+            if (self.cat.basis != self.basis or self.cat.rule != rule or tuple(self.cat.window) != tuple(window)
+                    or self.cat.settings != _settings(how, steps)):
+                raise ValueError(f"out: {self.dir} holds a catalogue of other settings; choose a new directory")
+            self.say(f"resuming from {self.dir}: {len(self.cat.branches)} branches, {len(self.cat.sides)} sides visited")
         else:
+            self.cat = SnakingCatalogue(basis=self.basis, rule=rule, window=tuple(window), settings=_settings(how, steps))
+        self.index = StateIndex(self.basis, how["vib_frac"])
+        for b in self.cat.branches:
+            self.index.add(b.id, b.y)
+        self.t_start = time.perf_counter() - self.cat.seconds
+
+    # -- bookkeeping
+    def save(self, branch=None):
+        self.cat.seconds = time.perf_counter() - self.t_start
+        if self.dir is not None:
+            self.dir.mkdir(parents=True, exist_ok=True)
+            if branch is not None:
+                self.cat._write_branch(self.dir, branch)  # the branch first, then the journal that names it
+            self.cat.save(self.dir)
+
+    def log(self, bid, j, side, outcome, target=None, branch=None):
+        self.cat.sides.append({"branch": int(bid), "bp": int(j), "side": int(side), "outcome": outcome,
+                               "target": None if target is None else int(target)})
+        c = self.cat
+        c.growth.append({"sides": len(c.sides), "branches": len(c.branches), "exits": sum(b.exit for b in c.branches),
+                         "pending": c.pending, "seconds": round(time.perf_counter() - self.t_start, 3)})
+        self.save(branch)
+
+    def line(self, br):
+        o = br.origin
+        self.say(f"branch {br.id:3d} [{o['kind']} {o.get('from', o.get('seed'))}] {br.status}: {len(br.y)} points, "
+                 f"xi1 in [{br.param.min():.4f}, {br.param.max():.4f}], vibrating {br.n_vibrating[0]}-"
+                 f"{br.n_vibrating[1]}, {len(br.bp_y)} branch points" + (" (exit)" if br.exit else "")
+                 + f"; {len(self.cat.branches)} kept, {self.cat.pending} sides pending")
+
+    # -- one traced branch
+    def analyse(self, parts):
+        """Join the two directions, stability and located branch points: (y, stable, bp_y, bp_t, bp index,
+        status, closed)."""
+        from ..._stability._along_branch import locate_events
+        from ..._stability._along_branch import stability as _stability
+
+        fwd = parts[0]
+        br = fwd
+        if len(parts) == 2:
             bwd = parts[1]
             y = np.concatenate([np.asarray(bwd.y)[::-1], np.asarray(fwd.y)[1:]])
             br = fwd.replace(y=y, tangent=np.concatenate([-np.asarray(bwd.tangent)[::-1], np.asarray(fwd.tangent)[1:]]),
                              iterations=np.concatenate([bwd.iterations[::-1], fwd.iterations[1:]]),
-                             det_sign=np.concatenate([bwd.det_sign[::-1], fwd.det_sign[1:]]), events=_reindex(bwd, fwd))
+                             det_sign=np.concatenate([bwd.det_sign[::-1], fwd.det_sign[1:]]),
+                             events=join_events(bwd, fwd))
         sb = _stability(br, locate=False)
         if any(e.kind == "branch_point" for e in br.events):
             sb = locate_events(sb, kinds=("branch_point",))
@@ -257,157 +286,152 @@ def snaking_catalogue(model: Model, seeds, *, out=None, window=WINDOW, rule: boo
         idx = np.array([int(e.index) for e in bps], int)
         bp_y = np.array([np.asarray(e.y, float) for e in bps]).reshape(len(bps), y.shape[1])
         bp_t = np.array([np.asarray(sb.tangent[e.index], float) for e in bps]).reshape(len(bps), y.shape[1])
-        statuses = "+".join(sorted({p.status.name.lower() for p in parts}))
-        closed = any(p.status.name == "CLOSED" for p in parts)
-        return y, np.asarray(sb.stable, bool), bp_y, bp_t, idx, statuses, closed
+        status = "+".join(sorted({p.status.name.lower() for p in parts}))
+        return y, np.asarray(sb.stable, bool), bp_y, bp_t, idx, status, any(p.status.name == "CLOSED" for p in parts)
 
-    def keep(y, stable, bp_y, bp_t, idx, status, closed, origin, start=0):
-        """Apply the rule around point ``start``; store the branch; returns it."""
-        pats = _classify_all(basis, y[:, :-2], vib_frac, phase_tol_deg)
-        a, b, is_exit = 0, len(y) - 1, False
-        if rule:
-            inside = np.array([p.single_cluster for p in pats])
-            if not inside[start]:
-                a = b = start
-                is_exit = True
-            else:
-                out_hi = np.flatnonzero(~inside[start:])
-                out_lo = np.flatnonzero(~inside[: start + 1][::-1])
-                if out_hi.size:
-                    b, is_exit = start + int(out_hi[0]), True
-                if out_lo.size:
-                    a, is_exit = start - int(out_lo[0]), True
-            if is_exit and origin["kind"] == "switch":
-                a = start  # a switched exit: from its start to its first point outside the class
+    def cut(self, pats, start, switched):
+        """The kept stretch [a, b] of a branch under the rule, and whether it left the class."""
+        a, b = 0, len(pats) - 1
+        if not self.rule:
+            return a, b, False
+        inside = np.array([p.single_cluster for p in pats])
+        if not inside[start]:
+            return start, start, True
+        out_hi = np.flatnonzero(~inside[start:])
+        out_lo = np.flatnonzero(~inside[: start + 1][::-1])
+        b = start + int(out_hi[0]) if out_hi.size else b
+        a = start - int(out_lo[0]) if out_lo.size else a
+        left = bool(out_hi.size or out_lo.size)
+        return (start if (left and switched) else a), b, left
+
+    def keep(self, traced, origin, start=0):
+        """Classify, apply the rule around point ``start``, store the branch; returns it."""
+        y, stable, bp_y, bp_t, idx, status, closed = traced
+        basis = self.basis
+        pats = [classify(basis, x, **self.how) for x in y[:, :-2]]
+        switched = origin["kind"] == "switch"
+        a, b, left = self.cut(pats, start, switched)
+        exit_ = left and switched
+        m = (idx >= a) & (idx <= b) & (not exit_)
         sel = slice(a, b + 1)
-        m = (idx >= a) & (idx <= b)
-        switched = not (is_exit and origin["kind"] == "switch")
         y2 = y[sel]
-        br = SnakingBranch(id=len(cat.branches), y=y2, U_max=u_max(basis, y2[:, :-2]), stable=stable[sel],
-                           bp_y=bp_y[m] if switched else bp_y[:0], bp_t=bp_t[m] if switched else bp_t[:0],
-                           origin=origin, status=status + ("+exit" if is_exit else ""), closed=closed and not is_exit,
-                           exit=is_exit if origin["kind"] == "switch" else False,
-                           keys=[p.key for p in pats[sel]],
-                           n_vibrating=(min(p.n_vibrating for p in pats[sel]), max(p.n_vibrating for p in pats[sel])))
-        br.origin = dict(origin, cut=[int(a), int(b)] if (a, b) != (0, len(y) - 1) else None)
-        cat.branches.append(br)
-        index.add(br.id, br.y)
+        nv = [p.n_vibrating for p in pats[sel]]
+        br = SnakingBranch(id=len(self.cat.branches), y=y2, U_max=u_max(basis, y2[:, :-2]), stable=stable[sel],
+                           bp_y=bp_y[m], bp_t=bp_t[m], origin=dict(origin, cut=None if (a, b) == (0, len(y) - 1)
+                                                                   else [int(a), int(b)]),
+                           status=status + ("+left_class" if left else ""), closed=closed and not left, exit=exit_,
+                           keys=[p.key for p in pats[sel]], n_vibrating=(min(nv), max(nv)))
+        self.cat.branches.append(br)
+        self.index.add(br.id, br.y)
         return br
 
-    def grow():
-        cat.growth.append({"sides": len(cat.sides), "branches": len(cat.branches),
-                           "exits": sum(b.exit for b in cat.branches), "pending": cat.pending,
-                           "seconds": round(time.perf_counter() - t_start, 3)})
+    # -- 1. seeds
+    def seeds(self, seeds):
+        from ..._continuation._entry import continuation
 
-    def line(br):
-        say(f"branch {br.id:3d} [{br.origin['kind']} {br.origin.get('from', br.origin.get('seed'))}] {br.status}: "
-            f"{len(br.y)} points, xi1 in [{br.param.min():.4f}, {br.param.max():.4f}], vibrating "
-            f"{br.n_vibrating[0]}-{br.n_vibrating[1]}, {len(br.bp_y)} branch points"
-            + (" (exit)" if br.exit else "") + f"; {len(cat.branches)} kept, {cat.pending} sides pending")
-
-    # 1. seeds: corrected, both directions, `batch` at a time
-    sols = _as_solutions(model, seeds, basis)
-    lam0 = float(model.params["xi1"])
-    todo = []
-    for i, s in enumerate(sols):
-        if i in cat.seeds_done or i in cat.seeds_skipped:
-            continue
-        if s is None or int(s.status) != RESULTS.CONVERGED:
-            cat.seeds_skipped[i] = "did not converge"
-        elif float(u_max(basis, np.asarray(s.X))) < 1e-6:
-            cat.seeds_skipped[i] = "at rest"
-        elif rule and not classify(basis, np.asarray(s.X), vib_frac, phase_tol_deg).single_cluster:
-            cat.seeds_skipped[i] = "not single-cluster"
-        else:
-            todo.append(i)
-    for g0 in range(0, len(todo), batch):
-        group = []
-        for i in todo[g0:g0 + batch]:
-            y0 = np.concatenate([np.asarray(sols[i].X), [float(sols[i].omega), lam0]])
-            on = index.find(y0, tol)
-            if on is not None:
-                cat.seeds_skipped[i] = f"on branch {on}"
-                cat.seeds_done.append(i)
-            else:
-                group.append(i)
-        if not group:
-            save()
-            continue
-        starts = [sols[i] for i in group]
-        fwd = continuation(model, "xi1", _pad(starts, batch), direction=1.0, warn=False, **cont_kw)
-        bwd = continuation(model, "xi1", _pad(starts, batch), direction=-1.0, warn=False, **cont_kw)
-        for k, i in enumerate(group):
-            y0 = np.concatenate([np.asarray(sols[i].X), [float(sols[i].omega), lam0]])
-            on = index.find(y0, tol)  # on a branch traced earlier in this group
-            if on is not None:
-                cat.seeds_skipped[i] = f"on branch {on}"
-                cat.seeds_done.append(i)
-                save()
+        cat, basis = self.cat, self.basis
+        sols = as_solutions(self.model, seeds, basis)
+        lam0 = float(self.model.params["xi1"])
+        todo = []
+        for i, s in enumerate(sols):
+            if i in cat.seeds_done or i in cat.seeds_skipped:
                 continue
-            parts = [fwd[k]] if fwd[k].status.name == "CLOSED" else [fwd[k], bwd[k]]
-            y, stable, bp_y, bp_t, idx, status, closed = analyse(parts)
-            start = 0 if len(parts) == 1 else len(np.asarray(bwd[k].y)) - 1
-            br = keep(y, stable, bp_y, bp_t, idx + 0, status, closed, {"kind": "seed", "seed": int(i)}, start)
-            cat.seeds_done.append(i)
-            save(br)
-            line(br)
+            if s is None or int(s.status) != RESULTS.CONVERGED:
+                cat.seeds_skipped[i] = "did not converge"
+            elif float(u_max(basis, np.asarray(s.X))) < 1e-6:
+                cat.seeds_skipped[i] = "at rest"
+            elif self.rule and not classify(basis, np.asarray(s.X), **self.how).single_cluster:
+                cat.seeds_skipped[i] = "not single-cluster"
+            else:
+                todo.append(i)
+        point = {i: np.concatenate([np.asarray(sols[i].X), [float(sols[i].omega), lam0]]) for i in todo}
+        kw = dict(bounds=self.window, max_events=32, warn=False, **self.steps)
+        for g0 in range(0, len(todo), self.batch):
+            group = [i for i in todo[g0:g0 + self.batch] if self._seed_known(i, point[i]) is None]
+            if not group:
+                self.save()
+                continue
+            starts = pad_batch([sols[i] for i in group], self.batch)
+            fwd = continuation(self.model, "xi1", starts, direction=1.0, **kw)
+            bwd = continuation(self.model, "xi1", starts, direction=-1.0, **kw)
+            for k, i in enumerate(group):
+                if self._seed_known(i, point[i]) is not None:  # on a branch traced earlier in this group
+                    self.save()
+                    continue
+                parts = [fwd[k]] if fwd[k].status.name == "CLOSED" else [fwd[k], bwd[k]]
+                start = 0 if len(parts) == 1 else len(np.asarray(bwd[k].y)) - 1
+                br = self.keep(self.analyse(parts), {"kind": "seed", "seed": int(i)}, start)
+                cat.seeds_done.append(i)
+                self.save(br)
+                self.line(br)
 
-    # 2. the queue of unvisited sides, in (branch, branch point, side) order
-    def queue():
-        done = {(s["branch"], s["bp"], s["side"]) for s in cat.sides}
-        return [(b.id, j, side) for b in cat.branches if not b.exit for j in range(len(b.bp_y))
+    def _seed_known(self, i, y0):
+        on = self.index.find(y0, self.tol)
+        if on is not None:
+            self.cat.seeds_skipped[i] = f"on branch {on}"
+            self.cat.seeds_done.append(i)
+        return on
+
+    # -- 2.-4. switching
+    def queue(self):
+        """The unvisited sides of the kept, non-exit branches, in (branch, branch point, side) order."""
+        done = {(s["branch"], s["bp"], s["side"]) for s in self.cat.sides}
+        return [(b.id, j, side) for b in self.cat.branches if not b.exit for j in range(len(b.bp_y))
                 for side in (1, -1) if (b.id, j, side) not in done]
 
-    def log(bid, j, side, outcome, target=None):
-        cat.sides.append({"branch": int(bid), "bp": int(j), "side": int(side), "outcome": outcome,
-                          "target": None if target is None else int(target)})
+    def switches(self, cap):
+        from ..._continuation._switch import trace_switches
 
-    cap = np.inf if max_sides is None else max_sides
-    while len(cat.sides) < cap:
-        q = queue()
-        if not q:
-            break
+        while len(self.cat.sides) < cap:
+            q = self.queue()
+            if not q:
+                return
+            starts = self._starts(q, cap)
+            if not starts:
+                continue
+            traced = trace_switches(pad_batch([st for *_, st in starts], self.batch), max_events=32, warn=False,
+                                    **self.steps)
+            for (bid, j, side, _), nb in zip(starts, traced):
+                y = np.asarray(nb.y)
+                known = self.index.find(y[min(3, len(y) - 1)], self.tol)
+                if known is not None:
+                    self.log(bid, j, side, "known", known)
+                    continue
+                br = self.keep(self.analyse([nb]), {"kind": "switch", "from": int(bid), "bp": int(j), "side": int(side)})
+                self.log(bid, j, side, "followed", br.id, branch=br)
+                self.line(br)
+
+    def _starts(self, q, cap):
+        """The first points of up to ``batch`` new switched branches from the queue (known and failed sides are
+        logged on the way)."""
+        from ..._continuation._switch import branch_point_source, switch_start
+
+        ids = {b.id: b for b in self.cat.branches}
         starts = []
-        ids = {b.id: b for b in cat.branches}
         for bid, j, side in q:
-            if len(starts) >= batch or len(cat.sides) + len(starts) >= cap:
+            if len(starts) >= self.batch or len(self.cat.sides) + len(starts) >= cap:
                 break
             b = ids[bid]
-            where = f"switch at branch {bid} bp {j} (xi1 = {b.bp_y[j, -1]:.5f}, side {side:+d})"
             try:
-                src, ev = branch_point_source(problem, b.bp_y[j], b.bp_t[j])
-                st = switch_start(src, ev, side=float(side), bounds=(lo, hi))
+                src, ev = branch_point_source(self.problem, b.bp_y[j], b.bp_t[j])
+                st = switch_start(src, ev, side=float(side), bounds=self.window)
             except (RuntimeError, ValueError) as err:  # HBError is a RuntimeError
-                say(f"  {where} failed: {err}")
-                log(bid, j, side, "failed")
-                grow()
-                save()
+                self.say(f"  switch at branch {bid} bp {j} (xi1 = {b.bp_y[j, -1]:.5f}, side {side:+d}) failed: {err}")
+                self.log(bid, j, side, "failed")
                 continue
-            known = index.find(np.asarray(st.y1), tol, exclude=(bid,))
+            known = self.index.find(np.asarray(st.y1), self.tol, exclude=(bid,))
             if known is not None:
-                log(bid, j, side, "known", known)
-                grow()
-                save()
+                self.log(bid, j, side, "known", known)
                 continue
             starts.append((bid, j, side, st))
-        if not starts:
-            continue
-        traced = trace_switches(_pad([st for *_, st in starts], batch), ds=ds, ds_max=ds_max, max_points=max_points,
-                                max_events=32, warn=False)
-        for (bid, j, side, _), nb in zip(starts, traced):
-            y = np.asarray(nb.y)
-            known = index.find(y[min(3, len(y) - 1)], tol)
-            if known is not None:
-                log(bid, j, side, "known", known)
-                grow()
-                save()
-                continue
-            yy, stable, bp_y, bp_t, idx, status, closed = analyse([nb])
-            br = keep(yy, stable, bp_y, bp_t, idx, status, closed,
-                      {"kind": "switch", "from": int(bid), "bp": int(j), "side": int(side)}, 0)
-            log(bid, j, side, "followed", br.id)
-            grow()
-            save(br)
-            line(br)
-    save()
-    return cat
+        return starts
+
+
+def ci_catalogue(out=None, progress=None) -> SnakingCatalogue:
+    """The CI-size snaking catalogue: a 4-mass ring at ξ1 = 0.1, H = 1, the step seeds (k = 1 … 4, in phase and
+    alternating), at most 300 points per direction, batches of 4 (``tests/data/snaking_ci.json`` stores its keys)."""
+    from ...models.ring import ring
+
+    m = ring(n=4, xi1=0.1)
+    _, seeds = step_seeds(m)
+    return snaking_catalogue(m, seeds, out=out, max_points=300, batch=4, progress=progress)

@@ -42,9 +42,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...fourier import HarmonicBasis
-from ...studies.isolas._trace import _aligned_sq_dist, _complex, energy_shares
+from ...studies.isolas._trace import aligned_sq_dist, complex_amplitudes, energy_shares
 
-__all__ = ["VIB_FRAC", "PHASE_TOL_DEG", "Pattern", "pattern_symbols", "classify", "canonical_key", "key_hash",
+__all__ = ["VIB_FRAC", "PHASE_TOL_DEG", "IN_ANTI", "QUARTER", "Pattern", "pattern_symbols", "classify", "canonical_key", "key_hash",
            "canonicalising_elements", "StateIndex"]
 
 #: a mass vibrates when its energy share ũ_i (eq. 9.14) exceeds this fraction of the largest
@@ -52,6 +52,10 @@ VIB_FRAC = 0.05
 #: adjacent vibrating masses are in phase / anti-phase when their first-harmonic phases differ by less than this
 #: angle from 0 / 180 degrees
 PHASE_TOL_DEG = 45.0
+#: the relative phases of adjacent vibrating masses that the issue's rule admits (degrees): in phase, anti-phase
+IN_ANTI = (0.0, 180.0)
+#: the variant for one-harmonic states, whose neighbours lock a quarter period apart (``phase_tol_deg`` 22.5)
+QUARTER = (0.0, 90.0, 180.0, 270.0)
 
 _FLIP = str.maketrans("+-ij", "-+ji")
 
@@ -74,7 +78,7 @@ def _apply(pattern: str, k: int, reflect: bool, sign: int) -> str:
 def _state_parts(basis: HarmonicBasis, X):
     X = np.asarray(X, dtype=float)
     u = energy_shares(basis, X)
-    z1 = _complex(basis, X[None])[0][0, 0]
+    z1 = complex_amplitudes(basis, X[None])[0][0, 0]
     return u, z1
 
 
@@ -143,15 +147,20 @@ def _arc(vib: np.ndarray):
     return s, k
 
 
-def classify(basis: HarmonicBasis, X, vib_frac: float = VIB_FRAC, phase_tol_deg: float = PHASE_TOL_DEG) -> Pattern:
+def classify(basis: HarmonicBasis, X, vib_frac: float = VIB_FRAC, phase_tol_deg: float = PHASE_TOL_DEG,
+             phases=IN_ANTI) -> Pattern:
     """The pattern of state X and whether it is single-cluster localised (module docstring).
 
-    ``vib_frac`` ∈ (0, 1): energy share above which a mass vibrates; ``phase_tol_deg`` ∈ (0, 90): tolerance of
-    "in phase / anti-phase" between adjacent vibrating masses."""
+    ``vib_frac`` ∈ (0, 1): energy share above which a mass vibrates; ``phases``: the admitted relative phases of
+    adjacent vibrating masses in degrees (default :data:`IN_ANTI`, in phase or anti-phase; :data:`QUARTER` adds
+    ±90°); ``phase_tol_deg`` ∈ (0, 90): the tolerance on them."""
     if not 0.0 < vib_frac < 1.0:
         raise ValueError(f"vib_frac: must lie in (0, 1), got {vib_frac!r}")
     if not 0.0 < phase_tol_deg < 90.0:
         raise ValueError(f"phase_tol_deg: must lie in (0, 90) degrees, got {phase_tol_deg!r}")
+    allowed = np.deg2rad(np.asarray(phases, float))
+    if allowed.size == 0:
+        raise ValueError("phases: give at least one admitted relative phase (degrees)")
     u, z1 = _state_parts(basis, X)
     sym, _ = _symbols(u, z1, vib_frac)
     vib = u > vib_frac
@@ -163,12 +172,13 @@ def classify(basis: HarmonicBasis, X, vib_frac: float = VIB_FRAC, phase_tol_deg:
     s, k = arc
     n = vib.size
     pairs = [((s + j) % n, (s + j + 1) % n) for j in range(k - 1 if k < n else n)]
-    c = np.cos(np.deg2rad(phase_tol_deg))
+    tol = np.deg2rad(phase_tol_deg)
     for a, b in pairs:
-        cos = float(np.real(z1[a] * np.conj(z1[b])) / max(abs(z1[a]) * abs(z1[b]), 1e-300))
-        if abs(cos) <= c:
-            return Pattern(sym, key, nv, False, f"masses {a + 1}, {b + 1} neither in phase nor in anti-phase "
-                                                f"(cos Δφ = {cos:+.3f})")
+        dphi = float(np.angle(z1[b] * np.conj(z1[a])))
+        off = np.abs(np.angle(np.exp(1j * (dphi - allowed))))
+        if off.min() >= tol:
+            return Pattern(sym, key, nv, False, f"masses {a + 1}, {b + 1} at Δφ = {np.degrees(dphi):+.1f}°, not "
+                                                f"within {phase_tol_deg:g}° of {', '.join(f'{x:g}' for x in phases)}°")
     return Pattern(sym, key, nv, True)
 
 
@@ -252,7 +262,7 @@ class StateIndex:
             # and their negatives: the phase axis is defined modulo π (for odd harmonics the sign flip is the
             # half-period time shift that the alignment covers anyway)
             imgs = np.array([sg * self._map(X, g) for g in gs for sg in (1.0, -1.0)])
-            d2, _ = _aligned_sq_dist(self.basis, imgs, P[keep])
+            d2, _ = aligned_sq_dist(self.basis, imgs, P[keep])
             d = np.sqrt(d2 + (lam - L[keep])[None, :] ** 2)
             j = np.unravel_index(int(np.argmin(d)), d.shape)
             if d[j] < best[1]:
