@@ -4,7 +4,9 @@
 :mod:`.registry` holds the registry, the cache and the report writer; each chapter is a sub-package that
 registers its studies: :mod:`.ch7_coulomb` (the Coulomb oscillator), :mod:`.ch8_griffin` (the Griffin damper:
 ``study`` the FRF families, ``peaks`` the peak scans, ``claims``) and :mod:`.ch9_ring` (the self-excited ring:
-``study`` the snaking run and its time-integration checks, ``snaking_steps``, ``claims``, ``pairs``).
+``study`` the snaking run and its time-integration checks, ``snaking_steps``, ``claims``, ``pairs``, and the
+one-harmonic snaking catalogue of issue 33: ``patterns``, ``catalogue``, ``catalogue_claims``); Fig 7.13 is
+:mod:`.ch7_coulomb.dissipation`. The last two register after the others (the committed table keeps its numbers).
 """
 
 from .registry import Claim as Claim, Study as Study, STUDIES as STUDIES, run as run, select as select
@@ -14,3 +16,4 @@ from .ch8_griffin import claims as griffin_claims  # noqa: E402, F401  (register
 from .ch9_ring import claims as ring_claims  # noqa: E402, F401  (registers chapter 9)
 from .ch9_ring import pairs as ring_pairs  # noqa: E402, F401  (registers Figs 9.11–9.12)
 from .ch7_coulomb import dissipation as coulomb_dissipation  # noqa: E402, F401  (Fig 7.13, registered last)
+from .ch9_ring import catalogue_claims as ring_catalogue  # noqa: E402, F401  (the snaking catalogue, registered last)
