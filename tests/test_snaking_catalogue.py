@@ -50,7 +50,8 @@ def test_ci_catalogue_matches_the_stored_one(tmp_path):
 
     m = ring(n=4, xi1=0.1)
     prob = problem_for(m, make_basis(m, (1,)), "xi1")
-    worst = max(float(np.max(np.abs(np.asarray(prob.residual(y))))) for b in cat.branches for y in b.y[::10])
+    worst = max(float(np.max(np.abs(np.asarray(prob.residual(y[:-1], y[-1], y[:-1])[:-1]))))
+                for b in cat.branches for y in b.y[::10])
     assert worst < 1e-8
     # a reload gives the same catalogue
     assert SnakingCatalogue.load(tmp_path / "cat").keys == REF["keys"]
