@@ -51,7 +51,7 @@ from ..._residual import make_basis
 from ..._results import RESULTS
 from ...fourier import HarmonicBasis
 from ...model import Model
-from ...studies.isolas._trace import as_solutions, join_events, pad_batch, u_max
+from ...studies.isolas import as_solutions, join_events, pad_batch, u_max
 from .patterns import IN_ANTI, PHASE_TOL_DEG, VIB_FRAC, StateIndex, classify
 
 __all__ = ["WINDOW", "SnakingBranch", "SnakingCatalogue", "snaking_catalogue", "step_seeds"]
@@ -66,7 +66,7 @@ def step_seeds(model: Model, kinds=("in_phase", "alternating")):
     oscillator's upper amplitude, the rest at rest, with the phase patterns ``kinds`` of
     :func:`hbjax.thesis.ch9_ring.study.block_patterns` (``in_phase`` + + +, ``alternating`` + − +, ``quadrature``
     + i + j, ``travelling`` + i − j); returns (patterns, seeds)."""
-    from ...studies.isolas._trace import anticontinuum_seeds
+    from ...studies.isolas import anticontinuum_seeds
     from .study import block_patterns
 
     pats = block_patterns(model.n_dof, kinds)

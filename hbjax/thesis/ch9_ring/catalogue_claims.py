@@ -15,7 +15,7 @@ rule's phase condition are run:
 The full run loads the stored catalogues (journal and branches) from ``docs/reproduction/snaking-h1-<rule>/``
 (computing and storing them when absent); the small run computes the CI-size catalogue (4 masses, issue's rule).
 Independent check of the count: the branches recounted with the isola tracer's pairwise polyline test
-(:func:`hbjax.studies.isolas._trace.on_branch` both ways, every group element), not the canonical keys.
+(:func:`hbjax.studies.isolas.on_branch` both ways, every group element), not the canonical keys.
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ def full_catalogues(progress=print) -> dict:
 
 def recount_pairwise(cat, tol: float = 0.015) -> int:
     """Distinct branches among the kept non-exit ones by the pairwise polyline test (both ways)."""
-    from ...studies.isolas._trace import on_branch
+    from ...studies.isolas import on_branch
 
     kept = []
     for b in (b for b in cat.branches if not b.exit):
@@ -99,7 +99,7 @@ def h13_verdicts(cat, xi1: float = 0.1) -> dict:
     from ..._stability._hill import floquet
     from ...fourier import embed
     from ...models.ring import ring
-    from ...studies.isolas._trace import u_max
+    from ...studies.isolas import u_max
     from .patterns import classify
 
     m = ring(n=cat.basis.n_dof, xi1=xi1)

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...fourier import HarmonicBasis
-from ...studies.isolas._trace import aligned_sq_dist, complex_amplitudes, energy_shares
+from ...studies.isolas import aligned_sq_dist, complex_amplitudes, energy_shares
 
 __all__ = ["VIB_FRAC", "PHASE_TOL_DEG", "IN_ANTI", "QUARTER", "Pattern", "pattern_symbols", "classify", "canonical_key", "key_hash",
            "canonicalising_elements", "StateIndex"]
