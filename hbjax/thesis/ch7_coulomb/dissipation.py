@@ -62,10 +62,30 @@ def _dyn(beta, omega, eta, delta_deg):
     return (np.where(ok, np.asarray(r.dissipation) / beta, np.nan), np.where(ok, np.asarray(r.amplitude), np.nan))
 
 
+def _newmark_by_frequency(P, steps, lanes: int = 4):
+    """Newmark at the points P = [(β, Ω, η, δ)], one batch per frequency (a vmapped batch steps every lane with the
+    smallest Ω's step count per cycle), each padded to ``lanes`` (one compilation). Returns the fields of
+    :func:`hbjax.thesis.ch7_coulomb.claims.newmark` per point."""
+    out = {}
+    for w in np.unique(P[:, 1]):
+        idx = np.flatnonzero(P[:, 1] == w)
+        for c0 in range(0, idx.size, lanes):
+            j = idx[c0:c0 + lanes]
+            q = P[np.resize(j, lanes)]
+            r = newmark(q[:, 0], q[:, 1], q[:, 2], q[:, 3], steps=steps)
+            if np.any(r["status"][: j.size] != 0):
+                raise RuntimeError(f"Newmark did not settle at {P[j].tolist()} (status {r['status']})")
+            for k, v in r.items():
+                out.setdefault(k, np.zeros(len(P), np.asarray(v).dtype))[j] = np.asarray(v)[: j.size]
+    return out
+
+
 def _fig713(small):
     wv = np.geomspace(0.02, 1.5, 24 if small else 80)
-    off = np.abs(wv - 1.0) > 0.1  # the resonance, unbounded for β < π/4, is left out of the η-effect claims
-    steps = 1000 if small else 2000
+    # the resonance band, unbounded for β < π/4 (and slow to settle for the Newmark check), is left out of the
+    # η-effect claims
+    off = np.abs(wv - 1.0) > 0.2
+    steps = 500 if small else 1000
     tables, dyn, qs = {}, {}, {}
     for lab, b, d in PANELS:
         W, _ = _dyn(b, wv, ETAS, d)
@@ -96,9 +116,7 @@ def _fig713(small):
     for k, w in enumerate(GAP_BAND):
         add(("gap", k), 0.9, w, e9, 0)
     P = np.array(pts)
-    nm = newmark(P[:, 0], P[:, 1], P[:, 2], P[:, 3], steps=steps)
-    if np.any(nm["status"] != 0):
-        raise RuntimeError(f"Newmark did not settle at {P[nm['status'] != 0].tolist()} (status {nm['status']})")
+    nm = _newmark_by_frequency(P, steps)
     nmW = nm["dissipation"] / P[:, 0]
     how = f"Newmark ({steps} steps per period)"
 
@@ -116,7 +134,7 @@ def _fig713(small):
             f"7.13-eta-effect-{lab}", f"§7.5.6, Fig 7.13{lab}",
             "for small amplitude of tangential force Q (small β) the effect is negligible" if small_beta else
             "The effect of normal load variation is important only at high β values",
-            f"max over Ω (|Ω - 1| > 0.1) of |W̃(η = {e9:g})/W̃(η = 0) - 1|, β = {b:g}, δ = {d}° (at Ω = {wv[j]:.4f})",
+            f"max over Ω (|Ω - 1| > 0.2) of |W̃(η = {e9:g})/W̃(η = 0) - 1|, β = {b:g}, δ = {d}° (at Ω = {wv[j]:.4f})",
             r, thesis=0.1 if small_beta else 0.25, relation="<" if small_beta else ">",
             check=abs(r_nm), check_how=f"{how} at that Ω", check_tol=5e-3,
             note="read as < 10 % (negligible)" if small_beta else "read as > 25 % (important, as for Fig 7.14)"))

@@ -230,7 +230,50 @@ def _snaking(small):
                   f"branch-point sides left unvisited, {size}, {rule} (sides: {s['followed']} followed, "
                   f"{s['known']} known, {s['failed']} failed)", s["pending"]),
         ]
+    _open_tree(small, claims, tables)
     return tables, claims
+
+
+def _open_tree(small, claims, tables):
+    """The open tree (no rule): its journal's growth record and per-pattern counts (the branches are not loaded)."""
+    import json
+
+    if small:
+        from ...models.ring import ring
+        from .catalogue import snaking_catalogue, step_seeds
+
+        m = ring(n=4, xi1=0.1)
+        _, seeds = step_seeds(m, ("in_phase", "alternating", "quadrature", "travelling"))
+        with tempfile.TemporaryDirectory() as tmp:
+            snaking_catalogue(m, seeds, out=Path(tmp) / "open", rule=False, max_sides=30, max_points=300, batch=4,
+                              progress=None)
+            meta = json.loads((Path(tmp) / "open" / "catalogue.json").read_text())
+    else:
+        js = STORE / "snaking-h1-open" / "catalogue.json"
+        if not js.exists():
+            return
+        meta = json.loads(js.read_text())
+    g = meta["growth"]
+    tables["open-growth"] = {k: np.array([r[k] for r in g], float) for k in ("sides", "branches", "pending", "seconds")}
+    by = Counter((r["n_vibrating"][0], r["n_vibrating"][1]) for r in meta["branches"])
+    tables["open-patterns"] = {"n_vib_min": np.array([k[0] for k in sorted(by)], float),
+                               "n_vib_max": np.array([k[1] for k in sorted(by)], float),
+                               "branches": np.array([by[k] for k in sorted(by)], float)}
+    s = meta["summary"]
+    half = [r for r in g if r["sides"] >= g[-1]["sides"] / 2] if g else []
+    rate = ((half[-1]["branches"] - half[0]["branches"]) / max(half[-1]["sides"] - half[0]["sides"], 1)) if half else 0
+    size = "4-mass ring (CI size)" if small else "12-mass ring"
+    where = "§9.4.4 (Figs 9.5, 9.8)"
+    claims += [
+        Claim("9.8-open-branches", where, "In obtaining the snaking picture we found and plotted 53 isolas and "
+              "connecting branches", f"the open tree (every located branch point switched, no rule), {size}, H = 1: "
+              f"symmetry-unique branches after {s['sides']} sides ({s['pending']} pending, {s['seconds']:.0f} s)",
+              s["branches"], note="by vibrating masses (min–max): " + ", ".join(
+                  f"{a}–{b}: {n}" for (a, b), n in sorted(by.items()))),
+        Claim("9.8-open-rate", where, "(does the open tree end?)", f"new branches per side visited over the second "
+              f"half of the budget, {size}", rate, note="pending sides grow with the sides visited: "
+              + ", ".join(f"{r['sides']}: {r['pending']}" for r in g[:: max(1, len(g) // 6)])),
+    ]
 
 
 def _draw(t):
@@ -244,11 +287,11 @@ def _draw(t):
         n = int(np.sum(t[f"{rule}-branches"]["exit"] == 0))
         style(ax, "ξ1 (–)", "U_max (–)", f"{rule}: {n} single-cluster branches", fontsize=7)
     ax = axs[-1]
-    for rule in rules:
+    for rule in rules + (["open"] if "open-growth" in t else []):
         g = t[f"{rule}-growth"]
         if g["sides"].size:
-            ax.plot(g["sides"], g["branches"], label=f"{rule}: branches")
-            ax.plot(g["sides"], g["pending"], ":", label=f"{rule}: sides pending")
+            (ln,) = ax.plot(g["sides"], g["branches"], label=f"{rule}: branches")
+            ax.plot(g["sides"], g["pending"], ":", color=ln.get_color(), label=f"{rule}: sides pending")
     style(ax, "sides visited", "count", "growth of the catalogues", fontsize=7)
     fig.tight_layout()
     return fig
@@ -256,4 +299,20 @@ def _draw(t):
 
 register("snaking", 9, "Figs 9.5, 9.8: the one-harmonic snaking catalogue (single-cluster branches, to exhaustion)",
          "In obtaining the snaking picture we found and plotted 53 isolas and connecting branches (§9.4.4); the "
-         "twelve steps of Fig 9.5 (one to twelve vibrating masses).", draw=_draw, drawn_in_thesis=True)(_snaking)
+         "twelve steps of Fig 9.5 (one to twelve vibrating masses).", draw=_draw, drawn_in_thesis=True,
+         remark=("**The rule** (issue 33): one harmonic, as the thesis; branches traced and switched inside ξ1 ∈ [0, "
+                 "0.2025] (the bistability zone; cut at its edges); a switched branch is kept when its states stay "
+                 "single-cluster — the vibrating masses (energy share ũ_i = x_max,i²/max x_max² > 0.05, eq 9.14) one "
+                 "contiguous arc — else it is traced to its first point outside the class (an *exit*) and not "
+                 "switched further; symmetry-unique modulo D_12 × sign × time shift by canonical pattern keys "
+                 "(`hbjax.thesis.ch9_ring.patterns`). **The phase condition.** With one harmonic, adjacent vibrating "
+                 "masses lock a quarter period apart: Newton from the anti-continuum + − + lands on + j + (Δφ = "
+                 "90.000°), and in-phase or anti-phase blocks of three or more masses do not converge (the "
+                 "velocity-only nonlinearity gives no amplitude-dependent frequency, so the averaged phase equations "
+                 "equalise the masses' frequencies only with cos Δφ = 0 between neighbours). The issue's reading "
+                 "(neighbours in phase or anti-phase, `in_anti`) therefore keeps only one, two and twelve vibrating "
+                 "masses; the reading `quarter` (neighbours at a multiple of 90° ± 22.5°) is the one-harmonic "
+                 "counterpart of the thesis's in/out-of-phase shapes and gives the figure-eight isolas between k and "
+                 "k + 1 … k + 2 masses. **The open tree**: the same seeds, every located branch point switched, a "
+                 "budget of sides; its growth curve is the last panel.")
+         )(_snaking)
