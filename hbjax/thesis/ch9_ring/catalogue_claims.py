@@ -146,6 +146,23 @@ def seed_branches(cat, patterns) -> dict:
     return {k: np.asarray(v, float) for k, v in out.items()}
 
 
+def _ks_inside(cat) -> set:
+    """The numbers of vibrating masses of the single-cluster states of the kept branches (a seed's branch cut by
+    the rule ends on its first point outside the class: left out)."""
+    from .patterns import classify
+
+    how = {k: (tuple(v) if k == "phases" else v) for k, v in cat.settings.items()
+           if k in ("vib_frac", "phase_tol_deg", "phases")}
+    ks = set()
+    for b in (b for b in cat.branches if not b.exit):
+        keys = list(b.keys)
+        for end in (0, -1):
+            if len(keys) and not classify(cat.basis, b.X[end], **how).single_cluster:
+                keys[end] = None
+        ks |= {len(k) - k.count("0") for k in keys if k is not None}
+    return ks
+
+
 def _tables(cat):
     br = [b for b in cat.branches]
     rows = {"id": [b.id for b in br], "exit": [float(b.exit) for b in br], "closed": [float(b.closed) for b in br],
@@ -214,6 +231,12 @@ def _snaking(small):
             note="k = " + ", ".join(map(str, found)) + "; per seed (pattern → branch): " + ", ".join(
                 f"{p.rstrip('0')} → {int(b) if b >= 0 else cat.seeds_skipped.get(i, '?')}"
                 for i, (p, b) in enumerate(zip(pats, st["branch"])))))
+        ks = sorted(_ks_inside(cat))
+        claims.append(Claim(
+            f"9.5-steps-{rule}-covered", "§9.4.3, Fig 9.5", "at the first step one mass is moving …, at the second step "
+            "two masses are moving and so on up to the twelfth", f"numbers k of vibrating masses met by some state of a "
+            f"kept single-cluster branch, {size}, {rule}", len(ks), thesis=None if small else cat.basis.n_dof,
+            thesis_tol=0, note="k = " + ", ".join(map(str, ks))))
         v = h13_verdicts(cat)
         tables[f"{rule}-h13"] = v
         ok = v["converged"] == 1
