@@ -16,7 +16,7 @@ from ._trace import u_max as u_max, x_max as x_max, energy_shares as energy_shar
 from ._trace import phase_windings as phase_windings, is_phase_loop as is_phase_loop
 # helpers of the tracer that the chapter-9 snaking catalogue reuses (hbjax.thesis.ch9_ring.catalogue, .patterns)
 from ._trace import complex_amplitudes as complex_amplitudes, aligned_sq_dist as aligned_sq_dist
-from ._trace import as_solutions as as_solutions, pad_batch as pad_batch, join_events as join_events
+from ._trace import as_solutions as as_solutions, pad_batch as pad_batch, join_directions as join_directions
 
 __all__ = ["trace_isolas", "SymmetryGroup", "on_branch", "anticontinuum_seeds", "kicked_initial_conditions", "Catalogue", "CatalogueBranch",
            "symmetry_images", "symmetric_distance", "symmetric_period", "localisation_pattern", "canonical_pattern",

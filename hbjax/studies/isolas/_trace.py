@@ -721,17 +721,8 @@ def trace_isolas(
 
     def finish(parts, origin):
         """Join the two directions, run stability, add to the catalogue; returns (entry, stability branch)."""
-        fwd = parts[0]
-        if len(parts) == 1:
-            y = np.asarray(fwd.y)
-            branch = fwd
-        else:
-            bwd = parts[1]
-            y = np.concatenate([np.asarray(bwd.y)[::-1], np.asarray(fwd.y)[1:]])
-            branch = fwd.replace(y=y, tangent=np.concatenate([-np.asarray(bwd.tangent)[::-1], np.asarray(fwd.tangent)[1:]]),
-                                 iterations=np.concatenate([bwd.iterations[::-1], fwd.iterations[1:]]),
-                                 det_sign=np.concatenate([bwd.det_sign[::-1], fwd.det_sign[1:]]),
-                                 events=_reindex(bwd, fwd))
+        branch = join_directions(parts)
+        y = np.asarray(branch.y)
         stable, sb = None, branch
         if stability:
             # event location (branch points) only where switching needs it: it is the expensive part
@@ -938,6 +929,19 @@ def _pad(items, size):
     return list(items) + [items[0]] * (size - len(items))
 
 
+def join_directions(parts):
+    """One branch from ``[forward]`` or ``[forward, backward]`` continuations from the same start: the backward
+    part reversed, then the forward part (points, tangents, iterations, determinant signs and events)."""
+    fwd = parts[0]
+    if len(parts) == 1:
+        return fwd
+    bwd = parts[1]
+    y = np.concatenate([np.asarray(bwd.y)[::-1], np.asarray(fwd.y)[1:]])
+    return fwd.replace(y=y, tangent=np.concatenate([-np.asarray(bwd.tangent)[::-1], np.asarray(fwd.tangent)[1:]]),
+                       iterations=np.concatenate([bwd.iterations[::-1], fwd.iterations[1:]]),
+                       det_sign=np.concatenate([bwd.det_sign[::-1], fwd.det_sign[1:]]), events=_reindex(bwd, fwd))
+
+
 def _reindex(bwd, fwd):
     """Events of the joined branch (backward part reversed, then the forward part)."""
     from dataclasses import replace
@@ -953,4 +957,3 @@ complex_amplitudes = _complex
 aligned_sq_dist = _aligned_sq_dist
 as_solutions = _as_solutions
 pad_batch = _pad
-join_events = _reindex

@@ -51,7 +51,7 @@ from ..._residual import make_basis
 from ..._results import RESULTS
 from ...fourier import HarmonicBasis
 from ...model import Model
-from ...studies.isolas import as_solutions, join_events, pad_batch, u_max
+from ...studies.isolas import as_solutions, join_directions, pad_batch, u_max
 from .patterns import IN_ANTI, PHASE_TOL_DEG, VIB_FRAC, StateIndex, classify
 
 __all__ = ["WINDOW", "SnakingBranch", "SnakingCatalogue", "snaking_catalogue", "step_seeds"]
@@ -269,15 +269,7 @@ class _Run:
         from ..._stability._along_branch import locate_events
         from ..._stability._along_branch import stability as _stability
 
-        fwd = parts[0]
-        br = fwd
-        if len(parts) == 2:
-            bwd = parts[1]
-            y = np.concatenate([np.asarray(bwd.y)[::-1], np.asarray(fwd.y)[1:]])
-            br = fwd.replace(y=y, tangent=np.concatenate([-np.asarray(bwd.tangent)[::-1], np.asarray(fwd.tangent)[1:]]),
-                             iterations=np.concatenate([bwd.iterations[::-1], fwd.iterations[1:]]),
-                             det_sign=np.concatenate([bwd.det_sign[::-1], fwd.det_sign[1:]]),
-                             events=join_events(bwd, fwd))
+        br = join_directions(parts)
         sb = _stability(br, locate=False)
         if any(e.kind == "branch_point" for e in br.events):
             sb = locate_events(sb, kinds=("branch_point",))
