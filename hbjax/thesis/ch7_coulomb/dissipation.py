@@ -54,12 +54,14 @@ def typeset_dissipation(beta, eta, delta_deg):
     raise ValueError(f"delta_deg: eqs 7.30 / 7.33 cover 0 and 90 only, got {delta_deg!r}")
 
 
-def _dyn(beta, omega, eta, delta_deg):
-    """DYN W̃ and v_a on a grid: arrays shaped (len(eta), len(omega)); NaN where no bounded orbit exists."""
+def _dyn(beta, omega, eta, delta_deg, *, multiplier=False):
+    """DYN W̃ and v_a on a grid: arrays shaped (len(eta), len(omega)); NaN where no bounded orbit exists (and the
+    orbits' largest |Floquet multiplier| with ``multiplier``)."""
     E, W = np.meshgrid(np.asarray(eta, float), np.asarray(omega, float), indexing="ij")
     r = sweep(beta, W, E, math.radians(delta_deg))
     ok = np.asarray(r.status) == 0
-    return (np.where(ok, np.asarray(r.dissipation) / beta, np.nan), np.where(ok, np.asarray(r.amplitude), np.nan))
+    out = (np.where(ok, np.asarray(r.dissipation) / beta, np.nan), np.where(ok, np.asarray(r.amplitude), np.nan))
+    return out + (np.where(ok, np.asarray(r.multiplier), np.nan),) if multiplier else out
 
 
 def _newmark_by_frequency(P, steps, lanes: int = 4):
@@ -82,13 +84,16 @@ def _newmark_by_frequency(P, steps, lanes: int = 4):
 
 def _fig713(small):
     wv = np.geomspace(0.02, 1.5, 24 if small else 80)
-    # the resonance band, unbounded for β < π/4 (and slow to settle for the Newmark check), is left out of the
-    # η-effect claims
-    off = np.abs(wv - 1.0) > 0.2
+    # left out of the η-effect maxima: the resonance band (unbounded for β < π/4), the superharmonic bands at
+    # Ω = 1/2, 1/3 and the orbits that attract slowly (|μ|max > 0.98): there a march from rest (the Newmark check)
+    # does not settle within its 2000 cycles
+    off = (np.abs(wv - 1.0) > 0.2) & (np.abs(wv - 0.5) > 0.06) & (np.abs(wv - 1 / 3) > 0.04)
     steps = 500 if small else 1000
     tables, dyn, qs = {}, {}, {}
+    slow = {}
     for lab, b, d in PANELS:
-        W, _ = _dyn(b, wv, ETAS, d)
+        W, _, mu = _dyn(b, wv, ETAS, d, multiplier=True)
+        slow[lab] = ~(np.nan_to_num(mu, nan=1.0) <= 0.98)
         q = np.asarray(qstc.general(b, np.array(ETAS), math.radians(d)).dissipation_normalised)
         dyn[lab], qs[lab] = W, q
         tables[f"panel_{lab}"] = {"omega": wv, **{f"W_eta{e:g}": W[i] for i, e in enumerate(ETAS)}}
@@ -107,7 +112,8 @@ def _fig713(small):
     peak = {}
     for lab, b, d in PANELS:  # the largest η effect W̃(0.9)/W̃(0) off resonance: at its frequency
         r = np.abs(dyn[lab][-1] / dyn[lab][0] - 1)
-        r = np.where(off & np.isfinite(r), r, -np.inf)
+        cand = off & np.isfinite(r) & ~slow[lab][0] & ~slow[lab][-1]
+        r = np.where(cand if cand.any() else off & np.isfinite(r), r, -np.inf)
         j = int(np.argmax(r))
         peak[lab] = (j, float(r[j]))
         add(("eta0", lab), b, wv[j], 0.0, d)
@@ -134,7 +140,7 @@ def _fig713(small):
             f"7.13-eta-effect-{lab}", f"§7.5.6, Fig 7.13{lab}",
             "for small amplitude of tangential force Q (small β) the effect is negligible" if small_beta else
             "The effect of normal load variation is important only at high β values",
-            f"max over Ω (|Ω - 1| > 0.2) of |W̃(η = {e9:g})/W̃(η = 0) - 1|, β = {b:g}, δ = {d}° (at Ω = {wv[j]:.4f})",
+            f"max over Ω (|Ω - 1| > 0.2, off Ω = 1/2, 1/3, |μ| ≤ 0.98) of |W̃(η = {e9:g})/W̃(η = 0) - 1|, β = {b:g}, δ = {d}° (at Ω = {wv[j]:.4f})",
             r, thesis=0.1 if small_beta else 0.25, relation="<" if small_beta else ">",
             check=abs(r_nm), check_how=f"{how} at that Ω", check_tol=5e-3,
             note="read as < 10 % (negligible)" if small_beta else "read as > 25 % (important, as for Fig 7.14)"))
