@@ -146,21 +146,19 @@ def seed_branches(cat, patterns) -> dict:
     return {k: np.asarray(v, float) for k, v in out.items()}
 
 
-def _ks_inside(cat) -> set:
-    """The numbers of vibrating masses of the single-cluster states of the kept branches (a seed's branch cut by
-    the rule ends on its first point outside the class: left out)."""
+def _classified(cat) -> dict:
+    """Per kept non-exit branch id, the patterns of its points under the catalogue's own rule settings."""
     from .patterns import classify
 
     how = {k: (tuple(v) if k == "phases" else v) for k, v in cat.settings.items()
            if k in ("vib_frac", "phase_tol_deg", "phases")}
-    ks = set()
-    for b in (b for b in cat.branches if not b.exit):
-        keys = list(b.keys)
-        for end in (0, -1):
-            if len(keys) and not classify(cat.basis, b.X[end], **how).single_cluster:
-                keys[end] = None
-        ks |= {len(k) - k.count("0") for k in keys if k is not None}
-    return ks
+    return {b.id: [classify(cat.basis, x, **how) for x in b.X] for b in cat.branches if not b.exit}
+
+
+def _ks_inside(pats) -> set:
+    """The numbers of vibrating masses of the single-cluster states of the kept branches (a seed's branch cut by
+    the rule ends on its first point outside the class: that point is left out)."""
+    return {p.n_vibrating for ps in pats.values() for p in ps if p.single_cluster}
 
 
 def _tables(cat):
@@ -181,11 +179,12 @@ def _tables(cat):
             growth)
 
 
-def _patterns_note(cat):
+def _patterns_note(cat, pats):
+    """Kept branches by (range of vibrating masses, most frequent canonical pattern of their single-cluster states)."""
     by = Counter()
     for b in (b for b in cat.branches if not b.exit):
-        main = Counter(b.keys).most_common(1)[0][0]
-        by[(b.n_vibrating, main)] += 1
+        inside = [p.key for p in pats[b.id] if p.single_cluster] or [p.key for p in pats[b.id]]
+        by[(b.n_vibrating, Counter(inside).most_common(1)[0][0])] += 1
     return "; ".join(f"{lo}–{hi} masses, mostly {key}: {n}" for ((lo, hi), key), n in sorted(by.items()))
 
 
@@ -205,6 +204,7 @@ def _snaking(small):
         tables[f"{rule}-growth"] = growth
         s = cat.summary()
         kept = s["branches"] - s["exits"]
+        pats = _classified(cat)
         words = ("adjacent vibrating masses in phase or anti-phase (the issue's rule)" if rule == "in_anti" else
                  "adjacent vibrating masses a multiple of a quarter period apart (the one-harmonic reading)")
         where = "§9.4.4 (Figs 9.5, 9.8)"
@@ -214,7 +214,7 @@ def _snaking(small):
                   f"modulo D_n × sign × time shift ({s['pending']} sides pending)", kept,
                   thesis=None if small else 53, thesis_tol=0, check=recount_pairwise(cat), check_abs=True,
                   check_tol=0, check_how="recount by the pairwise polyline test (both ways), not the keys",
-                  note=_patterns_note(cat)),
+                  note=_patterns_note(cat, pats)),
             Claim(f"9.8-snake-{rule}-exits", where, "(switched branches that leave the single-cluster class)",
                   f"exits (traced to their first point outside the class), {size}, {rule}", s["exits"]),
         ]
@@ -231,7 +231,7 @@ def _snaking(small):
             note="k = " + ", ".join(map(str, found)) + "; per seed (pattern → branch): " + ", ".join(
                 f"{p.rstrip('0')} → {int(b) if b >= 0 else cat.seeds_skipped.get(i, '?')}"
                 for i, (p, b) in enumerate(zip(pats, st["branch"])))))
-        ks = sorted(_ks_inside(cat))
+        ks = sorted(_ks_inside(pats))
         claims.append(Claim(
             f"9.5-steps-{rule}-covered", "§9.4.3, Fig 9.5", "at the first step one mass is moving …, at the second step "
             "two masses are moving and so on up to the twelfth", f"numbers k of vibrating masses met by some state of a "
