@@ -108,7 +108,8 @@ def h13_verdicts(cat, xi1: float = 0.1) -> dict:
                             "converged", "shift")}
     for b in (b for b in cat.branches if not b.exit):
         lam = b.param
-        for i in np.flatnonzero((lam[:-1] - xi1) * (lam[1:] - xi1) <= 0):
+        a, c = lam[:-1] - xi1, lam[1:] - xi1
+        for i in np.flatnonzero(((a <= 0) & (c > 0)) | ((a >= 0) & (c < 0))):  # each crossing once
             w = 0.0 if lam[i + 1] == lam[i] else (xi1 - lam[i]) / (lam[i + 1] - lam[i])
             y = (1 - w) * b.y[i] + w * b.y[i + 1]
             sol = solve(m, omega=float(y[-2]), harmonics=(1, 3), guess=embed(cat.basis, b13, y[:-2]), warn=False)
