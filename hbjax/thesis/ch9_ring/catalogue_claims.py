@@ -254,13 +254,14 @@ def _snaking(small):
                   f"branch-point sides left unvisited, {size}, {rule} (sides: {s['followed']} followed, "
                   f"{s['known']} known, {s['failed']} failed)", s["pending"]),
         ]
-    _open_tree(small, claims, tables)
     return tables, claims
 
 
-def _open_tree(small, claims, tables):
+def _open_tree(small):
     """The open tree (no rule): its journal's growth record and per-pattern counts (the branches are not loaded)."""
     import json
+
+    claims, tables = [], {}
 
     if small:
         from ...models.ring import ring
@@ -275,7 +276,8 @@ def _open_tree(small, claims, tables):
     else:
         js = STORE / "snaking-h1-open" / "catalogue.json"
         if not js.exists():
-            return
+            raise FileNotFoundError(f"{js}: the open tree's journal (run snaking_catalogue(..., rule=False, "
+                                    f"max_sides=2000, out={js.parent}) first)")
         meta = json.loads(js.read_text())
     g = meta["growth"]
     tables["open-growth"] = {k: np.array([r[k] for r in g], float) for k in ("sides", "branches", "pending", "seconds")}
@@ -298,6 +300,22 @@ def _open_tree(small, claims, tables):
               f"half of the budget, {size}", rate, note="pending sides grow with the sides visited: "
               + ", ".join(f"{r['sides']}: {r['pending']}" for r in g[:: max(1, len(g) // 6)])),
     ]
+    return tables, claims
+
+
+def _draw_open(t):
+    fig, (a, b) = figure(2, w=5.4, h=4.0)
+    g = t["open-growth"]
+    a.plot(g["sides"], g["branches"], "k-", label="symmetry-unique branches")
+    a.plot(g["sides"], g["pending"], "k:", label="sides pending")
+    style(a, "sides visited", "count", "the open tree (no rule): growth", fontsize=7)
+    p = t["open-patterns"]
+    lab = [f"{int(x)}–{int(y)}" for x, y in zip(p["n_vib_min"], p["n_vib_max"])]
+    b.bar(np.arange(len(lab)), p["branches"], color="0.4")
+    b.set_xticks(np.arange(len(lab)), lab, rotation=90, fontsize=6)
+    style(b, "vibrating masses along the branch (min–max)", "branches", "by localisation", legend=False)
+    fig.tight_layout()
+    return fig
 
 
 def _draw(t):
@@ -311,7 +329,7 @@ def _draw(t):
         n = int(np.sum(t[f"{rule}-branches"]["exit"] == 0))
         style(ax, "ξ1 (–)", "U_max (–)", f"{rule}: {n} single-cluster branches", fontsize=7)
     ax = axs[-1]
-    for rule in rules + (["open"] if "open-growth" in t else []):
+    for rule in rules:
         g = t[f"{rule}-growth"]
         if g["sides"].size:
             (ln,) = ax.plot(g["sides"], g["branches"], label=f"{rule}: branches")
@@ -340,3 +358,12 @@ register("snaking", 9, "Figs 9.5, 9.8: the one-harmonic snaking catalogue (singl
                  "k + 1 … k + 2 masses. **The open tree**: the same seeds, every located branch point switched, a "
                  "budget of sides; its growth curve is the last panel.")
          )(_snaking)
+
+
+register("snaking-open", 9, "Figs 9.5, 9.8: the open tree without the single-cluster rule (a budget of sides)",
+         "Closer study shows that our isolas are actually not strictly speaking isolated […] there are further "
+         "bifurcations and interlinking solutions and connecting branches involved (§9.4.4).", draw=_draw_open,
+         drawn_in_thesis=False,
+         remark=("The same seeds as the `quarter` catalogue, every located branch point switched (both sides), H = 1, "
+                 "ξ1 ∈ [0, 0.2025], stopped at the budget or when the session's time ran out (the sides visited are "
+                 "in the claim); the journal is `snaking-h1-open/catalogue.json`."))(_open_tree)
