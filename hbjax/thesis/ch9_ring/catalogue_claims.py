@@ -205,7 +205,7 @@ def _snaking(small):
         tables[f"{rule}-growth"] = growth
         s = cat.summary()
         kept = s["branches"] - s["exits"]
-        pats = _classified(cat)
+        classes = _classified(cat)
         words = ("adjacent vibrating masses in phase or anti-phase (the issue's rule)" if rule == "in_anti" else
                  "adjacent vibrating masses a multiple of a quarter period apart (the one-harmonic reading)")
         where = "§9.4.4 (Figs 9.5, 9.8)"
@@ -215,7 +215,7 @@ def _snaking(small):
                   f"modulo D_n × sign × time shift ({s['pending']} sides pending)", kept,
                   thesis=None if small else 53, thesis_tol=0, check=recount_pairwise(cat), check_abs=True,
                   check_tol=0, check_how="recount by the pairwise polyline test (both ways), not the keys",
-                  note=_patterns_note(cat, pats)),
+                  note=_patterns_note(cat, classes)),
             Claim(f"9.8-snake-{rule}-exits", where, "(switched branches that leave the single-cluster class)",
                   f"exits (traced to their first point outside the class), {size}, {rule}", s["exits"]),
         ]
@@ -232,7 +232,7 @@ def _snaking(small):
             note="k = " + ", ".join(map(str, found)) + "; per seed (pattern → branch): " + ", ".join(
                 f"{p.rstrip('0')} → {int(b) if b >= 0 else cat.seeds_skipped.get(i, '?')}"
                 for i, (p, b) in enumerate(zip(pats, st["branch"])))))
-        ks = sorted(_ks_inside(pats))
+        ks = sorted(_ks_inside(classes))
         claims.append(Claim(
             f"9.5-steps-{rule}-covered", "§9.4.3, Fig 9.5", "at the first step one mass is moving …, at the second step "
             "two masses are moving and so on up to the twelfth", f"numbers k of vibrating masses met by some state of a "
