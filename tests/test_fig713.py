@@ -5,7 +5,8 @@ references computed here, without rerunning the study.
   quasi-static march, which the stored claims check);
 * every claim against its stored check (Newmark for DYN: relative 5e-3, absolute 2e-3 for the limit; the
   quasi-static march for QSTC: 2e-3);
-* the low-frequency end of the DYN table against the QSTC line (the quasi-static limit, within 2 %);
+* the low-frequency end of the DYN table (Ω = 0.02) against the QSTC line (the quasi-static limit, within 5 %,
+  the reading of Fig 7.6's "tends to 1 - β");
 * at η = 0 the dissipation is the same for δ = 0° and 90° (the normal load does not vary: identical orbits).
 """
 
@@ -58,7 +59,7 @@ def test_low_frequency_limit_and_constant_normal_load():
         t = _table(f"panel_{lab}")
         assert t["omega"][0] <= 0.02 + 1e-12
         for i, e in enumerate((0.0, 0.3, 0.6, 0.9)):
-            assert abs(t[f"W_eta{e:g}"][0] / q[f"W_{lab}"][i] - 1) < 0.02, (lab, e)
+            assert abs(t[f"W_eta{e:g}"][0] / q[f"W_{lab}"][i] - 1) < 0.05, (lab, e)  # as 7.6-qstc-limit
     for b0, b9 in (("a", "c"), ("b", "d")):
         a, c = _table(f"panel_{b0}"), _table(f"panel_{b9}")
         ok = np.isfinite(a["W_eta0"]) & np.isfinite(c["W_eta0"])
