@@ -168,8 +168,8 @@ class SnakingCatalogue:
     def load(cls, directory) -> "SnakingCatalogue":
         d = Path(directory)
         meta = json.loads((d / "catalogue.json").read_text())
-        if meta.get("format") != _FORMAT:
-            raise ValueError(f"out: {d} holds a catalogue of another format ({meta.get('format')})")
+        _validate.format_version(meta, _FORMAT, what="a snaking catalogue", path=d / "catalogue.json", key="format",
+                                 name="format", hint="upgrade hbjax, or trace into another folder")
         basis = HarmonicBasis(tuple(meta["harmonics"]), int(meta["n_dof"]), int(meta["n_time"]))
         cat = cls(basis=basis, rule=bool(meta["rule"]), window=tuple(meta["window"]), sides=list(meta["sides"]),
                   seeds_done=list(meta["seeds_done"]), seeds_skipped={int(k): v for k, v in meta["seeds_skipped"].items()},
