@@ -60,7 +60,7 @@ import numpy as np
 
 from ._trig import compact, dmat, full_layout, hermite_root, materialize, phi, refine_roots, trig_eval
 
-__all__ = ["Loop", "find_loop"]
+__all__ = ["Loop", "find_loop", "grid_roots"]
 
 # upper bounds of safeguarded Newton steps after the Hermite start (usually 2-3 are taken). A step that would
 # leave the bracket bisects, so the bounds are the worst case (bisection to ~1e-9 of the bracket; the angles
@@ -123,6 +123,50 @@ def _lanes(count, size: int):
     return j, slot, jnp.any(sel, -1), upto[:, -1] > size
 
 
+def grid_roots(f, df, coefs, dth: float, P: int, K: int, n_steps: int = STEPS_ROOT):
+    """Zeros of trig polynomials ``coefs`` (r, 2P+1) from their values ``f`` and slopes ``df`` (d/dt per interval,
+    i.e. ``dth`` times d/dθ) on the grid θ_i = i·dth (r, n): at most ``K`` per row, in angle order.
+
+    Per grid interval the cubic Hermite interpolant p(t) of the grid values and slopes decides: one zero where
+    the values change sign; two where they do not but the slopes do and p's extremum has the other sign (a
+    grazing pair, bracketed by that extremum; a pair whose exact value at the extremum does not confirm the
+    bracket is dropped after the refinement). Each zero starts at the interpolant's root
+    (:func:`._trig.hermite_root`) and is refined by safeguarded Newton on the exact polynomial
+    (:func:`._trig.refine_roots`). Returns ``(roots, up, valid, overflow)``: the roots (r, K) in [0, 2π), whether
+    the polynomial rises through each, which lanes hold a root, and whether some row had more than K zeros.
+    The root search of the Jenkins element's stops (:func:`find_loop`), of the unilateral spring's contact angles
+    and of the contact element's lift-off and re-contact angles."""
+    roll = lambda a: jnp.roll(a, -1, axis=1)
+    f0, f1, d0, d1 = f, roll(f), df, roll(df)                                          # (r, n) per interval
+    a2, a3 = 3 * (f1 - f0) - 2 * d0 - d1, 2 * (f0 - f1) + d0 + d1
+    tm = _cubic_extremum(d0, a2, a3)
+    pm_est = f0 + tm * (d0 + tm * (a2 + tm * a3))
+    pos0 = f0 > 0
+    pair = (pos0 == (f1 > 0)) & (d0 * d1 < 0) & (pos0 != (pm_est > 0))
+    single = pos0 != (f1 > 0)
+    # lanes (interval, slot): slot 0 = the root in [0, t_m] of a pair or the single root, slot 1 = [t_m, 1]
+    j, slot, has, over = _lanes(single.astype(float) + 2.0 * pair, K)                  # (r, K) in angle order
+    take = lambda a, i: jnp.take_along_axis(a, i, axis=1)
+    tj = take(tm, j)
+    is_pair = take(pair, j)
+    # the lane's bracket [t_lo, t_hi] ⊂ [0, 1] and p's values and slopes (d/dt) at its ends
+    t_lo = jnp.where(is_pair & (slot == 1), tj, 0.0)
+    t_hi = jnp.where(is_pair & (slot == 0), tj, 1.0)
+    cubic = lambda t: take(f0, j) + t * (take(d0, j) + t * (take(a2, j) + t * take(a3, j)))
+    slope = lambda t: take(d0, j) + t * (2 * take(a2, j) + 3 * t * take(a3, j))
+    p_lo, p_hi = cubic(t_lo), cubic(t_hi)
+    up = jnp.where(is_pair, jnp.where(slot == 0, ~take(pos0, j), take(pos0, j)), ~take(pos0, j))  # rises through it
+    o = jnp.where(up, 1.0, -1.0)
+    w = t_hi - t_lo
+    t = hermite_root(o * p_lo, o * w * slope(t_lo), o * p_hi, o * w * slope(t_hi))
+    lo = dth * (j + t_lo)
+    roots, bracketed = refine_roots(o[..., None] * coefs[:, None, :], lo, dth * (j + t_hi), lo + t * w * dth,
+                                    n_steps, P, has)
+    has = has & (bracketed | ~is_pair)                  # single zeros: the grid's signs bracket them
+    roots = materialize(jnp.where(roots >= 2 * np.pi, roots - 2 * np.pi, roots))
+    return roots, up, has, jnp.any(over)
+
+
 def find_loop(U, S, kd, P: int, n_grid: int) -> Loop:
     """The steady loop of a contact with full-layout u-coefficients ``U``, slip force ``S`` (2P+1,),
     stiffness ``kd`` (no gradients: call with ``stop_gradient``-ed inputs).
@@ -147,44 +191,15 @@ def find_loop(U, S, kd, P: int, n_grid: int) -> Loop:
     G = [kd * d[k][0][None] - sgn * d[k][1][None] for k in (1, 2)]                   # 2 × (2, n)
     cg = kd * (Dm @ U)[None] - sgn * (Dm @ S)[None]                                   # (2, n_full)
 
-    # roots of g±, bracketed per grid interval by the cubic Hermite interpolant p(t) of the grid
-    # values and slopes: one root where g± changes sign; two where it does not but g±' does and p's
-    # extremum has the other sign (a grazing pair, bracketed by that extremum; a pair whose exact
-    # g± at the extremum does not confirm the bracket is dropped after the refinement)
-    roll = lambda a: jnp.roll(a, -1, axis=1)
-    f0, f1, d0, d1 = G[0], roll(G[0]), dth * G[1], roll(dth * G[1])                    # (2, n) per interval
-    a2, a3 = 3 * (f1 - f0) - 2 * d0 - d1, 2 * (f0 - f1) + d0 + d1
-    tm = _cubic_extremum(d0, a2, a3)
-    pm_est = f0 + tm * (d0 + tm * (a2 + tm * a3))
-    pos0 = f0 > 0
-    pair = (pos0 == (f1 > 0)) & (d0 * d1 < 0) & (pos0 != (pm_est > 0))
-    single = pos0 != (f1 > 0)
-    # lanes (interval, slot): slot 0 = the root in [0, t_m] of a pair or the single root, slot 1 = [t_m, 1]
-    j, slot, has, over = _lanes(single.astype(float) + 2.0 * pair, K)                  # (2, K) in angle order
+    # roots of g±, bracketed per grid interval by the cubic Hermite interpolant of the grid values and slopes
+    # and refined on the exact polynomials (:func:`grid_roots`)
+    roots, up, has, over = grid_roots(G[0], dth * G[1], cg, dth, P, K, STEPS_ROOT)
     take = lambda a, i: jnp.take_along_axis(a, i, axis=1)
-    tj = take(tm, j)
-    is_pair = take(pair, j)
-    # the lane's bracket [t_lo, t_hi] ⊂ [0, 1] and p's values and slopes (d/dt) at its ends
-    t_lo = jnp.where(is_pair & (slot == 1), tj, 0.0)
-    t_hi = jnp.where(is_pair & (slot == 0), tj, 1.0)
-    cubic = lambda t: take(f0, j) + t * (take(d0, j) + t * (take(a2, j) + t * take(a3, j)))
-    slope = lambda t: take(d0, j) + t * (2 * take(a2, j) + 3 * t * take(a3, j))
-    p_lo, p_hi = cubic(t_lo), cubic(t_hi)
-    up = jnp.where(is_pair, jnp.where(slot == 0, ~take(pos0, j), take(pos0, j)), ~take(pos0, j))  # g rises through the root
-    o = jnp.where(up, 1.0, -1.0)
-    w = t_hi - t_lo
-    t = hermite_root(o * p_lo, o * w * slope(t_lo), o * p_hi, o * w * slope(t_hi))
-    lo = dth * (j + t_lo)
-    roots, bracketed = refine_roots(o[..., None] * cg[:, None, :], lo, dth * (j + t_hi), lo + t * w * dth,
-                                    STEPS_ROOT, P, has)
-    has = has & (bracketed | ~is_pair)                  # single zeros: the grid's signs bracket them
-    roots = materialize(jnp.where(roots >= 2 * np.pi, roots - 2 * np.pi, roots))
     # + stops: g+ falls; minima of f+: g+ rises; − stops: g− rises; maxima of f−: g− falls
     stop_piece = jnp.where(sgn > 0, ~up, up)
     r_stop = roots.reshape(-1)
     v_stop = (has & stop_piece).reshape(-1)
     r_crit, v_crit = roots, has & ~stop_piece                                          # (2, K): before slip+ / slip−
-    over = jnp.any(over)
     dirc = jnp.concatenate([jnp.ones(K), -jnp.ones(K)])
     us = trig_eval(jnp.stack([U, S])[:, None, :], r_stop[None, :], P)[0]
     ys = materialize(us[0] - dirc * us[1] / kd)
