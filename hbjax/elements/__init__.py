@@ -7,6 +7,7 @@ from .polynomial import velocity_polynomial as velocity_polynomial
 from .jenkins import AbstractJenkins as AbstractJenkins, JenkinsAFT as JenkinsAFT
 from .jenkins import Jenkins as Jenkins, JenkinsEvents as JenkinsEvents, jenkins as jenkins
 from .jenkins import griffin_describing_function as griffin_describing_function
+from .unilateral import Unilateral as Unilateral, unilateral as unilateral
 
 from .._deprecated import forward as _forward  # noqa: E402
 
