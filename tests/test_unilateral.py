@@ -26,6 +26,11 @@ def synth(basis, X):
     return np.stack(cols, 1) @ np.asarray(X)
 
 
+def force_fn(basis):
+    """Compiled ``(element, X) -> fourier_force`` for one basis (the element is a pytree argument)."""
+    return jax.jit(lambda e, X: e.fourier_force(basis, X, X, 1.0))
+
+
 def random_motion(rng, basis, scale=1.0, decay=0.6):
     amp = np.array([1.0 if h == 0 else decay ** h for h in basis.row_harmonic])
     return jnp.asarray(scale * rng.normal(size=(basis.n_rows, basis.n_dof)) * amp[:, None])
@@ -43,14 +48,16 @@ def test_exact_equals_sampled_march(harmonics, gap, decay):
     basis = HarmonicBasis(harmonics, 2, 64)
     w = np.array([1.0, -0.5])
     e = hb.elements.unilateral(w, 3.0, gap=gap)
+    ff = force_fn(basis)
+    frac_fn = jax.jit(lambda e, X: e.contact_fraction(basis, X))
     for _ in range(3):
         X = random_motion(rng, basis, decay=decay)
-        F = np.asarray(e.fourier_force(basis, X, X, 1.0))
+        F = np.asarray(ff(e, X))
         u = synth(basis, X) @ w
         ref = np.outer(sampled_coefficients(basis, 3.0 * np.maximum(u - gap, 0.0)), w)
         scale = max(np.abs(ref).max(), 1e-300)
         assert np.abs(F - ref).max() <= 1e-6 * scale if scale > 1e-300 else np.abs(F).max() == 0
-        frac = float(e.contact_fraction(basis, X))
+        frac = float(frac_fn(e, X))
         assert abs(frac - np.mean(u > gap)) < 1e-3                     # grid fraction: 1/N_REF per crossing
 
 
@@ -59,9 +66,10 @@ def test_jacobian_equals_central_differences():
     basis = HarmonicBasis(tuple(range(6)), 2, 64)
     e = hb.elements.unilateral([1.0, 0.7], 2.0, gap=0.2)
     X = random_motion(rng, basis)
-    fx = lambda X: e.fourier_force(basis, X, X, 1.0)
-    J = np.asarray(jax.jacfwd(fx)(X)).reshape(X.size, X.size)
-    Jr = np.asarray(jax.jacrev(fx)(X)).reshape(X.size, X.size)
+    fx = jax.jit(lambda X: e.fourier_force(basis, X, X, 1.0))
+    jac = jax.jit(jax.jacfwd(fx))
+    J = np.asarray(jac(X)).reshape(X.size, X.size)
+    Jr = np.asarray(jax.jit(jax.jacrev(fx))(X)).reshape(X.size, X.size)
     h = 1e-6
     cols = []
     for i in range(X.size):
@@ -72,16 +80,14 @@ def test_jacobian_equals_central_differences():
     assert np.abs(J - Jr).max() <= 1e-12 * np.abs(J).max()
     # second derivative (angles moved by the implicit function theorem) vs central differences of the Jacobian
     v = jnp.asarray(rng.normal(size=X.shape))
-    Hv = np.asarray(jax.jvp(lambda X: jax.jacfwd(fx)(X), (X,), (v,))[1])
-    Hfd = np.asarray(jax.jacfwd(fx)(X + h * v) - jax.jacfwd(fx)(X - h * v)) / (2 * h)
+    Hv = np.asarray(jax.jit(lambda X: jax.jvp(jax.jacfwd(fx), (X,), (v,))[1])(X))
+    Hfd = np.asarray(jac(X + h * v) - jac(X - h * v)) / (2 * h)
     assert np.abs(Hv - Hfd).max() <= 1e-5 * np.abs(Hfd).max()
     # parameters: k and gap
-    dk = jax.grad(lambda k: hb.elements.unilateral([1.0, 0.7], k, gap=0.2).fourier_force(basis, X, X, 1.0)[1, 0])(2.0)
-    fk = lambda k: float(hb.elements.unilateral([1.0, 0.7], k, gap=0.2).fourier_force(basis, X, X, 1.0)[1, 0])
-    assert abs(dk - (fk(2.0 + h) - fk(2.0 - h)) / (2 * h)) <= 1e-6 * abs(dk)
-    dg = jax.grad(lambda g: hb.elements.unilateral([1.0, 0.7], 2.0, gap=g).fourier_force(basis, X, X, 1.0)[1, 0])(0.2)
-    fg = lambda g: float(hb.elements.unilateral([1.0, 0.7], 2.0, gap=g).fourier_force(basis, X, X, 1.0)[1, 0])
-    assert abs(dg - (fg(0.2 + h) - fg(0.2 - h)) / (2 * h)) <= 1e-6 * abs(dg)
+    c10 = jax.jit(lambda k, g: hb.elements.unilateral([1.0, 0.7], k, gap=g).fourier_force(basis, X, X, 1.0)[1, 0])
+    dk, dg = jax.jit(jax.grad(c10, argnums=(0, 1)))(2.0, 0.2)
+    assert abs(dk - (c10(2.0 + h, 0.2) - c10(2.0 - h, 0.2)) / (2 * h)) <= 1e-6 * abs(dk)
+    assert abs(dg - (c10(2.0, 0.2 + h) - c10(2.0, 0.2 - h)) / (2 * h)) <= 1e-6 * abs(dg)
 
 
 def test_several_contacts_equal_single_elements():
@@ -91,12 +97,12 @@ def test_several_contacts_equal_single_elements():
     k, g = np.array([1.0, 2.0, 0.5, 3.0]), np.array([0.1, -0.2, 0.0, 5.0])
     X = random_motion(rng, basis)
     multi = hb.elements.unilateral(W, k, gap=g)
-    F = multi.fourier_force(basis, X, X, 1.0)
-    Fs = sum(hb.elements.unilateral(W[i], k[i], gap=g[i]).fourier_force(basis, X, X, 1.0) for i in range(4))
+    singles = [hb.elements.unilateral(W[i], k[i], gap=g[i]) for i in range(4)]
+    f_multi = jax.jit(lambda X: multi.fourier_force(basis, X, X, 1.0))
+    f_singles = jax.jit(lambda X: sum(e.fourier_force(basis, X, X, 1.0) for e in singles))
+    F, Fs = f_multi(X), f_singles(X)
     assert np.abs(F - Fs).max() <= 1e-12 * np.abs(Fs).max()
-    J = jax.jacfwd(lambda X: multi.fourier_force(basis, X, X, 1.0))(X)
-    Js = jax.jacfwd(lambda X: sum(hb.elements.unilateral(W[i], k[i], gap=g[i]).fourier_force(basis, X, X, 1.0)
-                                  for i in range(4)))(X)
+    J, Js = jax.jit(jax.jacfwd(f_multi))(X), jax.jit(jax.jacfwd(f_singles))(X)
     assert np.abs(J - Js).max() <= 1e-12 * np.abs(Js).max()
 
 
@@ -131,6 +137,31 @@ def test_solve_matches_aft_solve():
         sols.append(s)
     a, b = (s.harmonic_amplitude(dof=0, h=1) for s in sols)
     assert abs(a - b) <= 1e-6 * abs(a)
+
+
+def test_solve_matches_time_integration():
+    """NLvib example 03's chain (k_i = 0, 1, 1, D = 0.03 K, force 0.1 on x2) with a softer, nearer stop (k = 5,
+    gap 0.2 on x1) at Ω = 0.7, where x1 hits the stop: a diffrax integration (Dormand–Prince 8, rtol 1e-10) from
+    the HB state over one period stays on the HB orbit to the truncation error, which falls with H."""
+    M, K = np.eye(2), np.array([[1.0, -1.0], [-1.0, 2.0]])
+    m = hb.Model(M=M, C=0.03 * K, K=K, force=[0.0, 0.1],
+                 elements=[hb.elements.unilateral([1.0, 0.0], 5.0, gap=0.2)])
+    w = 0.7
+    th = 2 * np.pi * np.arange(256) / 256
+    devs = []
+    for H in (15, 25):
+        s = hb.solve(m, omega=w, harmonics=H)
+        assert s.status == 0
+        b = s.basis
+        X = np.asarray(b.as_matrix(s.X))
+        x = b.synthesis(th) @ X
+        dS = np.stack([np.where(sn, h * np.cos(h * th), -h * np.sin(h * th))
+                       for h, sn in zip(b.row_harmonic, b.row_is_sin)], 1)
+        assert np.abs(x[:, 0]).max() > 0.2 + 0.1                     # the stop is hit
+        tr = hb.timeint.smooth.integrate(m, x[0], w * (dS @ X)[0], (0.0, 2 * np.pi / w), ts=th / w, omega=w)
+        assert bool(np.all(tr.ok))
+        devs.append(np.abs(np.asarray(tr.x)[0] - x).max() / np.abs(x).max())
+    assert devs[1] < 1e-3 and devs[1] < devs[0] / 2, devs
 
 
 @pytest.mark.parametrize("kwargs,name", [(dict(k=0.0), "k"), (dict(k=-1.0), "k"), (dict(k=np.nan), "k"),
