@@ -8,6 +8,8 @@ from .jenkins import AbstractJenkins as AbstractJenkins, JenkinsAFT as JenkinsAF
 from .jenkins import Jenkins as Jenkins, JenkinsEvents as JenkinsEvents, jenkins as jenkins
 from .jenkins import griffin_describing_function as griffin_describing_function
 from .unilateral import Unilateral as Unilateral, unilateral as unilateral
+from .regularised import TanhFriction as TanhFriction, tanh_friction as tanh_friction
+from .multipoly import MultiPolynomial as MultiPolynomial, polynomial as polynomial
 
 from .._deprecated import forward as _forward  # noqa: E402
 
