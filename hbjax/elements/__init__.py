@@ -10,6 +10,7 @@ from .jenkins import griffin_describing_function as griffin_describing_function
 from .unilateral import Unilateral as Unilateral, unilateral as unilateral
 from .regularised import TanhFriction as TanhFriction, tanh_friction as tanh_friction
 from .multipoly import MultiPolynomial as MultiPolynomial, polynomial as polynomial
+from .contact2d import Contact2D as Contact2D, contact as contact
 
 from .._deprecated import forward as _forward  # noqa: E402
 

@@ -1,0 +1,207 @@
+r"""Friction contact with a normal load from the gap: stick, slip and lift-off (the 2-D contact).
+
+Contact i acts on a tangential and a normal relative displacement, :math:`u_t = w_t\cdot x`, :math:`u_n = w_n\cdot x`
+(θ = ωt). The normal load is a unilateral penalty spring with pre-load :math:`n_0` (a negative :math:`n_0` is an
+initial gap of :math:`-n_0/k_n`),
+
+.. math::  N(\theta) = \max\big(0,\ n_0 + k_n u_n(\theta)\big),
+
+and the tangential force is a Jenkins element (spring :math:`k_t` in series with a Coulomb slider y) whose slip limit
+follows it:
+
+.. math::  T = k_t(u_t - y),\qquad |T| \le \mu N(\theta),
+
+stick (ẏ = 0) while |T| < μN, slip (T = ±μN) otherwise; while the contact is open (N = 0) the tangential force
+vanishes and the slider follows :math:`u_t` (y = u_t), so after re-contact the contact sticks from a zero tangential
+force. The element's force is :math:`\sum_i w_{t,i} T_i + w_{n,i} N_i`. This is the 2-D contact of Yang & Menq
+(1998) and Petrov & Ewins (2003) with a linear normal stiffness.
+
+**Normal force: exact.** N is the positive part of the trig polynomial :math:`v = n_0 + k_n u_n`, so its Fourier
+coefficients come from the lift-off and re-contact angles (the zeros of v) in closed form (:mod:`._intervals`, the
+unilateral spring's machinery), exact whatever the sampling.
+
+**Tangential force: the steady loop on a grid.** On :math:`\theta_j = 2\pi j/N_s` the slider obeys the exact return
+map :math:`y_j = \mathrm{clip}(y_{j-1};\ u_{t,j} - \mu N_j/k_t,\ u_{t,j} + \mu N_j/k_t)` (an open sample clamps y
+to :math:`u_{t,j}`), evaluated as a parallel prefix of clamp maps (:func:`.jenkins_aft.aft_hysteresis`); the loop
+entered at the centre of the period map's fixed points is the steady one (unique after any slip or lift-off), and
+it is projected by the real DFT. At re-contact the last open sample clamps the slider to :math:`u_t` at the exact
+re-contact angle (a zero of v), not at the sample, so the slider that sticks after re-contact sits where it should;
+then the coefficients converge as :math:`O(N_s^{-2})` (the other events fall between samples, where ẏ = 0 or the
+force is continuous);
+``n_samples`` (default 1024) sets :math:`N_s`. The derivative is exact for the sampled map (a gather, custom JVP).
+Without lift-off (N > 0 throughout) the same law is :func:`hbjax.elements.jenkins` with ``slip_force = μ n0`` and
+``coupling = μ k_n w_n``, whose transition angles are exact.
+
+Closed contact at rest (:math:`n_0 > 0`): the tangent is :math:`k_t w_t w_t^{\mathsf T} + k_n w_n w_n^{\mathsf T}`
+(:meth:`Contact2D.stuck_tangent`).
+
+References: B. D. Yang, C. H. Menq, *Characterization of contact kinematics and application to the design of wedge
+dampers in turbomachinery blading*, J. Eng. Gas Turbines Power 120 (1998) 410–423; E. P. Petrov, D. J. Ewins,
+*Analytical formulation of friction interface elements for analysis of nonlinear multi-harmonic vibrations of bladed
+disks*, J. Turbomach. 125 (2003) 364–371; K. Y. Sanliturk, D. J. Ewins, J. Sound Vib. 193 (1996) 511–523
+(AFT with variable normal load).
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .. import _validate
+from .._pytree import is_concrete
+from ..fourier import HarmonicBasis
+from ._intervals import _live, positive_length, positive_part, sign_changes
+from ._trig import ProductIntegrals, embed_matrix, full_layout, phi, trig_eval
+from .base import Element
+from .jenkins_aft import aft_hysteresis
+from .jenkins_base import _direction_rows, _per_contact
+
+__all__ = ["Contact2D", "contact"]
+
+
+class Contact2D(Element):
+    """Friction contact(s) with normal load from the gap; build with :func:`contact`.
+
+    Fields: ``w_t``, ``w_n`` (n,) or (m, n); ``kt``, ``kn`` (force/length), ``mu`` (–), ``n0`` (force), scalars or
+    (m,). Static: ``n_samples`` (tangential loop samples per period), ``n_grid`` (bracketing intervals for the
+    lift-off angles; None: ``max(64, 16·H)``).
+    """
+
+    _data = ("w_t", "w_n", "kt", "kn", "mu", "n0")
+    _static = ("n_samples", "n_grid")
+    degree = None
+    hysteretic = True
+
+    def __init__(self, w_t, w_n, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None):
+        w_t, w_n = _direction_rows(w_t, "w_t"), _direction_rows(w_n, "w_n")
+        m = None if w_t.ndim == 1 else int(w_t.shape[0])
+        pc = lambda v, name: _per_contact(v, m, name)
+        self._set(w_t=w_t, w_n=w_n, kt=pc(kt, "kt"), kn=pc(kn, "kn"), mu=pc(mu, "mu"), n0=pc(n0, "n0"),
+                  n_samples=int(n_samples), n_grid=n_grid)
+
+    @property
+    def n_contacts(self) -> int:
+        return 1 if jnp.ndim(self.w_t) == 1 else int(self.w_t.shape[0])
+
+    def contact_arrays(self):
+        """``(Wt (m, n), Wn (m, n), kt, kn, mu, n0 (m,))``."""
+        if jnp.ndim(self.w_t) == 1:
+            return tuple(a[None] for a in (self.w_t, self.w_n, self.kt, self.kn, self.mu, self.n0))
+        return self.w_t, self.w_n, self.kt, self.kn, self.mu, self.n0
+
+    def _single(self, a):
+        return a[0] if jnp.ndim(self.w_t) == 1 else a
+
+    def half_wave_odd(self) -> bool:
+        return False
+
+    def stuck_tangent(self, n: int):
+        """Closed at rest (n0 > 0): ``Σ kt w_t w_tᵀ + kn w_n w_nᵀ``; open (n0 < 0): zero; touching (n0 = 0): the
+        normal spring's describing-function value kn/2 and no tangential stiffness (the slip limit vanishes with
+        the amplitude)."""
+        Wt, Wn, kt, kn, _, n0 = self.contact_arrays()
+        closed = jnp.where(n0 > 0, 1.0, 0.0)
+        kn_eff = kn * jnp.where(n0 > 0, 1.0, jnp.where(n0 < 0, 0.0, 0.5))
+        return (Wt.T * (kt * closed)) @ Wt + (Wn.T * kn_eff) @ Wn, jnp.zeros((n, n))
+
+    def _grid(self, P: int) -> int:
+        return int(self.n_grid or max(64, 16 * P))
+
+    def polynomials(self, basis: HarmonicBasis, X):
+        """Full-layout coefficients (m, 2P+1) of u_t and of v = n0 + kn·u_n (N = max(v, 0)); P = H_max."""
+        Wt, Wn, _, kn, _, n0 = self.contact_arrays()
+        P = basis.h_max
+        E = jnp.asarray(embed_matrix(basis, P)).T
+        Ut = (X @ Wt.T).T @ E
+        V = kn[:, None] * ((X @ Wn.T).T @ E)
+        return Ut, V.at[:, 0].add(n0), P
+
+    def _loop(self, Ut, V, sc, P: int, n_samples: int):
+        """Samples (m, N_s) of u_t, N and T of the steady loop (``sc``: the zeros of V)."""
+        _, _, kt, _, mu, _ = self.contact_arrays()
+        th = 2 * np.pi * np.arange(n_samples) / n_samples
+        Ph = jnp.asarray(phi(th, *full_layout(P)))
+        ut, Nv = Ut @ Ph.T, jnp.maximum(V @ Ph.T, 0.0)
+        # the last open sample before each re-contact clamps the slider to u_t at the exact re-contact angle
+        # (instead of u_t at the sample: an O(Δθ) error in the stuck slider's position that would persist through
+        # the stick phase after re-contact)
+        theta = _live(V, sc)
+        j = jnp.clip(jnp.floor(jax.lax.stop_gradient(theta) * (n_samples / (2 * np.pi))).astype(jnp.int32),
+                     0, n_samples - 1)
+        uc = trig_eval(Ut[:, None, :], theta, P)[0]                         # (m, K)
+        hit = (jnp.arange(n_samples) == j[..., None]) & (sc.valid & sc.up)[..., None]   # (m, K, N_s)
+        corr = jnp.any(hit, axis=1) & (Nv == 0)
+        ub = jnp.where(corr, jnp.sum(jnp.where(hit, uc[..., None], 0.0), axis=1), ut)
+        T = aft_hysteresis(ub, mu[:, None] * Nv, kt[:, None])
+        return th, ut, Nv, jnp.where(corr, 0.0, T)
+
+    def contact_coefficients(self, basis: HarmonicBasis, X):
+        """Fourier coefficients ``(T_c (m, n_rows), N_c (m, n_rows))`` of the tangential and normal forces."""
+        Ut, V, P = self.polynomials(basis, X)
+        sc = sign_changes(jax.lax.stop_gradient(V), P, self._grid(P))
+        Nc = positive_part(ProductIntegrals(basis, P), V, sc)
+        th, _, _, T = self._loop(Ut, V, sc, P, self.n_samples)
+        weight = np.where(basis.row_harmonic == 0, 1.0, 2.0) / th.size
+        Tc = T @ jnp.asarray(basis.synthesis(th) * weight)
+        return Tc, Nc
+
+    def fourier_force(self, basis: HarmonicBasis, X, Xdot, omega):
+        Wt, Wn = self.contact_arrays()[:2]
+        Tc, Nc = self.contact_coefficients(basis, X)
+        return Tc.T @ Wt + Nc.T @ Wn
+
+    def dissipation(self, basis: HarmonicBasis, X):
+        r"""Energy dissipated per cycle :math:`\oint T\,du_t = \pi\sum_h h\,(T_{c,h}U_{s,h} - T_{s,h}U_{c,h})`
+        (force·length; the normal spring is conservative), per contact: a scalar or (m,)."""
+        Wt = self.contact_arrays()[0]
+        Tc, _ = self.contact_coefficients(basis, X)
+        U = (X @ Wt.T).T                                                  # (m, n_rows)
+        h = jnp.asarray(basis.row_harmonic, dtype=float)
+        s = np.asarray(basis.row_is_sin)
+        cos_rows, sin_rows = np.where((~s) & (basis.row_harmonic > 0))[0], np.where(s)[0]
+        e = np.pi * jnp.sum(h[cos_rows] * (Tc[:, cos_rows] * U[:, sin_rows] - Tc[:, sin_rows] * U[:, cos_rows]), -1)
+        return self._single(e)
+
+    def liftoff_fraction(self, basis: HarmonicBasis, X):
+        """Fraction of the period with the contact open (N = 0): a scalar or (m,)."""
+        _, V, P = self.polynomials(basis, X)
+        sc = sign_changes(jax.lax.stop_gradient(V), P, self._grid(P))
+        return self._single(1.0 - positive_length(sc) / (2 * np.pi))
+
+    def loop(self, basis: HarmonicBasis, X, n_samples: int | None = None):
+        """``(θ, u_t, N, T)`` samples of the steady loop (leading contact axis for several contacts)."""
+        Ut, V, P = self.polynomials(basis, X)
+        sc = sign_changes(jax.lax.stop_gradient(V), P, self._grid(P))
+        th, ut, Nv, T = self._loop(Ut, V, sc, P, int(n_samples or self.n_samples))
+        return th, self._single(ut), self._single(Nv), self._single(T)
+
+
+def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None) -> Contact2D:
+    r"""A friction contact with normal load :math:`N = \max(0, n_0 + k_n w_n\cdot x)` and a Jenkins tangential
+    force :math:`T = k_t(w_t\cdot x - y)`, :math:`|T| \le \mu N` (module notes).
+
+    **Arguments:**
+    - ``w_t``, ``w_n``: tangential and normal directions (n,), or one row per contact (m, n) each.
+    - ``kt``: tangential contact stiffness > 0 (force/length); ``kn``: normal contact stiffness > 0 (force/length).
+    - ``mu``: friction coefficient ≥ 0; ``n0``: normal pre-load at x = 0 (force; < 0: an initial gap −n0/kn).
+    - ``n_samples``: samples per period of the tangential loop (an integer ≥ 16; error O(N_s⁻²)).
+    - ``n_grid``: bracketing intervals per period for the lift-off angles (None: ``max(64, 16·H)``).
+    """
+    _validate.positive("kt", kt)
+    _validate.positive("kn", kn)
+    _validate.positive("mu", mu, strict=False)
+    _validate.finite("n0", n0)
+    if int(n_samples) != n_samples or n_samples < 16:
+        raise ValueError(f"n_samples: must be an integer >= 16, got {n_samples!r}")
+    if n_grid is not None and (int(n_grid) != n_grid or n_grid < 8):
+        raise ValueError(f"n_grid: must be an integer >= 8, got {n_grid!r}")
+    if is_concrete(w_t, w_n):
+        st, sn = np.shape(w_t), np.shape(w_n)
+        if st != sn:
+            raise ValueError(f"w_n: must have the shape of w_t {st}, got {sn}")
+        m = 1 if len(st) == 1 else st[0]
+        for name, v in (("kt", kt), ("kn", kn), ("mu", mu), ("n0", n0)):
+            if np.ndim(v) > 1 or (np.ndim(v) == 1 and (len(st) == 1 or np.shape(v)[0] != m)):
+                raise ValueError(f"{name}: must be a scalar or one value per contact ({m},), got shape {np.shape(v)}")
+    return Contact2D(w_t, w_n, kt, kn, mu, n0, n_samples=n_samples, n_grid=n_grid)
