@@ -43,36 +43,37 @@ def march_loop(ut, N, kt, mu, recontact=None):
 def central_difference(M, C, K, force, omega, contacts, x0, v0, y0, n_periods, steps_per_period):
     """Central-difference integration of M x'' + C x' + K x + Σ (w_t T + w_n N) = force cos ωt.
 
-    ``contacts``: list of (w_t, w_n, kt, kn, mu, n0); the contact forces are evaluated at x_n with each slider's
-    return map (explicit). Returns the last period's (t, x (steps, n), y (steps, m), T, N). Second order in dt."""
-    M, C, K = (np.asarray(a, float) for a in (M, C, K))
+    ``contacts``: (w_t, w_n, kt, kn, mu, n0), each with one row per contact; the contact forces are evaluated at
+    x_n with each slider's return map (explicit): N = max(0, n0 + kn w_n·x), y ← clip(y, u_t − μN/kt, u_t + μN/kt),
+    T = kt (u_t − y). Second order in dt. Returns the last period's samples (t, x (steps, n), y, T, N (steps, m)).
+    A ``lax.scan`` (compiled) for speed; nothing of hbjax is used."""
+    import jax
+    import jax.numpy as jnp
+
+    M, C, K = (jnp.asarray(a, float) for a in (M, C, K))
+    Wt, Wn, kt, kn, mu, n0 = (jnp.atleast_1d(jnp.asarray(a, float)) for a in contacts)
+    Wt, Wn = jnp.atleast_2d(Wt), jnp.atleast_2d(Wn)
     dt = 2 * np.pi / omega / steps_per_period
-    A = M / dt ** 2 + C / (2 * dt)
-    Ainv = np.linalg.inv(A)
+    Ainv = jnp.linalg.inv(M / dt ** 2 + C / (2 * dt))
     B = K - 2 * M / dt ** 2
     D = M / dt ** 2 - C / (2 * dt)
-    Wt = np.array([c[0] for c in contacts], float)
-    Wn = np.array([c[1] for c in contacts], float)
-    kt, kn, mu, n0 = (np.array([c[i] for c in contacts], float) for i in range(2, 6))
-    x = np.asarray(x0, float)
-    x_prev = x - dt * np.asarray(v0, float)                   # first-order start (the transient decays)
-    y = np.asarray(y0, float).copy()
-    n_steps = n_periods * steps_per_period
-    keep = steps_per_period
-    out_x, out_y, out_T, out_N = (np.empty((keep, d)) for d in (x.size, len(contacts), len(contacts), len(contacts)))
-    f = np.asarray(force, float)
-    for i in range(n_steps):
-        t = i * dt
+    f = jnp.asarray(force, float)
+
+    def step(state, i):
+        x, x_prev, y = state
         ut, un = Wt @ x, Wn @ x
-        N = np.maximum(n0 + kn * un, 0.0)
+        N = jnp.maximum(n0 + kn * un, 0.0)
         s = mu * N / kt
-        y = np.minimum(np.maximum(y, ut - s), ut + s)
+        y = jnp.clip(y, ut - s, ut + s)
         T = kt * (ut - y)
-        fc = Wt.T @ T + Wn.T @ N
-        x_next = Ainv @ (f * np.cos(omega * t) - B @ x - D @ x_prev - fc)
-        j = i - (n_steps - keep)
-        if j >= 0:
-            out_x[j], out_y[j], out_T[j], out_N[j] = x, y, T, N
-        x_prev, x = x, x_next
-    t = dt * np.arange(n_steps - keep, n_steps)
-    return t, out_x, out_y, out_T, out_N
+        x_next = Ainv @ (f * jnp.cos(omega * i * dt) - B @ x - D @ x_prev - Wt.T @ T - Wn.T @ N)
+        return (x_next, x, y), (x, y, T, N)
+
+    x0, v0 = jnp.asarray(x0, float), jnp.asarray(v0, float)
+    state = (x0, x0 - dt * v0, jnp.asarray(y0, float))
+    run = jax.jit(lambda st, idx: jax.lax.scan(step, st, idx))
+    n_steps = n_periods * steps_per_period
+    state, _ = run(state, jnp.arange(n_steps - steps_per_period, dtype=float))
+    _, (x, y, T, N) = run(state, jnp.arange(n_steps - steps_per_period, n_steps, dtype=float))
+    t = dt * np.arange(n_steps - steps_per_period, n_steps)
+    return t, np.asarray(x), np.asarray(y), np.asarray(T), np.asarray(N)
