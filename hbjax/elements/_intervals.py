@@ -25,8 +25,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .jenkins._loop import grid_roots
-from .jenkins._trig import ProductIntegrals, dmat, full_layout, multiples, phi, trig_eval
+from .jenkins import grid_roots
+from .jenkins import ProductIntegrals, dmat, full_layout, multiples, phi, trig_eval
 
 __all__ = ["SignChanges", "sign_changes", "positive_part", "positive_length"]
 
@@ -89,15 +89,15 @@ def _angle_tangents(V, dV, sc: SignChanges, P: int):
 
 
 @jax.custom_jvp
-def _live(V, sc: SignChanges):
+def live_angles(V, sc: SignChanges):
     """The zeros as functions of V (tangents by the implicit function theorem; the search is not differentiated)."""
     return sc.theta
 
 
-@_live.defjvp
+@live_angles.defjvp
 def _live_jvp(primals, tangents):
     V, sc = primals
-    return _live(V, sc), _angle_tangents(V, tangents[0], sc, (V.shape[-1] - 1) // 2)
+    return live_angles(V, sc), _angle_tangents(V, tangents[0], sc, (V.shape[-1] - 1) // 2)
 
 
 def _positive_matrix(pint: ProductIntegrals, theta, sc: SignChanges):
@@ -117,7 +117,7 @@ def positive_part(pint: ProductIntegrals, V, sc: SignChanges):
     @coefficients.defjvp
     def coefficients_jvp(primals, tangents):
         V, sc = primals
-        th = _live(V, sc)
+        th = live_angles(V, sc)
 
         def at(V):
             Q = jax.vmap(lambda t, s: _positive_matrix(pint, t, s))(th, sc)

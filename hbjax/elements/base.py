@@ -73,6 +73,31 @@ def direction(w, name: str = "w") -> jnp.ndarray:
     return jnp.asarray(arr, dtype=float)
 
 
+def direction_rows(w, name: str):
+    """Validate one direction (n,) or one per contact (m, n): finite, no all-zero row."""
+    if not is_concrete(w):
+        return jnp.asarray(w, dtype=float)
+    arr = np.asarray(w, dtype=float)
+    if arr.ndim not in (1, 2) or arr.size == 0:
+        raise ValueError(f"{name}: must be a vector (n,) or one row per contact (m, n), got shape {arr.shape}")
+    rows = np.atleast_2d(arr)
+    if not np.all(np.isfinite(rows)) or not np.all(np.any(rows != 0, axis=1)):
+        raise ValueError(f"{name}: must be finite and no row all zero, got {w!r}")
+    return jnp.asarray(arr)
+
+
+def per_contact(value, m: int | None, name: str, trailing: int = 0):
+    """A scalar (or a (k,) vector when trailing = 1) shared by all contacts, or one per contact."""
+    arr = jnp.asarray(value, dtype=float)
+    if m is None:
+        return arr
+    if arr.ndim == trailing:
+        return jnp.broadcast_to(arr, (m,) + arr.shape)
+    if arr.ndim != trailing + 1 or arr.shape[0] != m:
+        raise ValueError(f"{name}: expected one value per contact (leading axis {m}), got shape {arr.shape}")
+    return arr
+
+
 class FunctionElement(RelativeElement):
     """A user force law as a plain function: ``f = fn(u, u̇, params)`` along ``w``.
 

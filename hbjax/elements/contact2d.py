@@ -22,7 +22,7 @@ unilateral spring's machinery), exact whatever the sampling.
 
 **Tangential force: the steady loop on a grid.** On :math:`\theta_j = 2\pi j/N_s` the slider obeys the exact return
 map :math:`y_j = \mathrm{clip}(y_{j-1};\ u_{t,j} - \mu N_j/k_t,\ u_{t,j} + \mu N_j/k_t)` (an open sample clamps y
-to :math:`u_{t,j}`), evaluated as a parallel prefix of clamp maps (:func:`.jenkins_aft.aft_hysteresis`); the loop
+to :math:`u_{t,j}`), evaluated as a parallel prefix of clamp maps (:func:`.jenkins._aft.aft_hysteresis`); the loop
 entered at the centre of the period map's fixed points is the steady one (unique after any slip or lift-off), and
 it is projected by the real DFT. At re-contact the last open sample clamps the slider to :math:`u_t` at the exact
 re-contact angle (a zero of v), not at the sample, so the slider that sticks after re-contact sits where it should;
@@ -51,11 +51,10 @@ import numpy as np
 from .. import _validate
 from .._pytree import is_concrete
 from ..fourier import HarmonicBasis
-from ._intervals import _live, positive_length, positive_part, sign_changes
-from ._trig import ProductIntegrals, embed_matrix, full_layout, phi, trig_eval
-from .base import Element
-from .jenkins_aft import aft_hysteresis
-from .jenkins_base import _direction_rows, _per_contact
+from ._intervals import live_angles, positive_length, positive_part, sign_changes
+from .jenkins import ProductIntegrals, embed_matrix, full_layout, phi, trig_eval
+from .base import Element, direction_rows, per_contact
+from .jenkins import aft_hysteresis
 
 __all__ = ["Contact2D", "contact"]
 
@@ -74,9 +73,9 @@ class Contact2D(Element):
     hysteretic = True
 
     def __init__(self, w_t, w_n, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None):
-        w_t, w_n = _direction_rows(w_t, "w_t"), _direction_rows(w_n, "w_n")
+        w_t, w_n = direction_rows(w_t, "w_t"), direction_rows(w_n, "w_n")
         m = None if w_t.ndim == 1 else int(w_t.shape[0])
-        pc = lambda v, name: _per_contact(v, m, name)
+        pc = lambda v, name: per_contact(v, m, name)
         self._set(w_t=w_t, w_n=w_n, kt=pc(kt, "kt"), kn=pc(kn, "kn"), mu=pc(mu, "mu"), n0=pc(n0, "n0"),
                   n_samples=int(n_samples), n_grid=n_grid)
 
@@ -126,7 +125,7 @@ class Contact2D(Element):
         # the last open sample before each re-contact clamps the slider to u_t at the exact re-contact angle
         # (instead of u_t at the sample: an O(Δθ) error in the stuck slider's position that would persist through
         # the stick phase after re-contact)
-        theta = _live(V, sc)
+        theta = live_angles(V, sc)
         j = jnp.clip(jnp.floor(jax.lax.stop_gradient(theta) * (n_samples / (2 * np.pi))).astype(jnp.int32),
                      0, n_samples - 1)
         uc = trig_eval(Ut[:, None, :], theta, P)[0]                         # (m, K)

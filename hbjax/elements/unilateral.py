@@ -33,9 +33,8 @@ from .. import _validate
 from .._pytree import is_concrete
 from ..fourier import HarmonicBasis
 from ._intervals import positive_length, positive_part, sign_changes
-from ._trig import ProductIntegrals, embed_matrix
-from .base import Element
-from .jenkins_base import _direction_rows, _per_contact
+from .jenkins import ProductIntegrals, embed_matrix
+from .base import Element, direction_rows, per_contact
 
 __all__ = ["Unilateral", "unilateral"]
 
@@ -53,9 +52,9 @@ class Unilateral(Element):
     degree = None
 
     def __init__(self, w, k, gap=0.0, method: str = "exact", n_grid: int | None = None):
-        w = _direction_rows(w, "w")
+        w = direction_rows(w, "w")
         m = None if w.ndim == 1 else int(w.shape[0])
-        self._set(w=w, k=_per_contact(k, m, "k"), gap=_per_contact(gap, m, "gap"), method=method, n_grid=n_grid)
+        self._set(w=w, k=per_contact(k, m, "k"), gap=per_contact(gap, m, "gap"), method=method, n_grid=n_grid)
 
     def contact_arrays(self):
         """``(W (m, n), k (m,), gap (m,))``."""

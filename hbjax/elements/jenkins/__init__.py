@@ -13,3 +13,10 @@ from ._loop_ffi import available as native_available, register as register_nativ
 
 __all__ = ["AbstractJenkins", "JenkinsAFT", "Jenkins", "JenkinsEvents", "jenkins", "griffin_describing_function",
            "native_available", "register_native"]
+
+# the trig-polynomial kernel, the root search and the sampled hysteresis, shared with the contact elements
+# (hbjax.elements.unilateral, hbjax.elements.contact2d)
+from ._trig import ProductIntegrals as ProductIntegrals, embed_matrix as embed_matrix, full_layout as full_layout
+from ._trig import dmat as dmat, multiples as multiples, phi as phi, trig_eval as trig_eval
+from ._loop import grid_roots as grid_roots
+from ._aft import aft_hysteresis as aft_hysteresis

@@ -24,7 +24,7 @@ import numpy as np
 from ... import _validate
 from ..._pytree import is_concrete
 from ...fourier import HarmonicBasis
-from ..base import RelativeElement
+from ..base import RelativeElement, direction_rows as _direction_rows, per_contact as _per_contact
 from ._trig import embed_matrix, full_layout, phi
 
 __all__ = ["AbstractJenkins", "check_load"]
@@ -33,31 +33,6 @@ __all__ = ["AbstractJenkins", "check_load"]
 def _known_zero(*arrays) -> bool:
     """Whether the arrays are concrete (not traced) and all zero."""
     return is_concrete(*arrays) and not any(np.any(np.asarray(a)) for a in arrays)
-
-
-def _direction_rows(w, name: str):
-    """Validate one direction (n,) or one per contact (m, n): finite, no all-zero row."""
-    if not is_concrete(w):
-        return jnp.asarray(w, dtype=float)
-    arr = np.asarray(w, dtype=float)
-    if arr.ndim not in (1, 2) or arr.size == 0:
-        raise ValueError(f"{name}: must be a vector (n,) or one row per contact (m, n), got shape {arr.shape}")
-    rows = np.atleast_2d(arr)
-    if not np.all(np.isfinite(rows)) or not np.all(np.any(rows != 0, axis=1)):
-        raise ValueError(f"{name}: must be finite and no row all zero, got {w!r}")
-    return jnp.asarray(arr)
-
-
-def _per_contact(value, m: int | None, name: str, trailing: int = 0):
-    """A scalar (or a (k,) vector when trailing = 1) shared by all contacts, or one per contact."""
-    arr = jnp.asarray(value, dtype=float)
-    if m is None:
-        return arr
-    if arr.ndim == trailing:
-        return jnp.broadcast_to(arr, (m,) + arr.shape)
-    if arr.ndim != trailing + 1 or arr.shape[0] != m:
-        raise ValueError(f"{name}: expected one value per contact (leading axis {m}), got shape {arr.shape}")
-    return arr
 
 
 class AbstractJenkins(RelativeElement):
