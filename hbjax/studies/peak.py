@@ -52,7 +52,7 @@ from .._newton import Newton, implicit_root, newton
 from .._problem import ForcedFRF
 from .._pytree import Pytree, is_concrete
 from .._residual import hb_residual, make_basis
-from .._results import RESULTS
+from .._results import RESULTS, HBError
 from .._solve import solve
 from ..fourier import HarmonicBasis, max_abs
 from ..model import Model
@@ -325,6 +325,7 @@ def peak(
     max_peaks: int = 8,
     locate: bool = True,
     warn: bool = True,
+    throw: bool = False,
     **frf_kwargs,
 ) -> Peak:
     """The peak of an amplitude measure over the forced response on ``omega = (ω_min, ω_max)``.
@@ -337,6 +338,11 @@ def peak(
 
     ``locate=False``: ``omega``/``X`` of the result carry no derivatives (cheaper to compile under ``grad``).
     ``warn=False``: no warning when the refinement did not converge (callers that read ``status``).
+
+    Peaks that never lie: when no continuation reached its bound (the forward branch and the one traced back from
+    ω_max both stopped early), the result carries the branch's status (e.g. ``STEP_COLLAPSED``) instead of
+    ``CONVERGED``, whatever the refinement did, since a larger peak may lie on the part never traced; a refinement
+    that did not converge carries its own status. ``throw=True`` raises :class:`hbjax.HBError` in both cases.
 
     Raises ``ValueError`` for bad arguments, or when no interior peak exists on the range (the response
     is largest at a bound: widen ``omega``). A non-converged refinement warns and reports ``status``.
@@ -395,10 +401,36 @@ def peak(
                   branch=branch if seed is None else None, frf_evaluations=n_frf, method="extended")
     if seed is None:
         result = _guard(result, model, primal, branches, options, warn)
-    if warn and is_concrete(result.status) and int(result.status) != RESULTS.CONVERGED:
-        warnings.warn(f"hb.studies.peak: extended-system Newton: {RESULTS(int(result.status)).message}",
-                      RuntimeWarning, stacklevel=2)
+        broken = _broken_status(branches)
+        if broken is not None:
+            result = _with_status(result, broken)
+            detail = (f"no continuation reached the bound of omega = ({a:g}, {b:g}) ({broken.message}); the peak "
+                      f"{float(jax.lax.stop_gradient(result.amplitude)):.6g} is the largest on the part traced")
+            if throw:
+                raise HBError(f"hb.studies.peak: {detail}", broken)
+            if warn:
+                warnings.warn(f"hb.studies.peak: {detail}", RuntimeWarning, stacklevel=2)
+            return result
+    if is_concrete(result.status) and int(result.status) != RESULTS.CONVERGED:
+        message = f"hb.studies.peak: extended-system Newton: {RESULTS(int(result.status)).message}"
+        if throw:
+            raise HBError(message, RESULTS(int(result.status)))
+        if warn:
+            warnings.warn(message, RuntimeWarning, stacklevel=2)
     return result
+
+
+def _broken_status(branches) -> "RESULTS | None":
+    """The first branch's status when none of the continuations reached its bound (else None)."""
+    if not branches or any(br.ok for br in branches):
+        return None
+    return RESULTS(int(branches[0].status))
+
+
+def _with_status(result: "Peak", status: RESULTS) -> "Peak":
+    """The same peak with another status."""
+    fields = {k: getattr(result, k) for k in Peak._data + Peak._static}
+    return Peak(**{**fields, "status": jnp.asarray(int(status))})
 
 
 def _highest_sampled(branches, basis, dof, measure):
