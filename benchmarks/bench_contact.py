@@ -4,7 +4,7 @@ NLvib (Krack & Gross 2019, github.com/maltekrack/NLvib) runs under GNU Octave (`
 ``/work/peers/NLvib``; see ``peers/nlvib.py``) with its example's own settings and fsolve's TolFun/TolX at 1e-13;
 hbjax runs the same system with the built-in elements and **default settings** (``hb.frf``, ``hb.studies.peak``).
 Per example: whether the FRF reached its bound, the peak (NLvib: the largest sampled point and the vertex of the
-parabola through it and its neighbours; hbjax: the located peak), their relative difference against the stated
+parabola in arclength through it and its neighbours; hbjax: the located peak), their relative difference against the stated
 tolerance, and seconds per FRF (NLvib: one continuation in a warm Octave session; hbjax: first call with compiling
 and a warm repeat), with ratios. A table is printed and ``contact_results.json`` written beside this file.
 
@@ -121,13 +121,16 @@ def hbjax_model(name):
 
 
 def parabola_peak(w, a):
+    """The vertex of the parabolas a(s), Ω(s) in the arclength s of the (Ω, a) curve through the largest sampled
+    point and its neighbours (in s, not in Ω: near a fold a is not a function of Ω)."""
+    w, a = np.asarray(w, float), np.asarray(a, float)
     i = int(np.argmax(a))
     if i == 0 or i == len(a) - 1:
         return float(w[i]), float(a[i])
-    x, y = np.asarray(w[i - 1:i + 2]), np.asarray(a[i - 1:i + 2])
-    A = np.polyfit(x, y, 2)
-    xv = -A[1] / (2 * A[0])
-    return float(xv), float(np.polyval(A, xv))
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(w[i - 1:i + 2]), np.diff(a[i - 1:i + 2])))])
+    A = np.polyfit(s, a[i - 1:i + 2], 2)
+    sv = -A[1] / (2 * A[0])
+    return float(np.polyval(np.polyfit(s, w[i - 1:i + 2], 2), sv)), float(np.polyval(A, sv))
 
 
 def run_hbjax(name):

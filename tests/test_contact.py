@@ -68,6 +68,7 @@ def test_equals_sequential_march(seed, mu, n0):
     assert abs(float(LIFT(e, X)) - open_frac) <= 2 / N_REF * 4       # the grid's fraction: ≤ 1/N per crossing
 
 
+@pytest.mark.slow
 def test_without_liftoff_equals_exact_jenkins():
     """N > 0 throughout: the contact is the exact Jenkins element with slip force μ n0 and coupling μ kn w_n."""
     X = motion(0)
