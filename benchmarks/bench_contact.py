@@ -142,7 +142,10 @@ def run_hbjax(name):
     br = hb.frf(model, omega=om, harmonics=H)
     warm = time.perf_counter() - t0
     w = np.asarray(br.omega)
-    reached = bool(br.ok) and w.min() <= om[0] + 1e-6 and w.max() >= om[1] - 1e-6
+    if w.size < 3:
+        return {"reached_bound": False, "status": str(br.status), "points": int(w.size), "first_s": first,
+                "seconds": warm, "error": f"hb.frf: {br.status.message}"}
+    reached = bool(br.ok and w.min() <= om[0] + 1e-6 and w.max() >= om[1] - 1e-6)
     pk = hb.studies.peak(model, omega=om, harmonics=H, dof=dof, measure="h1", branch=br, warn=False)
     return {"reached_bound": reached, "status": str(br.status), "points": int(w.size), "omega_range": [float(w.min()),
             float(w.max())], "peak": {"omega": float(pk.omega), "amplitude": float(pk.amplitude),
@@ -168,7 +171,7 @@ def main(names):
         h = run_hbjax(name)
         p = run_nlvib(name)
         row = {"hbjax": h, "nlvib": p}
-        if "error" not in p:
+        if "error" not in p and "error" not in h:
             rel = abs(h["peak"]["amplitude"] - p["peak"]["amplitude"]) / p["peak"]["amplitude"]
             row |= {"peak_rel_diff": rel, "agree": bool(rel <= TOL), "tolerance": TOL,
                     "ratio_warm": p["seconds"] / h["seconds"], "ratio_first": p["first_s"] / h["first_s"]}
@@ -177,9 +180,10 @@ def main(names):
           f"{'hbjax s (first/warm)':>21} {'NLvib s (first/warm)':>21} {'NLvib/hbjax warm':>16}")
     for name, r in rows.items():
         h, p = r["hbjax"], r["nlvib"]
-        hp = f"({h['peak']['omega']:.5f}, {h['peak']['amplitude']:.6f})"
-        if "error" in p:
-            print(f"{name:>3} {str(h['reached_bound']):>11} {hp:>24}  NLvib: {p['error']}")
+        hp = f"({h['peak']['omega']:.5f}, {h['peak']['amplitude']:.6f})" if "peak" in h else "-"
+        if "error" in p or "error" in h:
+            pp = f"({p['peak']['omega']:.5f}, {p['peak']['amplitude']:.6f})" if "peak" in p else "-"
+            print(f"{name:>3} {str(h['reached_bound']):>11} {hp:>24} {pp:>24}  error: {h.get('error') or p['error']}")
             continue
         pp = f"({p['peak']['omega']:.5f}, {p['peak']['amplitude']:.6f})"
         print(f"{name:>3} {str(h['reached_bound']):>11} {hp:>24} {pp:>24} {r['peak_rel_diff']:9.2e} "
