@@ -7,6 +7,11 @@ from .polynomial import velocity_polynomial as velocity_polynomial
 from .jenkins import AbstractJenkins as AbstractJenkins, JenkinsAFT as JenkinsAFT
 from .jenkins import Jenkins as Jenkins, JenkinsEvents as JenkinsEvents, jenkins as jenkins
 from .jenkins import griffin_describing_function as griffin_describing_function
+from .unilateral import Unilateral as Unilateral, unilateral as unilateral
+from .regularised import TanhFriction as TanhFriction, tanh_friction as tanh_friction
+from .multipoly import MultiPolynomial as MultiPolynomial, polynomial as polynomial
+from .contact2d import Contact2D as Contact2D, contact as contact
+from .iwan import iwan as iwan, iwan_dissipation as iwan_dissipation
 
 from .._deprecated import forward as _forward  # noqa: E402
 
