@@ -50,17 +50,14 @@ from . import io as io
 from . import reduce as reduce
 from . import plot as plot
 
-#: former names of :class:`RESULTS` and :class:`Newton`, kept for existing code
-NewtonStatus = BranchStatus = RESULTS
-NewtonOptions = Newton
-
 from ._config import __version__ as __version__  # noqa: E402
+from ._deprecated import forward as _forward  # noqa: E402
 
 __all__ = [
-    "RESULTS", "HBError", "NewtonStatus", "BranchStatus",
+    "RESULTS", "HBError",
     "HarmonicBasis", "harmonic_set", "embed", "Model", "hb_residual", "make_basis",
     "AbstractProblem", "ForcedFRF", "ForcedInParam", "Autonomous",
-    "Newton", "NewtonOptions", "Solution", "solve",
+    "Newton", "Solution", "solve",
     "Branch", "Event", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker", "AmplitudePeak",
     "PALC", "ContinuationOptions", "continue_branch", "continuation", "frf",
     "Floquet", "Hill", "Monodromy", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
@@ -81,7 +78,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name):
+def _lazy(name):
     if name in _LAZY:
         module, attr = _LAZY[name]
         mod = importlib.import_module(module)
@@ -89,6 +86,14 @@ def __getattr__(name):
         globals()[name] = value
         return value
     raise AttributeError(f"module 'hbjax' has no attribute {name!r}")
+
+
+#: former names (not in ``__all__``): each read warns once with its replacement
+__getattr__ = _forward(globals(), {
+    "NewtonStatus": ("hbjax._results:RESULTS", "hb.RESULTS"),
+    "BranchStatus": ("hbjax._results:RESULTS", "hb.RESULTS"),
+    "NewtonOptions": ("hbjax._newton:Newton", "hb.Newton"),
+}, fallback=_lazy)
 
 
 def __dir__():

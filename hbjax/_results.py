@@ -3,7 +3,7 @@
 Compiled code reports how it ended as an integer code of :class:`RESULTS` (never an exception,
 never a silent NaN). The Python layer turns a failure into a warning, or into an
 :class:`HBError` with ``throw=True`` (cf. optimistix's ``RESULTS`` and its ``throw`` argument).
-``hb.NewtonStatus`` and ``hb.BranchStatus`` are this enumeration under its former names.
+``hb.NewtonStatus`` and ``hb.BranchStatus``, its former names, forward here with a DeprecationWarning.
 """
 
 from __future__ import annotations

@@ -27,7 +27,7 @@ def test_one_harmonic_isola_closes_and_matches_closed_form():
     assert int(sol.status) == 0
     assert abs(float(sol.harmonic_amplitude(0, 1)) - 1.0) < 1e-12 and abs(float(sol.omega) - 1.0) < 1e-12
     branch = hb.continuation(model, "lam", sol, bounds=(-2.0, 2.0), ds=0.05, ds_max=0.1)
-    assert branch.status == hb.BranchStatus.CLOSED
+    assert branch.status == hb.RESULTS.CLOSED
     A2 = branch.harmonic_amplitude(0, 1) ** 2
     np.testing.assert_allclose(branch.param**2 + (A2 - 2.0) ** 2, 1.0, atol=1e-10)
     np.testing.assert_allclose(branch.omega, 1.0, atol=1e-12)

@@ -40,7 +40,7 @@ def closed_form_folds(zeta, gamma, force):
 @pytest.mark.parametrize("case", CASES, ids=["F0.1", "F0.05"])
 def test_duffing_h1_matches_closed_form_with_folds(case):
     branch = hb.frf(hb.models.duffing(**case), omega=(0.5, 2.0), harmonics=1)
-    assert branch.status == hb.BranchStatus.REACHED_BOUND
+    assert branch.status == hb.RESULTS.REACHED_BOUND
     assert branch.omega[0] == 0.5 and abs(branch.omega[-1] - 2.0) < 1e-14
     a = branch.harmonic_amplitude(0, 1)
     wm, wp = single_harmonic_omega(a, case["zeta"], case["gamma"], case["force"])
@@ -114,7 +114,7 @@ def test_continuation_in_a_model_parameter_at_fixed_omega():
     model = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.01)
     start = hb.solve(model, omega=1.2, harmonics=1)
     branch = hb.continuation(model, "force", start, bounds=(0.0, 0.3))
-    assert branch.status == hb.BranchStatus.REACHED_BOUND and abs(branch.param[-1] - 0.3) < 1e-14
+    assert branch.status == hb.RESULTS.REACHED_BOUND and abs(branch.param[-1] - 0.3) < 1e-14
     a = branch.harmonic_amplitude(0, 1)
     k = 1 - 1.2**2 + 0.75 * 0.5 * a**2
     F = a * np.sqrt(k**2 + (2 * 0.05 * 1.2) ** 2)

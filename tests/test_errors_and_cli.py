@@ -37,10 +37,10 @@ def test_impossible_continuation_returns_status_not_nans():
     # one corrector iteration with a tolerance Newton can never reach in one step: every step fails
     m = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1)
     opts = hb.ContinuationOptions(max_points=50, max_corrector=1,
-                                  newton=hb.NewtonOptions(xtol=1e-30, ftol=1e-30, max_iter=1))
+                                  newton=hb.Newton(xtol=1e-30, ftol=1e-30, max_iter=1))
     with pytest.warns(RuntimeWarning, match="continuation"):
         b = hb.frf(m, omega=(0.5, 2.0), harmonics=3, options=opts)
-    assert b.status in (hb.BranchStatus.START_FAILED, hb.BranchStatus.STEP_COLLAPSED)
+    assert b.status in (hb.RESULTS.START_FAILED, hb.RESULTS.STEP_COLLAPSED)
     assert not b.ok
     assert np.all(np.isfinite(b.y))
 

@@ -36,8 +36,8 @@ def test_linear_hb_equals_exact_frf(H, omega):
 def test_newton_reports_non_convergence():
     model = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1)
     with pytest.warns(RuntimeWarning, match="iteration limit"):
-        sol = hb.solve(model, omega=1.1, harmonics=3, options=hb.NewtonOptions(max_iter=2))
-    assert int(sol.status) == hb.NewtonStatus.MAX_ITERATIONS
+        sol = hb.solve(model, omega=1.1, harmonics=3, options=hb.Newton(max_iter=2))
+    assert int(sol.status) == hb.RESULTS.MAX_ITERATIONS
     assert np.all(np.isfinite(sol.X))
 
 

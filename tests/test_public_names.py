@@ -49,3 +49,18 @@ def test_a_former_name_warns_once_with_its_replacement():
         warnings.simplefilter("error")
         assert studies.griffin is first
     assert first is importlib.import_module("hbjax.thesis.ch8_griffin.study")
+
+
+@pytest.mark.parametrize("alias, target", [("NewtonStatus", "RESULTS"), ("BranchStatus", "RESULTS"),
+                                           ("NewtonOptions", "Newton")])
+def test_aliases_are_out_of_all_and_warn_once(alias, target):
+    import hbjax as hb
+
+    assert alias not in hb.__all__ and target in hb.__all__
+    hb.__dict__.pop(alias, None)
+    with pytest.warns(DeprecationWarning, match=rf"hbjax\.{alias} is deprecated; use hb\.{target}"):
+        value = getattr(hb, alias)
+    assert value is getattr(hb, target)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert getattr(hb, alias) is value
