@@ -3,15 +3,18 @@ r"""LU factorisation and solve of the small dense systems of Newton's method and
 Newton's iteration factors its Jacobian (n ≈ 10–100) and solves with it; the continuation solves once more
 with the same factors for the tangent. On the CPU, ``jax.scipy.linalg.lu_factor`` + ``lu_solve`` are
 about ten XLA kernels (a layout copy, LAPACK's getrf, the pivots' permutation loop, a gather, two trsm
-calls and their fix-ups): ~5 µs at n = 16, most of it launching them. :func:`factor_solve` and
-:func:`solve` are one native kernel each there (:mod:`._lu_kernel`, LAPACK's unblocked getf2 with partial
-pivoting, ~2.5 µs), and JAX's own operations elsewhere (GPU) or with ``HBJAX_NATIVE_LU=0``. Both return
+calls and their fix-ups), most of their time spent launching them (timings: ``benchmarks/README.md``).
+:func:`factor_solve` and :func:`solve` are one native kernel each there (:mod:`._lu_kernel`, LAPACK's unblocked
+getf2 with partial pivoting), and JAX's own operations elsewhere (GPU) or with ``HBJAX_NATIVE_LU=0``. Both return
 the factors in LAPACK's convention (as ``lu_factor``: L's multipliers below the diagonal, U on and above,
 0-based row swaps), so :func:`hbjax._continuation._palc._lu_det` reads either.
 
-Derivatives: the solution x carries its tangent :math:`\dot x = J^{-1}(\dot b - \dot J x)`; the factors
-carry none (nothing in hbjax differentiates them: the continuation and Newton's iterations are never
-differentiated, :func:`hbjax._newton.implicit_root` differentiates the converged point).
+**Derivatives.** The solution x carries its tangent :math:`\dot x = J^{-1}(\dot b - \dot J x)`. The native
+factors' tangent is **zero** (``lu``) or ``float0`` (``pivots``), not the derivative of the factorisation: a
+quantity computed from the factors themselves (e.g. the determinant of
+:func:`hbjax._continuation._palc._lu_det`) differentiates to 0 on the native path and to its true derivative on
+the JAX path. Nothing in hbjax differentiates the factors: the continuation and Newton's iterations are never
+differentiated, :func:`hbjax._newton.implicit_root` differentiates the converged point through x.
 """
 
 from __future__ import annotations
@@ -44,7 +47,8 @@ def _native(n: int) -> bool:
 
 def factor_solve(J, b):
     """(lu, pivots, x): the LU factors of J (..., n, n) with partial pivoting and the solution of J x = b
-    (b (..., n)). A singular J gives a non-finite x. The kernel by size: :data:`NATIVE_MAX`."""
+    (b (..., n)). A singular J gives a non-finite x. The kernel by size: :data:`NATIVE_MAX`. Differentiable in x
+    only (the native factors' tangent is zero, see the module notes)."""
     if _native(jnp.shape(J)[-1]):
         return _native_factor_solve(J, b)
     lu, piv = jax.scipy.linalg.lu_factor(J)

@@ -4,7 +4,8 @@ calls, :mod:`hbjax._native`) needs to read its buffers. Imported only where a ke
 A handler is a C function ``XLA_FFI_Error* f(XLA_FFI_CallFrame*)`` (``xla/ffi/api/c_api.h`` of jaxlib's
 ``include`` directory). It reads the call frame's argument and result buffers at their C-struct offsets
 (x86-64/aarch64 LP64 layout), answers XLA's metadata query with the header's API version, and runs only in
-the execute stage."""
+the execute stage. The offsets hold for the jaxlib versions of :data:`hbjax._native.VERIFIED_JAXLIB`; the
+kernels are not used on others (:func:`hbjax._native.available`)."""
 
 from __future__ import annotations
 
