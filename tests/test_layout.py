@@ -24,7 +24,6 @@ MAX_FUNCTION_LINES = 120
 #: functions still over the limit, to be split (issue 28, phase 2); the test fails when one is split and not
 #: removed from this list, and when any other function grows past the limit
 PENDING_LONG = {
-    "hbjax/_continuation/_palc.py:run_chunk",
     "hbjax/elements/jenkins/_loop_kernel.py:_search",
     "hbjax/studies/isolas/_trace.py:trace_isolas",
     "hbjax/thesis/ch9_ring/pairs.py:_pairs",

@@ -57,6 +57,7 @@ the program (234 against 177 for a Duffing chunk), ~12 % longer compiles and a l
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -153,7 +154,31 @@ def _settings(vec) -> Settings:
 
 
 class LoopState(Pytree):
-    """Everything the loop needs to resume (one branch; a batch stacks it)."""
+    """Everything the loop needs to resume (one branch; a batch stacks it). ``n1 = nz + 1`` unknowns ``y = [z, λ]``,
+    ``nE`` event slots (one per in-loop event, at least one).
+
+    The current point and the step:
+
+    - ``y``, ``t`` (n1): the last stored point and its tangent (unit in the scaled metric, oriented along the branch);
+    - ``y_prev``, ``t_prev`` (n1), ``has_prev``: the point before it, for the cubic predictor (False at the start
+      and after a natural-parameter step, where the predictor is the tangent line);
+    - ``ds``: the signed next step in the scaled arclength; ``fails``: rejected steps in a row (≥ 3: natural steps);
+    - ``k``: points stored so far; ``scale`` (groups): the running maxima s_g of the unknowns' groups;
+    - ``mode``: START, STEP, BOUND or LOCATE (module notes); ``status``: a :class:`RESULTS` code (RUNNING until
+      the branch ends); ``target`` (n1): the corrector's target in modes START and BOUND (λ fixed there);
+    - ``y0``, ``t0`` (n1), ``reach``: the start point and tangent and the farthest distance from it reached, for the
+      closure test.
+
+    The events (test functions and their location on the step's secant):
+
+    - ``ev_sign``, ``ev_log`` (nE): sign and log-magnitude of each test function at ``y``;
+    - ``seg_a``, ``seg_t``, ``seg_b`` (n1): the step in which tests changed sign: its start, tangent there, end;
+    - ``seg_sign``, ``seg_log`` (nE): the tests at ``seg_a``; ``seg_index``: the row of ``seg_a`` on the branch;
+    - ``pending`` (nE, bool): tests still to locate in that step; ``loc_j``: the one being located, ``loc_ref`` the
+      log scale its values are normalised by; ``brk``: its Illinois bracket in σ ∈ [0, 1] along the secant;
+    - ``loc_y`` (n1), ``loc_ok``: the best located point so far and whether any evaluation converged;
+    - ``then_status``: the status the branch resumes with once the location ends (e.g. REACHED_BOUND).
+    """
 
     _data = ("y", "t", "ds", "status", "mode", "k", "scale", "y0", "t0", "target", "ev_sign", "ev_log",
              "seg_a", "seg_t", "seg_b", "seg_sign", "seg_log", "seg_index", "pending", "loc_j", "loc_ref",
@@ -222,48 +247,112 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
     """Advance one branch by at most ``config.chunk`` points (see the module notes). ``flat``: the loop state
     as one vector (:func:`flat_state`), ``settings``: the vector of :func:`make_settings`. Returns the new flat
     state and ``rows``, a dict of the chunk's points (``Y``, ``T``, ``iters``, ``det``, ``n``), located events
-    (``ev_y``, ``ev_event``, ``ev_index``, ``ev_ok``, ``n_ev``) and the branch's ``status``."""
-    n1 = problem.n_unknowns + 1
-    st = _settings(settings)
-    C, E = config.chunk, config.max_events
-    events = config.events
-    nE = max(len(events), 1)
-    n_groups = int(np.max(problem.scale_groups)) + 1
-    groups = np.asarray(problem.scale_groups)
-    single_group = n_groups == 1
-    e_lam = jnp.zeros(n1).at[-1].set(1.0)
-    solver = config.newton
-    directions = jnp.asarray([ev.direction for ev in events] or [0], dtype=float)
+    (``ev_y``, ``ev_event``, ``ev_index``, ``ev_ok``, ``n_ev``) and the branch's ``status``.
 
-    def values(info):
-        if not events:  # one dummy test function that never changes sign keeps the shapes non-empty
+    One iteration of the loop is four named stages of :class:`_Chunk`: :meth:`~_Chunk.constraint` (the mode's
+    bordering row and target), :meth:`~_Chunk.correct` (Newton, tangent, test functions), then one of
+    :meth:`~_Chunk.advance` (START, STEP, BOUND) or :meth:`~_Chunk.locate` (LOCATE), and :meth:`~_Chunk.record`
+    (the chunk's rows)."""
+    ch = _Chunk(problem, _settings(settings), config)
+    C, E, n1 = config.chunk, config.max_events, ch.n1
+    bufs0 = (jnp.zeros((C + 1, n1)), jnp.zeros((C + 1, n1)), jnp.zeros(C + 1, dtype=int), jnp.zeros(C + 1))
+    ev0 = (jnp.zeros((E + 1, n1)), jnp.zeros(E + 1, dtype=int), jnp.zeros(E + 1, dtype=int),
+           jnp.zeros(E + 1, dtype=bool))
+    carry0 = (flat, bufs0, ev0, jnp.asarray(0), jnp.asarray(0), jnp.asarray(0))
+    v, (Y, T, iters, dets), (ev_y, ev_event, ev_index, ev_ok), n, n_ev, guard = jax.lax.while_loop(
+        ch.cond, ch.body, carry0)
+    s = _cast(ch.unravel(v))
+    s = s.replace(status=jnp.where((s.status == RESULTS.RUNNING) & (guard >= 64 * C), RESULTS.STEP_COLLAPSED,
+                                   s.status))
+    rows = dict(Y=Y[:C], T=T[:C], iters=iters[:C], det=dets[:C], n=n, ev_y=ev_y[:E], ev_event=ev_event[:E],
+                ev_index=ev_index[:E], ev_ok=ev_ok[:E], n_ev=n_ev, status=s.status)
+    return ravel_pytree(s)[0], rows
+
+
+class _Constraint(NamedTuple):
+    """What :meth:`_Chunk.constraint` sets up for the corrector: the bordering row ``c`` and the ``target``
+    (``cᵀ(y − target) = 0``), the point the tangent is oriented against (``t_ref``), the mode flags, the secant
+    ``d`` and abscissa ``sigma`` of an event location, and the unit tangent ``t`` in the current metric ``W``."""
+
+    W: jax.Array
+    t: jax.Array
+    c: jax.Array
+    target: jax.Array
+    ref: jax.Array
+    t_ref: jax.Array
+    locate: jax.Array
+    natural: jax.Array
+    d: jax.Array
+    sigma: jax.Array
+
+
+class _Corrected(NamedTuple):
+    """What :meth:`_Chunk.correct` returns: the corrector's result ``res`` (iterations, status, LU factors), the
+    point ``y_new``, its oriented unit tangent ``t_new``, the test functions' signs and logs (``vs``, ``vl``),
+    the bifurcation-test sign ``det`` and whether the point is usable (``ok``)."""
+
+    res: object
+    y_new: jax.Array
+    t_new: jax.Array
+    vs: jax.Array
+    vl: jax.Array
+    det: jax.Array
+    ok: jax.Array
+
+
+def _normalised(sign, log, ref):
+    return sign * jnp.exp(jnp.clip(log - ref, -700.0, 700.0))
+
+
+class _Chunk:
+    """The compiled loop of one chunk, built at trace time: the static context (problem, settings ``st``, config,
+    scale groups, events) and the stages of one iteration as methods."""
+
+    def __init__(self, problem, st: Settings, config: LoopConfig):
+        self.problem, self.st, self.config = problem, st, config
+        self.n1 = problem.n_unknowns + 1
+        self.events = config.events
+        self.nE = max(len(self.events), 1)
+        self.n_groups = int(np.max(problem.scale_groups)) + 1
+        self.groups = np.asarray(problem.scale_groups)
+        self.single_group = self.n_groups == 1
+        self.e_lam = jnp.zeros(self.n1).at[-1].set(1.0)
+        self.directions = jnp.asarray([ev.direction for ev in self.events] or [0], dtype=float)
+        template = initial_state(jnp.zeros(self.n1), 1.0, 0.0, jnp.ones(self.n_groups), len(self.events), xp=jnp)
+        self.unravel = ravel_pytree(template)[1]
+
+    # -- helpers ------------------------------------------------------------------------------------------------
+    def values(self, info):
+        """The event test functions at a point: (signs, logs)."""
+        if not self.events:  # one dummy test function that never changes sign keeps the shapes non-empty
             return jnp.ones(1), jnp.zeros(1)
-        sl = [ev.value(problem, info) for ev in events]
+        sl = [ev.value(self.problem, info) for ev in self.events]
         return jnp.stack([a for a, _ in sl]), jnp.stack([b for _, b in sl])
 
-    def normalised(sign, log, ref):
-        return sign * jnp.exp(jnp.clip(log - ref, -700.0, 700.0))
-
-    def group_max(z):
-        if single_group:
+    def group_max(self, z):
+        if self.single_group:
             return jnp.max(jnp.abs(z))[None]
-        return jax.ops.segment_max(jnp.abs(z), jnp.asarray(groups), num_segments=n_groups)
+        return jax.ops.segment_max(jnp.abs(z), jnp.asarray(self.groups), num_segments=self.n_groups)
 
-    def weights(scale):
-        wz = st.w_x / (scale[0] if single_group else scale[jnp.asarray(groups)])
-        return jnp.concatenate([jnp.broadcast_to(wz * wz, (n1 - 1,)), (st.w_p / st.lam_scale)[None] ** 2])
+    def weights(self, scale):
+        """The metric W of the scaled arclength (module notes): ``(w_x/s_g)²`` per unknown, ``(w_p/Δλ)²`` for λ."""
+        st = self.st
+        wz = st.w_x / (scale[0] if self.single_group else scale[jnp.asarray(self.groups)])
+        return jnp.concatenate([jnp.broadcast_to(wz * wz, (self.n1 - 1,)), (st.w_p / st.lam_scale)[None] ** 2])
 
+    @staticmethod
     def bracket_for(j, ref_j, sa, la, sb, lb):
-        return _bracket.start(0.0, normalised(sa[j], la[j], ref_j), 1.0, normalised(sb[j], lb[j], ref_j))
+        return _bracket.start(0.0, _normalised(sa[j], la[j], ref_j), 1.0, _normalised(sb[j], lb[j], ref_j))
 
-    def accept(s, y_new, t_new, vs, vl, end_status, first):
+    def accept(self, s, y_new, t_new, vs, vl, end_status, first):
         """Store (y_new, t_new) as the next point; locate the events whose test changed sign on the way (none
         at the ``first`` point)."""
-        changed = (s.ev_sign * vs < 0) & ((directions == 0) | (jnp.sign(vs - s.ev_sign) == directions)) & ~first
+        changed = (s.ev_sign * vs < 0) & ((self.directions == 0) | (jnp.sign(vs - s.ev_sign) == self.directions)) \
+            & ~first
         any_change = jnp.any(changed)
         j0 = jnp.argmax(changed)
         ref0 = 0.5 * (s.ev_log[j0] + vl[j0])
-        scale = s.scale if config.fixed_scale else jnp.maximum(s.scale, group_max(y_new[:-1]))
+        scale = s.scale if self.config.fixed_scale else jnp.maximum(s.scale, self.group_max(y_new[:-1]))
         return s.replace(
             y=y_new, t=t_new, k=s.k + 1, scale=scale, ev_sign=vs, ev_log=vl, y_prev=s.y, t_prev=s.t,
             has_prev=~first,
@@ -276,150 +365,155 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
             loc_j=jnp.where(any_change, j0, s.loc_j), loc_ref=jnp.where(any_change, ref0, s.loc_ref),
             loc_ok=jnp.where(any_change, False, s.loc_ok),
             brk=jax.tree_util.tree_map(lambda a, b: jnp.where(any_change, a, b),
-                                       bracket_for(j0, ref0, s.ev_sign, s.ev_log, vs, vl), s.brk))
+                                       self.bracket_for(j0, ref0, s.ev_sign, s.ev_log, vs, vl), s.brk))
 
-    def halve(s):
+    def halve(self, s):
         ds = 0.5 * s.ds
-        return s.replace(ds=ds, mode=STEP, status=jnp.where(jnp.abs(ds) < st.ds_min, RESULTS.STEP_COLLAPSED,
+        return s.replace(ds=ds, mode=STEP, status=jnp.where(jnp.abs(ds) < self.st.ds_min, RESULTS.STEP_COLLAPSED,
                                                                RESULTS.RUNNING))
 
-    template = initial_state(jnp.zeros(n1), 1.0, 0.0, jnp.ones(n_groups), len(events), xp=jnp)
-    _, unravel = ravel_pytree(template)
-
-    def ravel(x):
-        return ravel_pytree(x)[0]
-
-    def body(carry):
-        v, bufs, evs, rows, n_ev, guard = carry
-        s = _cast(unravel(v))
-        W = weights(s.scale)
+    # -- the stages of one iteration ------------------------------------------------------------------------------
+    def constraint(self, s) -> _Constraint:
+        """Stage 1: the mode's constraint row and target: the arclength hyperplane through the Hermite predictor
+        (STEP), a natural-parameter step after three failures (STEP), the secant's hyperplane at the bracket's
+        abscissa (LOCATE), or λ fixed (START, BOUND)."""
+        st = self.st
+        W = self.weights(s.scale)
         t = s.t / _wnorm(s.t, W)
         locate = s.mode == LOCATE
         d = s.seg_b - s.seg_a
         sigma = _bracket.point(s.brk)
         natural = (s.mode == STEP) & (s.fails >= 3)
         arc = (s.mode == STEP) & ~natural
-        natural_step = e_lam * (jnp.where(t[-1] < 0, -1.0, 1.0) * 2.0 * jnp.abs(s.ds) * st.lam_scale / st.w_p)
-        c = jnp.select([arc, locate], [W * t, d], e_lam)
+        natural_step = self.e_lam * (jnp.where(t[-1] < 0, -1.0, 1.0) * 2.0 * jnp.abs(s.ds) * st.lam_scale / st.w_p)
+        c = jnp.select([arc, locate], [W * t, d], self.e_lam)
         predictor = jnp.where(s.has_prev, _hermite(s.y, t, s.y_prev, s.t_prev / _wnorm(s.t_prev, W), s.ds, W),
                               s.y + s.ds * t)
         target = jnp.select([arc, natural, locate], [predictor, s.y + natural_step, s.seg_a + sigma * d], s.target)
         ref = jnp.where(locate, s.seg_a, s.y)[:-1]
         t_ref = jnp.select([locate, natural], [s.seg_t, natural_step], t)
+        return _Constraint(W, t, c, target, ref, t_ref, locate, natural, d, sigma)
 
-        full = locate | (s.mode == START)  # a start or an event location has no shorter step to fall back on
-        res = newton(problem.bordered(c, target, ref), target, solver, scale=jax.lax.rsqrt(W),
+    def correct(self, s, k: _Constraint) -> _Corrected:
+        """Stage 2: Newton on the bordered system, the tangent from its last factors, the event test functions."""
+        solver, config = self.config.newton, self.config
+        full = k.locate | (s.mode == START)  # a start or an event location has no shorter step to fall back on
+        res = newton(self.problem.bordered(k.c, k.target, k.ref), k.target, solver, scale=jax.lax.rsqrt(k.W),
                      max_iter=jnp.where(full, solver.max_iter, config.max_corrector),
                      max_evals=jnp.where(full, jnp.iinfo(jnp.int32).max, 2 * config.max_corrector))
         y_new = res.y
-        t_raw = lu_solve(res.lu, res.pivots, e_lam)
-        orient = jnp.where(jnp.sum(W * t_raw * t_ref) < 0, -1.0, 1.0)
-        norm_t = _wnorm(t_raw, W)
+        t_raw = lu_solve(res.lu, res.pivots, self.e_lam)
+        orient = jnp.where(jnp.sum(k.W * t_raw * k.t_ref) < 0, -1.0, 1.0)
+        norm_t = _wnorm(t_raw, k.W)
         t_new = orient * t_raw / norm_t
         det_sign, det_log = _lu_det(res.lu, res.pivots)
         info = PointInfo(y=y_new, tangent=t_new, bp_sign=det_sign * orient, bp_log=det_log + jnp.log(norm_t),
                          multipliers=None)
-        vs, vl = values(info)
+        vs, vl = self.values(info)
         ok = (res.status == RESULTS.CONVERGED) & jnp.all(jnp.isfinite(t_new)) & jnp.all(jnp.isfinite(y_new))
+        return _Corrected(res, y_new, t_new, vs, vl, info.bp_sign, ok)
 
-        def advance(s):
-            """START, STEP and BOUND: the corrector's point is stored, sent on to the bound, or retried."""
-            start, step = s.mode == START, s.mode == STEP
-            angle = jnp.arccos(jnp.clip(jnp.sum(W * t_new * s.t), -1.0, 1.0))
-            good = ok & (~step | (angle <= st.max_angle) | natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
-            lam = y_new[-1]
-            over = step & ((lam > st.lam_max) | (lam < st.lam_min))
-            factor = jnp.minimum(st.n_opt / jnp.maximum(res.iterations, 1), st.target_angle / jnp.maximum(angle, 1e-12))
-            ds = jnp.sign(s.ds) * jnp.clip(jnp.abs(s.ds) * jnp.clip(factor, 0.5, 2.0), st.ds_min, st.ds_max)
-            dist, seg = _distance_to_segment(s.y0, s.y, y_new, W)
-            # closure: back within half a step of the start, heading the same way, after having been away from it
-            reach = jnp.maximum(s.reach, _wnorm(y_new - s.y0, W))
-            closed = (s.k >= 4) & (dist < 0.5 * seg) & (jnp.sum(W * t_new * s.t0) > 0.5 * _wnorm(s.t0, W)) & \
-                (reach > 4.0 * seg)
-            end = jnp.select([start, s.mode == BOUND, closed, s.k + 1 >= st.max_points],
-                             [jnp.where(st.max_points <= 1, RESULTS.MAX_POINTS, RESULTS.RUNNING), RESULTS.REACHED_BOUND,
-                              RESULTS.CLOSED, RESULTS.MAX_POINTS], RESULTS.RUNNING)
-            stored = accept(s, y_new, t_new, vs, vl, end, start)
-            scale = stored.scale
-            if not config.fixed_scale:
-                # a branch that starts at rest: at least a tenth of the change the start tangent predicts over the
-                # λ-range (only where the start tangent runs mostly along λ, so the prediction is finite)
-                predicted = 0.1 * st.lam_scale * group_max(t_new[:-1]) / jnp.abs(t_new[-1])
-                along_lam = jnp.abs(t_new[-1]) * st.w_p / st.lam_scale > 0.1
-                scale = jnp.where(start & along_lam, jnp.maximum(scale, predicted), scale)
-            stored = stored.replace(
-                scale=scale, y0=jnp.where(start, y_new, s.y0), t0=jnp.where(start, t_new, s.t0),
-                ds=jnp.where(step & ~natural, ds, s.ds), fails=jnp.where(step, 0, s.fails),
-                reach=jnp.where(step, reach, s.reach), has_prev=jnp.where(step, ~natural, stored.has_prev))
-            bound = jnp.where(lam > st.lam_max, st.lam_max, st.lam_min)
-            frac = (bound - s.y[-1]) / jnp.where(lam != s.y[-1], lam - s.y[-1], 1.0)
-            to_bound = s.replace(mode=BOUND, target=(s.y + frac * (y_new - s.y)).at[-1].set(bound))
-            failed = s.replace(status=RESULTS.START_FAILED)
-            retry = halve(s).replace(fails=jnp.where(step, s.fails + 1, s.fails))
-            store = good & ~over
-            return _select([store, good & over, start], [stored, to_bound, failed], retry), store, False
+    def advance(self, s, k: _Constraint, r: _Corrected):
+        """Stage 3 of START, STEP and BOUND: the corrector's point is stored (step control, closure and end
+        tests), sent on to the bound, or retried with half the step. Returns (state, stored?, event recorded?)."""
+        st, y_new, t_new, W = self.st, r.y_new, r.t_new, k.W
+        start, step = s.mode == START, s.mode == STEP
+        angle = jnp.arccos(jnp.clip(jnp.sum(W * t_new * s.t), -1.0, 1.0))
+        good = r.ok & (~step | (angle <= st.max_angle) | k.natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
+        lam = y_new[-1]
+        over = step & ((lam > st.lam_max) | (lam < st.lam_min))
+        factor = jnp.minimum(st.n_opt / jnp.maximum(r.res.iterations, 1), st.target_angle / jnp.maximum(angle, 1e-12))
+        ds = jnp.sign(s.ds) * jnp.clip(jnp.abs(s.ds) * jnp.clip(factor, 0.5, 2.0), st.ds_min, st.ds_max)
+        dist, seg = _distance_to_segment(s.y0, s.y, y_new, W)
+        # closure: back within half a step of the start, heading the same way, after having been away from it
+        reach = jnp.maximum(s.reach, _wnorm(y_new - s.y0, W))
+        closed = (s.k >= 4) & (dist < 0.5 * seg) & (jnp.sum(W * t_new * s.t0) > 0.5 * _wnorm(s.t0, W)) & \
+            (reach > 4.0 * seg)
+        end = jnp.select([start, s.mode == BOUND, closed, s.k + 1 >= st.max_points],
+                         [jnp.where(st.max_points <= 1, RESULTS.MAX_POINTS, RESULTS.RUNNING), RESULTS.REACHED_BOUND,
+                          RESULTS.CLOSED, RESULTS.MAX_POINTS], RESULTS.RUNNING)
+        stored = self.accept(s, y_new, t_new, r.vs, r.vl, end, start)
+        scale = stored.scale
+        if not self.config.fixed_scale:
+            # a branch that starts at rest: at least a tenth of the change the start tangent predicts over the
+            # λ-range (only where the start tangent runs mostly along λ, so the prediction is finite)
+            predicted = 0.1 * st.lam_scale * self.group_max(t_new[:-1]) / jnp.abs(t_new[-1])
+            along_lam = jnp.abs(t_new[-1]) * st.w_p / st.lam_scale > 0.1
+            scale = jnp.where(start & along_lam, jnp.maximum(scale, predicted), scale)
+        stored = stored.replace(
+            scale=scale, y0=jnp.where(start, y_new, s.y0), t0=jnp.where(start, t_new, s.t0),
+            ds=jnp.where(step & ~k.natural, ds, s.ds), fails=jnp.where(step, 0, s.fails),
+            reach=jnp.where(step, reach, s.reach), has_prev=jnp.where(step, ~k.natural, stored.has_prev))
+        bound = jnp.where(lam > st.lam_max, st.lam_max, st.lam_min)
+        frac = (bound - s.y[-1]) / jnp.where(lam != s.y[-1], lam - s.y[-1], 1.0)
+        to_bound = s.replace(mode=BOUND, target=(s.y + frac * (y_new - s.y)).at[-1].set(bound))
+        failed = s.replace(status=RESULTS.START_FAILED)
+        retry = self.halve(s).replace(fails=jnp.where(step, s.fails + 1, s.fails))
+        store = good & ~over
+        return _select([store, good & over, start], [stored, to_bound, failed], retry), store, False
 
-        def locate_step(s):
-            # a corrector that ends far from its start on the secant has slid onto another branch (next to a
-            # branch point both cross the hyperplane): that evaluation is a failure, the last good one stands
-            good = ok & (_wnorm(y_new - target, W) <= 0.25 * _wnorm(d, W))
-            j = s.loc_j
-            g = normalised(vs[j], vl[j], s.loc_ref)
-            brk = _select([good], [_bracket.update(s.brk, sigma, g)], s.brk)
-            small = vl[j] - jnp.maximum(s.seg_log[j], s.ev_log[j]) < jnp.log(1e-11)
-            finish = (~good) | small | (_bracket.width(brk) < 1e-10) | (brk.it >= 40)
-            s = s.replace(loc_y=jnp.where(good, y_new, s.loc_y), loc_ok=s.loc_ok | good)
-            pending = s.pending.at[j].set(s.pending[j] & ~finish)
-            more = jnp.any(pending)
-            j_next = jnp.argmax(pending)
-            ref_next = 0.5 * (s.seg_log[j_next] + s.ev_log[j_next])
-            next_brk = bracket_for(j_next, ref_next, s.seg_sign, s.seg_log, s.ev_sign, s.ev_log)
-            going = s.replace(brk=brk)
-            nxt = s.replace(pending=pending, loc_j=j_next, loc_ref=ref_next, brk=next_brk, loc_ok=False)
-            resume = s.replace(pending=pending, mode=STEP, status=s.then_status)
-            return _select([finish & more, finish], [nxt, resume], going), jnp.asarray(False), finish
+    def locate(self, s, k: _Constraint, r: _Corrected):
+        """Stage 3 of LOCATE: one Illinois update of the event's bracket on the secant; at its end the next
+        pending event of the step, or back to STEP. Returns (state, stored?, event recorded?)."""
+        # a corrector that ends far from its start on the secant has slid onto another branch (next to a
+        # branch point both cross the hyperplane): that evaluation is a failure, the last good one stands
+        good = r.ok & (_wnorm(r.y_new - k.target, k.W) <= 0.25 * _wnorm(k.d, k.W))
+        j = s.loc_j
+        g = _normalised(r.vs[j], r.vl[j], s.loc_ref)
+        brk = _select([good], [_bracket.update(s.brk, k.sigma, g)], s.brk)
+        small = r.vl[j] - jnp.maximum(s.seg_log[j], s.ev_log[j]) < jnp.log(1e-11)
+        finish = (~good) | small | (_bracket.width(brk) < 1e-10) | (brk.it >= 40)
+        s = s.replace(loc_y=jnp.where(good, r.y_new, s.loc_y), loc_ok=s.loc_ok | good)
+        pending = s.pending.at[j].set(s.pending[j] & ~finish)
+        more = jnp.any(pending)
+        j_next = jnp.argmax(pending)
+        ref_next = 0.5 * (s.seg_log[j_next] + s.ev_log[j_next])
+        next_brk = self.bracket_for(j_next, ref_next, s.seg_sign, s.seg_log, s.ev_sign, s.ev_log)
+        going = s.replace(brk=brk)
+        nxt = s.replace(pending=pending, loc_j=j_next, loc_ref=ref_next, brk=next_brk, loc_ok=False)
+        resume = s.replace(pending=pending, mode=STEP, status=s.then_status)
+        return _select([finish & more, finish], [nxt, resume], going), jnp.asarray(False), finish
+
+    def record(self, s, k: _Constraint, r: _Corrected, new, bufs, evs, rows, n_ev, store, record):
+        """Stage 4: the stored point into the chunk's rows, the located event into its slots (row C and event slot E
+        are scratch, written when nothing is stored)."""
+        C, E = self.config.chunk, self.config.max_events
+        Y, T, iters, dets = bufs
+        row = jnp.where(store, rows, C)
+        bufs = (Y.at[row].set(r.y_new), T.at[row].set(r.t_new), iters.at[row].set(r.res.iterations),
+                dets.at[row].set(r.det))
+        ev_y, ev_event, ev_index, ev_ok = evs
+        slot = jnp.where(record, n_ev, E)
+        evs = (ev_y.at[slot].set(jnp.where(new.loc_ok, new.loc_y, k.target)), ev_event.at[slot].set(s.loc_j),
+               ev_index.at[slot].set(s.seg_index), ev_ok.at[slot].set(new.loc_ok))
+        return bufs, evs
+
+    # -- the loop -------------------------------------------------------------------------------------------------
+    def body(self, carry):
+        v, bufs, evs, rows, n_ev, guard = carry
+        s = _cast(self.unravel(v))
+        k = self.constraint(s)
+        r = self.correct(s, k)
 
         # the branches take the flat state and unravel it themselves: a state passed into the switch would be
         # sliced into ~20 separate kernels per iteration, where inside a branch the slices fuse into their
         # consumers; each branch selects among its outcomes leaf by leaf and ravels once
-        def unravelled(branch):
+        def unravelled(stage):
             def run(v_):
-                out, store_, record_ = branch(_cast(unravel(v_)).replace(t=t))
-                return ravel(_cast(out)), store_, record_
+                out, store_, record_ = stage(_cast(self.unravel(v_)).replace(t=k.t), k, r)
+                return ravel_pytree(_cast(out))[0], store_, record_
             return run
 
-        v2, store, record = jax.lax.switch(locate.astype(int), [unravelled(advance), unravelled(locate_step)], v)
-        v2_state = unravel(v2)
-
-        # -- the chunk's rows (row C and event slot E are scratch) ------------------------------------
-        Y, T, iters, dets = bufs
-        row = jnp.where(store, rows, C)
-        bufs = (Y.at[row].set(y_new), T.at[row].set(t_new), iters.at[row].set(res.iterations),
-                dets.at[row].set(info.bp_sign))
-        ev_y, ev_event, ev_index, ev_ok = evs
-        slot = jnp.where(record, n_ev, E)
-        evs = (ev_y.at[slot].set(jnp.where(v2_state.loc_ok, v2_state.loc_y, target)), ev_event.at[slot].set(s.loc_j),
-               ev_index.at[slot].set(s.seg_index), ev_ok.at[slot].set(v2_state.loc_ok))
+        v2, store, record = jax.lax.switch(k.locate.astype(int), [unravelled(self.advance), unravelled(self.locate)],
+                                           v)
+        bufs, evs = self.record(s, k, r, self.unravel(v2), bufs, evs, rows, n_ev, store, record)
         return v2, bufs, evs, rows + store.astype(int), n_ev + record.astype(int), guard + 1
 
-    def cond(carry):
+    def cond(self, carry):
         v, _, _, rows, n_ev, guard = carry
-        s = unravel(v)
-        room = (rows < C) & (n_ev <= E - nE)
-        return (s.status == RESULTS.RUNNING) & (room | (s.mode == LOCATE)) & (guard < 64 * C)
-
-    bufs0 = (jnp.zeros((C + 1, n1)), jnp.zeros((C + 1, n1)), jnp.zeros(C + 1, dtype=int), jnp.zeros(C + 1))
-    ev0 = (jnp.zeros((E + 1, n1)), jnp.zeros(E + 1, dtype=int), jnp.zeros(E + 1, dtype=int),
-           jnp.zeros(E + 1, dtype=bool))
-    carry0 = (flat, bufs0, ev0, jnp.asarray(0), jnp.asarray(0), jnp.asarray(0))
-    v, (Y, T, iters, dets), (ev_y, ev_event, ev_index, ev_ok), n, n_ev, guard = jax.lax.while_loop(
-        cond, body, carry0)
-    s = _cast(unravel(v))
-    s = s.replace(status=jnp.where((s.status == RESULTS.RUNNING) & (guard >= 64 * C), RESULTS.STEP_COLLAPSED,
-                                   s.status))
-    rows = dict(Y=Y[:C], T=T[:C], iters=iters[:C], det=dets[:C], n=n, ev_y=ev_y[:E], ev_event=ev_event[:E],
-                ev_index=ev_index[:E], ev_ok=ev_ok[:E], n_ev=n_ev, status=s.status)
-    return ravel_pytree(s)[0], rows
+        s = self.unravel(v)
+        room = (rows < self.config.chunk) & (n_ev <= self.config.max_events - self.nE)
+        return (s.status == RESULTS.RUNNING) & (room | (s.mode == LOCATE)) & (guard < 64 * self.config.chunk)
 
 
 def _select(conditions, cases, default):
