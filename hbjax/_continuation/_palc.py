@@ -255,17 +255,18 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
     (the chunk's rows)."""
     ch = _Chunk(problem, _settings(settings), config)
     C, E, n1 = config.chunk, config.max_events, ch.n1
-    bufs0 = (jnp.zeros((C + 1, n1)), jnp.zeros((C + 1, n1)), jnp.zeros(C + 1, dtype=int), jnp.zeros(C + 1))
-    ev0 = (jnp.zeros((E + 1, n1)), jnp.zeros(E + 1, dtype=int), jnp.zeros(E + 1, dtype=int),
-           jnp.zeros(E + 1, dtype=bool))
-    carry0 = (flat, bufs0, ev0, jnp.asarray(0), jnp.asarray(0), jnp.asarray(0))
-    v, (Y, T, iters, dets), (ev_y, ev_event, ev_index, ev_ok), n, n_ev, guard = jax.lax.while_loop(
-        ch.cond, ch.body, carry0)
+    # one buffer for the points' rows [Y | T | iterations | det sign] and one for the events' [y | event | index |
+    # ok]: one dynamic-update-slice each per iteration (the integers are exact in float64)
+    carry0 = (flat, jnp.zeros((C + 1, 2 * n1 + 2)), jnp.zeros((E + 1, n1 + 3)), jnp.asarray(0), jnp.asarray(0),
+              jnp.asarray(0))
+    v, pts, evs, n, n_ev, guard = jax.lax.while_loop(ch.cond, ch.body, carry0)
     s = _cast(ch.unravel(v))
     s = s.replace(status=jnp.where((s.status == RESULTS.RUNNING) & (guard >= 64 * C), RESULTS.STEP_COLLAPSED,
                                    s.status))
-    rows = dict(Y=Y[:C], T=T[:C], iters=iters[:C], det=dets[:C], n=n, ev_y=ev_y[:E], ev_event=ev_event[:E],
-                ev_index=ev_index[:E], ev_ok=ev_ok[:E], n_ev=n_ev, status=s.status)
+    pts, evs = pts[:C], evs[:E]
+    rows = dict(Y=pts[:, :n1], T=pts[:, n1:2 * n1], iters=pts[:, 2 * n1].astype(int), det=pts[:, 2 * n1 + 1], n=n,
+                ev_y=evs[:, :n1], ev_event=evs[:, n1].astype(int), ev_index=evs[:, n1 + 1].astype(int),
+                ev_ok=evs[:, n1 + 2] != 0, n_ev=n_ev, status=s.status)
     return ravel_pytree(s)[0], rows
 
 
@@ -474,23 +475,22 @@ class _Chunk:
         resume = s.replace(pending=pending, mode=STEP, status=s.then_status)
         return _select([finish & more, finish], [nxt, resume], going), jnp.asarray(False), finish
 
-    def record(self, s, k: _Constraint, r: _Corrected, new, bufs, evs, rows, n_ev, store, record):
-        """Stage 4: the stored point into the chunk's rows, the located event into its slots (row C and event slot E
-        are scratch, written when nothing is stored)."""
+    def record(self, s, k: _Constraint, r: _Corrected, new, pts, evs, rows, n_ev, store, record):
+        """Stage 4: the stored point into the chunk's rows ``[y | t | iterations | det sign]``, the located event
+        into its slots ``[y | event | index | ok]`` (row C and event slot E are scratch, written when nothing is
+        stored)."""
         C, E = self.config.chunk, self.config.max_events
-        Y, T, iters, dets = bufs
         row = jnp.where(store, rows, C)
-        bufs = (Y.at[row].set(r.y_new), T.at[row].set(r.t_new), iters.at[row].set(r.res.iterations),
-                dets.at[row].set(r.det))
-        ev_y, ev_event, ev_index, ev_ok = evs
+        pts = pts.at[row].set(jnp.concatenate([r.y_new, r.t_new, jnp.stack([r.res.iterations.astype(float),
+                                                                             r.det.astype(float)])]))
         slot = jnp.where(record, n_ev, E)
-        evs = (ev_y.at[slot].set(jnp.where(new.loc_ok, new.loc_y, k.target)), ev_event.at[slot].set(s.loc_j),
-               ev_index.at[slot].set(s.seg_index), ev_ok.at[slot].set(new.loc_ok))
-        return bufs, evs
+        evs = evs.at[slot].set(jnp.concatenate([jnp.where(new.loc_ok, new.loc_y, k.target),
+                                                jnp.stack([s.loc_j, s.seg_index, new.loc_ok]).astype(float)]))
+        return pts, evs
 
     # -- the loop -------------------------------------------------------------------------------------------------
     def body(self, carry):
-        v, bufs, evs, rows, n_ev, guard = carry
+        v, pts, evs, rows, n_ev, guard = carry
         s = _cast(self.unravel(v))
         k = self.constraint(s)
         r = self.correct(s, k)
@@ -506,8 +506,8 @@ class _Chunk:
 
         v2, store, record = jax.lax.switch(k.locate.astype(int), [unravelled(self.advance), unravelled(self.locate)],
                                            v)
-        bufs, evs = self.record(s, k, r, self.unravel(v2), bufs, evs, rows, n_ev, store, record)
-        return v2, bufs, evs, rows + store.astype(int), n_ev + record.astype(int), guard + 1
+        pts, evs = self.record(s, k, r, self.unravel(v2), pts, evs, rows, n_ev, store, record)
+        return v2, pts, evs, rows + store.astype(int), n_ev + record.astype(int), guard + 1
 
     def cond(self, carry):
         v, _, _, rows, n_ev, guard = carry
