@@ -20,9 +20,24 @@ from .._solve import Solution, linear_guess
 from .._truncation import Truncated, TruncationError, check_tol, estimates, ladder_search, restrict_rows
 from ..model import Model
 from ._branch import Branch
-from ._driver import ContinuationOptions, continue_branch, resolve
+from ._driver import continue_branch, resolve
 from ._events import DEFAULT_EVENTS, AbstractEvent
 from ._palc import PALC
+
+
+#: keywords of :func:`frf` and :func:`continuation` beyond what a user usually sets, still accepted (with these
+#: defaults): the step fields of :class:`hbjax.PALC` given loosely (``ds``, ``ds_min``, ``ds_max``, ``weights``),
+#: the chunk's sizes (``chunk`` points, ``max_events`` event slots), the former options object (``options``,
+#: :class:`ContinuationOptions`), ``batching`` (``"auto"``, ``"vmap"``, ``"map"``) and, for frf, ``n_time``
+MORE_KEYWORDS = {"ds": None, "ds_min": None, "ds_max": None, "weights": None, "max_events": None, "chunk": 128,
+                 "options": None, "batching": "auto", "n_time": None}
+
+
+def _more(where: str, given: dict, allowed=tuple(MORE_KEYWORDS)) -> dict:
+    unknown = sorted(set(given) - set(allowed))
+    if unknown:
+        raise TypeError(f"{where}() got an unexpected keyword argument {unknown[0]!r}")
+    return {**{k: MORE_KEYWORDS[k] for k in allowed}, **given}
 
 
 def frf(
@@ -30,21 +45,12 @@ def frf(
     omega: tuple[float, float] = (0.5, 2.0),
     harmonics=5,
     *,
-    n_time: int | None = None,
     start="min",
     direction: float | None = None,
     palc: PALC | None = None,
-    ds: float | None = None,
-    ds_min: float | None = None,
-    ds_max: float | None = None,
-    weights=None,
     events: tuple[AbstractEvent, ...] = DEFAULT_EVENTS,
     max_points: int | None = None,
-    max_events: int | None = None,
-    chunk: int = 128,
     newton: Newton | None = None,
-    options: ContinuationOptions | None = None,
-    batching: str = "auto",
     progress: bool = False,
     save_to=None,
     throw: bool = False,
@@ -52,6 +58,7 @@ def frf(
     tol: float | None = None,
     max_harmonics: int | None = None,
     condense="auto",
+    **more,
 ) -> Branch | list[Branch]:
     """Forced response curve over ``omega = (ω_min, ω_max)`` by pseudo-arclength continuation.
 
@@ -59,15 +66,19 @@ def frf(
     :class:`hbjax.Solution` (or one per model) of ``hb.solve`` inside the range (``direction`` ±1, default +1),
     and follows the branch through folds to a bound. A list of models (same constructor and element
     types, different parameter values) is one batch and gives a list of branches. Steps are in the
-    scaled arclength of :class:`hbjax.PALC` (``ds``, ``ds_min``, ``ds_max``, ``weights`` are its fields,
-    given directly). No point cap unless ``max_points``. Folds and branch points are located
-    (``events``); ``progress``, ``save_to``, ``throw``, ``warn`` as in :func:`continue_branch`.
-    ``harmonics="auto"``: the smallest H whose truncation-error bound over the branch is ≤ ``tol``
-    (:mod:`hbjax._truncation`; ``Branch.info["truncation"]`` has the trials).
+    scaled arclength of :class:`hbjax.PALC` (``palc``; its fields ``ds``, ``ds_min``, ``ds_max``, ``weights``
+    may also be given as keywords). No point cap unless ``max_points``; ``newton``: the corrector's
+    :class:`hbjax.Newton`. Folds and branch points are located (``events``); ``progress``, ``save_to``,
+    ``throw``, ``warn`` as in :func:`continue_branch`. ``harmonics="auto"``: the smallest H whose
+    truncation-error bound over the branch is ≤ ``tol`` (:mod:`hbjax._truncation`; ``Branch.info["truncation"]``
+    has the trials). Further keywords (:data:`MORE_KEYWORDS`): ``ds``, ``ds_min``, ``ds_max``, ``weights``,
+    ``n_time`` (AFT samples), ``chunk``, ``max_events``, ``batching``, ``options``.
     ``condense``: continue the nonlinear DOFs' coefficients only, the linear DOFs eliminated exactly per harmonic
     and every DOF recovered at every point (:mod:`hbjax._structure._condense`; ``"auto"``: for structures whose
     nonlinear DOFs are a small part of the model; ``Branch.info["condensed"]``: those DOFs).
     """
+    more = _more("frf", more)
+    n_time, chunk = more["n_time"], more["chunk"]
     a, b = _validate.interval("omega", omega)
     if a <= 0:
         raise ValueError(f"omega: frequencies must be > 0, got {omega}")
@@ -79,8 +90,7 @@ def frf(
             raise ValueError(f"model: expected hb.Model, got {type(m).__name__}")
         if m.autonomous:
             raise ValueError("model: hb.frf needs a forced model; use hb.continuation for autonomous ones")
-    palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, options=options,
-                         max_points=max_points, max_events=max_events, newton=newton, batching=batching)
+    palc, loop = _resolve(palc, more, max_points, newton)
     if isinstance(harmonics, str):  # hook of issue 14: harmonics="auto" (hbjax._truncation)
         if harmonics != "auto":
             raise ValueError(f"harmonics: expected an int H, a harmonic set or 'auto', got {harmonics!r}")
@@ -133,29 +143,24 @@ def continuation(
     *,
     direction: float = 1.0,
     palc: PALC | None = None,
-    ds: float | None = None,
-    ds_min: float | None = None,
-    ds_max: float | None = None,
-    weights=None,
     events: tuple[AbstractEvent, ...] = DEFAULT_EVENTS,
     max_points: int | None = None,
-    max_events: int | None = None,
-    chunk: int = 128,
     newton: Newton | None = None,
-    options: ContinuationOptions | None = None,
-    batching: str = "auto",
     progress: bool = False,
     save_to=None,
     throw: bool = False,
     warn: bool = True,
+    **more,
 ) -> Branch | list[Branch]:
     """Continue a solution (or a batch of them) in ``param``, a name in ``model.params``.
 
     ``start`` is a :class:`hbjax.Solution` (from :func:`hbjax.solve`) of ``model``; for a forced
     model the frequency stays at ``start.omega``; for an autonomous model ω is an unknown.
     ``direction`` ±1 chooses increasing or decreasing ``param`` at the start. Other keywords as in
-    :func:`frf`.
+    :func:`frf` (``n_time`` aside: the basis is the start's).
     """
+    more = _more("continuation", more, [k for k in MORE_KEYWORDS if k != "n_time"])
+    chunk = more["chunk"]
     lo, hi = _validate.interval("bounds", bounds)
     if param not in model.params:
         raise ValueError(f"param: {param!r} is not a parameter of this model; choose one of {sorted(model.params)}")
@@ -165,8 +170,7 @@ def continuation(
     lam0 = float(model.params[param])
     if not lo <= lam0 <= hi:
         raise ValueError(f"bounds: the start value {param} = {lam0} lies outside {bounds}")
-    palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, options=options,
-                         max_points=max_points, max_events=max_events, newton=newton, batching=batching)
+    palc, loop = _resolve(palc, more, max_points, newton)
     problems, y0s = [], []
     for s in starts:
         if not isinstance(s, Solution):
@@ -180,6 +184,12 @@ def continuation(
                                chunk=chunk, progress=progress, save_to=save_to, throw=throw, warn=warn,
                                where="continuation", **loop)
     return branches if isinstance(start, (list, tuple)) else branches[0]
+
+
+def _resolve(palc, more, max_points, newton):
+    return resolve(palc, ds=more["ds"], ds_min=more["ds_min"], ds_max=more["ds_max"], weights=more["weights"],
+                   options=more["options"], max_points=max_points, max_events=more["max_events"], newton=newton,
+                   batching=more["batching"])
 
 
 def restrict_branch(branch: Branch, inner: AbstractProblem, H: int, model: Model) -> Branch:
