@@ -14,10 +14,40 @@ import warnings
 import jax
 import numpy as np
 
-__all__ = ["RESULTS", "HBError", "report", "as_status"]
+__all__ = ["RESULTS", "Status", "HBError", "report", "as_status"]
 
 
-class RESULTS(enum.IntEnum):
+class Status(enum.IntEnum):
+    """The base of hbjax's status vocabularies: integer codes that compiled code returns (lax control flow cannot
+    raise), each member with ``.ok`` (the result is usable), ``.label`` (its lower-case name) and ``.message``
+    (what happened and what to do). :class:`RESULTS` is the core's (Newton, continuation); the periphery's
+    (:class:`hbjax.timeint.smooth.SteadyStatus`, :class:`hbjax.timeint.coulomb.shooting.CoulombStatus`,
+    :class:`hbjax.timeint.coulomb.exact.MarchStatus`, :class:`hbjax._stability._saltation.SaltationStatus`) are
+    subclasses. A subclass defines its members and the classmethods ``_messages`` ({code: message}) and ``_ok``
+    (the usable codes; default: code 0)."""
+
+    @classmethod
+    def _messages(cls) -> dict:
+        return {}
+
+    @classmethod
+    def _ok(cls) -> frozenset:
+        return frozenset({0})
+
+    @property
+    def ok(self) -> bool:
+        return int(self) in type(self)._ok()
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+    @property
+    def message(self) -> str:
+        return type(self)._messages().get(int(self), self.label)
+
+
+class RESULTS(Status):
     """How a solve or a branch ended. ``.ok`` says whether the result is usable, ``.message`` why not."""
 
     # Newton (hb.solve, every corrector)
@@ -33,17 +63,13 @@ class RESULTS(enum.IntEnum):
     STEP_COLLAPSED = 14
     START_FAILED = 15
 
-    @property
-    def ok(self) -> bool:
-        return self in _OK
+    @classmethod
+    def _messages(cls) -> dict:
+        return _MESSAGES
 
-    @property
-    def label(self) -> str:
-        return self.name.lower()
-
-    @property
-    def message(self) -> str:
-        return _MESSAGES[self]
+    @classmethod
+    def _ok(cls) -> frozenset:
+        return _OK
 
     def __str__(self) -> str:
         """``NAME: message``: ``print(branch.status)`` says ``REACHED_BOUND: reached the parameter bound``.

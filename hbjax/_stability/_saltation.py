@@ -63,15 +63,30 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._results import Status
 from ..elements import AbstractJenkins, Jenkins
 from ..fourier import HarmonicBasis
 from ..model import Model
 from ._base import AbstractFloquetMethod, Floquet
 
 __all__ = ["Saltation", "FrictionMonodromy", "friction_monodromy", "orbit_state", "STATUS_OK", "STATUS_EVENTS",
-           "STATUS_NONFINITE", "contacts"]
+           "STATUS_NONFINITE", "SaltationStatus", "contacts"]
 
-STATUS_OK, STATUS_EVENTS, STATUS_NONFINITE = 0, 1, 2
+class SaltationStatus(Status):
+    """Status of :func:`friction_monodromy` (a :class:`hbjax._results.Status`; the compiled code uses the integer
+    constants ``STATUS_*``)."""
+
+    OK = 0
+    EVENTS = 1
+    NONFINITE = 2
+
+    @classmethod
+    def _messages(cls) -> dict:
+        return {0: "monodromy computed", 1: "the transition search failed (event overflow or contact separation)",
+                2: "non-finite monodromy matrix"}
+
+
+STATUS_OK, STATUS_EVENTS, STATUS_NONFINITE = (int(s) for s in SaltationStatus)
 
 
 class FrictionMonodromy(NamedTuple):

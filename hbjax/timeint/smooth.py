@@ -23,7 +23,6 @@ compiled call. Times are in the model's time unit (τ = ω0 t for :func:`hbjax.m
 
 from __future__ import annotations
 
-import enum
 from functools import partial
 
 import jax
@@ -33,6 +32,7 @@ import numpy as np
 from .. import _validate
 from .._jit import jit
 from .._pytree import Pytree
+from .._results import Status
 from ..fourier import HarmonicBasis, as_harmonic_set
 from ..model import Model
 
@@ -43,8 +43,9 @@ __all__ = ["vector_field", "integrate", "flow", "monodromy", "steady_state", "St
 _SOLVERS = {"dopri8": "Dopri8", "dopri5": "Dopri5", "tsit5": "Tsit5"}
 
 
-class SteadyStatus(enum.IntEnum):
-    """Outcome of :func:`steady_state` per initial condition."""
+class SteadyStatus(Status):
+    """Outcome of :func:`steady_state` per initial condition (a :class:`hbjax._results.Status`: ``.ok`` for
+    PERIODIC, ``.label``, ``.message``)."""
 
     PERIODIC = 0      #: stationary periodic oscillation, period detected
     AT_REST = 1       #: decayed to the static equilibrium (all amplitudes below ``rest_tol``)
@@ -52,15 +53,15 @@ class SteadyStatus(enum.IntEnum):
     NO_PERIOD = 3     #: fewer than two upward zero crossings in the window
     SOLVER_FAILED = 4  #: diffrax did not reach the end time (max_steps)
 
-    @property
-    def message(self) -> str:
+    @classmethod
+    def _messages(cls) -> dict:
         return {
             0: "periodic steady state",
             1: "at rest (the motion decayed)",
             2: "not steady: integrate longer (t_settle) or the motion is not periodic",
             3: "no period detected in the window: integrate longer or widen the window",
             4: "the integrator hit max_steps: raise max_steps or loosen rtol",
-        }[int(self)]
+        }
 
 
 def _check_smooth(model: Model):

@@ -47,11 +47,26 @@ import numpy as np
 from jax import lax
 
 from ..._jit import jit
+from ..._results import Status
 
-#: status codes of :func:`simulate`
-STATUS_OK = 0
-STATUS_MAX_CYCLES = 1  # steady-state criterion not met within max_cycles
-STATUS_MAX_ITER = 2  # iteration cap hit (should not happen with the defaults)
+class MarchStatus(Status):
+    """Status codes of :func:`simulate` (a :class:`hbjax._results.Status`; the compiled code uses the integer
+    constants ``STATUS_*``)."""
+
+    OK = 0
+    MAX_CYCLES = 1
+    MAX_ITER = 2
+
+    @classmethod
+    def _messages(cls) -> dict:
+        return {0: "steady state reached", 1: "the steady-state criterion was not met within max_cycles",
+                2: "iteration cap hit (should not happen with the defaults)"}
+
+
+#: status codes of :func:`simulate`, as plain integers
+STATUS_OK = int(MarchStatus.OK)
+STATUS_MAX_CYCLES = int(MarchStatus.MAX_CYCLES)  # steady-state criterion not met within max_cycles
+STATUS_MAX_ITER = int(MarchStatus.MAX_ITER)  # iteration cap hit (should not happen with the defaults)
 
 #: phases of :func:`advance`
 INIT, SCAN, EXT, REFINE, STICK = 0, 1, 2, 3, 4

@@ -48,10 +48,27 @@ import numpy as np
 from jax import lax
 
 from ..._jit import jit
+from ..._results import Status
 from .exact import Consts, Cycle, Params, advance, consts, keep, make_params, prepare, start_cycle
 
-#: lane statuses and their explanations
-OK, NO_ORBIT, UNBOUNDED, UNSTABLE, MULTI_PERIODIC, MAX_ITER = 0, 1, 2, 3, 4, 5
+class CoulombStatus(Status):
+    """The lane statuses of :func:`steady_states` (a :class:`hbjax._results.Status`: ``.ok`` for OK, ``.label``,
+    ``.message``); the compiled code uses the integer constants below."""
+
+    OK = 0
+    NO_ORBIT = 1
+    UNBOUNDED = 2
+    UNSTABLE = 3
+    MULTI_PERIODIC = 4
+    MAX_ITER = 5
+
+    @classmethod
+    def _messages(cls) -> dict:
+        return MESSAGES
+
+
+#: lane statuses (plain integers for the compiled code) and their explanations
+OK, NO_ORBIT, UNBOUNDED, UNSTABLE, MULTI_PERIODIC, MAX_ITER = (int(s) for s in CoulombStatus)
 MESSAGES = {
     OK: "periodic orbit (or shakedown) found; periodic to tol, stable",
     NO_ORBIT: "no periodic orbit found: Newton on the period map from the marched states did not converge within "
