@@ -12,7 +12,9 @@ left when the engine's bookkeeping is taken away. Its step is chosen so that bot
 two folds (the minimal loop, with fewer means, takes more points).
 
 **Measured.** The median and the minimum of ``--repeats`` warm calls of each (after one call that compiles), the
-points each returns, and per point: ``µs/point = warm time / points``; the ratio engine / minimal per point. Both
+median CPU time of the process per call (less sensitive to other processes on a shared machine than wall time),
+the points each returns, and per point: ``µs/point = time / points``; the ratios engine / minimal per point; the
+kernels of the compiled chunk program (:func:`chunk_kernels`). Both
 FRFs are checked against each other: the largest amplitude agrees to 1e-3 (the curves sample the peak at other
 points). Prints a table and writes ``benchmarks/results/overhead.json``.
 
@@ -126,13 +128,14 @@ def chunk_kernels(model, basis):
 
 def _timed(fn, repeats):
     fn()  # compile
-    out, ts = None, []
+    out, ts, cpu = None, [], []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         out = fn()
         jax.block_until_ready(out)
         ts.append(time.perf_counter() - t)
-    return out, ts
+        cpu.append(time.process_time() - c)
+    return out, (ts, cpu)
 
 
 def main(argv=None):
@@ -162,20 +165,24 @@ def main(argv=None):
         raise SystemExit(f"the two FRFs disagree: max amplitude {amp_eng:.6f} (hb.frf) vs {amp_min:.6f} (minimal)")
 
     rows = []
-    for name, ts, pts in (("hb.frf", t_engine, n_eng), ("minimal loop", t_min, n_min)):
-        med, best = float(np.median(ts)), float(np.min(ts))
-        rows.append(dict(name=name, points=pts, median_s=med, min_s=best, us_per_point_median=1e6 * med / pts,
-                         us_per_point_min=1e6 * best / pts))
+    for name, (ts, cpu), pts in (("hb.frf", t_engine, n_eng), ("minimal loop", t_min, n_min)):
+        med, best, cpu_med = float(np.median(ts)), float(np.min(ts)), float(np.median(cpu))
+        rows.append(dict(name=name, points=pts, median_s=med, min_s=best, cpu_median_s=cpu_med,
+                         us_per_point_median=1e6 * med / pts, us_per_point_min=1e6 * best / pts,
+                         cpu_us_per_point_median=1e6 * cpu_med / pts))
     kernels = chunk_kernels(model, basis)
     ratio_med = rows[0]["us_per_point_median"] / rows[1]["us_per_point_median"]
     ratio_min = rows[0]["us_per_point_min"] / rows[1]["us_per_point_min"]
+    ratio_cpu = rows[0]["cpu_us_per_point_median"] / rows[1]["cpu_us_per_point_median"]
 
     print(f"Duffing H = {H}, ω in {OMEGA}, {a.repeats} warm calls each, load {os.getloadavg()[0]:.1f}")
-    print(f"{'':14s} {'points':>7s} {'median ms':>10s} {'min ms':>8s} {'µs/pt med':>10s} {'µs/pt min':>10s}")
+    print(f"{'':14s} {'points':>7s} {'median ms':>10s} {'min ms':>8s} {'µs/pt med':>10s} {'µs/pt min':>10s} "
+          f"{'CPU µs/pt':>10s}")
     for r in rows:
         print(f"{r['name']:14s} {r['points']:7d} {1e3 * r['median_s']:10.3f} {1e3 * r['min_s']:8.3f} "
-              f"{r['us_per_point_median']:10.1f} {r['us_per_point_min']:10.1f}")
-    print(f"engine / minimal per point: {ratio_med:.2f} (medians), {ratio_min:.2f} (minima); "
+              f"{r['us_per_point_median']:10.1f} {r['us_per_point_min']:10.1f} {r['cpu_us_per_point_median']:10.1f}")
+    print(f"engine / minimal per point: {ratio_med:.2f} (wall medians), {ratio_min:.2f} (wall minima), "
+          f"{ratio_cpu:.2f} (CPU medians); "
           f"max amplitude {amp_eng:.6f} vs {amp_min:.6f}")
     print(f"kernels of the compiled chunk program (outside fusions): {kernels}")
 
@@ -186,10 +193,10 @@ def main(argv=None):
         "machine": {"cpu": platform.processor() or platform.machine(), "nproc": os.cpu_count(),
                     "load": os.getloadavg()[0], "jax": jax.__version__},
         "problem": {"zeta": ZETA, "gamma": GAMMA, "force": FORCE, "omega": OMEGA, "harmonics": H},
-        "rows": rows, "chunk_kernels": kernels, "ratio_per_point_median": ratio_med, "ratio_per_point_min": ratio_min,
+        "rows": rows, "chunk_kernels": kernels, "ratio_per_point_median": ratio_med, "ratio_per_point_cpu": ratio_cpu, "ratio_per_point_min": ratio_min,
         "max_amplitude": {"hb.frf": amp_eng, "minimal": amp_min}}, indent=1))
     print(f"written: {out}")
-    return rows, ratio_med, ratio_min
+    return rows, ratio_med, ratio_min, ratio_cpu
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ import os as _os
 
 # One BLAS thread, unless the user chose otherwise: hbjax's linear algebra is many small matrices, which
 # XLA already spreads over its own thread pool (batched LAPACK calls); OpenBLAS threads on top of that
-# oversubscribe the cores (Hill's 124x124 eigenproblems ran 8x slower on a busy 2-core machine). It takes
+# oversubscribe the cores (Hill's eigenproblems ran several times slower: benchmarks/README.md). It takes
 # effect because jax loads scipy's OpenBLAS only at its first LAPACK call.
 _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 

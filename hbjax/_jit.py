@@ -2,9 +2,8 @@
 
 **Why.** On the CPU, XLA's MLIR fusion emitters (the default in jaxlib 0.10) spend most of the compile of
 hbjax's programs, which are many small fusions inside ``while`` loops. XLA's older LLVM fusion emitter
-generates their code about 2x faster with the same run time: XLA compiles the Griffin branch program at
-H = 7 in 2.0-2.5 s instead of 4.1-5.9 s (one pinned core, ``benchmarks/README.md``), and the warm FRF takes
-the same 8.6-9.2 ms. The option is an XLA debug option, so it is passed per program (``compiler_options``),
+generates their code about twice as fast with the same run time (the timings: ``benchmarks/README.md``,
+"Measurements moved out of docstrings"). The option is an XLA debug option, so it is passed per program (``compiler_options``),
 never through ``XLA_FLAGS``: an unknown flag there aborts the process, and later XLA versions removed this
 one. It is therefore set only on the jaxlib versions verified here (:data:`VERIFIED_JAXLIB`); other
 versions compile with XLA's defaults, as does ``HBJAX_XLA_OPTIONS=0``. JAX accepts compile options only on a

@@ -50,8 +50,9 @@ Every iteration of the ``lax.while_loop`` is one corrector solve; the mode of th
 step, bound, locate) selects the constraint row, and what follows the solve is one of two branches of
 a ``lax.switch``: locating an event, or the other three modes together (store the point, go to the
 bound, or retry), each choosing among its outcomes by ``select``, leaf by leaf, before it packs the
-state once. A branch per mode repeated the point's acceptance three times: a third more fusions in
-the program (234 against 177 for a Duffing chunk), ~12 % longer compiles and a longer step.
+state once (a branch per mode repeated the point's acceptance three times: more fusions, longer compiles and a
+longer step; the counts: ``benchmarks/README.md``, "Measurements moved out of docstrings"). The iteration's stages
+are the methods of :class:`_Chunk`; the loop state, field by field, is :class:`LoopState`.
 """
 
 from __future__ import annotations

@@ -62,8 +62,8 @@ and fixes this one, so the linearisation commutes with ``P``: the Hill matrix ha
 even harmonics (the coefficients of ``∂f/∂x`` along the orbit are π-periodic). The companion matrix is then
 decomposed into its odd block (the perturbations that keep the symmetry) and its even block (those that break
 it: period doubling lives there) and the two are solved separately: the same spectrum, at
-``(N_o³ + N_e³)/(N_o + N_e)³`` of the flops (harmonics (1, 3) on 0..3 give blocks 4/7 and 3/7; measured on the
-12-ring, the whole Floquet pass 10.0 → 5.2 ms per point, LAPACK's eig being far from cubic at these sizes). The
+``(N_o³ + N_e³)/(N_o + N_e)³`` of the flops (harmonics (1, 3) on 0..3 give blocks 4/7 and 3/7; the time saved on
+the 12-ring: ``benchmarks/README.md``, "Measurements moved out of docstrings"). The
 eigenvalues are the full matrix's (to 1e-12); the eigenvectors are of one parity each, where the full eigensolver
 may mix the two at nearly coincident eigenvalues of both blocks, so the weight criterion can then select other
 representatives than before: on a large-amplitude branch of the 12-ring at harmonics (1, 3) (80 of 976 points)
