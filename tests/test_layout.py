@@ -29,7 +29,6 @@ PENDING_LONG = {
     "hbjax/thesis/ch9_ring/pairs.py:_pairs",
     "hbjax/thesis/ch9_ring/snaking_steps.py:snaking_steps",
     "hbjax/timeint/coulomb/exact.py:advance",
-    "hbjax/timeint/coulomb/shooting.py:_cycle_end",
 }
 #: modules that may name the thesis package in strings: the forwards of former names (hbjax._deprecated)
 THESIS_FORWARDS = {"hbjax.studies", "hbjax.studies.isolas", "hbjax.studies.griffin", "hbjax.studies.snaking_steps",

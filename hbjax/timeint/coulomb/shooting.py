@@ -190,6 +190,29 @@ def _multiplier(M):
     return jnp.where(disc >= 0, 0.5 * (jnp.abs(tr) + sq), jnp.sqrt(jnp.abs(det)))
 
 
+def _newton_step(DP, r, scale):
+    """(d, ok): the Newton correction d = −(DP − I)⁻¹ r of the period map's fixed point (2 × 2, by its adjugate),
+    and whether it is usable (DP − I regular, d finite and at most 10 orbit sizes)."""
+    A = DP - jnp.eye(2)
+    det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+    det_ok = jnp.isfinite(det) & (jnp.abs(det) > 1e-14 * (1.0 + jnp.max(jnp.abs(A))) ** 2)
+    dets = jnp.where(det_ok, det, 1.0)
+    d = -jnp.stack([A[1, 1] * r[0] - A[0, 1] * r[1], -A[1, 0] * r[0] + A[0, 0] * r[1]]) / dets
+    return d, det_ok & jnp.all(jnp.isfinite(d)) & (jnp.max(jnp.abs(d)) <= 10.0 * scale)
+
+
+def _give_up_status(L: Lane, last_fail):
+    """The status of a lane out of cycles: UNBOUNDED when the amplitude grows at least linearly, MULTI_PERIODIC
+    when the march alternates between two states, else the last failure's reason."""
+    d01 = jnp.max(jnp.abs(L.fr - L.fr1))
+    d02 = jnp.max(jnp.abs(L.fr - L.fr2))
+    fr_scale = 1.0 + jnp.max(jnp.abs(L.fr))
+    period2 = (d02 <= 1e-6 * fr_scale) & (d01 > 1e-3 * fr_scale)
+    inc1, inc2 = L.amps[0] - L.amps[1], L.amps[1] - L.amps[2]
+    growing = (L.grow >= 16) & (inc1 > 0) & (inc1 >= 0.8 * inc2)  # at least linear growth: no bound in sight
+    return jnp.where(growing, UNBOUNDED, jnp.where(period2, MULTI_PERIODIC, last_fail))
+
+
 def _cycle_end(c: Consts, o: Options, L: Lane) -> Lane:
     """Stage logic at the end of a cycle: next stage and the next cycle (computed for every lane, used where the
     cycle ended)."""
@@ -218,12 +241,7 @@ def _cycle_end(c: Consts, o: Options, L: Lane) -> Lane:
     # relative to the orbit's own size (small motions near shakedown are resolved as well as large ones)
     scale = jnp.maximum(jnp.maximum(1e-12, jnp.max(jnp.abs(L.x0))), amp)
     res = jnp.max(jnp.abs(r)) / scale
-    A = DP - jnp.eye(2)
-    det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
-    det_ok = jnp.isfinite(det) & (jnp.abs(det) > 1e-14 * (1.0 + jnp.max(jnp.abs(A))) ** 2)
-    dets = jnp.where(det_ok, det, 1.0)
-    d = -jnp.stack([A[1, 1] * r[0] - A[0, 1] * r[1], -A[1, 0] * r[0] + A[0, 0] * r[1]]) / dets
-    step_ok = det_ok & jnp.all(jnp.isfinite(d)) & (jnp.max(jnp.abs(d)) <= 10.0 * scale)
+    d, step_ok = _newton_step(DP, r, scale)
     rho = _multiplier(DP)
     stable = rho <= 1.0 + 1e-6
     # near Ω = 1 (undamped) the closed form's terms ~ 1/|1-Ω²| cancel: periodicity holds to that round-off only
@@ -259,14 +277,8 @@ def _cycle_end(c: Consts, o: Options, L: Lane) -> Lane:
 
     # ------------------------------------------------------------------ out of cycles: classify the failure
     out = ncyc >= o.max_cycles
-    d01 = jnp.max(jnp.abs(L.fr - L.fr1))
-    d02 = jnp.max(jnp.abs(L.fr - L.fr2))
-    fr_scale = 1.0 + jnp.max(jnp.abs(L.fr))
-    period2 = (d02 <= 1e-6 * fr_scale) & (d01 > 1e-3 * fr_scale)
-    inc1, inc2 = L.amps[0] - L.amps[1], L.amps[1] - L.amps[2]
-    growing = (L.grow >= 16) & (inc1 > 0) & (inc1 >= 0.8 * inc2)  # at least linear growth: no bound in sight
     last_fail = jnp.where(fail_now, fail_reason, L.fail)
-    give_up_status = jnp.where(growing, UNBOUNDED, jnp.where(period2, MULTI_PERIODIC, last_fail))
+    give_up_status = _give_up_status(L, last_fail)
     done_ok = ok | shake
     was_done = L.stage == DONE
     done = (done_ok | (in_march & too_big) | out) & ~was_done
