@@ -88,6 +88,31 @@ def place_on_catalogue(model, cat: Catalogue, X, omega: float, *, value: float |
     return None
 
 
+def _integrate_until_periodic(model, x0, t_chunk, t_max, say):
+    """Time integration from rest velocities at the displacements ``x0`` (m, n) in chunks of ``t_chunk`` until each
+    is periodic or ``t_max`` (each chunk restarts from the last state of the previous one). Returns, per initial
+    condition, ``(steady-state result, lane)`` of its last chunk and the time it ended at."""
+    from ...timeint import smooth
+
+    n = x0.shape[1]
+    y = np.concatenate([x0, np.zeros_like(x0)], axis=1)
+    t_end = np.zeros(len(x0))
+    ss_final = [None] * len(x0)
+    todo = np.arange(len(x0))
+    t = 0.0
+    while len(todo) and t < t_max:
+        lanes = np.resize(todo, len(x0))  # padded to one fixed batch: one compilation for every chunk
+        ss = smooth.steady_state(model, y[lanes, :n], y[lanes, n:], harmonics=(1, 3, 5), t_settle=t_chunk)
+        t += t_chunk
+        for j, i in enumerate(todo):
+            ss_final[i] = (ss, j)
+            y[i] = np.asarray(ss.y[j])
+            t_end[i] = t
+        todo = todo[~np.asarray(ss.periodic)[:len(todo)]]
+        say(f"  t = {t:.0f}: {len(x0) - len(todo)}/{len(x0)} settled")
+    return ss_final, t_end
+
+
 def snaking_steps(n: int = 12, xi1: float = 0.1, *, ks=None, kinds=("in_phase", "alternating"),
                   amplitude: float = 0.3, t_chunk: float = 4000.0, t_max: float = 16000.0, harmonics=(1, 3),
                   refine=(1, 3, 5, 7), coarse=(1,),
@@ -127,22 +152,8 @@ def snaking_steps(n: int = 12, xi1: float = 0.1, *, ks=None, kinds=("in_phase", 
     x0_all, labels_all = kicked_initial_conditions(n, amplitude=amplitude, kinds=kinds)
     keep = [i for i, lab in enumerate(labels_all) if int(lab.split()[0]) in ks]
     x0, labels = x0_all[keep], [labels_all[i] for i in keep]
-    # 1. integrate in chunks until periodic (each chunk restarts from the last state of the previous one)
-    y = np.concatenate([x0, np.zeros_like(x0)], axis=1)
-    t_end = np.zeros(len(x0))
-    ss_final = [None] * len(x0)
-    todo = np.arange(len(x0))
-    t = 0.0
-    while len(todo) and t < t_max:
-        lanes = np.resize(todo, len(x0))  # padded to one fixed batch: one compilation for every chunk
-        ss = smooth.steady_state(model, y[lanes, :n], y[lanes, n:], harmonics=(1, 3, 5), t_settle=t_chunk)
-        t += t_chunk
-        for j, i in enumerate(todo):
-            ss_final[i] = (ss, j)
-            y[i] = np.asarray(ss.y[j])
-            t_end[i] = t
-        todo = todo[~np.asarray(ss.periodic)[:len(todo)]]
-        say(f"  t = {t:.0f}: {len(x0) - len(todo)}/{len(x0)} settled")
+    # 1. integrate in chunks until periodic
+    ss_final, t_end = _integrate_until_periodic(model, x0, t_chunk, t_max, say)
     t_ti = time.perf_counter() - t0
     states = []
     basis_hb = None
