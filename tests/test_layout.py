@@ -26,7 +26,6 @@ MAX_FUNCTION_LINES = 120
 PENDING_LONG = {
     "hbjax/elements/jenkins/_loop_kernel.py:_search",
     "hbjax/studies/isolas/_trace.py:trace_isolas",
-    "hbjax/thesis/ch9_ring/pairs.py:_pairs",
     "hbjax/timeint/coulomb/exact.py:advance",
 }
 #: modules that may name the thesis package in strings: the forwards of former names (hbjax._deprecated)

@@ -217,19 +217,14 @@ def find_pair(cat):
             "period_B": period.get(B.id), "table": table, "gaps": gaps}
 
 
-def _pairs(small):
-    from ...studies.isolas import (
-        canonical_pattern,
-        energy_shares,
-        localisation_pattern,
-        symmetric_distance,
-        u_max,
-    )
+def _marked_points(cat, fp):
+    """The points marked in Figs 9.11–9.12, re-solved: four of branch A where it comes closest to B (labels 1–4)
+    and four far from them (5–8), B at those ξ1 (11–14) and four more of B (15–18); returns their table (ξ1, ω,
+    Ũ_max, the stored Ũ_max, vibrating masses, energies ``u*`` and shapes ``s*`` per mass), the energy vectors and
+    the canonical phase patterns."""
+    from ...studies.isolas import canonical_pattern, energy_shares, localisation_pattern, u_max
 
-    cat, _ = full_catalogue(progress=None)  # small settings too: the stored catalogue, the search is seconds
-    fp = find_pair(cat)
-    A, B, found, cand, gaps = fp["A"], fp["B"], fp["found"], fp["table"], fp["gaps"]
-    basis = cat.basis
+    A, B, gaps, basis = fp["A"], fp["B"], fp["gaps"], cat.basis
     scale = (np.ptp(np.concatenate([A.param, B.param])), np.ptp(np.concatenate([A.U_max, B.U_max])))
     paired = _spread(A, fp["lap_A"][np.argsort(gaps)], 4, 0.03, scale)  # where A comes closest to B
     a_rest = _farthest(A, fp["lap_A"], 4, paired, scale)
@@ -258,6 +253,38 @@ def _pairs(small):
     n = basis.n_dof
     pts.update({f"u{j + 1}": np.asarray(us)[:, j] for j in range(n)})
     pts.update({f"s{j + 1}": np.asarray(shapes)[:, j] for j in range(n)})
+    return pts, us, patterns
+
+
+def _closure_claims(cat, fp, where):
+    """For each of the pair's branches that the tracer left open but that comes back onto its own symmetry orbit
+    (``period_A``/``period_B``): the claim that it is an isola modulo symmetry, checked by re-solving its point 0 and
+    its point p at one ξ1 (their symmetric distance is 0 for a closed isola)."""
+    from ...studies.isolas import symmetric_distance
+
+    closure = []
+    for name, b, p in (("A", fp["A"], fp["period_A"]), ("B", fp["B"], fp["period_B"])):
+        if p is None or b.closed:
+            continue
+        y_p = np.array(b.y[p])
+        y_p[-1] = b.param[0]  # both at the first point's ξ1: a closed isola gives the image of the same solution
+        X0, X1 = _resolve(cat, b.y[0])[0], _resolve(cat, y_p)[0]
+        closure.append(Claim(f"9.11-{name}-closed", where, "In this case the two patterns have both a figure eight "
+                             "shape", f"branch {name} = {b.id} (open: max_points) back on its own D_12 orbit after {p} "
+                             "stored points: symmetric distance of its point 0 and its point p, both re-solved at ξ1 of "
+                             "point 0, over |X_0|", symmetric_distance(cat.basis, X0, X1, cat.group) / np.linalg.norm(X0),
+                             check=0.0, check_abs=True, check_tol=1e-6, check_how="0 for a closed isola (Newton at 1e-10)",
+                             note="so an isola modulo symmetry, not flagged closed by the tracer"))
+    return closure
+
+
+def _pairs(small):
+
+    cat, _ = full_catalogue(progress=None)  # small settings too: the stored catalogue, the search is seconds
+    fp = find_pair(cat)
+    A, B, found, cand, gaps = fp["A"], fp["B"], fp["found"], fp["table"], fp["gaps"]
+    basis = cat.basis
+    pts, us, patterns = _marked_points(cat, fp)
     pr = {k: [] for k in ("a", "b", "xi1", "U_a", "U_b", "gap", "n_a", "n_b", "d_perm", "d_sym", "d_swap", "swap")}
     for k in range(4):
         ia, ib = k, 8 + k
@@ -295,19 +322,7 @@ def _pairs(small):
     perm = int(np.sum(pairs["d_perm"] <= SAME_TOL))
     swap = int(np.sum(pairs["d_swap"] <= SAME_TOL))
     sym = int(np.sum(pairs["d_sym"] <= SAME_TOL))
-    closure = []
-    for name, b, p in (("A", A, fp["period_A"]), ("B", B, fp["period_B"])):
-        if p is None or b.closed:
-            continue
-        y_p = np.array(b.y[p])
-        y_p[-1] = b.param[0]  # both at the first point's ξ1: a closed isola gives the image of the same solution
-        X0, X1 = _resolve(cat, b.y[0])[0], _resolve(cat, y_p)[0]
-        closure.append(Claim(f"9.11-{name}-closed", where, "In this case the two patterns have both a figure eight "
-                             "shape", f"branch {name} = {b.id} (open: max_points) back on its own D_12 orbit after {p} "
-                             "stored points: symmetric distance of its point 0 and its point p, both re-solved at ξ1 of "
-                             "point 0, over |X_0|", symmetric_distance(basis, X0, X1, cat.group) / np.linalg.norm(X0), check=0.0,
-                             check_abs=True, check_tol=1e-6, check_how="0 for a closed isola (Newton at 1e-10)",
-                             note="so an isola modulo symmetry, not flagged closed by the tracer"))
+    closure = _closure_claims(cat, fp, where)
 
     def kind(b, p):
         return "closed" if b.closed else (f"open, closed modulo symmetry after {p} stored points" if p is not None
