@@ -32,6 +32,13 @@ class RESULTS(enum.IntEnum):
     CLOSED = 13
     STEP_COLLAPSED = 14
     START_FAILED = 15
+    RETURNED = 16
+
+    def __str__(self) -> str:
+        return f"{self.name}: {self.message}"
+
+    def __format__(self, spec: str) -> str:
+        return str(self) if not spec else format(int(self), spec)
 
     @property
     def ok(self) -> bool:
@@ -72,6 +79,9 @@ _MESSAGES = {
         "step size collapsed below ds_min: the corrector kept failing (a singular point, or a jump in the "
         "solution); try a smaller ds_max, more harmonics, or another start"),
     RESULTS.START_FAILED: "the start point did not converge: give a better guess or check the parameters",
+    RESULTS.RETURNED: (
+        "came back: the branch turned and returned to the bound it started from without reaching the other "
+        "(a turning point it could not pass); start beyond the turn or from the other bound"),
 }
 
 

@@ -34,6 +34,19 @@ def linear_guess(model: Model, basis: HarmonicBasis, omega):
     return jnp.linalg.solve(A, F)
 
 
+def default_start(model: Model, basis: HarmonicBasis, omega, solver: Newton):
+    """The default guess of a forced solve (:mod:`hbjax._start`): with concrete values the first converged of
+    the stuck linear response, the free one and the force homotopy; under a transformation the stuck linear
+    response."""
+    from ._start import linear_response, start_point
+
+    if is_concrete(omega, *jax.tree_util.tree_leaves(model)):
+        X, _ = start_point(model, basis, float(np.asarray(omega)), solver)
+        if X is not None:
+            return jnp.asarray(X)
+    return linear_response(model, basis, omega)
+
+
 class Solution(Pytree):
     """One periodic solution: ``X`` (n_coef,), ``omega``, ``status`` (:class:`hbjax.RESULTS`), ``iterations``."""
 
@@ -110,7 +123,8 @@ def solve(
 ) -> Solution:
     """One periodic solution by Newton (:class:`hbjax.Newton` settings in ``solver``).
 
-    - Forced model: ``omega`` is the excitation frequency; the default guess is the linear response.
+    - Forced model: ``omega`` is the excitation frequency; the default guess is the stuck linear response (the
+      elements' tangent at rest), then the free one, then a homotopy in the force (:mod:`hbjax._start`).
     - Autonomous model: ``omega`` is the initial guess of the frequency and ``guess`` (X) is required.
 
     ``jax.grad`` of any scalar of the result with respect to model parameters uses the implicit
@@ -142,7 +156,7 @@ def solve(
         res = _solve_compiled(Autonomous(model, basis), z0, 0.0, solver)
         X, om = res.y[:-1], res.y[-1]
     else:
-        z0 = linear_guess(model, basis, omega) if guess is None else jnp.asarray(guess, dtype=float)
+        z0 = default_start(model, basis, omega, solver) if guess is None else jnp.asarray(guess, dtype=float)
         if z0.shape != (basis.n_coef,):
             raise ValueError(f"guess: expected shape ({basis.n_coef},), got {z0.shape}")
         res = _solve_compiled(ForcedFRF(model, basis), z0, jnp.asarray(omega, dtype=float), solver)

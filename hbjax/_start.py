@@ -24,15 +24,12 @@ not free: with k_d = 20 on a K of 2 the free guess is far from the orbit).
 
 from __future__ import annotations
 
-from functools import partial
-
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._jit import jit
 from ._problem import AbstractProblem
-from ._residual import external_force, hb_residual, make_basis, nonlinear_force
+from ._residual import hb_residual, make_basis, nonlinear_force
 from .elements.base import Element
 from .fourier import HarmonicBasis
 from .model import Model
@@ -81,19 +78,15 @@ def element_tangent(model: Model):
     return K + Ku, C + Cu
 
 
-@partial(jit, static_argnames=("basis", "stuck"))
 def linear_response(model: Model, basis: HarmonicBasis, omega, stuck: bool = True):
-    """The exact linear forced response at ω of ``M, C + C_e, K + K_e`` (``stuck``) or of ``M, C, K``."""
-    K, C = model.K, model.C
+    """The exact linear forced response at ω of ``M, C + C_e, K + K_e`` (``stuck``) or of ``M, C, K``
+    (:func:`hbjax._solve.linear_guess` of the model with the elements' tangent added); traceable."""
+    from ._solve import linear_guess
+
     if stuck and model.elements:
         Ke, Ce = element_tangent(model)
-        K, C = K + Ke, C + Ce
-    D = jnp.asarray(basis.D)
-    eye_r = jnp.eye(basis.n_rows)
-    # vec(X K^T) = (I_r ⊗ K) vec(X) in harmonic-major (row-major over (rows, dofs)) layout
-    A = jnp.kron(eye_r, K) + omega * jnp.kron(D, C) + omega**2 * jnp.kron(D @ D, model.M)
-    F = basis.as_vector(external_force(model, basis))
-    return jnp.linalg.solve(A, F)
+        model = model.replace(K=model.K + Ke, C=model.C + Ce)
+    return linear_guess(model, basis, omega)
 
 
 class ForceHomotopy(AbstractProblem):
@@ -131,7 +124,7 @@ def homotopy(model: Model, basis: HarmonicBasis, omega: float, *, max_points: in
     """The solution at ω reached from the small-force stuck linear response by continuation in the force scale:
     ``(X or None, folds_in_force, status)``."""
     from ._continuation import continue_branch
-    from ._events import Fold
+    from ._continuation import Fold
 
     s0 = HOMOTOPY_START
     X0 = np.asarray(linear_response(model.replace(force=s0 * model.force, force_sin=s0 * model.force_sin),

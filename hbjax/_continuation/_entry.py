@@ -17,6 +17,7 @@ from .._newton import Newton
 from .._problem import AbstractProblem, ForcedFRF, problem_for
 from .._residual import make_basis
 from .._solve import Solution, linear_guess
+from .._start import start_point
 from .._truncation import Truncated, TruncationError, check_tol, estimates, ladder_search, restrict_rows
 from ..model import Model
 from ._branch import Branch
@@ -54,7 +55,9 @@ def frf(
 ) -> Branch | list[Branch]:
     """Forced response curve over ``omega = (ω_min, ω_max)`` by pseudo-arclength continuation.
 
-    Starts from the linear response at ``ω_min`` (``start="min"``) or ``ω_max`` (``"max"``), or from a
+    Starts from a converged solution at ``ω_min`` (``start="min"``) or ``ω_max`` (``"max"``) reached from the
+    stuck linear response, the free one or a homotopy in the force (:mod:`hbjax._start`; ``Branch.info["start"]``
+    says which, and how many folds the homotopy met: several solutions at the start frequency), or from a
     :class:`hbjax.Solution` (or one per model) of ``hb.solve`` inside the range (``direction`` ±1, default +1),
     and follows the branch through folds to a bound. A list of models (same constructor and element
     types, different parameter values) is one batch and gives a list of branches. Steps are in the
@@ -90,7 +93,11 @@ def frf(
             raise ValueError(f"start: must be 'min', 'max' or a hb.Solution, got {start!r}")
         basis = make_basis(models[0], harmonics, n_time)
         w0 = a if start == "min" else b
-        y0s = [np.append(np.asarray(linear_guess(m, basis, w0)), w0) for m in models]
+        y0s, starts = [], []
+        for m in models:
+            X0, info = start_point(m, basis, w0, loop["newton"])
+            y0s.append(np.append(np.asarray(linear_guess(m, basis, w0)) if X0 is None else X0, w0))
+            starts.append(info)
         dirs = 1.0 if start == "min" else -1.0
         if direction is not None:
             raise ValueError("direction: only with start=<hb.Solution>; 'min'/'max' fix the direction")
@@ -100,12 +107,15 @@ def frf(
             raise ValueError("start: expected 'min', 'max', a hb.Solution or one hb.Solution per model")
         basis = sols[0].basis
         y0s = [np.append(np.asarray(s.X), float(s.omega)) for s in sols]
+        starts = [{"method": "solution", "omega": float(s.omega)} for s in sols]
         dirs = 1.0 if direction is None else direction
     problems = [problem_for(m, basis, "omega") for m in models]
     branches = continue_branch(problems, y0s, (a, b), direction=dirs, palc=palc, events=events, chunk=chunk,
                                progress=progress, save_to=save_to, throw=throw, warn=warn,
                                where="continuation (hb.frf)",
                                **loop)
+    for br, info in zip(branches if isinstance(branches, list) else [branches], starts):
+        br.info["start"] = info
     return branches if isinstance(model, (list, tuple)) else branches[0]
 
 

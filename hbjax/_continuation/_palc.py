@@ -40,8 +40,12 @@ on the corrected points ``y(σ)`` of the step's secant ``d = y_{k+1} − y_k``, 
 hyperplane ``dᵀ(y − y_k − σ d) = 0``.
 
 **Stops.** At a bound of λ (the last point is solved exactly on it), at ``max_points`` if given, or
-when the branch returns to its start (closure: the start lies within half a step of the last
-segment, with the tangent pointing the same way; isolas need it).
+when the branch returns to its start (closure, ``CLOSED``: the start lies within half a step of the last
+segment, in the running scale and in the start's own, with the tangent within ``max_angle`` of the start's;
+isolas need it; never for a start on a bound of λ, through which a branch cannot return heading the same way).
+A branch that ends on the bound it started from has come back (``RETURNED``, not ``REACHED_BOUND``).
+A corrector that ends farther from its predictor than the step is long has jumped to another part of the
+solution set that crosses the hyperplane (inside a superharmonic loop, say): the step is rejected and halved.
 
 **Chunks.** One call of :func:`run_chunk` advances the loop until ``chunk`` new points (or the event
 slots) are filled, or the branch ends, and returns the loop state with the rows: the next call
@@ -155,7 +159,7 @@ def _settings(vec) -> Settings:
 class LoopState(Pytree):
     """Everything the loop needs to resume (one branch; a batch stacks it)."""
 
-    _data = ("y", "t", "ds", "status", "mode", "k", "scale", "y0", "t0", "target", "ev_sign", "ev_log",
+    _data = ("y", "t", "ds", "status", "mode", "k", "scale", "scale0", "y0", "t0", "target", "ev_sign", "ev_log",
              "seg_a", "seg_t", "seg_b", "seg_sign", "seg_log", "seg_index", "pending", "loc_j", "loc_ref",
              "brk", "loc_y", "loc_ok", "then_status", "fails", "reach", "y_prev", "t_prev", "has_prev")
 
@@ -174,7 +178,7 @@ def initial_state(y_init, direction, ds, scale0, n_events: int, xp=np) -> LoopSt
     brk = _bracket.Bracket(lo=f([0.0, -1.0]), hi=f([1.0, 1.0]), side=i(0), it=i(0))
     return LoopState(
         y=y_init, t=direction * e, ds=f(ds), status=i(RESULTS.RUNNING), mode=i(START), k=i(0),
-        scale=f(scale0), y0=y_init, t0=direction * e, target=y_init, ev_sign=ev, ev_log=ev, seg_a=zero,
+        scale=f(scale0), scale0=f(scale0), y0=y_init, t0=direction * e, target=y_init, ev_sign=ev, ev_log=ev, seg_a=zero,
         seg_t=zero, seg_b=zero, seg_sign=ev, seg_log=ev, seg_index=i(0), pending=xp.zeros(n_events, dtype=bool),
         loc_j=i(0), loc_ref=f(0.0), brk=brk, loc_y=zero, loc_ok=xp.asarray(False), then_status=i(RESULTS.RUNNING),
         fails=i(0), reach=f(0.0), y_prev=y_init, t_prev=direction * e, has_prev=xp.asarray(False))
@@ -326,19 +330,31 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
             """START, STEP and BOUND: the corrector's point is stored, sent on to the bound, or retried."""
             start, step = s.mode == START, s.mode == STEP
             angle = jnp.arccos(jnp.clip(jnp.sum(W * t_new * s.t), -1.0, 1.0))
-            good = ok & (~step | (angle <= st.max_angle) | natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
+            # a corrector that ends farther from its predictor than the step is long has slid onto another part
+            # of the solution set that crosses the hyperplane (a jump, e.g. inside a superharmonic loop): rejected
+            near = natural | ~step | (_wnorm(y_new - target, W) <= jnp.abs(s.ds))
+            good = ok & near & (~step | (angle <= st.max_angle) | natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
             lam = y_new[-1]
             over = step & ((lam > st.lam_max) | (lam < st.lam_min))
             factor = jnp.minimum(st.n_opt / jnp.maximum(res.iterations, 1), st.target_angle / jnp.maximum(angle, 1e-12))
             ds = jnp.sign(s.ds) * jnp.clip(jnp.abs(s.ds) * jnp.clip(factor, 0.5, 2.0), st.ds_min, st.ds_max)
             dist, seg = _distance_to_segment(s.y0, s.y, y_new, W)
-            # closure: back within half a step of the start, heading the same way, after having been away from it
+            # closure: back within half a step of the start with the start's tangent (within max_angle), after
+            # having been away from it, in the scale of the start point (a scale grown along the branch would make
+            # far points near), and never for a start on a bound: a branch through a bound cannot come back to it
+            # heading the same way (inside the range)
+            W0 = weights(s.scale0)
+            dist0, seg0 = _distance_to_segment(s.y0, s.y, y_new, W0)
             reach = jnp.maximum(s.reach, _wnorm(y_new - s.y0, W))
-            closed = (s.k >= 4) & (dist < 0.5 * seg) & (jnp.sum(W * t_new * s.t0) > 0.5 * _wnorm(s.t0, W)) & \
-                (reach > 4.0 * seg)
-            end = jnp.select([start, s.mode == BOUND, closed, s.k + 1 >= st.max_points],
-                             [jnp.where(st.max_points <= 1, RESULTS.MAX_POINTS, RESULTS.RUNNING), RESULTS.REACHED_BOUND,
-                              RESULTS.CLOSED, RESULTS.MAX_POINTS], RESULTS.RUNNING)
+            tol_lam = 1e-12 * st.lam_scale
+            inside = (s.y0[-1] > st.lam_min + tol_lam) & (s.y0[-1] < st.lam_max - tol_lam)
+            same_way = jnp.sum(W * t_new * s.t0) > jnp.cos(st.max_angle) * _wnorm(s.t0, W)
+            closed = inside & (s.k >= 4) & (dist < 0.5 * seg) & (dist0 < 0.5 * seg0) & same_way & (reach > 4.0 * seg)
+            # at the bound the branch started from: it came back (a turn it could not pass), not "reached"
+            returned = (s.mode == BOUND) & (jnp.abs(y_new[-1] - s.y0[-1]) <= tol_lam)
+            end = jnp.select([start, returned, s.mode == BOUND, closed, s.k + 1 >= st.max_points],
+                             [jnp.where(st.max_points <= 1, RESULTS.MAX_POINTS, RESULTS.RUNNING), RESULTS.RETURNED,
+                              RESULTS.REACHED_BOUND, RESULTS.CLOSED, RESULTS.MAX_POINTS], RESULTS.RUNNING)
             stored = accept(s, y_new, t_new, vs, vl, end, start)
             scale = stored.scale
             if not config.fixed_scale:
@@ -348,7 +364,8 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
                 along_lam = jnp.abs(t_new[-1]) * st.w_p / st.lam_scale > 0.1
                 scale = jnp.where(start & along_lam, jnp.maximum(scale, predicted), scale)
             stored = stored.replace(
-                scale=scale, y0=jnp.where(start, y_new, s.y0), t0=jnp.where(start, t_new, s.t0),
+                scale=scale, scale0=jnp.where(start, scale, s.scale0), y0=jnp.where(start, y_new, s.y0),
+                t0=jnp.where(start, t_new, s.t0),
                 ds=jnp.where(step & ~natural, ds, s.ds), fails=jnp.where(step, 0, s.fails),
                 reach=jnp.where(step, reach, s.reach), has_prev=jnp.where(step, ~natural, stored.has_prev))
             bound = jnp.where(lam > st.lam_max, st.lam_max, st.lam_min)

@@ -32,6 +32,12 @@ class Polynomial(RelativeElement):
     def scalar_force(self, u, udot, theta):
         return jnp.polyval(self.x_coeffs[::-1], u) + jnp.polyval(self.v_coeffs[::-1], udot)
 
+    def stuck_tangent(self, n: int):
+        """``(K_e, C_e)`` about rest: the linear terms, ``x_coeffs[1]·w wᵀ`` and ``v_coeffs[1]·w wᵀ``."""
+        ww = jnp.outer(self.w, self.w)
+        lin = lambda c: c[1] if c.shape[0] > 1 else jnp.zeros(())  # noqa: E731
+        return lin(self.x_coeffs) * ww, lin(self.v_coeffs) * ww
+
     def half_wave_odd(self) -> bool:
         """Odd powers only (the even-power coefficients, constant included, are zero)."""
         return is_concrete(self.x_coeffs, self.v_coeffs) and not (

@@ -102,6 +102,13 @@ class AbstractJenkins(RelativeElement):
         return (lift(self.w), lift(self.kd), lift(self.slip_force), lift(self.load_cos), lift(self.load_sin),
                 lift(self.coupling))
 
+    def stuck_tangent(self, n: int):
+        r"""``(K_e, C_e)`` at small amplitude about rest: every contact with a positive slip force sticks, so
+        :math:`K_e = \sum_i k_{d,i} w_i w_i^T` (its contact spring); no damping."""
+        W, kd, S0 = self.contact_arrays()[:3]
+        k = jnp.where(S0 > 0, kd, 0.0)
+        return (W.T * k) @ W, jnp.zeros((n, n))
+
     def half_wave_odd(self) -> bool:
         """A constant normal load (no load harmonics, no coupling to x): the hysteresis loop is point-symmetric."""
         return _known_zero(self.load_cos, self.load_sin, self.coupling)

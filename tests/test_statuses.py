@@ -1,0 +1,107 @@
+"""Statuses that say what happened (issue 31, items 2 and 3): no false closure of an FRF from a bound, a
+distinct status for a branch that came back to its start bound, statuses that print their meaning, and a
+default start inside a resonance region.
+
+References: the periodicity of a time integration (scipy's DOP853 at rtol 1e-12) started on the HB orbit, and
+the closed form of a toy branch λ = z(2 − z).
+"""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import hbjax as hb
+from hbjax._continuation import continue_branch
+from hbjax._problem import AbstractProblem
+
+ZETA, GAMMA, F = 0.001, 0.73, 0.25
+
+
+def _period_defect(sol_X, basis, omega):
+    """max |φ_T(z0) − z0| / max|z0| of the Duffing flow from the HB orbit's state at t = 0."""
+    theta = np.array([0.0])
+    Xm = np.asarray(basis.as_matrix(sol_X))
+    x0 = float((basis.synthesis(theta) @ Xm)[0, 0])
+    D = np.asarray(basis.D)
+    v0 = float(omega * (basis.synthesis(theta) @ (D @ Xm))[0, 0])
+
+    def f(t, u):
+        return [u[1], F * np.cos(omega * t) - 2 * ZETA * u[1] - u[0] - GAMMA * u[0] ** 3]
+
+    r = solve_ivp(f, (0, 2 * np.pi / omega), [x0, v0], method="DOP853", rtol=1e-12, atol=1e-12)
+    return np.max(np.abs(r.y[:, -1] - [x0, v0])) / max(abs(x0), abs(v0))
+
+
+@pytest.fixture(scope="module")
+def duffing_branch():
+    return hb.frf(hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=F), (0.3, 3.0), 5)
+
+
+def test_duffing_frf_passes_the_superharmonic_loop_and_reaches_its_bound(duffing_branch):
+    """ζ = 0.001, F = 0.25, γ = 0.73, H = 5, Ω 0.3 → 3: it ended with CLOSED at Ω = 0.32 after 64 points (a
+    corrector that jumped back across the 1:3 superharmonic loop, then a closure from a bound). Now: the
+    superharmonic resonance's two folds (Ω ≈ 0.3765, 0.3511), then the primary resonance up to Ω = 3 on its upper
+    branch; the HB orbits are periodic orbits of the time integration to 1e-3 (H = 5 truncation)."""
+    br = duffing_branch
+    assert br.status == hb.RESULTS.REACHED_BOUND and br.ok
+    assert br.omega[-1] == pytest.approx(3.0, abs=1e-12)
+    folds = sorted(e.omega for e in br.folds())
+    assert len(folds) >= 2 and folds[0] == pytest.approx(0.3511, abs=5e-4) and folds[-1] == pytest.approx(0.3765, abs=5e-4)
+    a1 = br.harmonic_amplitude(0, 1)
+    a3 = br.harmonic_amplitude(0, 3)
+    k3 = int(np.argmax(np.where(br.omega < 0.5, a3, 0)))          # top of the superharmonic resonance
+    assert a3[k3] > 0.25
+    # the upper primary branch at Ω = 3: the one-harmonic backbone ω² = 1 + ¾γa² gives a = 3.82
+    assert a1[-1] > 3.5
+    for k in (k3, br.n_points - 1):
+        assert _period_defect(br.X[k], br.basis, br.omega[k]) < 1e-3
+
+
+def test_duffing_default_start_inside_the_superharmonic_region():
+    """Started at Ω = 0.35 (three solutions there) the default start converges (by the homotopy in the force,
+    which folds twice) and the FRF reaches Ω = 3 on a periodic orbit of the time integration."""
+    br = hb.frf(hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=F), (0.35, 3.0), 5)
+    assert br.status == hb.RESULTS.REACHED_BOUND
+    assert br.info["start"]["method"] in ("stuck linear", "force homotopy")
+    assert _period_defect(br.X[0], br.basis, br.omega[0]) < 1e-3
+    assert _period_defect(br.X[-1], br.basis, br.omega[-1]) < 1e-3
+
+
+class _Arch(AbstractProblem):
+    """λ = z(2 − z): from (0, 0) up to λ = 1 and back down to λ = 0 at z = 2."""
+
+    _data = ()
+    _static = ()
+    param = "lam"
+    model = None
+    basis = None
+
+    def __init__(self):
+        self._set()
+
+    @property
+    def n_unknowns(self):
+        return 1
+
+    def residual(self, z, lam, ref):
+        return z * (2.0 - z) - lam
+
+    def omega_of(self, y):
+        return np.zeros(np.shape(y)[:-1])
+
+    def X_of(self, y):
+        return y[..., :1]
+
+
+def test_a_branch_that_comes_back_to_its_start_bound_says_so():
+    br = continue_branch(_Arch(), np.array([0.0, 0.0]), (0.0, 3.0), warn=False, events=())
+    assert br.status == hb.RESULTS.RETURNED and not br.ok
+    assert br.X[-1, 0] == pytest.approx(2.0, abs=1e-9) and br.param[-1] == pytest.approx(0.0, abs=1e-12)
+    assert np.max(br.param) == pytest.approx(1.0, abs=1e-3)
+
+
+def test_status_prints_its_name_and_message():
+    s = hb.RESULTS.STEP_COLLAPSED
+    assert str(s).startswith("STEP_COLLAPSED: step size collapsed")
+    assert f"{hb.RESULTS.RETURNED}".startswith("RETURNED: came back")
+    assert f"{hb.RESULTS.CLOSED:d}" == "13" and int(s) == 14
