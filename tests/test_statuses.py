@@ -32,6 +32,18 @@ def _period_defect(sol_X, basis, omega):
     return np.max(np.abs(r.y[:, -1] - [x0, v0])) / max(abs(x0), abs(v0))
 
 
+def _is_truncated_orbit(model, X, basis, omega, rtol):
+    """The H = 5 point is the H = 5 truncation of a periodic orbit: Newton at H = 15 from it converges to an
+    orbit of the time integration (period defect < 1e-5; harmonic 15 is ~1e-6) whose harmonics 1 and 3 are within ``rtol`` of it."""
+    pad = np.zeros(2 * 10 * model.n_dof)
+    s = hb.solve(model, float(omega), 15, guess=np.concatenate([np.asarray(X), pad]))
+    assert s.status == hb.RESULTS.CONVERGED
+    assert _period_defect(np.asarray(s.X), s.basis, omega) < 1e-5
+    for h in (1, 3):
+        a5 = np.hypot(X[2 * h - 1], X[2 * h])
+        assert s.harmonic_amplitude(dof=0, h=h) == pytest.approx(a5, rel=rtol), h
+
+
 @pytest.fixture(scope="module")
 def duffing_branch():
     return hb.frf(hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=F), (0.3, 3.0), 5)
@@ -53,8 +65,13 @@ def test_duffing_frf_passes_the_superharmonic_loop_and_reaches_its_bound(duffing
     assert a3[k3] > 0.25
     # the upper primary branch at Ω = 3: the one-harmonic backbone ω² = 1 + ¾γa² gives a = 3.82
     assert a1[-1] > 3.5
-    for k in (k3, br.n_points - 1):
-        assert _period_defect(br.X[k], br.basis, br.omega[k]) < 1e-3
+    # no jump: every step's chord agrees with its tangents (the jump of the bug went 0.3567 -> 0.3268)
+    assert np.all(np.diff(br.omega)[np.abs(np.diff(br.omega)) > 0.02] > 0)
+    # on the rising flank of the superharmonic resonance (a3 half its peak) and at Ω = 3: orbits (H = 5 truncation)
+    k_half = int(np.argmin(np.where(np.arange(br.n_points) < k3, np.abs(a3 - 0.5 * a3[k3]), np.inf)))
+    model = hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=F)
+    for k, rtol in ((k_half, 0.05), (br.n_points - 1, 0.05)):
+        _is_truncated_orbit(model, br.X[k], br.basis, br.omega[k], rtol)
 
 
 def test_duffing_default_start_inside_the_superharmonic_region():
@@ -63,8 +80,9 @@ def test_duffing_default_start_inside_the_superharmonic_region():
     br = hb.frf(hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=F), (0.35, 3.0), 5)
     assert br.status == hb.RESULTS.REACHED_BOUND
     assert br.info["start"]["method"] in ("stuck linear", "force homotopy")
-    assert _period_defect(br.X[0], br.basis, br.omega[0]) < 1e-3
-    assert _period_defect(br.X[-1], br.basis, br.omega[-1]) < 1e-3
+    model = hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=F)
+    for k in (0, br.n_points - 1):
+        _is_truncated_orbit(model, br.X[k], br.basis, br.omega[k], 0.05)
 
 
 class _Arch(AbstractProblem):
@@ -94,10 +112,13 @@ class _Arch(AbstractProblem):
 
 
 def test_a_branch_that_comes_back_to_its_start_bound_says_so():
-    br = continue_branch(_Arch(), np.array([0.0, 0.0]), (0.0, 3.0), warn=False, events=())
+    from hbjax._events import Fold
+
+    br = continue_branch(_Arch(), np.array([0.0, 0.0]), (0.0, 3.0), warn=False, events=(Fold(),))
     assert br.status == hb.RESULTS.RETURNED and not br.ok
     assert br.X[-1, 0] == pytest.approx(2.0, abs=1e-9) and br.param[-1] == pytest.approx(0.0, abs=1e-12)
-    assert np.max(br.param) == pytest.approx(1.0, abs=1e-3)
+    (fold,) = br.folds()                       # the closed form's turn: z = 1, λ = 1
+    assert fold.param == pytest.approx(1.0, abs=1e-9) and fold.y[0] == pytest.approx(1.0, abs=1e-5)
 
 
 def test_status_prints_its_name_and_message():

@@ -61,7 +61,7 @@ class Branch:
 
     @property
     def X(self) -> np.ndarray:
-        return self.y[:, : self.basis.n_coef]
+        return np.asarray(self.problem.X_of(self.y))
 
     @property
     def param(self) -> np.ndarray:

@@ -332,7 +332,12 @@ def run_chunk(problem, flat, settings, config: LoopConfig):
             angle = jnp.arccos(jnp.clip(jnp.sum(W * t_new * s.t), -1.0, 1.0))
             # a corrector that ends farther from its predictor than the step is long has slid onto another part
             # of the solution set that crosses the hyperplane (a jump, e.g. inside a superharmonic loop): rejected
-            near = natural | ~step | (_wnorm(y_new - target, W) <= jnp.abs(s.ds))
+            # and so has one whose chord disagrees with the trapezoid rule on its two tangents, y_new − y ≈
+            # h (t + t_new)/2 (relative error ~θ²/12 ≤ 0.01 for a turn θ ≤ max_angle; a jump between two sheets
+            # that are near in the scaled norm, as the two sides of a superharmonic loop, gives 0.05-0.2)
+            h = jnp.sum(W * (y_new - s.y) * t)
+            trapezoid = _wnorm(y_new - s.y - 0.5 * h * (t + t_new), W) <= 0.1 * jnp.abs(h)
+            near = natural | ~step | ((_wnorm(y_new - target, W) <= jnp.abs(s.ds)) & trapezoid)
             good = ok & near & (~step | (angle <= st.max_angle) | natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
             lam = y_new[-1]
             over = step & ((lam > st.lam_max) | (lam < st.lam_min))
