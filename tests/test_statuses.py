@@ -17,8 +17,10 @@ from hbjax._problem import AbstractProblem
 ZETA, GAMMA, F = 0.001, 0.73, 0.25
 
 
-def _period_defect(sol_X, basis, omega):
-    """max |φ_T(z0) − z0| / max|z0| of the Duffing flow from the HB orbit's state at t = 0."""
+def _period_defect(sol_X, basis, omega, p=None):
+    """max |φ_T(z0) − z0| / max|z0| of the Duffing flow (parameters ``p``, default the issue's) from the HB
+    orbit's state at t = 0."""
+    p = p or dict(zeta=ZETA, gamma=GAMMA, force=F)
     theta = np.array([0.0])
     Xm = np.asarray(basis.as_matrix(sol_X))
     x0 = float((basis.synthesis(theta) @ Xm)[0, 0])
@@ -26,7 +28,7 @@ def _period_defect(sol_X, basis, omega):
     v0 = float(omega * (basis.synthesis(theta) @ (D @ Xm))[0, 0])
 
     def f(t, u):
-        return [u[1], F * np.cos(omega * t) - 2 * ZETA * u[1] - u[0] - GAMMA * u[0] ** 3]
+        return [u[1], p["force"] * np.cos(omega * t) - 2 * p["zeta"] * u[1] - u[0] - p["gamma"] * u[0] ** 3]
 
     r = solve_ivp(f, (0, 2 * np.pi / omega), [x0, v0], method="DOP853", rtol=1e-12, atol=1e-12)
     return np.max(np.abs(r.y[:, -1] - [x0, v0])) / max(abs(x0), abs(v0))
@@ -83,6 +85,22 @@ def test_duffing_default_start_inside_the_superharmonic_region():
     model = hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=F)
     for k in (0, br.n_points - 1):
         _is_truncated_orbit(model, br.X[k], br.basis, br.omega[k], 0.05)
+
+
+def test_a_family_of_200_duffing_frfs_reaches_its_far_bound():
+    """200 random Duffing FRFs (fixed seed; ζ log-uniform in 1e-3..0.1, γ in 0.1..1, F in 0.02..0.5; H = 5,
+    Ω 0.3 → 3) as one batch: every one ends with REACHED_BOUND at Ω = 3, on a periodic orbit of the time
+    integration (period defect < 5e-3; measured max 2.1e-3, at a ≈ 10, the H = 5 truncation). Before the
+    trapezoid test of the corrector and the closure rules, 4 of these 200 ended with CLOSED near Ω = 0.32."""
+    rng = np.random.default_rng(31)
+    ps = [dict(zeta=float(10 ** rng.uniform(-3, -1)), gamma=float(rng.uniform(0.1, 1.0)),
+               force=float(rng.uniform(0.02, 0.5))) for _ in range(200)]
+    brs = hb.frf([hb.models.duffing(**p) for p in ps], (0.3, 3.0), 5, warn=False)
+    worst = 0.0
+    for p, br in zip(ps, brs):
+        assert br.status == hb.RESULTS.REACHED_BOUND and br.omega[-1] == pytest.approx(3.0, abs=1e-12), (p, br.status)
+        worst = max(worst, _period_defect(br.X[-1], br.basis, 3.0, p))
+    assert worst < 5e-3
 
 
 class _Arch(AbstractProblem):
