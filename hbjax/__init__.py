@@ -67,7 +67,8 @@ __all__ = [
     "synthesise_frf", "synthesised_peak", "SynthesisedFRF", "SynthesisedPeak",
     "truncation_error", "TruncationError", "auto_harmonics", "AutoHarmonics",
     "elements", "models", "io", "plot", "studies", "timeint", "monodromy", "fd_monodromy", "sweep",
-    "Saltation",
+    "Saltation", "shooting", "shooting_frf", "shooting_state", "ShootingSolution", "ShootingForced",
+    "ShootingAutonomous", "ShootingIntegrator", "ShootingFloquet",
 ]
 
 _LAZY = {
@@ -77,6 +78,11 @@ _LAZY = {
     "monodromy": ("hbjax._stability._monodromy", "monodromy"),
     "fd_monodromy": ("hbjax._stability._monodromy", "fd_monodromy"),
     "Saltation": ("hbjax._stability._saltation", "Saltation"),
+    **{name: ("hbjax._shooting", attr) for name, attr in (
+        ("shooting", "shooting"), ("shooting_frf", "shooting_frf"), ("shooting_state", "state_of"),
+        ("ShootingSolution", "ShootingSolution"), ("ShootingForced", "ShootingForced"),
+        ("ShootingAutonomous", "ShootingAutonomous"), ("ShootingIntegrator", "Integrator"),
+        ("ShootingFloquet", "ShootingFloquet"))},
 }
 
 

@@ -19,7 +19,7 @@ not free: with k_d = 20 on a K of 2 the free guess is far from the orbit).
    (``folds_in_force``) and reported, since they mean other solutions at that frequency.
 
 :func:`hbjax.frf` records which start it used in ``Branch.info["start"]`` (``method``: ``"stuck linear"``,
-``"free linear"``, ``"force homotopy"``, ``"far bound"``, ``"solution"``).
+``"free linear"``, ``"force homotopy"``, ``"solution"``; after a homotopy ``folds_in_force``: two or more mean several solutions at the start frequency, and the start is the one connected to the small-force response).
 """
 
 from __future__ import annotations
