@@ -57,8 +57,7 @@ class ShootingSolution(Pytree):
     def time_series(self):
         """``(t, x, v)`` at the ends of the integrator's equal steps over one period (t (n_steps,), x, v
         (n_steps, n_dof))."""
-        p = self.problem
-        _, _, _, _, (xs, vs) = p.period(jnp.asarray(self.z), self.model, jnp.asarray(self.omega), save=True)
+        xs, vs = _period_samples(self.problem, jnp.asarray(self.z), jnp.asarray(self.omega))
         n = xs.shape[0]
         T = 2 * np.pi / float(self.omega)
         return T * np.arange(1, n + 1) / n, np.asarray(xs), np.asarray(vs)
@@ -103,6 +102,11 @@ def state_of(solution, n_samples: int = 4096) -> np.ndarray:
 
 def _problem(model: Model, integrator):
     return ShootingAutonomous(model, integrator) if model.autonomous else ShootingForced(model, integrator)
+
+
+@jax.jit
+def _period_samples(problem, z, omega):
+    return problem.period(z, problem.model, omega, save=True)[4]
 
 
 @jax.jit
