@@ -130,7 +130,7 @@ class _Arch(AbstractProblem):
 
 
 def test_a_branch_that_comes_back_to_its_start_bound_says_so():
-    from hbjax._events import Fold
+    from hbjax._continuation import Fold
 
     br = continue_branch(_Arch(), np.array([0.0, 0.0]), (0.0, 3.0), warn=False, events=(Fold(),))
     assert br.status == hb.RESULTS.RETURNED and not br.ok
