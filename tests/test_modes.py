@@ -138,8 +138,8 @@ def test_input_validation():
         hb.nonlinear_mode(m, mode=2)
     with pytest.raises(ValueError, match="amplitude"):
         hb.nonlinear_mode(m, amplitude=(0.0, 1.0))
-    with pytest.raises(ValueError, match="amplitude"):
-        hb.nonlinear_mode(m, amplitude=(1.0, 0.5))
+    with pytest.raises(ValueError, match="amplitude: empty range"):
+        hb.nonlinear_mode(m, amplitude=(1.0, 1.0))
     with pytest.raises(ValueError, match="harmonics"):
         hb.nonlinear_mode(m, harmonics=(0, 2))
     with pytest.raises(ValueError, match="harmonics"):

@@ -84,14 +84,16 @@ class NonlinearMode(AbstractProblem):
     """
 
     _data = ("model", "phi", "phase")
-    _static = ("basis",)
+    _static = ("basis", "normalisation")
     param = "log10_amplitude"
     autonomous = True
 
-    def __init__(self, model: Model, basis: HarmonicBasis, phi, phase):
+    def __init__(self, model: Model, basis: HarmonicBasis, phi, phase, normalisation: str = "fundamental"):
         if 1 not in basis.harmonics:
             raise ValueError(f"harmonics: a nonlinear mode needs the first harmonic in the set, got {basis.harmonics}")
-        self._set(model=model, basis=basis, phi=jnp.asarray(phi, dtype=float), phase=jnp.asarray(phase, dtype=float))
+        check_normalisation(normalisation)
+        self._set(model=model, basis=basis, phi=jnp.asarray(phi, dtype=float), phase=jnp.asarray(phase, dtype=float),
+                  normalisation=normalisation)
 
     @property
     def n_unknowns(self) -> int:
@@ -118,8 +120,20 @@ class NonlinearMode(AbstractProblem):
         R = hb_residual(free, self.basis, X, omega) - xi * self.basis.as_vector(Xd @ m.M.T)
         c1, s1 = self.first_harmonic(Psi)
         Mphi = m.M @ self.phi
-        amp = c1 @ m.M @ c1 + s1 @ m.M @ s1 - 1.0
-        phase = self.phase[0] * jnp.dot(Mphi, c1) + self.phase[1] * jnp.dot(Mphi, s1)
+        if self.normalisation == "all":   # NLvib's: Σ_h Ψ̂_hᴴ M Ψ̂_h over h = 0..H (Ψ̂_0 the mean, Ψ̂_h = c_h − i s_h)
+            Pm = self.basis.as_matrix(Psi)
+            amp = jnp.sum(Pm * (Pm @ m.M.T)) - 1.0
+        else:
+            amp = c1 @ m.M @ c1 + s1 @ m.M @ s1 - 1.0
+        if self.normalisation == "all":
+            # the modal velocity's phase over every harmonic (NLvib: Σ_h h s_h = 0 at one DOF): it stays regular
+            # through an internal resonance, where the fundamental of the modal coordinate may vanish
+            hs = [h for h in self.basis.harmonics if h > 0]
+            cw = sum(h * self.basis.as_matrix(Psi)[self.basis.cos_row(h)] for h in hs)
+            sw = sum(h * self.basis.as_matrix(Psi)[self.basis.sin_row(h)] for h in hs)
+            phase = self.phase[0] * jnp.dot(Mphi, cw) + self.phase[1] * jnp.dot(Mphi, sw)
+        else:
+            phase = self.phase[0] * jnp.dot(Mphi, c1) + self.phase[1] * jnp.dot(Mphi, s1)
         return jnp.concatenate([R / a, amp[None], phase[None]])
 
     def split(self, z, lam):
@@ -134,6 +148,16 @@ class NonlinearMode(AbstractProblem):
 
     def xi_of(self, y):
         return y[..., self.basis.n_coef + 1]
+
+
+NORMALISATIONS = ("fundamental", "all")
+
+
+def check_normalisation(normalisation) -> str:
+    if normalisation not in NORMALISATIONS:
+        raise ValueError(f"normalisation: choose 'fundamental' (the mass of the first harmonic is 1) or 'all' "
+                         f"(NLvib's: the mass over every harmonic 0..H is 1), got {normalisation!r}")
+    return normalisation
 
 
 # -- linear analysis and the start ---------------------------------------------------------------------
@@ -185,14 +209,16 @@ def _phase_direction(model: Model, phi):
     return jnp.where(nF > scale, F / jnp.where(nF > 0, nF, 1.0), jnp.asarray([0.0, -1.0]))
 
 
-def _start_guess(model: Model, basis: HarmonicBasis, mode: int, lam, n_secant: int = 3):
-    """(problem, z0): the linear mode ``mode`` (0-based) at a = 10^λ, ω and ξ from the modal secant."""
+def _start_guess(model: Model, basis: HarmonicBasis, mode: int, lam, n_secant: int = 3,
+                 normalisation: str = "fundamental"):
+    """(problem, z0): the linear mode ``mode`` (0-based) at a = 10^λ, ω and ξ from the modal secant (the
+    shape is first-harmonic only, so both normalisations give the same start)."""
     model = jax.lax.stop_gradient(model)
     w, Phi, xis = _linear_modes(model, basis)
     phi = Phi[:, mode]
     phase = _phase_direction(model, phi)
     qc, qs = -phase[1], phase[0]  # the modal coordinate lags the modal forcing by 90°
-    problem = NonlinearMode(model, basis, phi, phase)
+    problem = NonlinearMode(model, basis, phi, phase, normalisation)
     a = 10.0 ** lam
     c, s = basis.cos_row(1), basis.sin_row(1)
     Psi = jnp.zeros((basis.n_rows, basis.n_dof)).at[c].set(qc * phi).at[s].set(qs * phi)
@@ -214,7 +240,7 @@ def _start_guess(model: Model, basis: HarmonicBasis, mode: int, lam, n_secant: i
     return problem, z0
 
 
-_start_compiled = jit(_start_guess, static_argnames=("basis", "mode", "n_secant"))
+_start_compiled = jit(_start_guess, static_argnames=("basis", "mode", "n_secant", "normalisation"))
 
 
 # -- results ------------------------------------------------------------------------------------------
@@ -370,10 +396,38 @@ def _check_mode(mode, n_dof: int) -> int:
 
 
 def _check_amplitudes(amplitude) -> tuple[float, float]:
-    a, b = _validate.interval("amplitude", amplitude)
-    if a <= 0:
-        raise ValueError(f"amplitude: modal amplitudes must be > 0 (the branch runs in log10 a), got {amplitude}")
+    """``(a_start, a_end)``: both > 0 and distinct; the branch runs from the first towards the second (either
+    way)."""
+    try:
+        a, b = (float(x) for x in amplitude)
+    except (TypeError, ValueError):
+        raise ValueError(f"amplitude: expected a pair (a_start, a_end), got {amplitude!r}") from None
+    if not (np.isfinite(a) and np.isfinite(b)) or a <= 0 or b <= 0:
+        raise ValueError(f"amplitude: modal amplitudes must be finite and > 0 (the branch runs in log10 a), "
+                         f"got {amplitude!r}")
+    if a == b:
+        raise ValueError(f"amplitude: empty range, the start and end amplitudes are equal, got {amplitude!r}")
     return a, b
+
+
+def _start_from(start, models, basis, normalisation, lam0):
+    """``(problems, z0s)`` from ``start``: a :class:`ModeSolution` or a :class:`ModeBranch` (its point nearest
+    to the start amplitude; a previous mode of the same model), checked against the models and the basis."""
+    if isinstance(start, ModeBranch):
+        k = int(np.argmin(np.abs(np.asarray(start.param) - lam0)))
+        problem, y = start.problem, np.asarray(start.y[k])
+    elif isinstance(start, ModeSolution):
+        problem, y = start.problem, np.asarray(start.y)
+    else:
+        raise ValueError(f"start: expected None, an hb.ModeSolution or an hb.ModeBranch (a previous mode), got "
+                         f"{type(start).__name__}")
+    if problem.model.n_dof != models[0].n_dof or problem.basis.n_coef != basis.n_coef:
+        raise ValueError(f"start: a mode of another model or harmonic set ({problem.model.n_dof} DOF, "
+                         f"{problem.basis.n_coef} coefficients; this one: {models[0].n_dof} DOF, {basis.n_coef})")
+    if jax.tree_util.tree_structure(problem.model) != jax.tree_util.tree_structure(models[0]):
+        raise ValueError("start: a mode of a model of another structure (constructor or element types)")
+    p = NonlinearMode(models[0], basis, problem.phi, problem.phase, normalisation)
+    return [p.replace(model=m) for m in models], [y[:-1]] * len(models), float(y[-1])
 
 
 # -- entry points -------------------------------------------------------------------------------------
@@ -400,9 +454,21 @@ def nonlinear_mode(
     progress: bool = False,
     throw: bool = False,
     warn: bool = True,
+    normalisation: str = "fundamental",
+    start=None,
 ) -> ModeBranch | list[ModeBranch]:
-    """The nonlinear mode ``mode`` (1 = lowest linear frequency) of ``model`` over the modal amplitudes
-    ``amplitude = (a_min, a_max)``, by EPMC (module notes) and continuation in log₁₀ a.
+    """The nonlinear mode ``mode`` (1 = lowest linear frequency) of ``model`` from the modal amplitude
+    ``amplitude[0]`` towards ``amplitude[1]`` (either order), by EPMC (module notes) and pseudo-arclength
+    continuation in log₁₀ a: the amplitude is an unknown of the arclength that may turn (an internal
+    resonance's loop); the branch ends at the far amplitude (``REACHED_BOUND``), at ``max_points``, or with
+    ``RETURNED`` when it comes back to the start amplitude.
+
+    ``normalisation``: ``"fundamental"`` (default: a² is the mass of the first harmonic, the amplitude
+    :mod:`hbjax._modes._synthesis` uses) or ``"all"`` (NLvib's: the mass over every harmonic 0..H; it keeps
+    growing through an internal resonance, where the fundamental of the original mode shrinks).
+    ``start``: an :class:`hbjax.ModeSolution` or :class:`hbjax.ModeBranch` (a previous mode; its point nearest
+    ``amplitude[0]``) to start from instead of the linear mode; the branch then starts at that point's
+    amplitude.
 
     Works for any model (polynomial, exact Jenkins, user elements). A forced model's forcing is ignored
     (it sets the phase convention only). ``harmonics``: H, a harmonic set (must contain 1), or ``"auto"``
@@ -414,9 +480,13 @@ def nonlinear_mode(
     models = _check_models(model)
     mode = _check_mode(mode, models[0].n_dof)
     a_min, a_max = _check_amplitudes(amplitude)
+    check_normalisation(normalisation)
     if isinstance(harmonics, str):
         if harmonics != "auto":
             raise ValueError(f"harmonics: expected an int H, a harmonic set or 'auto', got {harmonics!r}")
+        if normalisation != "fundamental" or start is not None or a_max < a_min:
+            raise ValueError("harmonics: 'auto' needs the default normalisation, no start and an increasing "
+                             "amplitude range")
         return auto_mode(model, mode=mode, amplitude=(a_min, a_max), tol=tol, max_harmonics=max_harmonics,
                          n_time=n_time, palc=palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights,
                          events=events, max_points=max_points, max_events=max_events, chunk=chunk,
@@ -428,14 +498,21 @@ def nonlinear_mode(
         raise ValueError(f"harmonics: a nonlinear mode needs the first harmonic in the set, got {basis.harmonics}")
     palc, loop = resolve(palc, ds=ds, ds_min=ds_min, ds_max=ds_max, weights=weights, max_points=max_points,
                          max_events=max_events, newton=newton, batching=batching)
-    lam0 = float(np.log10(a_min))
+    lam0, lam1 = float(np.log10(a_min)), float(np.log10(a_max))
     problems, starts = [], []
-    for m in models:
-        p, z0 = _start_compiled(m, basis, mode - 1, lam0)
-        problems.append(p.replace(model=m))
-        starts.append(np.append(np.asarray(z0), lam0))
-    branches = continue_branch(problems, starts, (lam0, float(np.log10(a_max))), palc=palc, events=events,
-                               chunk=chunk, progress=progress, throw=throw, warn=warn,
+    if start is None:
+        for m in models:
+            p, z0 = _start_compiled(m, basis, mode - 1, lam0, normalisation=normalisation)
+            problems.append(p.replace(model=m))
+            starts.append(np.append(np.asarray(z0), lam0))
+    else:
+        problems, z0s, lam_s = _start_from(start, models, basis, normalisation, lam0)
+        if not min(lam0, lam1) - 1e-12 <= lam_s <= max(lam0, lam1) + 1e-12:
+            raise ValueError(f"start: its amplitude {10 ** lam_s:.6g} lies outside amplitude = {amplitude!r}")
+        starts = [np.append(np.asarray(z), lam_s) for z in z0s]
+    bounds = (min(lam0, lam1), max(lam0, lam1))
+    branches = continue_branch(problems, starts, bounds, direction=1.0 if lam1 > lam0 else -1.0, palc=palc,
+                               events=events, chunk=chunk, progress=progress, throw=throw, warn=warn,
                                where="nonlinear mode (hb.nonlinear_mode)", **loop)
     out = [_as_mode_branch(b) for b in branches]
     return out if isinstance(model, (list, tuple)) else out[0]

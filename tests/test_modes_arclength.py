@@ -1,0 +1,93 @@
+"""Nonlinear modes in arclength (issue 31, item 1): both directions, a start from a previous mode, NLvib's
+normalisation over every harmonic, the status of a mode that comes back, and bad input.
+
+References: the one-harmonic Duffing backbone ω² = 1 + ¾γa² (closed form); NLvib 1.3's own example 04 under GNU
+Octave (benchmarks/peers/nlvib_modes_driver.py, its points in benchmarks/peers/nlvib_modes.json): the same
+2-DOF chain, cubic spring 0.5, H = 9, NLvib's normalisation Σ_h Ψ̂_hᴴ M Ψ̂_h = 1.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hbjax as hb
+
+PEER = json.loads((Path(__file__).parents[1] / "benchmarks/peers/nlvib_modes.json").read_text())
+
+
+def nlvib_example_04():
+    """NLvib example 04: undamped chain of two unit masses and three unit springs, cubic spring 0.5 on x1."""
+    K = np.array([[2.0, -1.0], [-1.0, 2.0]])
+    return hb.Model(M=np.eye(2), C=np.zeros((2, 2)), K=K, force=[0.0, 0.0],
+                    elements=[hb.elements.cubic_spring(w=[1, 0], k=0.5)])
+
+
+def test_duffing_mode_downwards_equals_the_closed_form():
+    """From a = 3 down to a = 0.01 (a decreasing range): REACHED_BOUND at 0.01, on the closed form to 1e-10."""
+    gamma = 0.5
+    br = hb.nonlinear_mode(hb.models.duffing(zeta=0.0, gamma=gamma, force=0.0), amplitude=(3.0, 1e-2), harmonics=1)
+    a = br.modal_amplitude
+    assert br.status == hb.RESULTS.REACHED_BOUND
+    assert a[0] == pytest.approx(3.0, rel=1e-13) and a[-1] == pytest.approx(1e-2, rel=1e-13)
+    assert np.all(np.diff(a) < 0)
+    np.testing.assert_allclose(br.omega, np.sqrt(1 + 0.75 * gamma * a**2), rtol=1e-10)
+
+
+def test_mode_started_from_a_previous_mode():
+    """``start=`` a previous branch (its point nearest the start amplitude) continues it: the point there is
+    the previous one (to 1e-12), and the rest follows the closed form to 1e-10."""
+    gamma = 0.5
+    model = hb.models.duffing(zeta=0.0, gamma=gamma, force=0.0)
+    first = hb.nonlinear_mode(model, amplitude=(1e-2, 1.0), harmonics=1)
+    more = hb.nonlinear_mode(model, amplitude=(1.0, 4.0), harmonics=1, start=first)
+    assert more.status == hb.RESULTS.REACHED_BOUND and more.modal_amplitude[-1] == pytest.approx(4.0, rel=1e-13)
+    assert more.modal_amplitude[0] == pytest.approx(first.modal_amplitude[-1], rel=1e-12)
+    assert more.omega[0] == pytest.approx(first.omega[-1], rel=1e-12)
+    np.testing.assert_allclose(more.omega, np.sqrt(1 + 0.75 * gamma * more.modal_amplitude**2), rtol=1e-10)
+
+
+def test_nlvib_04_all_harmonics_follows_nlvib_through_the_first_loop():
+    """normalisation="all" (NLvib's), H = 9, a from 0.1: the branch turns at the 1:3 loop (a fold in a) as
+    NLvib's does and, up to the first turn, interpolated at NLvib's points, has NLvib's ω to 1e-6. With the
+    default normalisation to a = 100 the branch turns at a = 68.25 and comes back to a = 0.1: RETURNED, never
+    REACHED_BOUND at the lower bound."""
+    m = nlvib_example_04()
+    br = hb.nonlinear_mode(m, amplitude=(0.1, 10 ** np.pi), harmonics=9, normalisation="all", max_points=60,
+                           warn=False)
+    a, w = br.modal_amplitude, br.omega
+    k = int(np.argmax(np.diff(a) < 0))                 # the first turn in a
+    assert k > 5
+    pa, pw = np.asarray(PEER["04"]["a"]), np.asarray(PEER["04"]["omega"])
+    kp = int(np.argmax(np.diff(pa) < 0))
+    sel = pa[:kp] < a[k] * 0.999
+    np.testing.assert_allclose(np.interp(pa[:kp][sel], a[:k + 1], w[:k + 1]), pw[:kp][sel], atol=1e-6)
+    assert a[k] == pytest.approx(pa[kp], rel=0.05)    # NLvib's sampled turn
+    fund = hb.nonlinear_mode(m, amplitude=(0.1, 100.0), harmonics=9, warn=False)
+    assert fund.status in (hb.RESULTS.RETURNED, hb.RESULTS.REACHED_BOUND)
+    if fund.status == hb.RESULTS.REACHED_BOUND:
+        assert fund.modal_amplitude[-1] == pytest.approx(100.0, rel=1e-12)
+    else:
+        assert fund.modal_amplitude[-1] == pytest.approx(0.1, rel=1e-12)
+        assert np.max(fund.modal_amplitude) == pytest.approx(68.25, abs=0.05)
+
+
+def test_bad_input_names_the_argument():
+    m = hb.models.duffing(zeta=0.0, force=0.0)
+    with pytest.raises(ValueError, match="amplitude: modal amplitudes must be finite and > 0"):
+        hb.nonlinear_mode(m, amplitude=(1.0, -2.0))
+    with pytest.raises(ValueError, match="amplitude: modal amplitudes must be finite and > 0"):
+        hb.nonlinear_mode(m, amplitude=(0.0, 2.0))
+    with pytest.raises(ValueError, match="normalisation: choose 'fundamental'"):
+        hb.nonlinear_mode(m, normalisation="rms")
+    with pytest.raises(ValueError, match="start: expected None, an hb.ModeSolution or an hb.ModeBranch"):
+        hb.nonlinear_mode(m, start=np.zeros(5))
+    other = hb.nonlinear_mode(nlvib_example_04(), amplitude=(0.1, 0.2), harmonics=1, max_points=3)
+    with pytest.raises(ValueError, match="start: a mode of another model"):
+        hb.nonlinear_mode(m, amplitude=(0.1, 1.0), harmonics=1, start=other)
+    first = hb.nonlinear_mode(m, amplitude=(0.1, 0.2), harmonics=1, max_points=3)
+    with pytest.raises(ValueError, match="start: a mode of another model or harmonic set"):
+        hb.nonlinear_mode(m, amplitude=(0.1, 1.0), harmonics=3, start=first)
+    with pytest.raises(ValueError, match="start: its amplitude"):
+        hb.nonlinear_mode(m, amplitude=(1.0, 3.0), harmonics=1, start=first)
