@@ -48,6 +48,7 @@ def test_mode_started_from_a_previous_mode():
     np.testing.assert_allclose(more.omega, np.sqrt(1 + 0.75 * gamma * more.modal_amplitude**2), rtol=1e-10)
 
 
+@pytest.mark.slow
 def test_nlvib_04_all_harmonics_follows_nlvib_through_the_first_loop():
     """normalisation="all" (NLvib's), H = 9, a from 0.1: the branch turns at the 1:3 loop (a fold in a) as
     NLvib's does and, up to the first turn, interpolated at NLvib's points, has NLvib's ω to 1e-6. With the
@@ -71,6 +72,39 @@ def test_nlvib_04_all_harmonics_follows_nlvib_through_the_first_loop():
     else:
         assert fund.modal_amplitude[-1] == pytest.approx(0.1, rel=1e-12)
         assert np.max(fund.modal_amplitude) == pytest.approx(68.25, abs=0.05)
+
+
+def nlvib_example_05():
+    """NLvib example 05: masses (0.02, 1), springs (0, 40, 600) in a chain, no dampers, tanh friction
+    μN tanh(ẋ1/ε) on x1 (μN = 5, ε = 0.05)."""
+    import jax.numpy as jnp
+
+    K = np.array([[40.0, -40.0], [-40.0, 640.0]])
+    el = hb.elements.custom([1.0, 0.0], lambda u, v, p: p[0] * jnp.tanh(v / p[1]), params=jnp.array([5.0, 0.05]))
+    return hb.Model(M=np.diag([0.02, 1.0]), C=np.zeros((2, 2)), K=K, force=[0.0, 0.0], elements=[el])
+
+
+def test_tanh_friction_mode_starts_on_the_stuck_mode():
+    """At small amplitude the tanh law's tangent damping μN/ε = 100 holds x1: the default start is the stuck
+    mode (x1 fixed: ω = √640 = 25.298, within 1e-4 of it; the free linear mode is 24.16) and Newton converges
+    there (H = 3, two points)."""
+    br = hb.nonlinear_mode(nlvib_example_05(), amplitude=(10 ** -1.5, 10.0), harmonics=3, max_points=2, warn=False)
+    assert br.n_points == 2 and br.status == hb.RESULTS.MAX_POINTS
+    assert br.omega[0] == pytest.approx(np.sqrt(640.0), rel=1e-4)
+
+
+@pytest.mark.slow
+def test_nlvib_05_stuck_start_and_its_damping_peak():
+    """NLvib example 05 (H = 21, 1024 samples, normalisation="all") from a = 10^-1.5 to NLvib's last level
+    a = 10.736: starts on the stuck mode at NLvib's ω = 25.29809 (1e-4), reaches the far bound with NLvib's
+    end frequency (1e-4) and the largest modal damping 0.037923 (1 %)."""
+    peer = PEER["05"]
+    br = hb.nonlinear_mode(nlvib_example_05(), amplitude=(10 ** -1.5, peer["a"][-1]), harmonics=21, n_time=1024,
+                           normalisation="all")
+    assert br.status == hb.RESULTS.REACHED_BOUND
+    assert br.omega[0] == pytest.approx(peer["omega"][0], rel=1e-4)
+    assert br.omega[-1] == pytest.approx(peer["omega"][-1], rel=1e-4)
+    assert np.max(br.modal_damping) == pytest.approx(max(peer["D"]), rel=1e-2)
 
 
 def test_bad_input_names_the_argument():

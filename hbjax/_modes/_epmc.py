@@ -41,7 +41,8 @@ forcing only fixes the phase convention above and is what the synthesis of :mod:
 
 **Start.** The linear mode of the system linearised at rest (``mode``-th by frequency): stiffness and
 damping of the elements from the HB Jacobian at a tiny motion (a stuck friction contact contributes its
-k_d), then ω and ξ from the modal secant of the elements at the first amplitude (a describing function),
+k_d, a regularised friction law its large tangent damping), the mode of the quadratic eigenproblem (so the
+stuck mode where a contact holds its DOF; :func:`_damped_start_mode`), then ω and ξ from the modal secant of the elements at the first amplitude (a describing function),
 then Newton. The branch is traced by :func:`hbjax.continue_branch`.
 """
 
@@ -192,6 +193,36 @@ def _linear_modes(model: Model, basis: HarmonicBasis):
     return jnp.sqrt(jnp.maximum(lam, 0.0)), Phi, jnp.einsum("ij,ik,kj->j", Phi, C, Phi)
 
 
+def _damped_start_mode(model: Model, basis: HarmonicBasis, mode: int):
+    """``(ω, φ, ξ)`` of the ``mode``-th (0-based, by |λ|) underdamped mode of ``M, C + C_e, K + K_e`` at rest
+    (the quadratic eigenproblem): a contact the elements declare stuck (a large tangent damping, as a tanh
+    friction law's μN/ε, or a contact stiffness) holds its DOF, so this is the **stuck mode** (NLvib example
+    05 starts on it: ω = 25.298 with the friction DOF fixed, not the free 24.16). For modal damping it is the
+    undamped mode with ω = |λ|. φ is the eigenvector rotated to be most nearly real, mass-normalised; ξ = −2 Re λ.
+    Falls back to the undamped modes where fewer modes are underdamped."""
+    Ke, Ce = _element_linearisation(model, basis)
+    n = model.n_dof
+    K = model.K + 0.5 * (Ke + Ke.T)
+    C = model.C + 0.5 * (Ce + Ce.T)
+    Mi = jnp.linalg.inv(model.M)
+    A = jnp.block([[jnp.zeros((n, n)), jnp.eye(n)], [-Mi @ K, -Mi @ C]])
+    lam, V = jnp.linalg.eig(A)
+    under = jnp.imag(lam) > 1e-9 * (1.0 + jnp.abs(lam))
+    order = jnp.argsort(jnp.where(under, jnp.abs(lam), jnp.inf))
+    j = order[mode]
+    ok = under[j]
+    v = V[:n, j]
+    # the rotation e^{iα} that makes v most nearly real: α = −½ arg(Σ v_k²)
+    v = v * jnp.exp(-0.5j * jnp.angle(jnp.sum(v * v)))
+    phi = jnp.real(v)
+    phi = phi / jnp.sqrt(phi @ model.M @ phi)
+    phi = phi * jnp.where(jnp.sum(phi) < 0, -1.0, 1.0)
+    w_u, Phi_u, xi_u = _linear_modes(model, basis)
+    omega = jnp.where(ok, jnp.abs(lam[j]), w_u[mode])
+    xi = jnp.where(ok, -2.0 * jnp.real(lam[j]), xi_u[mode])
+    return omega, jnp.where(ok, phi, Phi_u[:, mode]), xi
+
+
 def linear_modes(model: Model, harmonics=1):
     """Natural frequencies ω_j (ascending), mass-normalised shapes φ_j (columns) and modal damping
     ``ξ_j = φ_jᵀ C φ_j`` of ``model`` linearised at rest (elements included: a stuck friction contact adds its
@@ -214,8 +245,7 @@ def _start_guess(model: Model, basis: HarmonicBasis, mode: int, lam, n_secant: i
     """(problem, z0): the linear mode ``mode`` (0-based) at a = 10^λ, ω and ξ from the modal secant (the
     shape is first-harmonic only, so both normalisations give the same start)."""
     model = jax.lax.stop_gradient(model)
-    w, Phi, xis = _linear_modes(model, basis)
-    phi = Phi[:, mode]
+    w_m, phi, xi_m = _damped_start_mode(model, basis, mode)
     phase = _phase_direction(model, phi)
     qc, qs = -phase[1], phase[0]  # the modal coordinate lags the modal forcing by 90°
     problem = NonlinearMode(model, basis, phi, phase, normalisation)
@@ -235,7 +265,7 @@ def _start_guess(model: Model, basis: HarmonicBasis, mode: int, lam, n_secant: i
         omega = jnp.where(w2 > 0, jnp.sqrt(jnp.abs(w2)), omega)
         return omega, c_phi + jnp.imag(sec) / omega
 
-    omega, xi = jax.lax.fori_loop(0, n_secant, secant, (w[mode], xis[mode]))
+    omega, xi = jax.lax.fori_loop(0, n_secant, secant, (w_m, xi_m))
     z0 = jnp.concatenate([basis.as_vector(Psi), jnp.stack([omega, xi])])
     return problem, z0
 

@@ -2,7 +2,7 @@ r"""The period map of a model with Jenkins friction contacts: fixed RK4 steps wi
 
 **System** (as :mod:`hbjax.timeint.newmark`): :math:`M\ddot x + C\dot x + Kx + \sum_e f_e(x, \dot x, \omega t)
 + \sum_i w_i T_i = f_c\cos\omega t + f_s\sin\omega t`, with smooth elements :math:`f_e` (any element with a
-time-domain law) and the contacts i of the Jenkins elements (:mod:`hbjax.elements.jenkins_base`): spring
+time-domain law) and the contacts i of the Jenkins elements (:mod:`hbjax.elements.jenkins._base`): spring
 :math:`k_i` in series with a massless Coulomb slider :math:`y_i`, slip force
 :math:`S_i(t, x) = S_{0,i}\,(1 + \sum_h a_{ih}\cos h\omega t + b_{ih}\sin h\omega t) + c_i\cdot x`.
 
@@ -45,7 +45,7 @@ import jax
 import jax.numpy as jnp
 
 from .. import _bracket
-from ..elements.jenkins_base import AbstractJenkins
+from ..elements.jenkins._base import AbstractJenkins
 from ..model import Model
 
 __all__ = ["contacts_of", "Period", "FrictionRun", "friction_run", "check_friction_model"]
