@@ -56,7 +56,6 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .. import _validate
 from .._continuation._branch import Branch
 from .._continuation._driver import continue_branch, resolve
 from .._continuation._entry import restrict_branch
