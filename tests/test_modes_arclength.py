@@ -50,21 +50,21 @@ def test_mode_started_from_a_previous_mode():
 
 @pytest.mark.slow
 def test_nlvib_04_all_harmonics_follows_nlvib_through_the_first_loop():
-    """normalisation="all" (NLvib's), H = 9, a from 0.1: the branch turns at the 1:3 loop (a fold in a) as
-    NLvib's does and, up to the first turn, interpolated at NLvib's points, has NLvib's ω to 1e-6. With the
-    default normalisation to a = 100 the branch turns at a = 68.25 and comes back to a = 0.1: RETURNED, never
-    REACHED_BOUND at the lower bound."""
+    """normalisation="all" (NLvib's), H = 9, a from 0.1: up to the first turn of a (the 1:3 loop) the mode
+    solved at NLvib's amplitudes (hb.nonlinear_mode_at from the branch) has NLvib's ω to 1e-6, and the turn is
+    NLvib's sampled one to 5 %. With the default normalisation to a = 100 the branch turns at a = 68.25 and
+    comes back to a = 0.1: RETURNED, never REACHED_BOUND at the lower bound."""
     m = nlvib_example_04()
     br = hb.nonlinear_mode(m, amplitude=(0.1, 10 ** np.pi), harmonics=9, normalisation="all", max_points=60,
                            warn=False)
-    a, w = br.modal_amplitude, br.omega
+    a = br.modal_amplitude
     k = int(np.argmax(np.diff(a) < 0))                 # the first turn in a
-    assert k > 5
     pa, pw = np.asarray(PEER["04"]["a"]), np.asarray(PEER["04"]["omega"])
     kp = int(np.argmax(np.diff(pa) < 0))
-    sel = pa[:kp] < a[k] * 0.999
-    np.testing.assert_allclose(np.interp(pa[:kp][sel], a[:k + 1], w[:k + 1]), pw[:kp][sel], atol=1e-6)
-    assert a[k] == pytest.approx(pa[kp], rel=0.05)    # NLvib's sampled turn
+    assert k > 5 and a[k] == pytest.approx(pa[kp], rel=0.05)
+    for j in np.linspace(0, kp - 2, 8).astype(int):
+        pt = hb.nonlinear_mode_at(m, float(pa[j]), guess=br)
+        assert float(pt.omega) == pytest.approx(pw[j], abs=1e-6), (pa[j], float(pt.omega), pw[j])
     fund = hb.nonlinear_mode(m, amplitude=(0.1, 100.0), harmonics=9, warn=False)
     assert fund.status in (hb.RESULTS.RETURNED, hb.RESULTS.REACHED_BOUND)
     if fund.status == hb.RESULTS.REACHED_BOUND:
@@ -72,6 +72,24 @@ def test_nlvib_04_all_harmonics_follows_nlvib_through_the_first_loop():
     else:
         assert fund.modal_amplitude[-1] == pytest.approx(0.1, rel=1e-12)
         assert np.max(fund.modal_amplitude) == pytest.approx(68.25, abs=0.05)
+
+
+@pytest.mark.slow
+def test_nlvib_09_beam_through_its_internal_resonance():
+    """NLvib example 09 (its 38-DOF clamped-free FE beam, M and K as NLvib builds them, cubic tip spring 6e9,
+    H = 5, 21 samples), normalisation="all", a from 1e-5 to NLvib's last level 1.0527e-3: through the 1:3 loop
+    (a turns at 4.78e-4 and at 3.21e-4) to the far bound at NLvib's 43.316 Hz (0.2 %; measured 43.3160)."""
+    d = PEER["09"]
+    n = d["n_dof"]
+    M = np.asarray(d["M"]).reshape(n, n, order="F")
+    K = np.asarray(d["K"]).reshape(n, n, order="F")
+    m = hb.Model(M=M, C=np.zeros((n, n)), K=K, force=np.zeros(n),
+                 elements=[hb.elements.cubic_spring(w=np.asarray(d["w_nl"]), k=6e9)])
+    br = hb.nonlinear_mode(m, amplitude=(1e-5, d["a"][-1]), harmonics=5, n_time=21, normalisation="all")
+    assert br.status == hb.RESULTS.REACHED_BOUND
+    assert br.omega[0] / (2 * np.pi) == pytest.approx(d["omega"][0] / (2 * np.pi), rel=1e-4)
+    assert br.omega[-1] / (2 * np.pi) == pytest.approx(43.316, rel=2e-3)
+    assert np.sum(np.diff(np.sign(np.diff(br.modal_amplitude))) != 0) >= 2     # the two turns of the loop
 
 
 def nlvib_example_05():

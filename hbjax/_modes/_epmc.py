@@ -126,12 +126,15 @@ class NonlinearMode(AbstractProblem):
         else:
             amp = c1 @ m.M @ c1 + s1 @ m.M @ s1 - 1.0
         if self.normalisation == "all":
-            # the modal velocity's phase over every harmonic (NLvib: Σ_h h s_h = 0 at one DOF): it stays regular
-            # through an internal resonance, where the fundamental of the modal coordinate may vanish
+            # NLvib's: the velocity at t = 0 of one DOF (here the one the linear mode moves most) over every
+            # harmonic, Σ_h h s_h,k = 0; it stays regular through an internal resonance, where the motion is
+            # mostly another mode's (M-orthogonal to φ, so a modal phase condition degenerates there)
             hs = [h for h in self.basis.harmonics if h > 0]
-            cw = sum(h * self.basis.as_matrix(Psi)[self.basis.cos_row(h)] for h in hs)
-            sw = sum(h * self.basis.as_matrix(Psi)[self.basis.sin_row(h)] for h in hs)
-            phase = self.phase[0] * jnp.dot(Mphi, cw) + self.phase[1] * jnp.dot(Mphi, sw)
+            Pm = self.basis.as_matrix(Psi)
+            e_k = jax.nn.one_hot(jnp.argmax(jnp.abs(self.phi)), self.phi.shape[0])
+            cw = sum(h * Pm[self.basis.cos_row(h)] for h in hs)
+            sw = sum(h * Pm[self.basis.sin_row(h)] for h in hs)
+            phase = self.phase[0] * jnp.dot(e_k, cw) + self.phase[1] * jnp.dot(e_k, sw)
         else:
             phase = self.phase[0] * jnp.dot(Mphi, c1) + self.phase[1] * jnp.dot(Mphi, s1)
         return jnp.concatenate([R / a, amp[None], phase[None]])
