@@ -34,7 +34,7 @@ from .elements.base import Element
 from .fourier import HarmonicBasis
 from .model import Model
 
-__all__ = ["declares_tangent", "element_tangent", "linear_response", "ForceHomotopy", "start_point",
+__all__ = ["declares_tangent", "linearised", "element_tangent", "linear_response", "ForceHomotopy", "start_point",
            "HOMOTOPY_START"]
 
 HOMOTOPY_START = 1e-3  # the force scale where the homotopy starts from the stuck linear response
@@ -45,13 +45,14 @@ def declares_tangent(element: Element) -> bool:
     return type(element).stuck_tangent is not Element.stuck_tangent
 
 
-def _linearised(model: Model, elements, eps: float = 1e-9):
-    """``(K_e, C_e)`` of ``elements`` from their first-harmonic force at the tiny motion ``ε d cos θ``."""
+def linearised(model: Model, elements, eps: float = 1e-9, basis: HarmonicBasis | None = None):
+    """``(K_e, C_e)`` of ``elements`` from their first-harmonic force at the tiny motion ``ε d cos θ`` (ω = 1;
+    ``K_e = ∂f_{c1}/∂c_1``, ``C_e = −∂f_{s1}/∂c_1``), on ``basis`` (default: one harmonic)."""
     n = model.n_dof
     if not elements:
         return jnp.zeros((n, n)), jnp.zeros((n, n))
     sub = model.replace(elements=tuple(elements))
-    basis = make_basis(sub, 1)
+    basis = basis or make_basis(sub, 1)
     c, s = basis.cos_row(1), basis.sin_row(1)
     D = jnp.asarray(basis.D)
     d = jnp.linspace(1.0, 2.0, n)
@@ -74,7 +75,7 @@ def element_tangent(model: Model):
         if declares_tangent(e):
             Ke, Ce = e.stuck_tangent(n)
             K, C = K + Ke, C + Ce
-    Ku, Cu = _linearised(model, [e for e in model.elements if not declares_tangent(e)])
+    Ku, Cu = linearised(model, [e for e in model.elements if not declares_tangent(e)])
     return K + Ku, C + Cu
 
 

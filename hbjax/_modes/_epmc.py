@@ -69,6 +69,7 @@ from .._pytree import Pytree, is_concrete, stack
 from .._residual import hb_residual, make_basis, nonlinear_force
 from .._results import RESULTS, report
 from .._solve import correct
+from .._start import linearised
 from ..fourier import HarmonicBasis, max_abs
 from ..model import Model
 
@@ -166,20 +167,9 @@ def check_normalisation(normalisation) -> str:
 # -- linear analysis and the start ---------------------------------------------------------------------
 def _element_linearisation(model: Model, basis: HarmonicBasis):
     """Stiffness and damping matrices of the elements at rest, from the HB Jacobian of their first
-    harmonic at a tiny motion ``ε d cos θ`` (ω = 1): K_e = ∂f_c1/∂c_1, C_e = -∂f_s1/∂c_1."""
-    n = model.n_dof
-    c, s = basis.cos_row(1), basis.sin_row(1)
-    D = jnp.asarray(basis.D)
-    eps = 1e-9
-    d = jnp.linspace(1.0, 2.0, n)
-
-    def f1(v):
-        Xm = jnp.zeros((basis.n_rows, n)).at[c].set(v)
-        F = nonlinear_force(model, basis, Xm, D @ Xm, 1.0)
-        return F[c], F[s]
-
-    Jc, Js = jax.jacfwd(f1)(eps * d)
-    return Jc, -Js
+    harmonic at a tiny motion ``ε d cos θ`` (ω = 1): K_e = ∂f_c1/∂c_1, C_e = -∂f_s1/∂c_1
+    (:func:`hbjax._start.linearised` on this basis)."""
+    return linearised(model, model.elements, basis=basis)
 
 
 def _linear_modes(model: Model, basis: HarmonicBasis):
