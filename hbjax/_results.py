@@ -34,12 +34,6 @@ class RESULTS(enum.IntEnum):
     START_FAILED = 15
     RETURNED = 16
 
-    def __str__(self) -> str:
-        return f"{self.name}: {self.message}"
-
-    def __format__(self, spec: str) -> str:
-        return str(self) if not spec else format(int(self), spec)
-
     @property
     def ok(self) -> bool:
         return self in _OK
