@@ -34,16 +34,13 @@ def linear_guess(model: Model, basis: HarmonicBasis, omega):
     return jnp.linalg.solve(A, F)
 
 
-def default_start(model: Model, basis: HarmonicBasis, omega, solver: Newton):
-    """The default guess of a forced solve (:mod:`hbjax._start`): with concrete values the first converged of
-    the stuck linear response, the free one and the force homotopy; under a transformation the stuck linear
-    response."""
-    from ._start import linear_response, start_point
+def default_start(model: Model, basis: HarmonicBasis, omega):
+    """The default guess of a forced solve: the stuck linear response (:func:`hbjax._start.linear_response`: the
+    linear response with the elements' tangent at rest). The fallbacks of :func:`hbjax._start.start_point` (the
+    free response, a homotopy in the force) are :func:`hbjax.frf`'s: here the solver's settings and its failure
+    report stay the caller's."""
+    from ._start import linear_response
 
-    if is_concrete(omega, *jax.tree_util.tree_leaves(model)):
-        X, _ = start_point(model, basis, float(np.asarray(omega)), solver)
-        if X is not None:
-            return jnp.asarray(X)
     return linear_response(model, basis, omega)
 
 
@@ -124,7 +121,7 @@ def solve(
     """One periodic solution by Newton (:class:`hbjax.Newton` settings in ``solver``).
 
     - Forced model: ``omega`` is the excitation frequency; the default guess is the stuck linear response (the
-      elements' tangent at rest), then the free one, then a homotopy in the force (:mod:`hbjax._start`).
+      elements' tangent at rest, :mod:`hbjax._start`).
     - Autonomous model: ``omega`` is the initial guess of the frequency and ``guess`` (X) is required.
 
     ``jax.grad`` of any scalar of the result with respect to model parameters uses the implicit
@@ -156,7 +153,7 @@ def solve(
         res = _solve_compiled(Autonomous(model, basis), z0, 0.0, solver)
         X, om = res.y[:-1], res.y[-1]
     else:
-        z0 = default_start(model, basis, omega, solver) if guess is None else jnp.asarray(guess, dtype=float)
+        z0 = default_start(model, basis, omega) if guess is None else jnp.asarray(guess, dtype=float)
         if z0.shape != (basis.n_coef,):
             raise ValueError(f"guess: expected shape ({basis.n_coef},), got {z0.shape}")
         res = _solve_compiled(ForcedFRF(model, basis), z0, jnp.asarray(omega, dtype=float), solver)

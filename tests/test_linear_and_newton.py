@@ -35,13 +35,8 @@ def test_linear_hb_equals_exact_frf(H, omega):
 
 def test_newton_reports_non_convergence():
     model = hb.models.duffing(zeta=0.05, gamma=0.5, force=0.1)
-    # from the free linear response (the default start would fall back to a homotopy, which converges)
-    from hbjax._residual import make_basis
-    from hbjax._solve import linear_guess
-
-    guess = linear_guess(model, make_basis(model, 3), 1.1)
     with pytest.warns(RuntimeWarning, match="iteration limit"):
-        sol = hb.solve(model, omega=1.1, harmonics=3, guess=guess, options=hb.NewtonOptions(max_iter=2))
+        sol = hb.solve(model, omega=1.1, harmonics=3, options=hb.NewtonOptions(max_iter=2))
     assert int(sol.status) == hb.NewtonStatus.MAX_ITERATIONS
     assert np.all(np.isfinite(sol.X))
 
