@@ -45,7 +45,9 @@ segment, in the running scale and in the start's own, with the tangent within ``
 isolas need it; never for a start on a bound of λ, through which a branch cannot return heading the same way).
 A branch that ends on the bound it started from has come back (``RETURNED``, not ``REACHED_BOUND``).
 A corrector that ends farther from its predictor than the step is long has jumped to another part of the
-solution set that crosses the hyperplane (inside a superharmonic loop, say): the step is rejected and halved.
+solution set that crosses the hyperplane (inside a superharmonic loop, say): the step is rejected and halved;
+so is one whose chord disagrees with the trapezoid rule on its two tangents, ``‖y₊ − y − h(t + t₊)/2‖ > 0.1 h``
+(about θ²/12 ≤ 0.01 for a smooth step that turns by θ ≤ ``max_angle``; a jump between two nearby sheets gives more).
 
 **Chunks.** One call of :func:`run_chunk` advances the loop until ``chunk`` new points (or the event
 slots) are filled, or the branch ends, and returns the loop state with the rows: the next call
