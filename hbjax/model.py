@@ -14,6 +14,8 @@ parameters (``model.params``), so that any of them can be continued or different
 
 from __future__ import annotations
 
+import importlib
+
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -33,10 +35,14 @@ class Model(Pytree):
     - ``elements``: nonlinear elements (:mod:`hbjax.elements`).
     - ``autonomous``: defaults to "no forcing given"; set it explicitly for a forced model whose
       forcing starts at zero.
+    - ``dof_labels``: optional names of the DOFs (distinct strings), see :meth:`dof`.
+
+    Finite-element matrices (dense or ``scipy.sparse``, modal or Rayleigh damping, files): :meth:`from_matrices`,
+    :meth:`from_file` (:mod:`hbjax._structure`).
     """
 
     _data = ("M", "C", "K", "force", "force_sin", "elements", "params")
-    _static = ("builder", "autonomous")
+    _static = ("builder", "autonomous", "dof_labels")
 
     def __init__(
         self,
@@ -50,8 +56,9 @@ class Model(Pytree):
         autonomous: bool | None = None,
         params: dict | None = None,
         builder: Callable | None = None,
+        dof_labels: Sequence[str] | None = None,
     ):
-        M, C, K = (jnp.atleast_2d(jnp.asarray(a, dtype=float)) for a in (M, C, K))
+        M, C, K = (jnp.atleast_2d(jnp.asarray(_dense(a), dtype=float)) for a in (M, C, K))
         n = M.shape[0]
         for name, A in (("M", M), ("C", C), ("K", K)):
             if A.shape != (n, n):
@@ -69,8 +76,24 @@ class Model(Pytree):
             _check_matrices(np.asarray(M), np.asarray(C), np.asarray(K), np.asarray(fc), np.asarray(fs))
             if autonomous is None:
                 autonomous = not (np.any(np.asarray(fc) != 0) or np.any(np.asarray(fs) != 0))
+        if dof_labels is not None:
+            dof_labels = resolve_labels(dof_labels, n)
         self._set(M=M, C=C, K=K, force=fc, force_sin=fs, elements=elements,
-                  params=dict(params or {}), builder=builder, autonomous=bool(autonomous))
+                  params=dict(params or {}), builder=builder, autonomous=bool(autonomous), dof_labels=dof_labels)
+
+    @classmethod
+    def from_matrices(cls, M, K, C=None, **kwargs) -> "Model":
+        """A model from finite-element matrices: see :func:`hbjax._structure.from_matrices`."""
+        return importlib.import_module("hbjax._structure").from_matrices(M, K, C, **kwargs)   # a lazy binding
+
+    @classmethod
+    def from_file(cls, path, **kwargs) -> "Model":
+        """A model from a ``.mat``, ``.npz`` or ``.mtx`` file: see :func:`hbjax._structure.from_file`."""
+        return importlib.import_module("hbjax._structure").from_file(path, **kwargs)
+
+    def dof(self, label) -> int:
+        """The index of a DOF given by its label (or an index, checked)."""
+        return dof_index(self.dof_labels, self.n_dof, label)
 
     @property
     def n_dof(self) -> int:
@@ -99,6 +122,49 @@ class Model(Pytree):
         if unknown:
             raise ValueError(f"unknown parameter(s) {sorted(unknown)}; this model has {sorted(self.params)}")
         return self.builder(**{**self.params, **values})
+
+
+def _dense(A):
+    """A ``scipy.sparse`` matrix as a dense array (the uncondensed HB residual uses dense M, C, K)."""
+    return A.toarray() if is_sparse(A) else A
+
+
+def is_sparse(A) -> bool:
+    """Whether ``A`` is a ``scipy.sparse`` matrix or array (scipy imported only if it already is)."""
+    import sys
+
+    sp = sys.modules.get("scipy.sparse")
+    return sp is not None and sp.issparse(A)
+
+
+def resolve_labels(labels, n: int) -> tuple[str, ...] | None:
+    """``dof_labels`` as a tuple of n distinct strings (None stays None)."""
+    if labels is None:
+        return None
+    out = tuple(str(v) for v in labels)
+    if len(out) != n:
+        raise ValueError(f"dof_labels: expected one label per DOF ({n}), got {len(out)}")
+    if len(set(out)) != n:
+        dup = sorted({v for v in out if out.count(v) > 1})[:5]
+        raise ValueError(f"dof_labels: labels must be distinct, repeated: {dup}")
+    return out
+
+
+def dof_index(labels: Sequence[str] | None, n: int, dof) -> int:
+    """The index of ``dof`` (an int in [0, n) or a label). ValueError naming ``dof``."""
+    if isinstance(dof, (int, np.integer)) and not isinstance(dof, bool):
+        if not 0 <= int(dof) < n:
+            raise ValueError(f"dof: index {dof} out of range [0, {n})")
+        return int(dof)
+    if isinstance(dof, str):
+        if labels is None:
+            raise ValueError(f"dof: {dof!r} is a label, but this model has no dof_labels")
+        try:
+            return labels.index(dof)
+        except ValueError:
+            near = [v for v in labels if dof.split(".")[0] in v][:5]
+            raise ValueError(f"dof: no DOF labelled {dof!r}" + (f" (similar: {near})" if near else "")) from None
+    raise ValueError(f"dof: expected an index or a label, got {dof!r}")
 
 
 def _check_matrices(M, C, K, fc, fs):

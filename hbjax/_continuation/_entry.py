@@ -52,6 +52,7 @@ def frf(
     warn: bool = True,
     tol: float | None = None,
     max_harmonics: int | None = None,
+    condense="auto",
 ) -> Branch | list[Branch]:
     """Forced response curve over ``omega = (ω_min, ω_max)`` by pseudo-arclength continuation.
 
@@ -66,6 +67,9 @@ def frf(
     (``events``); ``progress``, ``save_to``, ``throw``, ``warn`` as in :func:`continue_branch`.
     ``harmonics="auto"``: the smallest H whose truncation-error bound over the branch is ≤ ``tol``
     (:mod:`hbjax._truncation`; ``Branch.info["truncation"]`` has the trials).
+    ``condense``: continue the nonlinear DOFs' coefficients only, the linear DOFs eliminated exactly per harmonic
+    and every DOF recovered at every point (:mod:`hbjax._structure._condense`; ``"auto"``: for structures whose
+    nonlinear DOFs are a small part of the model; ``Branch.info["condensed"]``: those DOFs).
     """
     a, b = _validate.interval("omega", omega)
     if a <= 0:
@@ -93,11 +97,7 @@ def frf(
             raise ValueError(f"start: must be 'min', 'max' or a hb.Solution, got {start!r}")
         basis = make_basis(models[0], harmonics, n_time)
         w0 = a if start == "min" else b
-        y0s, starts = [], []
-        for m in models:
-            X0, info = start_point(m, basis, w0, loop["newton"])
-            y0s.append(np.append(np.asarray(linear_guess(m, basis, w0)) if X0 is None else X0, w0))
-            starts.append(info)
+        y0s = None                       # the start at w0, below (of the condensed problem, if any)
         dirs = 1.0 if start == "min" else -1.0
         if direction is not None:
             raise ValueError("direction: only with start=<hb.Solution>; 'min'/'max' fix the direction")
@@ -107,14 +107,32 @@ def frf(
             raise ValueError("start: expected 'min', 'max', a hb.Solution or one hb.Solution per model")
         basis = sols[0].basis
         y0s = [np.append(np.asarray(s.X), float(s.omega)) for s in sols]
-        starts = [{"method": "solution", "omega": float(s.omega)} for s in sols]
+        start_info = [{"method": "solution", "omega": float(s.omega)} for s in sols]
         dirs = 1.0 if direction is None else direction
-    problems = [problem_for(m, basis, "omega") for m in models]
+    from .._structure import expand, plan, starts   # issue 29: the linear DOFs eliminated exactly
+
+    plans = [plan(m, basis, condense) for m in models]
+    if any(p is None for p in plans):
+        plans = None
+    problems = [p.problem for p in plans] if plans else [problem_for(m, basis, "omega") for m in models]
+    if y0s is None and plans:
+        y0s = [np.append(np.asarray(p.problem.linear_guess(w0)), w0) for p in plans]
+        start_info = [{"method": "linear (condensed)", "omega": w0} for _ in models]
+    elif y0s is None:   # issue 31: the stuck linear response, the free one, a homotopy in the force (hbjax._start)
+        y0s, start_info = [], []
+        for m in models:
+            X0, info = start_point(m, basis, w0, loop["newton"])
+            y0s.append(np.append(np.asarray(linear_guess(m, basis, w0)) if X0 is None else X0, w0))
+            start_info.append(info)
+    elif plans:
+        y0s = starts(plans, y0s)
     branches = continue_branch(problems, y0s, (a, b), direction=dirs, palc=palc, events=events, chunk=chunk,
                                progress=progress, save_to=save_to, throw=throw, warn=warn,
                                where="continuation (hb.frf)",
                                **loop)
-    for br, info in zip(branches if isinstance(branches, list) else [branches], starts):
+    if plans:
+        branches = [expand(p, br) for p, br in zip(plans, branches)]
+    for br, info in zip(branches, start_info):
         br.info["start"] = info
     return branches if isinstance(model, (list, tuple)) else branches[0]
 
