@@ -62,6 +62,7 @@ class RESULTS(Status):
     CLOSED = 13
     STEP_COLLAPSED = 14
     START_FAILED = 15
+    RETURNED = 16
 
     @classmethod
     def _messages(cls) -> dict:
@@ -98,6 +99,9 @@ _MESSAGES = {
         "step size collapsed below ds_min: the corrector kept failing (a singular point, or a jump in the "
         "solution); try a smaller ds_max, more harmonics, or another start"),
     RESULTS.START_FAILED: "the start point did not converge: give a better guess or check the parameters",
+    RESULTS.RETURNED: (
+        "came back: the branch turned and returned to the bound it started from without reaching the other "
+        "(a turning point it could not pass); start beyond the turn or from the other bound"),
 }
 
 

@@ -34,6 +34,16 @@ def linear_guess(model: Model, basis: HarmonicBasis, omega):
     return jnp.linalg.solve(A, F)
 
 
+def default_start(model: Model, basis: HarmonicBasis, omega):
+    """The default guess of a forced solve: the stuck linear response (:func:`hbjax._start.linear_response`: the
+    linear response with the elements' tangent at rest). The fallbacks of :func:`hbjax._start.start_point` (the
+    free response, a homotopy in the force) are :func:`hbjax.frf`'s: here the solver's settings and its failure
+    report stay the caller's."""
+    from ._start import linear_response
+
+    return linear_response(model, basis, omega)
+
+
 class Solution(Pytree):
     """One periodic solution: ``X`` (n_coef,), ``omega``, ``status`` (:class:`hbjax.RESULTS`), ``iterations``."""
 
@@ -111,7 +121,8 @@ def solve(
 ) -> Solution:
     """One periodic solution by Newton (:class:`hbjax.Newton` settings in ``solver``).
 
-    - Forced model: ``omega`` is the excitation frequency; the default guess is the linear response.
+    - Forced model: ``omega`` is the excitation frequency; the default guess is the stuck linear response (the
+      elements' tangent at rest, :mod:`hbjax._start`).
     - Autonomous model: ``omega`` is the initial guess of the frequency and ``guess`` (X) is required.
 
     ``jax.grad`` of any scalar of the result with respect to model parameters uses the implicit
@@ -158,7 +169,7 @@ def solve(
             res = _solve_compiled(cond.problem, z0, om, solver)
             X = cond.recover(res.y, om)
         else:
-            z0 = linear_guess(model, basis, omega) if guess is None else jnp.asarray(guess, dtype=float)
+            z0 = default_start(model, basis, omega) if guess is None else jnp.asarray(guess, dtype=float)
             res = _solve_compiled(ForcedFRF(model, basis), z0, om, solver)
             X = res.y
     sol = Solution(X=X, omega=om, status=res.status, iterations=res.iterations,

@@ -1,0 +1,145 @@
+"""Nonlinear modes in arclength (issue 31, item 1): both directions, a start from a previous mode, NLvib's
+normalisation over every harmonic, the status of a mode that comes back, and bad input.
+
+References: the one-harmonic Duffing backbone ω² = 1 + ¾γa² (closed form); NLvib 1.3's own example 04 under GNU
+Octave (benchmarks/peers/nlvib_modes_driver.py, its points in benchmarks/peers/nlvib_modes.json): the same
+2-DOF chain, cubic spring 0.5, H = 9, NLvib's normalisation Σ_h Ψ̂_hᴴ M Ψ̂_h = 1.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hbjax as hb
+
+PEER = json.loads((Path(__file__).parents[1] / "benchmarks/peers/nlvib_modes.json").read_text())
+
+
+def nlvib_example_04():
+    """NLvib example 04: undamped chain of two unit masses and three unit springs, cubic spring 0.5 on x1."""
+    K = np.array([[2.0, -1.0], [-1.0, 2.0]])
+    return hb.Model(M=np.eye(2), C=np.zeros((2, 2)), K=K, force=[0.0, 0.0],
+                    elements=[hb.elements.cubic_spring(w=[1, 0], k=0.5)])
+
+
+def test_duffing_mode_downwards_equals_the_closed_form():
+    """From a = 3 down to a = 0.01 (a decreasing range): REACHED_BOUND at 0.01, on the closed form to 1e-10."""
+    gamma = 0.5
+    br = hb.nonlinear_mode(hb.models.duffing(zeta=0.0, gamma=gamma, force=0.0), amplitude=(3.0, 1e-2), harmonics=1)
+    a = br.modal_amplitude
+    assert br.status == hb.RESULTS.REACHED_BOUND
+    assert a[0] == pytest.approx(3.0, rel=1e-13) and a[-1] == pytest.approx(1e-2, rel=1e-13)
+    assert np.all(np.diff(a) < 0)
+    np.testing.assert_allclose(br.omega, np.sqrt(1 + 0.75 * gamma * a**2), rtol=1e-10)
+
+
+def test_mode_started_from_a_previous_mode():
+    """``start=`` a previous branch (its point nearest the start amplitude) continues it: the point there is
+    the previous one (to 1e-12), and the rest follows the closed form to 1e-10."""
+    gamma = 0.5
+    model = hb.models.duffing(zeta=0.0, gamma=gamma, force=0.0)
+    first = hb.nonlinear_mode(model, amplitude=(1e-2, 1.0), harmonics=1)
+    more = hb.nonlinear_mode(model, amplitude=(1.0, 4.0), harmonics=1, start=first)
+    assert more.status == hb.RESULTS.REACHED_BOUND and more.modal_amplitude[-1] == pytest.approx(4.0, rel=1e-13)
+    assert more.modal_amplitude[0] == pytest.approx(first.modal_amplitude[-1], rel=1e-12)
+    assert more.omega[0] == pytest.approx(first.omega[-1], rel=1e-12)
+    np.testing.assert_allclose(more.omega, np.sqrt(1 + 0.75 * gamma * more.modal_amplitude**2), rtol=1e-10)
+
+
+@pytest.mark.slow
+def test_nlvib_04_all_harmonics_follows_nlvib_through_the_first_loop():
+    """normalisation="all" (NLvib's), H = 9, a from 0.1: up to the first turn of a (the 1:3 loop) the mode
+    solved at NLvib's amplitudes (hb.nonlinear_mode_at from the branch) has NLvib's ω to 1e-6, and the turn is
+    NLvib's sampled one to 5 %. With the default normalisation to a = 100 the branch turns at a = 68.25 and
+    comes back to a = 0.1: RETURNED, never REACHED_BOUND at the lower bound."""
+    m = nlvib_example_04()
+    br = hb.nonlinear_mode(m, amplitude=(0.1, 10 ** np.pi), harmonics=9, normalisation="all", max_points=60,
+                           warn=False)
+    a = br.modal_amplitude
+    k = int(np.argmax(np.diff(a) < 0))                 # the first turn in a
+    pa, pw = np.asarray(PEER["04"]["a"]), np.asarray(PEER["04"]["omega"])
+    kp = int(np.argmax(np.diff(pa) < 0))
+    assert k > 5 and a[k] == pytest.approx(pa[kp], rel=0.05)
+    for j in np.linspace(0, kp - 2, 8).astype(int):
+        pt = hb.nonlinear_mode_at(m, float(pa[j]), guess=br)
+        assert float(pt.omega) == pytest.approx(pw[j], abs=1e-6), (pa[j], float(pt.omega), pw[j])
+    fund = hb.nonlinear_mode(m, amplitude=(0.1, 100.0), harmonics=9, warn=False)
+    assert fund.status in (hb.RESULTS.RETURNED, hb.RESULTS.REACHED_BOUND)
+    if fund.status == hb.RESULTS.REACHED_BOUND:
+        assert fund.modal_amplitude[-1] == pytest.approx(100.0, rel=1e-12)
+    else:
+        assert fund.modal_amplitude[-1] == pytest.approx(0.1, rel=1e-12)
+        assert np.max(fund.modal_amplitude) == pytest.approx(68.25, abs=0.05)
+
+
+@pytest.mark.slow
+def test_nlvib_09_beam_through_its_internal_resonance():
+    """NLvib example 09 (its 38-DOF clamped-free FE beam, M and K as NLvib builds them, cubic tip spring 6e9,
+    H = 5, 21 samples), normalisation="all", a from 1e-5 to NLvib's last level 1.0527e-3: through the 1:3 loop
+    (a turns at 4.78e-4 and at 3.21e-4) to the far bound at NLvib's 43.316 Hz (0.2 %; measured 43.3160)."""
+    d = PEER["09"]
+    n = d["n_dof"]
+    M = np.asarray(d["M"]).reshape(n, n, order="F")
+    K = np.asarray(d["K"]).reshape(n, n, order="F")
+    m = hb.Model(M=M, C=np.zeros((n, n)), K=K, force=np.zeros(n),
+                 elements=[hb.elements.cubic_spring(w=np.asarray(d["w_nl"]), k=6e9)])
+    br = hb.nonlinear_mode(m, amplitude=(1e-5, d["a"][-1]), harmonics=5, n_time=21, normalisation="all")
+    assert br.status == hb.RESULTS.REACHED_BOUND
+    assert br.omega[0] / (2 * np.pi) == pytest.approx(d["omega"][0] / (2 * np.pi), rel=1e-4)
+    assert br.omega[-1] / (2 * np.pi) == pytest.approx(43.316, rel=2e-3)
+    assert np.sum(np.diff(np.sign(np.diff(br.modal_amplitude))) != 0) >= 2     # the two turns of the loop
+
+
+def nlvib_example_05():
+    """NLvib example 05: masses (0.02, 1), springs (0, 40, 600) in a chain, no dampers, tanh friction
+    μN tanh(ẋ1/ε) on x1 (μN = 5, ε = 0.05)."""
+    import jax.numpy as jnp
+
+    K = np.array([[40.0, -40.0], [-40.0, 640.0]])
+    el = hb.elements.custom([1.0, 0.0], lambda u, v, p: p[0] * jnp.tanh(v / p[1]), params=jnp.array([5.0, 0.05]))
+    return hb.Model(M=np.diag([0.02, 1.0]), C=np.zeros((2, 2)), K=K, force=[0.0, 0.0], elements=[el])
+
+
+def test_tanh_friction_mode_starts_on_the_stuck_mode():
+    """At small amplitude the tanh law's tangent damping μN/ε = 100 holds x1: the default start is the stuck
+    mode (x1 fixed: ω = √640 = 25.298, within 1e-4 of it; the free linear mode is 24.16) and Newton converges
+    there (H = 3, two points)."""
+    br = hb.nonlinear_mode(nlvib_example_05(), amplitude=(10 ** -1.5, 10.0), harmonics=3, max_points=2, warn=False)
+    assert br.n_points == 2 and br.status == hb.RESULTS.MAX_POINTS
+    assert br.omega[0] == pytest.approx(np.sqrt(640.0), rel=1e-4)
+
+
+@pytest.mark.slow
+def test_nlvib_05_stuck_start_and_its_damping_peak():
+    """NLvib example 05 (H = 21, 1024 samples, normalisation="all") from a = 10^-1.5 to NLvib's last level
+    a = 10.736: starts on the stuck mode at NLvib's ω = 25.29809 (1e-4), reaches the far bound with NLvib's
+    end frequency (1e-4) and the largest modal damping 0.037923 (1 %)."""
+    peer = PEER["05"]
+    br = hb.nonlinear_mode(nlvib_example_05(), amplitude=(10 ** -1.5, peer["a"][-1]), harmonics=21, n_time=1024,
+                           normalisation="all")
+    assert br.status == hb.RESULTS.REACHED_BOUND
+    assert br.omega[0] == pytest.approx(peer["omega"][0], rel=1e-4)
+    assert br.omega[-1] == pytest.approx(peer["omega"][-1], rel=1e-4)
+    assert np.max(br.modal_damping) == pytest.approx(max(peer["D"]), rel=1e-2)
+
+
+def test_bad_input_names_the_argument():
+    m = hb.models.duffing(zeta=0.0, force=0.0)
+    with pytest.raises(ValueError, match="amplitude: modal amplitudes must be finite and > 0"):
+        hb.nonlinear_mode(m, amplitude=(1.0, -2.0))
+    with pytest.raises(ValueError, match="amplitude: modal amplitudes must be finite and > 0"):
+        hb.nonlinear_mode(m, amplitude=(0.0, 2.0))
+    with pytest.raises(ValueError, match="normalisation: choose 'fundamental'"):
+        hb.nonlinear_mode(m, normalisation="rms")
+    with pytest.raises(ValueError, match="start: expected None, an hb.ModeSolution or an hb.ModeBranch"):
+        hb.nonlinear_mode(m, start=np.zeros(5))
+    other = hb.nonlinear_mode(nlvib_example_04(), amplitude=(0.1, 0.2), harmonics=1, max_points=3)
+    with pytest.raises(ValueError, match="start: a mode of another model"):
+        hb.nonlinear_mode(m, amplitude=(0.1, 1.0), harmonics=1, start=other)
+    first = hb.nonlinear_mode(m, amplitude=(0.1, 0.2), harmonics=1, max_points=3)
+    with pytest.raises(ValueError, match="start: a mode of another model or harmonic set"):
+        hb.nonlinear_mode(m, amplitude=(0.1, 1.0), harmonics=3, start=first)
+    with pytest.raises(ValueError, match="start: its amplitude"):
+        hb.nonlinear_mode(m, amplitude=(1.0, 3.0), harmonics=1, start=first)
