@@ -1,6 +1,30 @@
 r"""``hb.solve``: one periodic solution by Newton (:mod:`hbjax._newton`), differentiable by the
 implicit function theorem; the linear response as the default guess; the :class:`Solution` type; and
 ``harmonics="auto"`` (:func:`auto_harmonics`, the ladder of :mod:`hbjax._truncation` over single solutions).
+
+Default starts that know the contact: the stuck linear response, and what to do when Newton fails from it.
+
+**The elements' tangent at rest.** An element that declares its small-amplitude tangent
+(:meth:`hbjax.elements.base.Element.stuck_tangent`: a stuck friction contact, a closed contact, a spring's
+linear part) contributes that ``(K_e, C_e)``; the others contribute the Jacobian of their first-harmonic
+Fourier force at a tiny motion ``ε d cos θ`` (ω = 1; ``K_e = ∂f_{c1}/∂c_1``, ``C_e = −∂f_{s1}/∂c_1``), which is
+the same thing where the force is smooth at rest. :func:`linear_response` is the exact linear forced response
+of ``(M, C + C_e, K + K_e)``: the **stuck linear response**, the default guess of :func:`hbjax.solve` and the
+start of :func:`hbjax.frf` (a friction damper that sticks at the start frequency is then started stuck,
+not free: with k_d = 20 on a K of 2 the free guess is far from the orbit).
+
+**When Newton fails from it** (:func:`hbjax._continuation._start.start_point`, the chain of :func:`hbjax.frf`),
+in this order:
+
+1. the **free** linear response (elements dropped: a contact that is open, or slipping, at the start);
+2. a **homotopy in the forcing amplitude** (:class:`hbjax._continuation._start.ForceHomotopy`): the same frequency, the forcing scaled by
+   s, continued by :func:`hbjax.continue_branch` from s = 10⁻³ (where the stuck linear response is accurate)
+   to s = 1. Inside a resonance region (several solutions at the start frequency) the homotopy branch folds
+   in s, and its end is the solution it connects to the small-force one; the folds are counted
+   (``folds_in_force``) and reported, since they mean other solutions at that frequency.
+
+:func:`hbjax.frf` records which start it used in ``Branch.info["start"]`` (``method``: ``"stuck linear"``,
+``"free linear"``, ``"force homotopy"``, ``"solution"``; after a homotopy ``folds_in_force``: two or more mean several solutions at the start frequency, and the start is the one connected to the small-force response).
 """
 
 from __future__ import annotations
@@ -16,11 +40,53 @@ from ._jit import jit
 from ._newton import Newton, NewtonResult, implicit_root, newton
 from ._problem import AbstractProblem, Autonomous, ForcedFRF
 from ._pytree import Pytree, is_concrete
-from ._residual import external_force, make_basis
+from ._residual import external_force, make_basis, nonlinear_force
 from ._results import RESULTS, HBError, as_status, report
+from .elements.base import Element
 from ._truncation import AutoHarmonics, Truncated, TruncationError, check_tol, estimates, ladder_search, restrict_rows
 from .fourier import HarmonicBasis, embed, max_abs
 from .model import Model
+
+
+# --- default guesses: the linear response with the elements' tangent at rest (the notes below) ---
+
+def declares_tangent(element: Element) -> bool:
+    """Whether the element declares its stuck tangent (overrides :meth:`Element.stuck_tangent`)."""
+    return type(element).stuck_tangent is not Element.stuck_tangent
+
+
+def linearised(model: Model, elements, eps: float = 1e-9, basis: HarmonicBasis | None = None):
+    """``(K_e, C_e)`` of ``elements`` from their first-harmonic force at the tiny motion ``ε d cos θ`` (ω = 1;
+    ``K_e = ∂f_{c1}/∂c_1``, ``C_e = −∂f_{s1}/∂c_1``), on ``basis`` (default: one harmonic)."""
+    n = model.n_dof
+    if not elements:
+        return jnp.zeros((n, n)), jnp.zeros((n, n))
+    sub = model.replace(elements=tuple(elements))
+    basis = basis or make_basis(sub, 1)
+    c, s = basis.cos_row(1), basis.sin_row(1)
+    D = jnp.asarray(basis.D)
+    d = jnp.linspace(1.0, 2.0, n)
+
+    def f1(v):
+        Xm = jnp.zeros((basis.n_rows, n)).at[c].set(v)
+        F = nonlinear_force(sub, basis, Xm, D @ Xm, 1.0)
+        return F[c], F[s]
+
+    Jc, Js = jax.jacfwd(f1)(eps * d)
+    return Jc, -Js
+
+
+def element_tangent(model: Model):
+    """``(K_e, C_e)``: the elements' tangent stiffness and damping at rest (module notes), two (n, n) arrays."""
+    n = model.n_dof
+    K = jnp.zeros((n, n))
+    C = jnp.zeros((n, n))
+    for e in model.elements:
+        if declares_tangent(e):
+            Ke, Ce = e.stuck_tangent(n)
+            K, C = K + Ke, C + Ce
+    Ku, Cu = linearised(model, [e for e in model.elements if not declares_tangent(e)])
+    return K + Ku, C + Cu
 
 
 @partial(jit, static_argnames=("basis",))
@@ -34,13 +100,21 @@ def linear_guess(model: Model, basis: HarmonicBasis, omega):
     return jnp.linalg.solve(A, F)
 
 
+def linear_response(model: Model, basis: HarmonicBasis, omega, stuck: bool = True):
+    """The exact linear forced response at ω of ``M, C + C_e, K + K_e`` (``stuck``) or of ``M, C, K``
+    (:func:`linear_guess` of the model with the elements' tangent added); traceable."""
+    if stuck and model.elements:
+        Ke, Ce = element_tangent(model)
+        model = model.replace(K=model.K + Ke, C=model.C + Ce)
+    return linear_guess(model, basis, omega)
+
+
 def default_start(model: Model, basis: HarmonicBasis, omega):
-    """The default guess of a forced solve: the stuck linear response (:func:`hbjax._start.linear_response`: the
-    linear response with the elements' tangent at rest). The fallbacks of :func:`hbjax._start.start_point` (the
+    """The default guess of a forced solve: the stuck linear response (:func:`linear_response`: the
+    linear response with the elements' tangent at rest). The fallbacks of
+    :func:`hbjax._continuation._start.start_point` (the
     free response, a homotopy in the force) are :func:`hbjax.frf`'s: here the solver's settings and its failure
     report stay the caller's."""
-    from ._start import linear_response
-
     return linear_response(model, basis, omega)
 
 
@@ -100,7 +174,7 @@ def correct(problem: AbstractProblem, z0, lam, ref=None, solver: Newton = Newton
 
 
 @partial(jit, static_argnames=("solver",))
-def _solve_compiled(problem: AbstractProblem, z0, lam, solver: Newton):
+def solve_compiled(problem: AbstractProblem, z0, lam, solver: Newton):
     return correct(problem, z0, lam, solver=solver)
 
 
@@ -122,7 +196,7 @@ def solve(
     """One periodic solution by Newton (:class:`hbjax.Newton` settings in ``solver``).
 
     - Forced model: ``omega`` is the excitation frequency; the default guess is the stuck linear response (the
-      elements' tangent at rest, :mod:`hbjax._start`).
+      elements' tangent at rest, :mod:`hbjax._solve`).
     - Autonomous model: ``omega`` is the initial guess of the frequency and ``guess`` (X) is required.
 
     ``jax.grad`` of any scalar of the result with respect to model parameters uses the implicit
@@ -155,7 +229,7 @@ def solve(
         z0 = jnp.concatenate([jnp.asarray(guess, dtype=float).reshape(-1), jnp.atleast_1d(jnp.asarray(omega, dtype=float))])
         if z0.shape[0] != basis.n_coef + 1:
             raise ValueError(f"guess: expected {basis.n_coef} coefficients for this basis, got {z0.shape[0] - 1}")
-        res = _solve_compiled(Autonomous(model, basis), z0, 0.0, solver)
+        res = solve_compiled(Autonomous(model, basis), z0, 0.0, solver)
         X, om = res.y[:-1], res.y[-1]
     else:
         from ._structure import plan
@@ -166,11 +240,11 @@ def solve(
             raise ValueError(f"guess: expected shape ({basis.n_coef},), got {jnp.shape(guess)}")
         if cond is not None:
             z0 = cond.problem.linear_guess(om) if guess is None else cond.restrict(jnp.asarray(guess, dtype=float))
-            res = _solve_compiled(cond.problem, z0, om, solver)
+            res = solve_compiled(cond.problem, z0, om, solver)
             X = cond.recover(res.y, om)
         else:
             z0 = default_start(model, basis, omega) if guess is None else jnp.asarray(guess, dtype=float)
-            res = _solve_compiled(ForcedFRF(model, basis), z0, om, solver)
+            res = solve_compiled(ForcedFRF(model, basis), z0, om, solver)
             X = res.y
     sol = Solution(X=X, omega=om, status=res.status, iterations=res.iterations,
                    residual_norm=res.residual_norm, model=model, basis=basis)

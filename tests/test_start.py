@@ -1,4 +1,4 @@
-"""Default starts that know the contact (issue 30, item 5; hbjax._start).
+"""Default starts that know the contact (issue 30, item 5; hbjax._solve).
 
 References: the stuck linear response in closed form (a Griffin damper that sticks all period is the linear
 oscillator of stiffness k + k_d), the peer NLvib's own start for its example 07 (the linear response of
@@ -14,7 +14,8 @@ from hbjax._continuation import continue_branch
 from hbjax._problem import problem_for
 from hbjax._residual import make_basis
 from hbjax._solve import linear_guess
-from hbjax._start import element_tangent, start_point
+from hbjax._continuation._start import start_point
+from hbjax._solve import element_tangent
 
 
 def _unilateral(u, v, p):

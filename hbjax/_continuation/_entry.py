@@ -17,13 +17,13 @@ from .._newton import Newton
 from .._problem import AbstractProblem, ForcedFRF, problem_for
 from .._residual import make_basis
 from .._solve import Solution, linear_guess
-from .._start import start_point
 from .._truncation import Truncated, TruncationError, check_tol, estimates, ladder_search, restrict_rows
 from ..model import Model
 from ._branch import Branch
 from ._driver import continue_branch, resolve
 from ._events import DEFAULT_EVENTS, AbstractEvent
 from ._palc import PALC
+from ._start import start_point
 
 
 #: keywords of :func:`frf` and :func:`continuation` beyond what a user usually sets, still accepted (with these
@@ -64,7 +64,7 @@ def frf(
     """Forced response curve over ``omega = (ω_min, ω_max)`` by pseudo-arclength continuation.
 
     Starts from a converged solution at ``ω_min`` (``start="min"``) or ``ω_max`` (``"max"``) reached from the
-    stuck linear response, the free one or a homotopy in the force (:mod:`hbjax._start`; ``Branch.info["start"]``
+    stuck linear response, the free one or a homotopy in the force (:mod:`hbjax._solve`; ``Branch.info["start"]``
     says which, and how many folds the homotopy met: several solutions at the start frequency), or from a
     :class:`hbjax.Solution` (or one per model) of ``hb.solve`` inside the range (``direction`` ±1, default +1),
     and follows the branch through folds to a bound. A list of models (same constructor and element
@@ -128,7 +128,7 @@ def frf(
     if y0s is None and plans:
         y0s = [np.append(np.asarray(p.problem.linear_guess(w0)), w0) for p in plans]
         start_info = [{"method": "linear (condensed)", "omega": w0} for _ in models]
-    elif y0s is None:   # issue 31: the stuck linear response, the free one, a homotopy in the force (hbjax._start)
+    elif y0s is None:   # issue 31: the stuck linear response, the free one, a homotopy in the force (hbjax._solve)
         y0s, start_info = [], []
         for m in models:
             X0, info = start_point(m, basis, w0, loop["newton"])

@@ -69,7 +69,7 @@ from .._pytree import Pytree, is_concrete, stack
 from .._residual import hb_residual, make_basis, nonlinear_force
 from .._results import RESULTS, report
 from .._solve import correct
-from .._start import linearised
+from .._solve import linearised
 from ..fourier import HarmonicBasis, max_abs
 from ..model import Model
 
@@ -168,7 +168,7 @@ def check_normalisation(normalisation) -> str:
 def _element_linearisation(model: Model, basis: HarmonicBasis):
     """Stiffness and damping matrices of the elements at rest, from the HB Jacobian of their first
     harmonic at a tiny motion ``ε d cos θ`` (ω = 1): K_e = ∂f_c1/∂c_1, C_e = -∂f_s1/∂c_1
-    (:func:`hbjax._start.linearised` on this basis)."""
+    (:func:`hbjax._solve.linearised` on this basis)."""
     return linearised(model, model.elements, basis=basis)
 
 

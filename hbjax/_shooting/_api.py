@@ -131,7 +131,7 @@ def shooting(model: Model, omega: float, guess=None, *, integrator: Integrator |
     Returns a :class:`ShootingSolution` whose ``multipliers`` are the eigenvalues of the monodromy matrix
     (forward-mode derivative of the period map: the variational equations on the same steps).
     """
-    from .._solve import Solution, _solve_compiled, solve
+    from .._solve import Solution, solve_compiled, solve
 
     if not isinstance(model, Model):
         raise ValueError(f"model: expected hb.Model, got {type(model).__name__}")
@@ -155,10 +155,10 @@ def shooting(model: Model, omega: float, guess=None, *, integrator: Integrator |
     solver = solver or Newton()
     if model.autonomous:
         y0 = jnp.append(jnp.asarray(z0), om)
-        res = _solve_compiled(problem, y0, 0.0, solver)
+        res = solve_compiled(problem, y0, 0.0, solver)
         z, om_out = res.y[:-1], res.y[-1]
     else:
-        res = _solve_compiled(problem, jnp.asarray(z0), jnp.asarray(om), solver)
+        res = solve_compiled(problem, jnp.asarray(z0), jnp.asarray(om), solver)
         z, om_out = res.y, jnp.asarray(om)
     mu = _multipliers(problem, z, om_out)
     status = RESULTS(int(res.status))

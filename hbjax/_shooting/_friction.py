@@ -45,7 +45,7 @@ import jax
 import jax.numpy as jnp
 
 from .. import _bracket
-from ..elements.jenkins._base import AbstractJenkins
+from ..elements.jenkins import AbstractJenkins
 from ..model import Model
 
 __all__ = ["contacts_of", "Period", "FrictionRun", "friction_run", "check_friction_model"]
