@@ -219,6 +219,6 @@ def cyclic(sector: Model, n_sectors: int, coupling: Coupling, *, engine_order: i
     else:
         M, C, K, fc, fs, elements = assembly.assemble(sector, coupling, n_sectors, phase, mis, Km)
     model = Model(M, C, K, fc, elements, force_sin=fs, autonomous=sector.autonomous)
-    return CyclicModel._rebuild([getattr(model, k) for k in Model._data] + [extra[k] for k in CyclicModel._data[7:]],
+    return CyclicModel._rebuild([getattr(model, k) for k in Model._data] + [extra[k] for k in CyclicModel._data[len(Model._data):]],
                                 tuple(getattr(model, k) for k in Model._static)
-                                + tuple(extra[k] for k in CyclicModel._static[2:]))
+                                + tuple(extra[k] for k in CyclicModel._static[len(Model._static):]))
