@@ -215,8 +215,8 @@ def restrict_branch(branch: Branch, inner: AbstractProblem, H: int, model: Model
 
 def auto_frf(model, omega, *, tol, max_harmonics, n_time, start, direction, palc, loop, events, chunk, progress,
              save_to, throw, warn):
-    """``hb.frf(..., harmonics="auto")``: the ladder of :func:`auto_harmonics` over whole FRF branches from the
-    linear start at ``omega[0]`` (``start="min"``) or ``omega[1]`` (``"max"``); ``Branch.info["truncation"]``."""
+    """``hb.frf(..., harmonics="auto")``: the ladder of :func:`auto_harmonics` over whole FRF branches from
+    hb.frf's start (:func:`hbjax._continuation._start.start_point`) at ``omega[0]`` (``start="min"``) or ``omega[1]`` (``"max"``); ``Branch.info["truncation"]``."""
     if isinstance(model, (list, tuple)):
         raise ValueError("harmonics='auto': one model at a time (each model may need another H)")
     if n_time is not None:
@@ -230,11 +230,14 @@ def auto_frf(model, omega, *, tol, max_harmonics, n_time, start, direction, palc
     def make_trial(ref):
         basis = make_basis(model, ref)
         inner = ForcedFRF(model, basis)
-        y0 = np.append(np.asarray(linear_guess(model, basis, w0)), w0)
 
         def run(H):
             keep = np.append(np.repeat(basis.row_harmonic, model.n_dof) <= H, True)
-            br = continue_branch(Truncated(inner, H), np.where(keep, y0, 0.0), (a, b), direction=sense, palc=palc,
+            # the start of hb.frf at H (the same point, so the branch is hb.frf's at H), zero above H
+            X0, _ = start_point(model, make_basis(model, H), w0, loop.get("newton"))
+            y0 = np.zeros(keep.size)
+            y0[keep] = np.append(np.asarray(linear_guess(model, make_basis(model, H), w0)) if X0 is None else X0, w0)
+            br = continue_branch(Truncated(inner, H), y0, (a, b), direction=sense, palc=palc,
                                  events=events, chunk=chunk, progress=progress, save_to=save_to, throw=throw,
                                  warn=warn, where=f"continuation (hb.frf, auto: H = {H})", **loop)
             d, _, _ = estimates(inner, br.y, br.n_points)
