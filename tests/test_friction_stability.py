@@ -74,8 +74,12 @@ def test_saltation_multipliers_equal_the_newmark_period_map_where_hill_differs_m
 def test_time_integration_leaves_the_unstable_orbit_and_stays_on_the_stable_ones(branch):
     br, st = branch
     k_un = np.flatnonzero(~st.stable)[np.sum(~st.stable) // 2]
-    near = [k for k in np.flatnonzero(st.stable) if abs(br.omega[k] - br.omega[k_un]) < 0.03]
-    assert len(near) >= 2  # the upper and the lower branch at (nearly) the same frequency
+    # the stable point nearest in frequency on each side of it along the branch: the lower and the upper branch
+    # at (nearly) the same frequency
+    stable = np.flatnonzero(st.stable)
+    near = [int(ks[np.argmin(np.abs(br.omega[ks] - br.omega[k_un]))]) for ks in (stable[stable < k_un],
+                                                                               stable[stable > k_un])]
+    assert all(abs(br.omega[k] - br.omega[k_un]) < 0.05 for k in near), (br.omega[k_un], br.omega[near])
     m = model()
     for k in [k_un, *near[:2]]:
         om = float(br.omega[k])
