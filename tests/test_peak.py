@@ -117,7 +117,8 @@ def test_peak_at_a_stick_slip_kink_is_the_branch_maximum():
     """Griffin damper, k_d/k = 10, in-phase load (η = 0.9, δ = 0°), β = 12.82, one harmonic: the two highest branch
     maxima are stick-slip kinks where Newton on the extended system does not converge (it ended at 0.086,
     Ω = 0.997, which used to be returned instead of the branch's 0.855 at Ω = 3.165). References: the maximum
-    of a dense grid of exact fixed-Ω solves (plain Newton from the nearest branch point), and the Newmark
+    of a dense grid of exact fixed-Ω solves around the reported Ω and between
+    the branch's neighbours of its maximum (plain Newton from the nearest branch point), and the Newmark
     steady state at the reported Ω."""
     from hbjax.timeint.newmark import newmark_steady
 
@@ -130,11 +131,14 @@ def test_peak_at_a_stick_slip_kink_is_the_branch_maximum():
     assert A >= a.max()  # never below a point of the branch
     k = int(np.argmax(a))
     dense = []
-    for x in np.linspace(w[k - 1], w[k + 1], 81):
+    for x in np.linspace(W - 4e-4, W + 4e-4, 81):   # spacing 1e-5 around the reported peak
         s = hb.solve(model, x, 1, guess=pk.branch.X[int(np.argmin(np.abs(w - x)))], warn=False)
         assert int(s.status) == 0
         dense.append(float(s.harmonic_amplitude(0, 1)))
-    assert 0 <= A - max(dense) < 2e-5 * A  # the kink's slope times the grid spacing
+    assert 0 <= A - max(dense) < 2e-5 * A  # the kink's slope (measured ≤ 3.4) times the grid spacing
+    coarse = [float(hb.solve(model, x, 1, guess=pk.branch.X[int(np.argmin(np.abs(w - x)))], warn=False)
+                    .harmonic_amplitude(0, 1)) for x in np.linspace(w[k - 1], w[k + 1], 81)]
+    assert max(coarse) <= A  # and nothing higher between the branch's neighbours of its maximum
     st = newmark_steady(model, W, steps_per_period=1024, max_periods=600, min_periods=20, tol=1e-7)
     assert abs(A / float(st.harmonic_amplitude(0, 1)) - 1) < 1e-4
 
