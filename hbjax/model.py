@@ -214,3 +214,15 @@ class _Builder:
 
     def __call__(self, **numeric):
         return self.fn(**dict(self.static_items), **numeric)
+
+
+def as_models(model) -> list[Model]:
+    """``model`` (one :class:`Model`, or a list/tuple of them for a batch) as a non-empty list of models; a
+    ValueError naming ``model`` otherwise."""
+    models = list(model) if isinstance(model, (list, tuple)) else [model]
+    if not models:
+        raise ValueError("model: the batch of models is empty")
+    for m in models:
+        if not isinstance(m, Model):
+            raise ValueError(f"model: expected hb.Model, got {type(m).__name__}")
+    return models

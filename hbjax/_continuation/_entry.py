@@ -18,7 +18,7 @@ from .._problem import AbstractProblem, ForcedFRF, problem_for
 from .._residual import make_basis
 from .._solve import Solution, linear_guess
 from .._truncation import Truncated, TruncationError, check_tol, estimates, ladder_search, restrict_rows
-from ..model import Model
+from ..model import Model, as_models
 from ._branch import Branch
 from ._driver import continue_branch, resolve
 from ._events import DEFAULT_EVENTS, AbstractEvent
@@ -85,12 +85,8 @@ def frf(
     a, b = _validate.interval("omega", omega)
     if a <= 0:
         raise ValueError(f"omega: frequencies must be > 0, got {omega}")
-    models = list(model) if isinstance(model, (list, tuple)) else [model]
-    if not models:
-        raise ValueError("model: the batch of models is empty")
+    models = as_models(model)
     for m in models:
-        if not isinstance(m, Model):
-            raise ValueError(f"model: expected hb.Model, got {type(m).__name__}")
         if m.autonomous:
             raise ValueError("model: hb.frf needs a forced model; use hb.continuation for autonomous ones")
     palc, loop = _resolve(palc, more, max_points, newton)

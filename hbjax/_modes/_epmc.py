@@ -71,7 +71,7 @@ from .._results import RESULTS, report
 from .._solve import correct
 from .._solve import linearised
 from ..fourier import HarmonicBasis, max_abs
-from ..model import Model
+from ..model import Model, as_models
 
 __all__ = ["NonlinearMode", "ModeBranch", "ModeSolution", "nonlinear_mode", "nonlinear_mode_at", "linear_modes"]
 
@@ -401,14 +401,6 @@ def _as_mode_branch(branch: Branch) -> ModeBranch:
 
 
 # -- validation ---------------------------------------------------------------------------------------
-def _check_models(model) -> list[Model]:
-    models = list(model) if isinstance(model, (list, tuple)) else [model]
-    if not models:
-        raise ValueError("model: the batch of models is empty")
-    for m in models:
-        if not isinstance(m, Model):
-            raise ValueError(f"model: expected hb.Model, got {type(m).__name__}")
-    return models
 
 
 def _check_mode(mode, n_dof: int) -> int:
@@ -499,7 +491,7 @@ def nonlinear_mode(
     :func:`hbjax.frf`. Returns a :class:`ModeBranch` (``omega``, ``modal_damping``, ``amplitude``,
     ``shape(h)``, ``energy``, ``dissipation``).
     """
-    models = _check_models(model)
+    models = as_models(model)
     mode = _check_mode(mode, models[0].n_dof)
     a_min, a_max = _check_amplitudes(amplitude)
     check_normalisation(normalisation)
@@ -576,7 +568,7 @@ def nonlinear_mode_at(
     batched :class:`ModeSolution` (leading axis = model).
     """
     solver = solver or Newton()
-    models = _check_models(model)
+    models = as_models(model)
     batched = isinstance(model, (list, tuple))
     if is_concrete(amplitude):
         a = np.asarray(amplitude, dtype=float)
@@ -621,7 +613,7 @@ def auto_mode(model, *, mode: int, amplitude, tol, max_harmonics, n_time, palc, 
     without its result)."""
     if isinstance(model, (list, tuple)):
         raise ValueError("harmonics='auto': one model at a time (each model may need another H)")
-    (model,) = _check_models(model)
+    (model,) = as_models(model)
     if n_time is not None:
         raise ValueError("n_time: harmonics='auto' picks the sample count per H (leave n_time None)")
     tol, max_h = check_tol(tol, max_harmonics)
