@@ -21,13 +21,6 @@ PKG = ROOT / "hbjax"
 MAX_ROOT_MODULES = 20
 #: no function (or method, or nested function) longer than this many lines, ``def`` to last line
 MAX_FUNCTION_LINES = 120
-#: functions still over the limit, to be split (issue 28, phase 2); the test fails when one is split and not
-#: removed from this list, and when any other function grows past the limit
-PENDING_LONG = {
-    "hbjax/elements/jenkins/_loop_kernel.py:_search",
-    "hbjax/studies/isolas/_trace.py:trace_isolas",
-    "hbjax/timeint/coulomb/exact.py:advance",
-}
 #: modules that may name the thesis package in strings: the forwards of former names (hbjax._deprecated)
 THESIS_FORWARDS = {"hbjax.studies", "hbjax.studies.isolas", "hbjax.studies.griffin", "hbjax.studies.snaking_steps",
                    "hbjax.studies.reproduction"} | {
@@ -239,9 +232,8 @@ def _long_functions() -> dict[str, int]:
     return out
 
 
-def test_no_function_runs_over_120_lines_but_the_pending_ones():
-    long = _long_functions()
-    assert set(long) == PENDING_LONG, {k: long.get(k) for k in set(long) ^ PENDING_LONG}
+def test_no_function_runs_over_120_lines():
+    assert _long_functions() == {}
 
 
 def _drawn_tree() -> tuple[set[str], set[str]]:

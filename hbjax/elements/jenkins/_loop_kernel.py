@@ -127,12 +127,30 @@ def _refine(c, sign, const, lo, hi, x, n_steps, P):
 @_jit
 def _search(U, S, kd, n, out):
     """One contact's loop into ``out`` (6L+6,): θ, direction, σ, τ, slip direction, on (L each),
-    then full_stick, the two range ends, has_stops, overflow, separated."""
+    then full_stick, the two range ends, has_stops, overflow, separated. In stages: the slip-force bounds g± on
+    the grid, their roots (the stops and critical points), the stops' stick levels, the stops on the loop, the
+    slip starts between them, and the record."""
     m = U.shape[0]
     P = (m - 1) // 2
     K, L = 2 * P, 2 * P
-    C = 2 * K
-    dth = _TWO_PI / n
+    constant, u_g, S_g, g, gd, cgr, tol, smin = _bounds_on_grid(U, S, kd, n)
+    r_stop, v_stop, r_crit, v_crit, overflow_roots = _roots(g, gd, cgr, constant, n, K, P)
+    dirc, ys = _stop_levels(U, S, kd, r_stop, v_stop, K, P)
+    th, d_l, ys_l, on, n_on, overflow_loop = _loop_stops(r_stop, v_stop, dirc, ys, tol, L)
+    sigma, tau, slip_dir, consistent = _slip_starts(U, S, kd, n, th, d_l, ys_l, on, r_crit, v_crit, u_g, S_g, g,
+                                                    tol, K, P)
+    overflow = overflow_roots or overflow_loop
+    _record(out, L, th, d_l, sigma, tau, slip_dir, on, n_on == 0, r_stop, v_stop, dirc, ys,
+            overflow or not consistent, smin <= 0)
+
+
+@_jit
+def _bounds_on_grid(U, S, kd, n):
+    """The slip-force bounds g± = k_d u' ∓ S' on the grid θ_i (values g, derivatives gd: (2, n)) and as trig
+    polynomials (cgr: (2, m)); u and S on the grid, whether S is constant, the tolerance of the stop tests and
+    min S (≤ 0: separated)."""
+    m = U.shape[0]
+    P = (m - 1) // 2
     # derivatives on the full layout: (c_h, s_h) -> (h s_h, -h c_h)
     DU, DS = np.zeros(m), np.zeros(m)
     for h in range(1, P + 1):
@@ -160,7 +178,16 @@ def _search(U, S, kd, n, out):
     cgr = np.empty((2, m))                                 # g± as trig polynomials
     for p in range(m):
         cgr[0, p], cgr[1, p] = kd * DU[p] - DS[p], kd * DU[p] + DS[p]
+    return constant, u_g, S_g, g, gd, cgr, tol, smin
 
+
+@_jit
+def _roots(g, gd, cgr, constant, n, K, P):
+    """The zeros of g± in [0, 2π), from the grid's Hermite cubics refined by Newton: the stops (+ stops: g+ falls;
+    − stops: g− rises; (2K,) angles and valid flags, + first) and the critical points ((2, K) each); and whether
+    a bound had more zeros than its K lanes."""
+    C = 2 * K
+    dth = _TWO_PI / n
     overflow = False
     r_stop, v_stop = np.zeros(C), np.zeros(C, dtype=np.bool_)
     r_crit, v_crit = np.zeros((2, K)), np.zeros((2, K), dtype=np.bool_)
@@ -211,16 +238,30 @@ def _search(U, S, kd, n, out):
                 else:
                     r_crit[r, lane], v_crit[r, lane] = root, has
                 lane += 1
+    return r_stop, v_stop, r_crit, v_crit, overflow
+
+
+@_jit
+def _stop_levels(U, S, kd, r_stop, v_stop, K, P):
+    """Each stop's direction (+1 for the K + stops, −1 for the − ones) and its stick level u − d S/k_d."""
+    C = 2 * K
     dirc = np.empty(C)
     ys = np.empty(C)
     for c in range(C):
         dirc[c] = 1.0 if c < K else -1.0
         ys[c] = _trig(U, r_stop[c], P)[0] - dirc[c] * _trig(S, r_stop[c], P)[0] / kd if v_stop[c] else 0.0
+    return dirc, ys
 
-    # stops on the loop, compacted into L lanes in index order
+
+@_jit
+def _loop_stops(r_stop, v_stop, dirc, ys, tol, L):
+    """The stops on the loop, compacted into L lanes in index order (angle, direction, level, used), their
+    count, and whether it exceeded L."""
+    C = r_stop.shape[0]
     th, d_l, ys_l = np.zeros(L), np.zeros(L), np.zeros(L)
     on = np.zeros(L, dtype=np.bool_)
     n_on = 0
+    overflow = False
     for c in range(C):
         if not v_stop[c]:
             continue
@@ -240,9 +281,17 @@ def _search(U, S, kd, n, out):
             else:
                 overflow = True
             n_on += 1
-    full_stick = n_on == 0
+    return th, d_l, ys_l, on, n_on, overflow
 
-    # successors and slip starts
+
+@_jit
+def _slip_starts(U, S, kd, n, th, d_l, ys_l, on, r_crit, v_crit, u_g, S_g, g, tol, K, P):
+    """Each loop stop's successor (the nearest stop ahead: ``tau``), the slip direction after it and the slip
+    start ``sigma`` between them (the rising zero of the stuck force excess, from the grid then Newton); and
+    whether every window brackets its zero (``consistent``)."""
+    m = U.shape[0]
+    L = th.shape[0]
+    dth = _TWO_PI / n
     sigma, tau, slip_dir = np.zeros(L), np.zeros(L), np.zeros(L)
     consistent = True
     cs = np.empty(m)
@@ -301,8 +350,13 @@ def _search(U, S, kd, n, out):
         t0 = _hermite_root(fa, da * (b - a), fb, db * (b - a))
         sigma[l] = _refine(cs, 1.0, 0.0, a, b, a + t0 * (b - a), STEPS_SLIP, P)[0]
         consistent = consistent and (f_lo <= tol) and (f_hi >= -tol)
+    return sigma, tau, slip_dir, consistent
 
-    # the full-stick range ends: the extreme + and − stops
+
+@_jit
+def _record(out, L, th, d_l, sigma, tau, slip_dir, on, full_stick, r_stop, v_stop, dirc, ys, bad, separated):
+    """The loop into ``out`` (see :func:`_search`); the full-stick range ends are the extreme + and − stops."""
+    C = r_stop.shape[0]
     i_hi, i_lo, y_hi, y_lo = 0, 0, -np.inf, np.inf
     any_p, any_m = False, False
     for c in range(C):
@@ -320,8 +374,9 @@ def _search(U, S, kd, n, out):
     out[6 * L] = 1.0 if full_stick else 0.0
     out[6 * L + 1], out[6 * L + 2] = r_stop[i_hi], r_stop[i_lo]
     out[6 * L + 3] = 1.0 if (any_p and any_m) else 0.0
-    out[6 * L + 4] = 1.0 if (overflow or not consistent) else 0.0
-    out[6 * L + 5] = 1.0 if smin <= 0 else 0.0
+    out[6 * L + 4] = 1.0 if bad else 0.0
+    out[6 * L + 5] = 1.0 if separated else 0.0
+
 
 @_jit
 def _integrals(DS, DC, DT, M):

@@ -635,11 +635,6 @@ def trace_isolas(
 
     **Returns:** a :class:`Catalogue`.
     """
-    from ..._continuation._entry import continuation
-    from ..._continuation._switch import switch_start, trace_switches
-    from ..._stability._along_branch import locate_events
-    from ..._stability._along_branch import stability as _stability
-
     if not isinstance(model, Model) or not model.autonomous:
         raise ValueError("model: trace_isolas needs an autonomous hb.Model (e.g. hb.models.ring)")
     if param not in model.params:
@@ -652,32 +647,236 @@ def trace_isolas(
     say = progress or (lambda *_: None)
     basis = make_basis(model, harmonics)
     group = _the_group(group, basis)
-    tol = 0.75 * ds_max if match_tol is None else float(match_tol)
-    cont_kw = dict(bounds=(lo, hi), ds=ds, ds_max=ds_max, max_points=max_points, max_events=32)
+    tracer = _Tracer(
+        model=model, param=param, basis=basis, group=group, bounds=(lo, hi),
+        tol=0.75 * ds_max if match_tol is None else float(match_tol),
+        steps=dict(ds=ds, ds_max=ds_max, max_points=max_points, max_events=32),
+        batch=batch, switch=switch, stability=stability, vib_tol=vib_tol, out=out, say=say,
+        cat=_open_catalogue(out, basis, param, group, say))
+    # 1. correct the seeds
+    sols, todo = tracer.correct_seeds(seeds, rest_tol)
+    # 2. continue new seeds, `batch` at a time, both directions; a resumed run first re-queues the branch-point
+    #    sides of the stored branches that its log lacks
+    queue = _stored_switches(tracer.cat, problem_for(model, basis, param)) if switch else []
+    queue = tracer.continue_seeds(sols, todo, queue)
+    # 3. branch switching at located branch points, `batch` switches per batched continuation, until every
+    #    located branch point of every unique branch has been followed (both sides) or its crossing branch
+    #    identified as a catalogued one; `max_switches` is only a safety cap
+    tracer.follow_switches(queue, np.inf if max_switches is None else max_switches)
+    tracer.save()
+    return tracer.cat
 
-    cat = None
+
+def _open_catalogue(out, basis, param, group, say) -> Catalogue:
+    """The catalogue in ``out`` to resume (it must be for the same basis, parameter and group), else a new one."""
     if out is not None and (Path(out) / "catalogue.json").exists():
         cat = Catalogue.load(out)
         if cat.basis != basis or cat.param != param or cat.group != group:
             raise ValueError(f"out: {out} holds a catalogue for another basis/parameter/group; choose a new directory")
         say(f"resuming from {out}: {len(cat.branches)} branches, {len(cat.seeds_done)} seeds done")
-    if cat is None:
-        cat = Catalogue(basis=basis, param=param, group=group)
-    t_start = time.perf_counter() - cat.seconds
+        return cat
+    return Catalogue(basis=basis, param=param, group=group)
 
-    def save():
-        cat.seconds = time.perf_counter() - t_start
-        if out is not None:
-            cat.save(out)
 
-    def lies_on_any(Xs, lams):
-        U = u_max(basis, Xs)
-        for b in cat.branches:
-            if _near(lams, U, b, tol) and on_branch(basis, Xs, lams, b.X, b.param, tol, group=group)[0]:
+class _Tracer:
+    """One run of :func:`trace_isolas`: its settings, the catalogue it grows (saved after every change, with the
+    run's time added to a resumed one's) and its stages."""
+
+    def __init__(self, *, model, param, basis, group, bounds, tol, steps, batch, switch, stability, vib_tol, out,
+                 say, cat):
+        self.model, self.param, self.basis, self.group, self.bounds = model, param, basis, group, bounds
+        self.tol, self.steps, self.batch, self.switch, self.stability = tol, steps, batch, switch, stability
+        self.vib_tol, self.out, self.say, self.cat = vib_tol, out, say, cat
+        self.t_start = time.perf_counter() - cat.seconds
+
+    def save(self):
+        self.cat.seconds = time.perf_counter() - self.t_start
+        if self.out is not None:
+            self.cat.save(self.out)
+
+    def lies_on_any(self, Xs, lams):
+        """The id of a catalogued branch the points (Xs, lams) lie on (modulo the group), or ``None``."""
+        U = u_max(self.basis, Xs)
+        for b in self.cat.branches:
+            if _near(lams, U, b, self.tol) and on_branch(self.basis, Xs, lams, b.X, b.param, self.tol,
+                                                         group=self.group)[0]:
                 return b.id
         return None
 
-    def add_branch(y, stable, status, closed, origin, events, bp_y=None, bp_t=None):
+    def at_param(self):
+        return np.array([float(self.model.params[self.param])])
+
+    # -- 1. seeds
+    def correct_seeds(self, seeds, rest_tol):
+        """The seeds corrected by Newton, and the indices of those to continue (converged, not at rest, not done
+        before); the others are logged as skipped."""
+        cat, basis = self.cat, self.basis
+        sols = _as_solutions(self.model, seeds, basis)
+        todo = []
+        for i, s in enumerate(sols):
+            if i in cat.seeds_done or i in cat.seeds_skipped:
+                continue
+            if s is None or int(s.status) != RESULTS.CONVERGED:
+                cat.seeds_skipped[i] = "did not converge"
+                continue
+            if float(u_max(basis, np.asarray(s.X))) < rest_tol:
+                cat.seeds_skipped[i] = "at rest"
+                continue
+            todo.append(i)
+        self.save()
+        return sols, todo
+
+    # -- 2. continuation of the seeds
+    def next_batch(self, sols, todo, pos):
+        """Up to ``batch`` seeds from ``todo[pos:]`` that lie on no catalogued branch and are no symmetric image of
+        another seed of the batch (those are logged as skipped), and the position after them."""
+        cat, batch_ids = self.cat, []
+        while pos < len(todo) and len(batch_ids) < self.batch:
+            i = todo[pos]
+            pos += 1
+            s = sols[i]
+            on = self.lies_on_any(np.asarray(s.X)[None], self.at_param())
+            if on is not None:
+                cat.seeds_skipped[i] = f"on branch {on}"
+                cat.seeds_done.append(i)
+                continue
+            # also skip seeds equivalent to another seed of this batch
+            if any(symmetric_distance(self.basis, np.asarray(s.X), np.asarray(sols[j].X), self.group) < self.tol
+                   for j in batch_ids):
+                cat.seeds_skipped[i] = "symmetric image of a seed in the same batch"
+                cat.seeds_done.append(i)
+                continue
+            batch_ids.append(i)
+        self.save()
+        return batch_ids, pos
+
+    def continue_seeds(self, sols, todo, queue):
+        """Each new seed continued both ways (one batched continuation per direction and batch) and catalogued;
+        returns the switch queue with the branch points of the new unique branches appended."""
+        from ..._continuation._entry import continuation
+
+        cont_kw = dict(bounds=self.bounds, **self.steps)
+        pos = 0
+        while pos < len(todo):
+            batch_ids, pos = self.next_batch(sols, todo, pos)
+            if not batch_ids:
+                continue
+            starts = [sols[i] for i in batch_ids]
+            # padded to `batch` starts: every round reuses one compiled, vmapped executable
+            fwd = continuation(self.model, self.param, _pad(starts, self.batch), direction=1.0, warn=False, **cont_kw)
+            need = [k for k, b in enumerate(fwd[: len(batch_ids)]) if b.status.name != "CLOSED"]
+            bwd = {}
+            if need:
+                back = [starts[k] for k in need]
+                res = continuation(self.model, self.param, _pad(back, self.batch), direction=-1.0, warn=False,
+                                   **cont_kw)
+                bwd = {k: r for k, r in zip(need, res)}
+            for k, i in enumerate(batch_ids):
+                parts = [fwd[k]] + ([bwd[k]] if k in bwd else [])
+                # a seed lying on a branch traced earlier in this same batch
+                on = self.lies_on_any(np.asarray(sols[i].X)[None], self.at_param())
+                entry, sb = self.finish(parts, f"seed {i}")
+                if on is not None and entry.duplicate_of is None:
+                    entry.duplicate_of, entry.symmetry = on, None
+                    self.save()
+                self.cat.seeds_done.append(i)
+                if self.switch and entry.duplicate_of is None:
+                    queue += _queued(entry.id, sb)
+            self.save()
+        return queue
+
+    # -- 3. branch switching
+    def log(self, bid, at, side, outcome, target=None):
+        self.cat.switches.append({"branch": int(bid), "param": float(at), "side": int(side), "outcome": outcome,
+                                  "target": None if target is None else int(target)})
+
+    def switch_starts(self, queue, n_sw, cap):
+        """Up to ``batch`` switch starts from the head of ``queue`` (each side of a branch point counts one
+        towards ``cap``); the sides that fail or cross into a catalogued branch are logged. Returns the starts
+        ``(branch id, λ, side, start)`` and the count of sides taken."""
+        from ..._continuation._switch import switch_start
+
+        starts, param, say = [], self.param, self.say
+        while queue and len(starts) < self.batch and n_sw < cap:
+            bid, at, sides, source = queue.pop(0)
+            try:
+                sb, ev = source()
+            except (RuntimeError, ValueError) as err:  # a stored branch point that cannot be found again
+                sb = None
+                say(f"  branch point of branch {bid} at {param} = {at:.5f} not recovered: {err}")
+            for side in sides:
+                n_sw += 1
+                where = f"switch at branch {bid}, {param} = {at:.5f} (side {side:+.0f})"
+                if sb is None:
+                    self.log(bid, at, side, "failed")
+                    continue
+                try:
+                    st = switch_start(sb, ev, side=side, bounds=self.bounds)
+                except (RuntimeError, ValueError) as err:
+                    say(f"  {where} failed: {err}")
+                    self.log(bid, at, side, "failed")
+                    continue
+                # the crossing branch may be catalogued already (e.g. traced through its other branch point)
+                known = self.lies_on_any(st.y1[None, :-2], st.y1[-1:])
+                if known is not None:
+                    say(f"  {where}: known branch {known}")
+                    self.log(bid, at, side, "known", known)
+                    continue
+                starts.append((bid, at, side, st))
+        return starts, n_sw
+
+    def follow_switches(self, queue, cap):
+        """The crossing branches at the queued branch points, ``batch`` per batched continuation, catalogued
+        (their own branch points queued in turn) until the queue is empty or ``cap`` sides were taken."""
+        from ..._continuation._switch import trace_switches
+
+        n_sw, param = 0, self.param
+        while self.switch and queue and n_sw < cap:
+            starts, n_sw = self.switch_starts(queue, n_sw, cap)
+            if not starts:
+                continue
+            traced = trace_switches(_pad([st for *_, st in starts], self.batch), warn=False, **self.steps)
+            for (bid, at, side, _), nb in zip(starts, traced):
+                y = np.asarray(nb.y)
+                probe = y[min(3, len(y) - 1)]
+                known = self.lies_on_any(probe[None, :-2], probe[-1:])
+                if known is not None:
+                    self.say(f"  switch at branch {bid}, {param} = {at:.5f} (side {side:+.0f}): known branch {known}")
+                    self.log(bid, at, side, "known", known)
+                    continue
+                entry, sb2 = self.finish([nb], f"switch from {bid} at {param}={at:.5f} side {side:+.0f}")
+                self.log(bid, at, side, "followed", entry.id)
+                if entry.duplicate_of is None:
+                    queue += _queued(entry.id, sb2)
+
+    # -- a traced branch into the catalogue
+    def finish(self, parts, origin):
+        """Join the two directions, run stability, add to the catalogue; returns (entry, stability branch)."""
+        from ..._stability._along_branch import locate_events
+        from ..._stability._along_branch import stability as _stability
+
+        branch = join_directions(parts)
+        y = np.asarray(branch.y)
+        stable, sb = None, branch
+        if self.stability:
+            # event location (branch points) only where switching needs it: it is the expensive part
+            sb = _stability(branch, locate=False)
+            if self.switch and any(e.kind == "branch_point" for e in branch.events):
+                sb = locate_events(sb, kinds=("branch_point",))
+            stable = np.asarray(sb.stable)
+        statuses = sorted({p.status.name.lower() for p in parts})
+        closed = any(p.status.name == "CLOSED" for p in parts)
+        events = [{"kind": e.kind, "index": int(e.index), "param": float(e.param), "converged": bool(e.converged)}
+                  for e in sb.events]
+        bps = [e for e in sb.events if e.kind == "branch_point" and e.converged]
+        bp_y = np.array([np.asarray(e.y, float) for e in bps]).reshape(len(bps), y.shape[1])
+        bp_t = np.array([np.asarray(sb.tangent[e.index], float) for e in bps]).reshape(len(bps), y.shape[1])
+        return self.add_branch(y, stable, "+".join(statuses), closed, origin, events, bp_y, bp_t), sb
+
+    def add_branch(self, y, stable, status, closed, origin, events, bp_y=None, bp_t=None):
+        """A traced branch into the catalogue: matched against the catalogued ones both ways (a duplicate of one, or
+        containing pieces of others), classified by localisation pattern, saved and reported."""
+        cat, basis, group, tol = self.cat, self.basis, self.group, self.tol
         X, lam = y[:, :-2], y[:, -1]
         sample = _spread(len(y))
         dup, sym = None, None
@@ -693,7 +892,7 @@ def trace_isolas(
         pats = {}
         nv = []
         for x in X:
-            p = group.canonical_pattern(localisation_pattern(basis, x, vib_tol))
+            p = group.canonical_pattern(localisation_pattern(basis, x, self.vib_tol))
             pats[p] = pats.get(p, 0) + 1
             nv.append(len(p) - p.count("0"))
         br = CatalogueBranch(id=len(cat.branches), y=y, U_max=U, stable=stable, status=status,
@@ -709,153 +908,16 @@ def trace_isolas(
                     subsumed.append(b.id)
         cat.branches.append(br)
         cat.points += len(y)
-        save()
+        self.save()
         seg = _segments(stable)
         n_st = sum(1 for s in seg if s[2])
-        say(f"branch {br.id:3d} [{origin}] {status}{' closed' if closed else ''}: {len(y)} points, "
-            f"{param} in [{lam.min():.4f}, {lam.max():.4f}], U_max in [{br.U_max.min():.4f}, {br.U_max.max():.4f}], "
-            f"vibrating {br.n_vibrating[0]}-{br.n_vibrating[1]}, {n_st} stable segment(s)"
+        self.say(
+            f"branch {br.id:3d} [{origin}] {status}{' closed' if closed else ''}: {len(y)} points, "
+            f"{self.param} in [{lam.min():.4f}, {lam.max():.4f}], U_max in [{br.U_max.min():.4f}, "
+            f"{br.U_max.max():.4f}], vibrating {br.n_vibrating[0]}-{br.n_vibrating[1]}, {n_st} stable segment(s)"
             + (f", duplicate of {dup}" if dup is not None else "")
             + (f", contains branch(es) {', '.join(map(str, subsumed))}" if subsumed else ""))
         return br
-
-    def finish(parts, origin):
-        """Join the two directions, run stability, add to the catalogue; returns (entry, stability branch)."""
-        branch = join_directions(parts)
-        y = np.asarray(branch.y)
-        stable, sb = None, branch
-        if stability:
-            # event location (branch points) only where switching needs it: it is the expensive part
-            sb = _stability(branch, locate=False)
-            if switch and any(e.kind == "branch_point" for e in branch.events):
-                sb = locate_events(sb, kinds=("branch_point",))
-            stable = np.asarray(sb.stable)
-        statuses = sorted({p.status.name.lower() for p in parts})
-        closed = any(p.status.name == "CLOSED" for p in parts)
-        events = [{"kind": e.kind, "index": int(e.index), "param": float(e.param), "converged": bool(e.converged)}
-                  for e in sb.events]
-        bps = [e for e in sb.events if e.kind == "branch_point" and e.converged]
-        bp_y = np.array([np.asarray(e.y, float) for e in bps]).reshape(len(bps), y.shape[1])
-        bp_t = np.array([np.asarray(sb.tangent[e.index], float) for e in bps]).reshape(len(bps), y.shape[1])
-        return add_branch(y, stable, "+".join(statuses), closed, origin, events, bp_y, bp_t), sb
-
-    # 1. correct the seeds
-    sols = _as_solutions(model, seeds, basis)
-    todo = []
-    for i, s in enumerate(sols):
-        if i in cat.seeds_done or i in cat.seeds_skipped:
-            continue
-        if s is None or int(s.status) != RESULTS.CONVERGED:
-            cat.seeds_skipped[i] = "did not converge"
-            continue
-        if float(u_max(basis, np.asarray(s.X))) < rest_tol:
-            cat.seeds_skipped[i] = "at rest"
-            continue
-        todo.append(i)
-    save()
-
-    # 2. continue new seeds, `batch` at a time, both directions
-    # a resumed run first re-queues the branch-point sides of the stored branches that its log lacks
-    switch_queue = _stored_switches(cat, problem_for(model, basis, param)) if switch else []
-    pos = 0
-    while pos < len(todo):
-        batch_ids = []
-        while pos < len(todo) and len(batch_ids) < batch:
-            i = todo[pos]
-            pos += 1
-            s = sols[i]
-            on = lies_on_any(np.asarray(s.X)[None], np.array([float(model.params[param])]))
-            if on is not None:
-                cat.seeds_skipped[i] = f"on branch {on}"
-                cat.seeds_done.append(i)
-                continue
-            # also skip seeds equivalent to another seed of this batch
-            if any(symmetric_distance(basis, np.asarray(s.X), np.asarray(sols[j].X), group) < tol for j in batch_ids):
-                cat.seeds_skipped[i] = "symmetric image of a seed in the same batch"
-                cat.seeds_done.append(i)
-                continue
-            batch_ids.append(i)
-        save()
-        if not batch_ids:
-            continue
-        starts = [sols[i] for i in batch_ids]
-        # padded to `batch` starts: every round reuses one compiled, vmapped executable
-        fwd = continuation(model, param, _pad(starts, batch), direction=1.0, warn=False, **cont_kw)
-        need = [k for k, b in enumerate(fwd[: len(batch_ids)]) if b.status.name != "CLOSED"]
-        bwd = {}
-        if need:
-            back = [starts[k] for k in need]
-            res = continuation(model, param, _pad(back, batch), direction=-1.0, warn=False, **cont_kw)
-            bwd = {k: r for k, r in zip(need, res)}
-        for k, i in enumerate(batch_ids):
-            parts = [fwd[k]] + ([bwd[k]] if k in bwd else [])
-            # a seed lying on a branch traced earlier in this same batch
-            on = lies_on_any(np.asarray(sols[i].X)[None], np.array([float(model.params[param])]))
-            entry, sb = finish(parts, f"seed {i}")
-            if on is not None and entry.duplicate_of is None:
-                entry.duplicate_of, entry.symmetry = on, None
-                save()
-            cat.seeds_done.append(i)
-            if switch and entry.duplicate_of is None:
-                switch_queue += _queued(entry.id, sb)
-        save()
-
-    # 3. branch switching at located branch points, `batch` switches per batched continuation, until every
-    #    located branch point of every unique branch has been followed (both sides) or its crossing branch
-    #    identified as a catalogued one; `max_switches` is only a safety cap
-    n_sw = 0
-    cap = np.inf if max_switches is None else max_switches
-
-    def log(bid, at, side, outcome, target=None):
-        cat.switches.append({"branch": int(bid), "param": float(at), "side": int(side), "outcome": outcome,
-                             "target": None if target is None else int(target)})
-
-    while switch and switch_queue and n_sw < cap:
-        starts = []
-        while switch_queue and len(starts) < batch and n_sw < cap:
-            bid, at, sides, source = switch_queue.pop(0)
-            try:
-                sb, ev = source()
-            except (RuntimeError, ValueError) as err:  # a stored branch point that cannot be found again
-                sb = None
-                say(f"  branch point of branch {bid} at {param} = {at:.5f} not recovered: {err}")
-            for side in sides:
-                n_sw += 1
-                where = f"switch at branch {bid}, {param} = {at:.5f} (side {side:+.0f})"
-                if sb is None:
-                    log(bid, at, side, "failed")
-                    continue
-                try:
-                    st = switch_start(sb, ev, side=side, bounds=(lo, hi))
-                except (RuntimeError, ValueError) as err:
-                    say(f"  {where} failed: {err}")
-                    log(bid, at, side, "failed")
-                    continue
-                # the crossing branch may be catalogued already (e.g. traced through its other branch point)
-                known = lies_on_any(st.y1[None, :-2], st.y1[-1:])
-                if known is not None:
-                    say(f"  {where}: known branch {known}")
-                    log(bid, at, side, "known", known)
-                    continue
-                starts.append((bid, at, side, st))
-        if not starts:
-            continue
-        traced = trace_switches(_pad([st for *_, st in starts], batch), ds=ds, ds_max=ds_max,
-                                max_points=max_points, max_events=32, warn=False)
-        for (bid, at, side, _), nb in zip(starts, traced):
-            y = np.asarray(nb.y)
-            probe = y[min(3, len(y) - 1)]
-            known = lies_on_any(probe[None, :-2], probe[-1:])
-            if known is not None:
-                say(f"  switch at branch {bid}, {param} = {at:.5f} (side {side:+.0f}): known branch {known}")
-                log(bid, at, side, "known", known)
-                continue
-            entry, sb2 = finish([nb], f"switch from {bid} at {param}={at:.5f} side {side:+.0f}")
-            log(bid, at, side, "followed", entry.id)
-            if entry.duplicate_of is None:
-                switch_queue += _queued(entry.id, sb2)
-    save()
-    return cat
 
 
 def _queued(bid, sb):

@@ -39,6 +39,7 @@ counts), one ``lax.while_loop`` that vmaps over parameter sets.
 from __future__ import annotations
 
 import functools
+from types import SimpleNamespace
 from typing import NamedTuple
 
 import jax
@@ -470,28 +471,50 @@ def advance(c: Consts, st: Cycle) -> Cycle:
     """One iteration of the event stepping of the cycle ``st`` (a no-op once ``st.done``); see the module text.
 
     Arithmetic only: the closed form's transcendental parts at the evaluation time come from :func:`prepare`,
-    which must follow every call (``prepare(c, advance(c, st))``).
+    which must follow every call (``prepare(c, advance(c, st))``). Every phase's update is computed and the one
+    of ``st.phase`` selected; the stages (each returns a namespace of named values) are the evaluation at
+    ``st.e_t``, the grid step's cubic check (SCAN), a Newton step on an extremum (EXT), on a root (REFINE), the
+    stick's end in closed form (STICK), the mode at a zero of v', the segment's end (tangent and work
+    integrals), the next segment's start, and the assembly of the next state.
     """
+    e = _evaluation(c, st)
+    s = _scan_step(c, st, e)
+    x = _extremum_step(c, st, e, s)
+    r = _refine_step(c, st, e, s, x)
+    k = _stick_end(c, st, e)
+    z = _velocity_zero(c, st, e)
+    g = _segment_end(c, st, e, s, x, r)
+    n = _next_segment(c, st, e, r, k, z, g)
+    return _assemble(c, st, e, s, x, r, k, z, g, n)
+
+
+def _evaluation(c: Consts, st: Cycle) -> SimpleNamespace:
+    """The phase masks and the state (v, v', v'', v''') at the evaluation time ``st.e_t``; g = s v' and its
+    derivatives (s: the slip direction)."""
     p = c.p
-    f64 = jnp.float64
-    sf = jnp.where(st.mode == 2, 0, st.mode).astype(f64)
+    sf = jnp.where(st.mode == 2, 0, st.mode).astype(jnp.float64)
     slip = (st.mode == 1) | (st.mode == -1)
     live = ~st.done  # a finished cycle stays as it is (every update below is conditional on a phase)
     in_init, in_scan, in_ext = (st.phase == INIT) & live, (st.phase == SCAN) & live, (st.phase == EXT) & live
     in_ref, in_stick = (st.phase == REFINE) & live, (st.phase == STICK) & live
-    a = st.tau
-    t_ev = st.e_t
     sn, cs, ec, es = st.e_sn, st.e_cs, st.e_ec, st.e_es
     v, vd, vdd, vddd = keep(c, *_state(c, sf, slip & ~in_init, st.s_v, st.s_u, st.s_ud, ec, es, sn, cs)[:4])
     g, gp, gpp = sf * vd, sf * vdd, sf * vddd
     scale = 1.0 + jnp.abs(st.v) + p.beta
     tiny = 1e-14 * scale
     lsin_d = sn * c.cd + cs * c.sd  # sin(Ωt + δ) at t_ev
+    return SimpleNamespace(
+        sf=sf, slip=slip, in_init=in_init, in_scan=in_scan, in_ext=in_ext, in_ref=in_ref, in_stick=in_stick,
+        a=st.tau, t_ev=st.e_t, sn=sn, cs=cs, ec=ec, es=es, v=v, vd=vd, vdd=vdd, g=g, gp=gp, gpp=gpp, tiny=tiny,
+        lsin_d=lsin_d)
 
-    # ---------------------------------------------------------------- SCAN: cubic check of the step [a, b = t_ev]
-    hh = t_ev - a
-    margin = 1.5 * st.s_m4 * hh**4 / 384.0 + tiny
-    in1, x1c, H1, min1, in2, x2c, H2, min2 = _cubic_candidates(sf * st.vd, st.gpa, g, gp, hh)
+
+def _scan_step(c: Consts, st: Cycle, e) -> SimpleNamespace:
+    """SCAN: the cubic check of the step [a, b = t_ev] (its candidates c1, c2 of kinds k1, k2 to refine), and the
+    step's end data, from this evaluation (SCAN) or stored (EXT): B = (b, v, v', g')."""
+    a, hh = e.a, e.t_ev - e.a
+    margin = 1.5 * st.s_m4 * hh**4 / 384.0 + e.tiny
+    in1, x1c, H1, min1, in2, x2c, H2, min2 = _cubic_candidates(e.sf * st.vd, st.gpa, e.g, e.gp, hh)
     peak_lim = st.vdmax - 2.0 * margin
 
     def kind(inside, H, is_min):
@@ -504,17 +527,20 @@ def advance(c: Consts, st: Cycle) -> Cycle:
     kk1 = jnp.where(k1s > 0, k1s, k2s)
     c2s = a + x2c * hh
     kk2 = jnp.where(k1s > 0, k2s, 0)
-    has_cand = in_scan & (kk1 > 0)
+    has_cand = e.in_scan & (kk1 > 0)
     c1s, kk1, c2s, kk2, has_cand = keep(c, c1s, kk1, c2s, kk2, has_cand)
+    Bb = jnp.where(e.in_scan, e.t_ev, st.b)
+    Bv = jnp.where(e.in_scan, e.v, st.vb)
+    Bvd = jnp.where(e.in_scan, e.vd, st.vdb)
+    Bgp = jnp.where(e.in_scan, e.gp, st.gpb)
+    return SimpleNamespace(c1s=c1s, kk1=kk1, c2s=c2s, kk2=kk2, has_cand=has_cand, Bb=Bb, Bv=Bv, Bvd=Bvd, Bgp=Bgp,
+                           gB=e.sf * Bvd)
 
-    # step data: from this evaluation (SCAN) or stored (EXT)
-    Bb = jnp.where(in_scan, t_ev, st.b)
-    Bv = jnp.where(in_scan, v, st.vb)
-    Bvd = jnp.where(in_scan, vd, st.vdb)
-    Bgp = jnp.where(in_scan, gp, st.gpb)
-    gB = sf * Bvd
 
-    # ---------------------------------------------------------------- EXT: Newton on v'' = 0 at a candidate
+def _extremum_step(c: Consts, st: Cycle, e, s) -> SimpleNamespace:
+    """EXT: a Newton step on v'' = 0 at a candidate; the step's finish (a root in it, or accepted)."""
+    g, gp, gpp, t_ev, a = e.g, e.gp, e.gpp, e.t_ev, e.a
+    in_ext, in_scan = e.in_ext, e.in_scan
     ext_neg = in_ext & (g <= -st.s_nz)  # a zero of v' before this point: bracket [lp, t_ev]
     x_lo = a + 1e-6 * (st.b - a)  # off the step's start: there v'' = 0 after a stick, Newton would return to it
     xe_new = jnp.where(gpp == 0, t_ev, jnp.clip(t_ev - gp / jnp.where(gpp == 0, 1.0, gpp), x_lo, st.b))
@@ -526,14 +552,20 @@ def advance(c: Consts, st: Cycle) -> Cycle:
     lp_ext = jnp.where(upd_lp, t_ev, st.lp)
     glp_ext = jnp.where(upd_lp, g, st.glp)
     next_cand = ext_cand_done & (st.cur == 1) & (st.k2 > 0)
-    step_finish = (in_scan & ~has_cand) | (ext_cand_done & ~next_cand)
+    step_finish = (in_scan & ~s.has_cand) | (ext_cand_done & ~next_cand)
     lp_fin = jnp.where(in_scan, a, lp_ext)
-    glp_fin = jnp.where(in_scan, sf * st.vd, glp_ext)
-    root_step = step_finish & (gB <= 0)
+    glp_fin = jnp.where(in_scan, e.sf * st.vd, glp_ext)
+    root_step = step_finish & (s.gB <= 0)
     accept = step_finish & ~root_step
     root_step, accept, next_cand, ext_neg = keep(c, root_step, accept, next_cand, ext_neg)
+    return SimpleNamespace(ext_neg=ext_neg, xe_new=xe_new, ne_new=ne_new, lp_ext=lp_ext, glp_ext=glp_ext,
+                           next_cand=next_cand, lp_fin=lp_fin, glp_fin=glp_fin, root_step=root_step, accept=accept)
 
-    # ---------------------------------------------------------------- REFINE: safeguarded Newton on v' = 0
+
+def _refine_step(c: Consts, st: Cycle, e, s, x) -> SimpleNamespace:
+    """REFINE: a safeguarded Newton step on v' = 0 in the bracket [ra, rb] (``event``: converged), or a new
+    bracket [lo, hi] with its first iterate ``rx0`` (the secant, kept strictly inside)."""
+    g, gp, t_ev, in_ref = e.g, e.gp, e.t_ev, e.in_ref
     pos = g > 0
     ra = jnp.where(in_ref & pos, t_ev, st.ra)
     rb = jnp.where(in_ref & ~pos, t_ev, st.rb)
@@ -544,16 +576,22 @@ def advance(c: Consts, st: Cycle) -> Cycle:
     event = in_ref & ((jnp.abs(xn - t_ev) <= tol_t) | (jnp.abs(g) <= st.s_nz) | (rb - ra <= tol_t)
                       | (st.rn > 100))
     event, xn = keep(c, event, xn)
-    new_br = root_step | ext_neg  # a new bracket [lo, hi]: first iterate = secant, kept strictly inside
-    lo = jnp.where(ext_neg, st.lp, lp_fin)
-    glo = jnp.where(ext_neg, st.glp, glp_fin)
-    hi = jnp.where(ext_neg, t_ev, Bb)
-    ghi = jnp.where(ext_neg, g, gB)
+    new_br = x.root_step | x.ext_neg
+    lo = jnp.where(x.ext_neg, st.lp, x.lp_fin)
+    glo = jnp.where(x.ext_neg, st.glp, x.glp_fin)
+    hi = jnp.where(x.ext_neg, t_ev, s.Bb)
+    ghi = jnp.where(x.ext_neg, g, s.gB)
     den = glo - ghi
     sec = lo + (hi - lo) * glo / jnp.where(den == 0, 1.0, den)
     rx0 = jnp.where((den != 0) & (sec > lo) & (sec < hi), sec, 0.5 * (lo + hi))
+    return SimpleNamespace(ra=ra, rb=rb, xn=xn, event=event, new_br=new_br, lo=lo, hi=hi, rx0=rx0)
 
-    # ---------------------------------------------------------------- STICK: its end in closed form (appendix B)
+
+def _stick_end(c: Consts, st: Cycle, e) -> SimpleNamespace:
+    """STICK: the stick's end ``te`` in closed form (appendix B), its mode ``me``, dτ_e/dv_s and sin, cos of θ
+    there; whether the mass slips again before the cycle's end, and whether this stick is a stop."""
+    p = c.p
+    in_stick = e.in_stick
     two_pi = 2.0 * jnp.pi
     th_r = p.omega * st.s_tau
     cf = (p.beta + st.s_v) / c.rf
@@ -578,46 +616,67 @@ def advance(c: Consts, st: Cycle) -> Cycle:
     stick_at_end = in_stick & ~stick_slip
     stop_new = in_stick & st.s_ev & (te - st.s_tau > STOP_MIN_FRACTION * c.T)
     shake = in_stick & ~jnp.isfinite(te)
+    return SimpleNamespace(te=te, me=me, dts=dts, sn_te=sn_te, cs_te=cs_te, stick_slip=stick_slip,
+                           stick_at_end=stick_at_end, stop_new=stop_new, shake=shake)
 
-    # ---------------------------------------------------------------- velocity zero: reversal or stick
-    ve = v
-    Le = p.beta * (1.0 + p.eta * lsin_d)
-    m_zero = jnp.where(sn - ve > Le, 1, jnp.where(sn - ve < -Le, -1, 0))
+
+def _velocity_zero(c: Consts, st: Cycle, e) -> SimpleNamespace:
+    """At a zero of v' (``ve`` = v): the mode after it, reversal (±1) or stick (0); the first mode of a cycle."""
+    p = c.p
+    ve = e.v
+    Le = p.beta * (1.0 + p.eta * e.lsin_d)
+    m_zero = jnp.where(e.sn - ve > Le, 1, jnp.where(e.sn - ve < -Le, -1, 0))
     init_mode = jnp.where(st.mode == 0, 0, jnp.where(st.vd > 0, 1, jnp.where(st.vd < 0, -1, m_zero)))
+    return SimpleNamespace(ve=ve, m_zero=m_zero, init_mode=init_mode)
 
-    # ---------------------------------------------------------------- segment ends: tangent and integrals
-    seg_end = event | (accept & (Bb >= st.t_end))
-    E_ec = jnp.where(in_ref, ec, st.b_ec)
-    E_es = jnp.where(in_ref, es, st.b_es)
-    E_sn = jnp.where(in_ref, sn, st.b_sn)
-    E_cs = jnp.where(in_ref, cs, st.b_cs)
-    E_ec, E_es, E_sn, E_cs = (jnp.where(in_scan, x, y) for x, y in ((ec, E_ec), (es, E_es), (sn, E_sn), (cs, E_cs)))
+
+def _segment_end(c: Consts, st: Cycle, e, s, x, r) -> SimpleNamespace:
+    """A slip segment's end (an event, or an accepted step reaching the cycle's end): the derivatives (dV, dVD) of
+    (v, v') there with respect to the cycle's start state, the friction and load work integrals, and the Jacobian
+    of the event state (τ_e by the implicit-function theorem)."""
+    p = c.p
+    in_ref, in_scan = e.in_ref, e.in_scan
+    seg_end = r.event | (x.accept & (s.Bb >= st.t_end))
+    E_ec = jnp.where(in_ref, e.ec, st.b_ec)
+    E_es = jnp.where(in_ref, e.es, st.b_es)
+    E_sn = jnp.where(in_ref, e.sn, st.b_sn)
+    E_cs = jnp.where(in_ref, e.cs, st.b_cs)
+    E_ec, E_es, E_sn, E_cs = (jnp.where(in_scan, x, y)
+                              for x, y in ((e.ec, E_ec), (e.es, E_es), (e.sn, E_sn), (e.cs, E_cs)))
     E_ec, E_es, E_sn, E_cs = keep(c, E_ec, E_es, E_sn, E_cs)
-    E_t = jnp.where(in_ref, t_ev, Bb)
-    E_v = jnp.where(in_ref, v, Bv)
-    E_vd = jnp.where(in_ref, vd, Bvd)
-    aa, bb = _coef(c, sf)
-    E_vp = aa * E_sn + bb * E_cs - sf * p.beta
+    E_t = jnp.where(in_ref, e.t_ev, s.Bb)
+    E_v = jnp.where(in_ref, e.v, s.Bv)
+    E_vd = jnp.where(in_ref, e.vd, s.Bvd)
+    aa, bb = _coef(c, e.sf)
+    E_vp = aa * E_sn + bb * E_cs - e.sf * p.beta
     E_vpd = p.omega * (aa * E_cs - bb * E_sn)
     dvq, dvdq = _partials(c, E_ec, E_es, st.s_vp1, st.s_vp2, E_v - E_vp, E_vd - E_vpd)
     dV, dVD = keep(c, _times_J(dvq, st.J), _times_J(dvdq, st.J))  # (2,) each
-    i_d, i_0 = _segment_integrals(c, sf, st.s_sn, st.s_cs, st.s_u, st.s_ud, E_t - st.s_tau, E_sn, E_cs, E_ec,
+    i_d, i_0 = _segment_integrals(c, e.sf, st.s_sn, st.s_cs, st.s_u, st.s_ud, E_t - st.s_tau, E_sn, E_cs, E_ec,
                                   E_es)
-    add_w = seg_end & slip
-    wf = st.wf + jnp.where(add_w, sf * p.beta * ((E_v - st.s_v) + p.eta * i_d), 0.0)
+    add_w = seg_end & e.slip
+    wf = st.wf + jnp.where(add_w, e.sf * p.beta * ((E_v - st.s_v) + p.eta * i_d), 0.0)
     wl = st.wl + jnp.where(add_w, i_0, 0.0)
-    dte = -dVD / jnp.where(vdd == 0, 1e-300, vdd)  # implicit-function derivative of τ_e: v'(τ_e; q) = 0
-    J_event = jnp.stack([dte, dV + vd * dte, jnp.zeros(2, f64)])
+    dte = -dVD / jnp.where(e.vdd == 0, 1e-300, e.vdd)  # implicit-function derivative of τ_e: v'(τ_e; q) = 0
+    J_event = jnp.stack([dte, dV + e.vd * dte, jnp.zeros(2, jnp.float64)])
+    return SimpleNamespace(dV=dV, dVD=dVD, wf=wf, wl=wl, J_event=J_event)
 
-    # ---------------------------------------------------------------- the next segment (INIT, event, stick end)
+
+def _next_segment(c: Consts, st: Cycle, e, r, k, z, g) -> SimpleNamespace:
+    """The segment that starts at a cycle's start (INIT), at an event or at a stick's end: its start (t, v, v'),
+    mode, the sin, cos of θ and the departure (u, u') from the particular solution there, the bound ``m4`` of
+    v's fifth derivative on it, its noise level ``nz``, g' at its start and the Jacobian of its start state."""
+    p = c.p
+    f64 = jnp.float64
+    in_init, event, stick_slip = e.in_init, r.event, k.stick_slip
     new_seg = in_init | event | stick_slip
-    n_t = _sel((in_init, a), (event, t_ev), default=te)
-    n_v = _sel((in_init, st.v), (event, ve), default=st.s_v)
-    n_mode = _sel((in_init, init_mode), (event, m_zero), default=me).astype(jnp.int32)
+    n_t = _sel((in_init, e.a), (event, e.t_ev), default=k.te)
+    n_v = _sel((in_init, st.v), (event, z.ve), default=st.s_v)
+    n_mode = _sel((in_init, z.init_mode), (event, z.m_zero), default=k.me).astype(jnp.int32)
     new_seg, n_t, n_v, n_mode = keep(c, new_seg, n_t, n_v, n_mode)
     n_vd = jnp.where(in_init & (n_mode != 0), st.vd, 0.0)
-    n_sn = jnp.where(stick_slip, sn_te, sn)
-    n_cs = jnp.where(stick_slip, cs_te, cs)
+    n_sn = jnp.where(stick_slip, k.sn_te, e.sn)
+    n_cs = jnp.where(stick_slip, k.cs_te, e.cs)
     nsf = n_mode.astype(f64)
     na, nb = _coef(c, nsf)
     n_vp = na * n_sn + nb * n_cs - nsf * p.beta
@@ -633,80 +692,89 @@ def advance(c: Consts, st: Cycle) -> Cycle:
     n_lsd = n_sn * c.cd + n_cs * c.sd
     n_gpa = nsf * (n_sn - nsf * p.beta * (1.0 + p.eta * n_lsd) - 2.0 * p.xi * n_vd - n_v)
     J_init = jnp.where(n_mode == 0, jnp.array([[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]), st.J)
-    J_stick = jnp.stack([dts * st.J[1], st.J[1], jnp.zeros(2, f64)])
-    J_new = _sel((in_init, J_init), (event, J_event), default=J_stick)
+    J_stick = jnp.stack([k.dts * st.J[1], st.J[1], jnp.zeros(2, f64)])
+    J_new = _sel((in_init, J_init), (event, g.J_event), default=J_stick)
+    return SimpleNamespace(new_seg=new_seg, t=n_t, v=n_v, vd=n_vd, mode=n_mode, sn=n_sn, cs=n_cs, vp1=n_vp1,
+                           vp2=n_vp2, u=n_u, ud=n_ud, m4=n_m4, nz=n_nz, gpa=n_gpa, J=J_new)
 
-    # ---------------------------------------------------------------- cycle end: the state and its Jacobian
+
+def _assemble(c: Consts, st: Cycle, e, s, x, r, k, z, g, n) -> Cycle:
+    """The next cycle state: the phase that follows, the next evaluation time, each field from the stage that
+    updates it (else kept), the running extrema and section candidate, and the cycle's end state and Jacobian."""
+    f64 = jnp.float64
+    in_scan, in_ext, in_ref, t_ev, a = e.in_scan, e.in_ext, e.in_ref, e.t_ev, e.a
+    accept, next_cand, new_br, event, new_seg = x.accept, x.next_cand, r.new_br, r.event, n.new_seg
+    Bb, Bv, Bvd = s.Bb, s.Bv, s.Bvd
+    # cycle end: the state and its Jacobian
     end_slip = accept & (Bb >= st.t_end)
-    cyc_end = end_slip | stick_at_end
+    cyc_end = end_slip | k.stick_at_end
     x1 = jnp.where(end_slip, jnp.stack([Bv, Bvd]), jnp.stack([st.s_v, 0.0]))
-    dx1 = jnp.where(end_slip, jnp.stack([dV, dVD]), jnp.stack([st.J[1], jnp.zeros(2, f64)]))
+    dx1 = jnp.where(end_slip, jnp.stack([g.dV, g.dVD]), jnp.stack([st.J[1], jnp.zeros(2, f64)]))
 
-    # ---------------------------------------------------------------- assemble
     acc_vd = jnp.abs(Bvd)
     # section candidate: any evaluated slip point before the segment's end (accepted step end, extremum, root
     # iterate on the slipping side)
-    c_ok = (accept & (gB > 0)) | ((in_ext | in_ref) & (g > 0))
+    c_ok = (accept & (s.gB > 0)) | ((in_ext | in_ref) & (e.g > 0))
     c_t = jnp.where(accept, Bb, t_ev)
-    c_v = jnp.where(accept, Bv, v)
-    c_vd = jnp.where(accept, Bvd, vd)
+    c_v = jnp.where(accept, Bv, e.v)
+    c_vd = jnp.where(accept, Bvd, e.vd)
     better = c_ok & (jnp.abs(c_vd) > st.vd_sec)
     vdmax = jnp.maximum(st.vdmax, jnp.where(accept, acc_vd, 0.0))
-    vdmax = jnp.where(in_ext & (g > 0), jnp.maximum(vdmax, jnp.abs(vd)), vdmax)
+    vdmax = jnp.where(in_ext & (e.g > 0), jnp.maximum(vdmax, jnp.abs(e.vd)), vdmax)
     phase = _sel(
-        (new_seg, jnp.where(n_mode == 0, STICK, SCAN)),
-        (has_cand | next_cand, EXT),
+        (new_seg, jnp.where(n.mode == 0, STICK, SCAN)),
+        (s.has_cand | next_cand, EXT),
         (new_br, REFINE),
         (accept, SCAN),
         default=st.phase,
     ).astype(jnp.int32)
-    tau = _sel((new_seg, n_t), (accept, Bb), (stick_at_end, st.t_end), default=a)
-    s_tau = jnp.where(new_seg, n_t, st.s_tau)
-    xe_next = _sel((has_cand, c1s), (next_cand, st.c2), default=xe_new)
-    rx_next = jnp.where(new_br, rx0, xn)
+    tau = _sel((new_seg, n.t), (accept, Bb), (k.stick_at_end, st.t_end), default=a)
+    s_tau = jnp.where(new_seg, n.t, st.s_tau)
+    xe_next = _sel((s.has_cand, s.c1s), (next_cand, st.c2), default=x.xe_new)
+    rx_next = jnp.where(new_br, r.rx0, r.xn)
     e_t = _sel((phase == SCAN, jnp.minimum(tau + c.h, st.t_end)), (phase == EXT, xe_next), (phase == REFINE, rx_next),
                default=s_tau)
-    out = st._replace(
+    ve = z.ve
+    return st._replace(
         tau=tau,
-        v=_sel((new_seg, n_v), (accept, Bv), default=st.v),
-        vd=_sel((new_seg, n_vd), (accept, Bvd), default=st.vd),
-        gpa=_sel((new_seg, n_gpa), (accept, Bgp), default=st.gpa),
-        mode=jnp.where(new_seg, n_mode, st.mode),
+        v=_sel((new_seg, n.v), (accept, Bv), default=st.v),
+        vd=_sel((new_seg, n.vd), (accept, Bvd), default=st.vd),
+        gpa=_sel((new_seg, n.gpa), (accept, s.Bgp), default=st.gpa),
+        mode=jnp.where(new_seg, n.mode, st.mode),
         phase=phase,
-        s_tau=s_tau, s_v=jnp.where(new_seg, n_v, st.s_v),
-        s_u=jnp.where(new_seg, n_u, st.s_u), s_ud=jnp.where(new_seg, n_ud, st.s_ud),
-        s_sn=jnp.where(new_seg, n_sn, st.s_sn), s_cs=jnp.where(new_seg, n_cs, st.s_cs),
-        s_vp1=jnp.where(new_seg, n_vp1, st.s_vp1), s_vp2=jnp.where(new_seg, n_vp2, st.s_vp2),
-        s_m4=jnp.where(new_seg, n_m4, st.s_m4), s_nz=jnp.where(new_seg, n_nz, st.s_nz),
+        s_tau=s_tau, s_v=jnp.where(new_seg, n.v, st.s_v),
+        s_u=jnp.where(new_seg, n.u, st.s_u), s_ud=jnp.where(new_seg, n.ud, st.s_ud),
+        s_sn=jnp.where(new_seg, n.sn, st.s_sn), s_cs=jnp.where(new_seg, n.cs, st.s_cs),
+        s_vp1=jnp.where(new_seg, n.vp1, st.s_vp1), s_vp2=jnp.where(new_seg, n.vp2, st.s_vp2),
+        s_m4=jnp.where(new_seg, n.m4, st.s_m4), s_nz=jnp.where(new_seg, n.nz, st.s_nz),
         s_ev=jnp.where(new_seg, event, st.s_ev),
         e_t=e_t,
-        J=jnp.where(new_seg, J_new, st.J),
-        b=jnp.where(in_scan, t_ev, st.b), vb=jnp.where(in_scan, v, st.vb), vdb=jnp.where(in_scan, vd, st.vdb),
-        gpb=jnp.where(in_scan, gp, st.gpb), b_ec=jnp.where(in_scan, ec, st.b_ec),
-        b_es=jnp.where(in_scan, es, st.b_es), b_sn=jnp.where(in_scan, sn, st.b_sn),
-        b_cs=jnp.where(in_scan, cs, st.b_cs),
-        c2=jnp.where(in_scan, c2s, st.c2),
-        k1=jnp.where(in_scan, kk1, st.k1), k2=jnp.where(in_scan, kk2, st.k2),
+        J=jnp.where(new_seg, n.J, st.J),
+        b=jnp.where(in_scan, t_ev, st.b), vb=jnp.where(in_scan, e.v, st.vb), vdb=jnp.where(in_scan, e.vd, st.vdb),
+        gpb=jnp.where(in_scan, e.gp, st.gpb), b_ec=jnp.where(in_scan, e.ec, st.b_ec),
+        b_es=jnp.where(in_scan, e.es, st.b_es), b_sn=jnp.where(in_scan, e.sn, st.b_sn),
+        b_cs=jnp.where(in_scan, e.cs, st.b_cs),
+        c2=jnp.where(in_scan, s.c2s, st.c2),
+        k1=jnp.where(in_scan, s.kk1, st.k1), k2=jnp.where(in_scan, s.kk2, st.k2),
         cur=_sel((in_scan, 1), (next_cand, 2), default=st.cur).astype(jnp.int32),
-        ne=_sel((in_scan | next_cand, 0), (in_ext, ne_new), default=st.ne).astype(jnp.int32),
-        lp=_sel((in_scan, a), (in_ext, lp_ext), default=st.lp),
-        glp=_sel((in_scan, sf * st.vd), (in_ext, glp_ext), default=st.glp),
-        ra=_sel((new_br, lo), (in_ref, ra), default=st.ra),
-        rb=_sel((new_br, hi), (in_ref, rb), default=st.rb),
+        ne=_sel((in_scan | next_cand, 0), (in_ext, x.ne_new), default=st.ne).astype(jnp.int32),
+        lp=_sel((in_scan, a), (in_ext, x.lp_ext), default=st.lp),
+        glp=_sel((in_scan, e.sf * st.vd), (in_ext, x.glp_ext), default=st.glp),
+        ra=_sel((new_br, r.lo), (in_ref, r.ra), default=st.ra),
+        rb=_sel((new_br, r.hi), (in_ref, r.rb), default=st.rb),
         rn=_sel((new_br, 0), (in_ref, st.rn + 1), default=st.rn).astype(jnp.int32),
-        stops=st.stops + stop_new.astype(jnp.int32),
+        stops=st.stops + k.stop_new.astype(jnp.int32),
         vmax=jnp.maximum(st.vmax, _sel((event, ve), (accept, Bv), default=st.vmax)),
         vmin=jnp.minimum(st.vmin, _sel((event, ve), (accept, Bv), default=st.vmin)),
         vdmax=vdmax,
         t_vd=jnp.where(better, c_t, st.t_vd), v_vd=jnp.where(better, c_v, st.v_vd),
         vd_vd=jnp.where(better, c_vd, st.vd_vd), vd_sec=jnp.where(better, jnp.abs(c_vd), st.vd_sec),
-        wf=wf, wl=wl,
+        wf=g.wf, wl=g.wl,
         nseg=st.nseg + new_seg.astype(jnp.int32),
         done=st.done | cyc_end,
-        shake=st.shake | shake,
+        shake=st.shake | k.shake,
         x1=jnp.where(cyc_end, x1, st.x1), dx1=jnp.where(cyc_end, dx1, st.dx1),
     )
-    return out
 
 
 # ----------------------------------------------------------------------------------------------- the march
