@@ -33,7 +33,3 @@ def enable_compilation_cache() -> Path:
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
     return path
 
-
-def require_x64() -> None:
-    if not jax.config.jax_enable_x64:
-        raise RuntimeError("hbjax needs float64: jax_enable_x64 was switched off after importing hbjax.")

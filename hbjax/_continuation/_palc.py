@@ -217,10 +217,6 @@ def flat_state(state: LoopState) -> np.ndarray:
     return np.concatenate([np.ravel(np.asarray(leaf, dtype=float)) for leaf in jax.tree_util.tree_leaves(state)])
 
 
-def state_size(n1: int, n_events: int, n_groups: int) -> int:
-    return flat_state(initial_state(np.zeros(n1), 1.0, 0.0, np.ones(n_groups), n_events)).shape[0]
-
-
 def _wnorm(v, W):
     return jnp.sqrt(jnp.sum(W * v * v))
 
