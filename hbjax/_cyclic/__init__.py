@@ -7,5 +7,6 @@ The public names are in :mod:`hbjax.models.cyclic` (``hb.models.cyclic``, ``hb.m
 - :mod:`.interface`: the inter-sector coupling and the element through which one sector sees its neighbours;
 - :mod:`.assembly`: the full N-sector model (sector-major DOFs), mistuning, the fixed-interface sector;
 - :mod:`.linear`: block-circulant linear algebra per nodal diameter (frequencies, exact linear responses);
-- :mod:`.mistuning`: the linear mistuned system per sample, blade peaks, amplification factor, localisation.
+- :mod:`.mistuning`: the linear mistuned system per sample, blade peaks, amplification factor, localisation;
+- :mod:`.floquet`: the travelling wave's stability, one Hill problem of one sector per nodal diameter.
 """

@@ -197,6 +197,7 @@ def stability(branch: Branch, *, method=None, harmonics: int | None = None, sort
     info.update(n_unstable=np.asarray(fl.n_unstable), exponents=np.asarray(fl.exponents), floquet_tol=float(hill.tol),
                 floquet_sorting=getattr(hill, "sorting", None), floquet_harmonics=getattr(hill, "harmonics", None),
                 floquet_method=_undecided(hill), floquet_fallback=fallback)
+    info.update(getattr(hill, "branch_info", lambda fl: {})(fl))      # a method's own per-point results
     out = branch.replace(stable=np.asarray(fl.stable), multipliers=np.asarray(fl.multipliers), info=info)
     return locate_events(out, method=hill, newton=newton) if locate else out
 
@@ -204,7 +205,12 @@ def stability(branch: Branch, *, method=None, harmonics: int | None = None, sort
 def default_floquet_method(model: Model):
     """The Floquet method :func:`hbjax.stability` uses when none is given: :class:`Saltation` (exact) for a
     model whose hysteretic elements are all exact Jenkins elements (at least one), :class:`hbjax.Hill`
-    elsewhere (smooth models; the AFT Jenkins element, which has no transition angles)."""
+    elsewhere (smooth models; the AFT Jenkins element, which has no transition angles); a model that names its own
+    (``model.default_floquet_method()`` not None: the tuned cyclic model's per-nodal-diameter Hill) gets that."""
+    own = getattr(model, "default_floquet_method", None)
+    method = own() if callable(own) else None
+    if method is not None:
+        return method
     try:
         contacts(model)
     except ValueError:

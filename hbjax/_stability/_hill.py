@@ -105,7 +105,7 @@ from ..model import Model
 from ._base import AbstractFloquetMethod, Floquet, floquet_points, floquet_rows
 
 __all__ = ["Floquet", "Hill", "hill_matrices", "hill_eigen", "hill_floquet", "floquet", "floquet_points",
-           "floquet_rows", "branch_floquet", "SORTINGS"]
+           "floquet_rows", "branch_floquet", "SORTINGS", "hill_spectrum", "select_floquet"]
 
 SORTINGS = ("weight", "imag")
 DEFAULT_TOL = 1e-6
@@ -233,12 +233,18 @@ def hill_eigen(model: Model, basis: HarmonicBasis, X, omega, split: bool = False
     """All Hill eigenvalues ``(2 n_coef,)`` and their spectral centroids k̄ (companion linearisation);
     ``split``: solve the odd- and even-harmonic blocks separately (exact for half-wave symmetric orbits only,
     the module notes)."""
-    D2, D1, J = hill_matrices(model, basis, X, omega)
+    _, D1, J = hill_matrices(model, basis, X, omega)
+    return hill_spectrum(basis, model.M, D1, J, split)
+
+
+def hill_spectrum(basis: HarmonicBasis, M, D1, J, split: bool = False):
+    """The eigenvalues ``(2 n_coef,)`` and spectral centroids of :math:`(Λ^2 I_r⊗M + ΛΔ_1 + J)Q = 0` for given
+    ``Δ₁`` and ``J`` (real, or complex as in the nodal-diameter problems of :mod:`hbjax._cyclic.floquet`), by the
+    companion linearisation of :func:`hill_eigen`."""
     N = J.shape[0]
-    Minv = jnp.linalg.inv(model.M)
+    Minv = jnp.linalg.inv(M)
     D2inv = jnp.kron(jnp.eye(basis.n_rows), Minv)
-    del D2
-    A = jnp.block([[jnp.zeros((N, N)), jnp.eye(N)], [-D2inv @ J, -D2inv @ D1]])
+    A = jnp.block([[jnp.zeros((N, N), dtype=J.dtype), jnp.eye(N, dtype=J.dtype)], [-D2inv @ J, -D2inv @ D1]])
     if split:
         lams, Q = [], jnp.zeros((N, 0), dtype=complex)
         for rows in parity_indices(basis):
@@ -293,8 +299,15 @@ def hill_floquet(model: Model, basis: HarmonicBasis, X, omega, *, autonomous: bo
     """
     if sorting not in SORTINGS:
         raise ValueError(f"sorting: must be one of {SORTINGS}, got {sorting!r}")
-    n = basis.n_dof
     lam, centroid = hill_eigen(model, basis, X, omega, split=split)
+    return select_floquet(lam, centroid, basis.n_dof, omega, autonomous=autonomous, sorting=sorting, tol=tol)
+
+
+def select_floquet(lam, centroid, n: int, omega, *, autonomous: bool = False, sorting: str = "weight",
+                   tol: float = DEFAULT_TOL) -> Floquet:
+    """The :class:`Floquet` result of ``n`` DOFs from all Hill eigenvalues and their centroids (:func:`hill_eigen`,
+    :func:`hill_spectrum`): the 2n (2n − 1 autonomous) exponents of the ``sorting`` criterion, one per family
+    (module notes), ordered by decreasing |μ|."""
     key = jnp.abs(centroid) if sorting == "weight" else jnp.abs(jnp.imag(lam))
     # tie-break by |Im Λ| (weight) so that equal centroids (real eigenvectors) keep a fixed order
     key = key + 1e-9 * jnp.abs(jnp.imag(lam)) / jnp.maximum(omega, 1e-300)

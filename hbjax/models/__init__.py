@@ -4,5 +4,5 @@ from .duffing import duffing as duffing
 from .ring import ring as ring
 from .griffin import griffin as griffin
 from .tmd import tuned_mass_damper as tuned_mass_damper
-from .cyclic import cyclic as cyclic, CyclicModel as CyclicModel, Coupling as Coupling
+from .cyclic import cyclic as cyclic, CyclicModel as CyclicModel, Coupling as Coupling, NodalHill as NodalHill
 from .bladed_disk import bladed_disk as bladed_disk

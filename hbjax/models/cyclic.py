@@ -38,12 +38,13 @@ import jax.numpy as jnp
 
 from .._pytree import is_concrete
 from .._cyclic import assembly, linear
+from .._cyclic.floquet import NodalHill
 from .._cyclic.interface import Coupling, TravellingWave
 from .._cyclic.rotation import shift_matrix, wave_phase
 from ..fourier import HarmonicBasis
 from ..model import Model
 
-__all__ = ["CyclicModel", "Coupling", "cyclic", "check_engine_order", "mistuning_dict"]
+__all__ = ["CyclicModel", "Coupling", "NodalHill", "cyclic", "check_engine_order", "mistuning_dict"]
 
 
 def check_engine_order(engine_order, n_sectors: int) -> int:
@@ -126,6 +127,12 @@ class CyclicModel(Model):
         K, C, els = assembly.fixed_interface(self.sector, self.coupling)
         s = self.sector
         return Model(s.M, C, K, s.force, els, force_sin=s.force_sin, autonomous=s.autonomous)
+
+    def default_floquet_method(self):
+        """The Floquet method :func:`hbjax.stability` uses on this model: the travelling wave's per-nodal-diameter
+        Hill problems (:class:`hbjax._cyclic.floquet.NodalHill`) when tuned; None (the plain model's default) when
+        mistuned."""
+        return NodalHill() if self.tuned else None
 
     # -- responses per blade ------------------------------------------------------------------------------
     def sectors(self, X, basis: HarmonicBasis):
