@@ -51,7 +51,7 @@ from ..._residual import make_basis
 from ..._results import RESULTS
 from ...fourier import HarmonicBasis
 from ...model import Model
-from ...studies.isolas import as_solutions, join_directions, pad_batch, u_max
+from ...studies.isolas import SymmetryGroup, as_solutions, join_directions, pad_batch, u_max
 from .patterns import IN_ANTI, PHASE_TOL_DEG, VIB_FRAC, StateIndex, classify
 
 __all__ = ["WINDOW", "SnakingBranch", "SnakingCatalogue", "snaking_catalogue", "step_seeds"]
@@ -187,12 +187,16 @@ class SnakingCatalogue:
 def snaking_catalogue(model: Model, seeds, *, out=None, window=WINDOW, rule: bool = True, max_sides: int | None = None,
                       harmonics=(1,), ds: float = 0.005, ds_max: float = 0.02, max_points: int = 800, batch: int = 8,
                       vib_frac: float = VIB_FRAC, phase_tol_deg: float = PHASE_TOL_DEG, phases=IN_ANTI,
-                      match_tol: float | None = None, progress=print) -> SnakingCatalogue:
+                      match_tol: float | None = None, group: SymmetryGroup | None = None,
+                      progress=print) -> SnakingCatalogue:
     """The snaking catalogue (``rule=True``) or the open tree (``rule=False``, ``max_sides``) from ``seeds``
     (module docstring). ``window``: the ξ1 interval; ``ds``/``ds_max``/``max_points``: continuation steps and the
     point cap per direction; ``batch``: continuations advanced together; ``vib_frac``, ``phases``,
     ``phase_tol_deg``: the rule (:func:`hbjax.thesis.ch9_ring.patterns.classify`); ``match_tol``: the distance below
-    which a point lies on a catalogued branch (default 0.75·ds_max); ``out``: the resumable directory."""
+    which a point lies on a catalogued branch (default 0.75·ds_max); ``group``: the
+    :class:`hbjax.studies.isolas.SymmetryGroup` the branches are unique modulo (default ``None``: D_n × sign × time
+    shift of the ring's n masses; :class:`hbjax.thesis.ch9_ring.patterns.StateIndex`); ``out``: the resumable
+    directory."""
     if not isinstance(model, Model) or not model.autonomous or "xi1" not in model.params:
         raise ValueError("model: snaking_catalogue needs an autonomous ring model (hbjax.models.ring)")
     lo, hi = _validate.interval("window", window)
@@ -202,9 +206,13 @@ def snaking_catalogue(model: Model, seeds, *, out=None, window=WINDOW, rule: boo
         raise ValueError(f"max_sides: must be None or an integer >= 0, got {max_sides!r}")
     _validate.positive("ds", ds)
     _validate.positive("ds_max", ds_max)
+    group = SymmetryGroup.dihedral(model.n_dof) if group is None else group
+    if not isinstance(group, SymmetryGroup):
+        raise ValueError(f"group: must be a hbjax.studies.isolas.SymmetryGroup (or None for D_n), got {group!r}")
+    group.check(model.n_dof, "group")
     run = _Run(model, (lo, hi), rule, harmonics, dict(ds=ds, ds_max=ds_max, max_points=max_points), batch,
-               dict(vib_frac=vib_frac, phase_tol_deg=phase_tol_deg, phases=tuple(float(x) for x in phases)),
-               0.75 * ds_max if match_tol is None else float(match_tol), out, progress)
+               dict(vib_frac=vib_frac, phase_tol_deg=phase_tol_deg, phases=tuple(float(x) for x in phases),
+                    group=group), 0.75 * ds_max if match_tol is None else float(match_tol), out, progress)
     run.seeds(seeds)
     run.switches(np.inf if max_sides is None else max_sides)
     run.save()
@@ -212,7 +220,13 @@ def snaking_catalogue(model: Model, seeds, *, out=None, window=WINDOW, rule: boo
 
 
 def _settings(how, steps) -> dict:
-    return json.loads(json.dumps({**how, **steps}))  # as the journal stores it (tuples as lists)
+    """The settings as the journal stores them (tuples as lists, the group as its record)."""
+    return json.loads(json.dumps({**how, "group": how["group"].record(), **steps}))
+
+
+def _stored_settings(cat: "SnakingCatalogue") -> dict:
+    """A loaded journal's settings; journals written before the group was an argument are D_n × sign."""
+    return {"group": SymmetryGroup.dihedral(cat.basis.n_dof).record(), **cat.settings}
 
 
 class _Run:
@@ -228,12 +242,12 @@ class _Run:
         if self.dir is not None and (self.dir / "catalogue.json").exists():
             self.cat = SnakingCatalogue.load(self.dir)
             if (self.cat.basis != self.basis or self.cat.rule != rule or tuple(self.cat.window) != tuple(window)
-                    or self.cat.settings != _settings(how, steps)):
+                    or _stored_settings(self.cat) != _settings(how, steps)):
                 raise ValueError(f"out: {self.dir} holds a catalogue of other settings; choose a new directory")
             self.say(f"resuming from {self.dir}: {len(self.cat.branches)} branches, {len(self.cat.sides)} sides visited")
         else:
             self.cat = SnakingCatalogue(basis=self.basis, rule=rule, window=tuple(window), settings=_settings(how, steps))
-        self.index = StateIndex(self.basis, how["vib_frac"])
+        self.index = StateIndex(self.basis, how["vib_frac"], how["group"])
         for b in self.cat.branches:
             self.index.add(b.id, b.y)
         self.t_start = time.perf_counter() - self.cat.seconds

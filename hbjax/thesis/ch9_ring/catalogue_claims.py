@@ -151,8 +151,12 @@ def _classified(cat) -> dict:
     """Per kept non-exit branch id, the patterns of its points under the catalogue's own rule settings."""
     from .patterns import classify
 
+    from ...studies.isolas import SymmetryGroup
+
     how = {k: (tuple(v) if k == "phases" else v) for k, v in cat.settings.items()
            if k in ("vib_frac", "phase_tol_deg", "phases")}
+    if "group" in cat.settings:
+        how["group"] = SymmetryGroup.from_record(cat.settings["group"])
     return {b.id: [classify(cat.basis, x, **how) for x in b.X] for b in cat.branches if not b.exit}
 
 

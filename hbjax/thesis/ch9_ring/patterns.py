@@ -10,11 +10,14 @@ is one symbol per mass:
   ring's phase axis θ = ½ arg Σ_j z_j² (z_j the first-harmonic phasors; for in-phase / anti-phase states the
   common axis): ``+`` (|φ_i − θ| < 45°), ``i`` (leading by 45°–135°), ``-`` (anti-phase), ``j`` (lagging).
 
-The symbols are invariant under the time shift (phases are relative); the group D_n (rotations, reflections of
-the masses) permutes them and the sign flip x → −x swaps ``+``/``-`` and ``i``/``j``. The **canonical key** of a
-state is the lexicographically least image of its pattern under D_n × sign (:func:`canonical_key`): equal for
-states related by any element of D_n × sign × time shift, different for different patterns; ``key_hash`` is a
-short hash of it.
+The symbols are relative phases: the time shift leaves them as they are, except that the axis θ is defined modulo
+π, so a time shift (the half period, or any that moves ½ arg Σ z² across its branch cut) may read every symbol
+flipped (``+``/``-`` and ``i``/``j`` swapped) — as the sign flip x → −x does. The mass permutations of a
+:class:`hbjax.studies.isolas.SymmetryGroup` (``group``; default D_n, the ring's rotations and reflections; any
+group of a cyclic chain: C_n, D_n, the trivial one, with or without the sign flip) permute the symbols. The
+**canonical key** of a state is the lexicographically least image of its pattern under the group's permutations ×
+the symbol flip (:func:`canonical_key`): equal for states related by any element of the group × time shift,
+different for patterns in different orbits; ``key_hash`` is a short hash of it.
 
 A state is **single-cluster** (:func:`classify`, the rule of the snaking catalogue, issue 33) when its vibrating
 masses form one contiguous arc of the ring (or the whole ring) and every two adjacent vibrating masses are in
@@ -24,7 +27,7 @@ arc holds only ``+`` and ``-`` symbols. These are the patterns of Figs 9.5, 9.8 
 :class:`StateIndex` replaces the pairwise polyline test of the tracer (every sample against every branch under
 every one of the 4n group elements): each stored point is filed under its canonical key, mapped by the group
 element that canonicalises its pattern; a query is compared, under the few elements that canonicalise its own
-pattern (the pattern's stabiliser), with the stored points of the same key only, the time shift aligned exactly
+pattern (the pattern's stabiliser, times the group's signs), with the stored points of the same key only, the time shift aligned exactly
 on the first harmonic. Masses near the energy threshold or a phase-sector boundary also look up the keys of
 their other reading, so a point whose neighbours were filed under an adjacent key is still found.
 
@@ -42,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...fourier import HarmonicBasis
-from ...studies.isolas import aligned_sq_dist, complex_amplitudes, energy_shares
+from ...studies.isolas import SymmetryGroup, aligned_sq_dist, complex_amplitudes, energy_shares
 
 __all__ = ["VIB_FRAC", "PHASE_TOL_DEG", "IN_ANTI", "QUARTER", "Pattern", "pattern_symbols", "classify", "canonical_key", "key_hash",
            "canonicalising_elements", "StateIndex"]
@@ -60,19 +63,23 @@ QUARTER = (0.0, 90.0, 180.0, 270.0)
 _FLIP = str.maketrans("+-ij", "-+ji")
 
 
-def _elements(n: int):
-    """D_n × sign as (rotation k, reflect, sign): image[j] = pattern[perm[j]], perm = roll(base or reversed, k)."""
-    return [(k, r, s) for r in (False, True) for k in range(n) for s in (1, -1)]
+def _group(n: int, group):
+    """``group`` (a :class:`hbjax.studies.isolas.SymmetryGroup`) checked on ``n`` masses; ``None``: the ring's
+    D_n × sign."""
+    if group is None:
+        return SymmetryGroup.dihedral(n)
+    if not isinstance(group, SymmetryGroup):
+        raise ValueError(f"group: must be a hbjax.studies.isolas.SymmetryGroup (or None for D_n × sign), got {group!r}")
+    return group.check(n, "group")
 
 
-def _perm(n: int, k: int, reflect: bool):
-    base = np.arange(n)
-    return np.roll(base[::-1] if reflect else base, k)
-
-
-def _apply(pattern: str, k: int, reflect: bool, sign: int) -> str:
-    p = "".join(pattern[i] for i in _perm(len(pattern), k, reflect))
-    return p if sign > 0 else p.translate(_FLIP)
+def _images(pattern: str, group: SymmetryGroup):
+    """(image, permutation, flipped) for every mass permutation of ``group`` and both readings of the phase axis:
+    image[j] = pattern[perm[j]], flipped: + ↔ −, i ↔ j. The flip is always there, with or without the group's
+    sign flip: the symbols are read against an axis defined modulo π, and the half-period time shift (in every
+    autonomous model's group) turns the first harmonic round by π."""
+    words = ((pattern, False), (pattern.translate(_FLIP), True))
+    return [("".join(w[i] for i in p), p, f) for w, f in words for p in group.permutations]
 
 
 def _state_parts(basis: HarmonicBasis, X):
@@ -99,16 +106,23 @@ def pattern_symbols(basis: HarmonicBasis, X, vib_frac: float = VIB_FRAC) -> str:
     return _symbols(u, z1, vib_frac)[0]
 
 
-def canonical_key(pattern: str) -> str:
-    """The least image of ``pattern`` under D_n × sign (rotations, reflections, + ↔ −, i ↔ j)."""
-    return min(_apply(pattern, *g) for g in _elements(len(pattern)))
+def canonical_key(pattern: str, group: SymmetryGroup | None = None) -> str:
+    """The least image of ``pattern`` under ``group``'s mass permutations × the symbol flip (+ ↔ −, i ↔ j;
+    module docstring). ``group``: a :class:`hbjax.studies.isolas.SymmetryGroup` on ``len(pattern)`` masses
+    (default ``None``: D_n, the ring's rotations and reflections)."""
+    return min(i for i, _, _ in _images(pattern, _group(len(pattern), group)))
 
 
-def canonicalising_elements(pattern: str):
-    """(canonical key, the elements (k, reflect, sign) of D_n × sign mapping ``pattern`` onto it)."""
-    imgs = [(_apply(pattern, *g), g) for g in _elements(len(pattern))]
-    key = min(i for i, _ in imgs)
-    return key, [g for i, g in imgs if i == key]
+def canonicalising_elements(pattern: str, group: SymmetryGroup | None = None):
+    """(canonical key, the mass permutations of ``group`` that map ``pattern`` onto it, with or without the
+    symbol flip; each once, in the group's order)."""
+    imgs = _images(pattern, _group(len(pattern), group))
+    key = min(i for i, _, _ in imgs)
+    perms = []
+    for i, p, _ in imgs:
+        if i == key and p not in perms:
+            perms.append(p)
+    return key, perms
 
 
 def key_hash(key: str) -> str:
@@ -148,12 +162,13 @@ def _arc(vib: np.ndarray):
 
 
 def classify(basis: HarmonicBasis, X, vib_frac: float = VIB_FRAC, phase_tol_deg: float = PHASE_TOL_DEG,
-             phases=IN_ANTI) -> Pattern:
+             phases=IN_ANTI, group: SymmetryGroup | None = None) -> Pattern:
     """The pattern of state X and whether it is single-cluster localised (module docstring).
 
     ``vib_frac`` ∈ (0, 1): energy share above which a mass vibrates; ``phases``: the admitted relative phases of
     adjacent vibrating masses in degrees (default :data:`IN_ANTI`, in phase or anti-phase; :data:`QUARTER` adds
-    ±90°); ``phase_tol_deg`` ∈ (0, 90): the tolerance on them."""
+    ±90°); ``phase_tol_deg`` ∈ (0, 90): the tolerance on them; ``group``: the symmetry group of the key
+    (:func:`canonical_key`, default D_n × sign). The arc is read on the ring (mass n next to mass 1)."""
     if not 0.0 < vib_frac < 1.0:
         raise ValueError(f"vib_frac: must lie in (0, 1), got {vib_frac!r}")
     if not 0.0 < phase_tol_deg < 90.0:
@@ -165,7 +180,7 @@ def classify(basis: HarmonicBasis, X, vib_frac: float = VIB_FRAC, phase_tol_deg:
     sym, _ = _symbols(u, z1, vib_frac)
     vib = u > vib_frac
     nv = int(vib.sum())
-    key = canonical_key(sym)
+    key = canonical_key(sym, group)
     arc = _arc(vib)
     if arc is None:
         return Pattern(sym, key, nv, False, "vibrating masses in more than one arc")
@@ -210,19 +225,21 @@ class StateIndex:
 
     ``add(branch_id, Y)`` files the rows of Y = [X, ω, λ]; ``find(y, tol)`` returns the id of a branch with a
     stored point within ``tol`` of y (time-averaged L2 norm of X modulo the group, plus |Δλ|), else None.
+    ``group``: a :class:`hbjax.studies.isolas.SymmetryGroup` on the basis's masses (default ``None``: D_n × sign ×
+    time shift, the ring's); the time shift is always in it (autonomous models), the sign flip x → −x when the
+    group has it.
     """
 
-    def __init__(self, basis: HarmonicBasis, vib_frac: float = VIB_FRAC):
+    def __init__(self, basis: HarmonicBasis, vib_frac: float = VIB_FRAC, group: SymmetryGroup | None = None):
         self.basis = basis
         self.vib_frac = float(vib_frac)
+        self.group = _group(basis.n_dof, group)
         self._buckets: dict[str, list] = {}
         self._stacked: dict[str, tuple] = {}
         self.n_points = 0
 
-    def _map(self, X, g):
-        k, r, s = g
-        n = self.basis.n_dof
-        Xm = np.asarray(X, float).reshape(self.basis.n_rows, n)[:, _perm(n, k, r)] * s
+    def _map(self, X, perm):
+        Xm = np.asarray(X, float).reshape(self.basis.n_rows, self.basis.n_dof)[:, list(perm)]
         return Xm.reshape(-1)
 
     def add(self, branch_id: int, Y) -> None:
@@ -230,8 +247,8 @@ class StateIndex:
         for y in Y:
             u, z1 = _state_parts(self.basis, y[:-2])
             sym, _ = _symbols(u, z1, self.vib_frac)
-            key, gs = canonicalising_elements(sym)
-            self._buckets.setdefault(key, []).append((int(branch_id), self._map(y[:-2], gs[0]), float(y[-1])))
+            key, perms = canonicalising_elements(sym, self.group)
+            self._buckets.setdefault(key, []).append((int(branch_id), self._map(y[:-2], perms[0]), float(y[-1])))
             self._stacked.pop(key, None)
             self.n_points += 1
 
@@ -251,7 +268,7 @@ class StateIndex:
         best = (None, np.inf)
         seen = set()
         for reading in _readings(u, ang, self.vib_frac):
-            key, gs = canonicalising_elements(reading)
+            key, perms = canonicalising_elements(reading, self.group)
             if key in seen or key not in self._buckets:
                 continue
             seen.add(key)
@@ -259,9 +276,9 @@ class StateIndex:
             keep = ~np.isin(ids, list(exclude)) if exclude else np.ones(ids.size, bool)
             if not keep.any():
                 continue
-            # and their negatives: the phase axis is defined modulo π (for odd harmonics the sign flip is the
-            # half-period time shift that the alignment covers anyway)
-            imgs = np.array([sg * self._map(X, g) for g in gs for sg in (1.0, -1.0)])
+            # stored points are filed by permutation only; the symbol flip is the half-period time shift, which
+            # the alignment covers, or the group's sign flip x → −x (both signs tried)
+            imgs = np.array([sg * self._map(X, p) for p in perms for sg in self.group.signs])
             d2, _ = aligned_sq_dist(self.basis, imgs, P[keep])
             d = np.sqrt(d2 + (lam - L[keep])[None, :] ** 2)
             j = np.unravel_index(int(np.argmin(d)), d.shape)
