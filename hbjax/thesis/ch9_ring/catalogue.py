@@ -21,11 +21,11 @@ finite end, resumable branch by branch; and the open tree without the rule, for 
    (:class:`hbjax.thesis.ch9_ring.patterns.StateIndex`): a switch whose first point (parent excluded) or whose
    fourth traced point lies on a catalogued branch is ``known``; only new branches are stored.
 
-**Resumable** (``out``): each new branch is written as ``branch_XXXX.npz`` and then the journal
-``catalogue.json`` (atomic renames), which logs every visited side; a run killed at any moment and restarted
-with the same ``out`` reloads the branches of the journal, rebuilds the queue of unvisited sides in the same
-order, and goes on: nothing logged is traced again (a branch file without its journal entry — killed between
-the two writes — is traced again and overwritten).
+**Resumable** (``out``): each new branch is written as ``branch_XXXX.npz`` and the journal ``catalogue.json``
+(atomic renames), which logs every visited side, after every seed and every batch of switched sides; a run
+killed at any moment and restarted with the same ``out`` reloads the branches of the journal, rebuilds the
+queue of unvisited sides in the same order, and goes on: nothing logged is traced again (the sides of a batch
+killed before its journal was written, and their branch files, are traced again and overwritten).
 
 The catalogue's identity: :attr:`SnakingCatalogue.keys` — per kept branch a hash of its sorted canonical
 pattern keys and its ξ1 / U_max ranges (rounded to 1e-4), the multiset that a resumed run must reproduce.
@@ -52,7 +52,7 @@ from ..._results import RESULTS
 from ...fourier import HarmonicBasis
 from ...model import Model
 from ...studies.isolas import SymmetryGroup, as_solutions, join_directions, pad_batch, u_max
-from .patterns import IN_ANTI, PHASE_TOL_DEG, VIB_FRAC, StateIndex, classify
+from .patterns import IN_ANTI, PHASE_TOL_DEG, VIB_FRAC, StateIndex, classify, classify_rows
 
 __all__ = ["WINDOW", "SnakingBranch", "SnakingCatalogue", "snaking_catalogue", "step_seeds"]
 
@@ -262,12 +262,15 @@ class _Run:
             self.cat.save(self.dir)
 
     def log(self, bid, j, side, outcome, target=None, branch=None):
+        """Log a visited side (and write its new branch's file); the journal is saved after each batch."""
         self.cat.sides.append({"branch": int(bid), "bp": int(j), "side": int(side), "outcome": outcome,
                                "target": None if target is None else int(target)})
         c = self.cat
         c.growth.append({"sides": len(c.sides), "branches": len(c.branches), "exits": sum(b.exit for b in c.branches),
                          "pending": c.pending, "seconds": round(time.perf_counter() - self.t_start, 3)})
-        self.save(branch)
+        if branch is not None and self.dir is not None:
+            self.dir.mkdir(parents=True, exist_ok=True)
+            self.cat._write_branch(self.dir, branch)
 
     def line(self, br):
         o = br.origin
@@ -314,7 +317,7 @@ class _Run:
         """Classify, apply the rule around point ``start``, store the branch; returns it."""
         y, stable, bp_y, bp_t, idx, status, closed = traced
         basis = self.basis
-        pats = [classify(basis, x, **self.how) for x in y[:, :-2]]
+        pats = classify_rows(basis, y[:, :-2], **self.how)
         switched = origin["kind"] == "switch"
         a, b, left = self.cut(pats, start, switched)
         exit_ = left and switched
@@ -394,6 +397,7 @@ class _Run:
                 return
             starts = self._starts(q, cap)
             if not starts:
+                self.save()
                 continue
             traced = trace_switches(pad_batch([st for *_, st in starts], self.batch), max_events=32, warn=False,
                                     **self.steps)
@@ -406,6 +410,7 @@ class _Run:
                 br = self.keep(self.analyse([nb]), {"kind": "switch", "from": int(bid), "bp": int(j), "side": int(side)})
                 self.log(bid, j, side, "followed", br.id, branch=br)
                 self.line(br)
+            self.save()
 
     def _starts(self, q, cap):
         """The first points of up to ``batch`` new switched branches from the queue (known and failed sides are

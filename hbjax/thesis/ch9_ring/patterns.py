@@ -38,6 +38,7 @@ Bifurcation Theory II* (Springer 1988), the D_n × S¹ action.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 from dataclasses import dataclass
@@ -48,7 +49,7 @@ from ...fourier import HarmonicBasis
 from ...studies.isolas import SymmetryGroup, aligned_sq_dist, complex_amplitudes, energy_shares
 
 __all__ = ["VIB_FRAC", "PHASE_TOL_DEG", "IN_ANTI", "QUARTER", "Pattern", "pattern_symbols", "classify", "canonical_key", "key_hash",
-           "canonicalising_elements", "StateIndex"]
+           "canonicalising_elements", "classify_rows", "StateIndex"]
 
 #: a mass vibrates when its energy share ũ_i (eq. 9.14) exceeds this fraction of the largest
 VIB_FRAC = 0.05
@@ -67,10 +68,15 @@ def _group(n: int, group):
     """``group`` (a :class:`hbjax.studies.isolas.SymmetryGroup`) checked on ``n`` masses; ``None``: the ring's
     D_n × sign."""
     if group is None:
-        return SymmetryGroup.dihedral(n)
+        return _dihedral(n)
     if not isinstance(group, SymmetryGroup):
         raise ValueError(f"group: must be a hbjax.studies.isolas.SymmetryGroup (or None for D_n × sign), got {group!r}")
     return group.check(n, "group")
+
+
+@functools.lru_cache(maxsize=64)
+def _dihedral(n: int) -> SymmetryGroup:
+    return SymmetryGroup.dihedral(n)
 
 
 def _images(pattern: str, group: SymmetryGroup):
@@ -83,10 +89,11 @@ def _images(pattern: str, group: SymmetryGroup):
 
 
 def _state_parts(basis: HarmonicBasis, X):
+    """Energy shares ũ and first-harmonic phasors z1 of one state X (n_coef,) or of rows (n_points, n_coef)."""
     X = np.asarray(X, dtype=float)
     u = energy_shares(basis, X)
-    z1 = complex_amplitudes(basis, X[None])[0][0, 0]
-    return u, z1
+    z1 = complex_amplitudes(basis, X[None] if X.ndim == 1 else X)[0][:, 0]
+    return u, (z1[0] if X.ndim == 1 else z1)
 
 
 def _symbols(u, z1, vib_frac):
@@ -106,23 +113,31 @@ def pattern_symbols(basis: HarmonicBasis, X, vib_frac: float = VIB_FRAC) -> str:
     return _symbols(u, z1, vib_frac)[0]
 
 
-def canonical_key(pattern: str, group: SymmetryGroup | None = None) -> str:
-    """The least image of ``pattern`` under ``group``'s mass permutations × the symbol flip (+ ↔ −, i ↔ j;
-    module docstring). ``group``: a :class:`hbjax.studies.isolas.SymmetryGroup` on ``len(pattern)`` masses
-    (default ``None``: D_n, the ring's rotations and reflections)."""
-    return min(i for i, _, _ in _images(pattern, _group(len(pattern), group)))
-
-
-def canonicalising_elements(pattern: str, group: SymmetryGroup | None = None):
-    """(canonical key, the mass permutations of ``group`` that map ``pattern`` onto it, with or without the
-    symbol flip; each once, in the group's order)."""
-    imgs = _images(pattern, _group(len(pattern), group))
+@functools.lru_cache(maxsize=1 << 16)
+def _canonical(pattern: str, group: SymmetryGroup):
+    """(least image, the permutations mapping ``pattern`` onto it, each once, in the group's order); cached:
+    a branch's points repeat a few patterns."""
+    imgs = _images(pattern, group)
     key = min(i for i, _, _ in imgs)
     perms = []
     for i, p, _ in imgs:
         if i == key and p not in perms:
             perms.append(p)
-    return key, perms
+    return key, tuple(perms)
+
+
+def canonical_key(pattern: str, group: SymmetryGroup | None = None) -> str:
+    """The least image of ``pattern`` under ``group``'s mass permutations × the symbol flip (+ ↔ −, i ↔ j;
+    module docstring). ``group``: a :class:`hbjax.studies.isolas.SymmetryGroup` on ``len(pattern)`` masses
+    (default ``None``: D_n, the ring's rotations and reflections)."""
+    return _canonical(pattern, _group(len(pattern), group))[0]
+
+
+def canonicalising_elements(pattern: str, group: SymmetryGroup | None = None):
+    """(canonical key, the mass permutations of ``group`` that map ``pattern`` onto it, with or without the
+    symbol flip; each once, in the group's order)."""
+    key, perms = _canonical(pattern, _group(len(pattern), group))
+    return key, list(perms)
 
 
 def key_hash(key: str) -> str:
@@ -169,6 +184,12 @@ def classify(basis: HarmonicBasis, X, vib_frac: float = VIB_FRAC, phase_tol_deg:
     adjacent vibrating masses in degrees (default :data:`IN_ANTI`, in phase or anti-phase; :data:`QUARTER` adds
     ±90°); ``phase_tol_deg`` ∈ (0, 90): the tolerance on them; ``group``: the symmetry group of the key
     (:func:`canonical_key`, default D_n × sign). The arc is read on the ring (mass n next to mass 1)."""
+    return classify_rows(basis, np.asarray(X, float)[None], vib_frac, phase_tol_deg, phases, group)[0]
+
+
+def classify_rows(basis: HarmonicBasis, Xs, vib_frac: float = VIB_FRAC, phase_tol_deg: float = PHASE_TOL_DEG,
+                  phases=IN_ANTI, group: SymmetryGroup | None = None) -> list:
+    """:func:`classify` of every row of ``Xs`` (n_points, n_coef), the energies and phasors computed at once."""
     if not 0.0 < vib_frac < 1.0:
         raise ValueError(f"vib_frac: must lie in (0, 1), got {vib_frac!r}")
     if not 0.0 < phase_tol_deg < 90.0:
@@ -176,11 +197,17 @@ def classify(basis: HarmonicBasis, X, vib_frac: float = VIB_FRAC, phase_tol_deg:
     allowed = np.deg2rad(np.asarray(phases, float))
     if allowed.size == 0:
         raise ValueError("phases: give at least one admitted relative phase (degrees)")
-    u, z1 = _state_parts(basis, X)
+    Xs = np.atleast_2d(np.asarray(Xs, float))
+    group = _group(basis.n_dof, group)
+    U, Z1 = _state_parts(basis, Xs)
+    return [_pattern(u, z1, vib_frac, phase_tol_deg, phases, allowed, group) for u, z1 in zip(U, Z1)]
+
+
+def _pattern(u, z1, vib_frac, phase_tol_deg, phases, allowed, group) -> Pattern:
     sym, _ = _symbols(u, z1, vib_frac)
     vib = u > vib_frac
     nv = int(vib.sum())
-    key = canonical_key(sym, group)
+    key = _canonical(sym, group)[0]
     arc = _arc(vib)
     if arc is None:
         return Pattern(sym, key, nv, False, "vibrating masses in more than one arc")
@@ -244,8 +271,8 @@ class StateIndex:
 
     def add(self, branch_id: int, Y) -> None:
         Y = np.atleast_2d(np.asarray(Y, float))
-        for y in Y:
-            u, z1 = _state_parts(self.basis, y[:-2])
+        U, Z1 = _state_parts(self.basis, Y[:, :-2])
+        for y, u, z1 in zip(Y, U, Z1):
             sym, _ = _symbols(u, z1, self.vib_frac)
             key, perms = canonicalising_elements(sym, self.group)
             self._buckets.setdefault(key, []).append((int(branch_id), self._map(y[:-2], perms[0]), float(y[-1])))
