@@ -5,7 +5,7 @@
 registers its studies: :mod:`.ch7_coulomb` (the Coulomb oscillator), :mod:`.ch8_griffin` (the Griffin damper:
 ``study`` the FRF families, ``peaks`` the peak scans, ``claims``) and :mod:`.ch9_ring` (the self-excited ring:
 ``study`` the snaking run and its time-integration checks, ``snaking_steps``, ``claims``, ``pairs``, and the
-one-harmonic snaking catalogue of issue 33: ``patterns``, ``catalogue``, ``catalogue_claims``); Fig 7.13 is
+one-harmonic snaking catalogue of issue 33: ``patterns``, ``catalogue``, ``catalogue_claims``, ``open_tree``); Fig 7.13 is
 :mod:`.ch7_coulomb.dissipation`. The last two register after the others (the committed table keeps its numbers).
 """
 
@@ -17,3 +17,4 @@ from .ch9_ring import claims as ring_claims  # noqa: E402, F401  (registers chap
 from .ch9_ring import pairs as ring_pairs  # noqa: E402, F401  (registers Figs 9.11–9.12)
 from .ch7_coulomb import dissipation as coulomb_dissipation  # noqa: E402, F401  (Fig 7.13, registered last)
 from .ch9_ring import catalogue_claims as ring_catalogue  # noqa: E402, F401  (the snaking catalogue, registered last)
+from .ch9_ring import open_tree as ring_open_tree  # noqa: E402, F401  (the open tree, after the catalogue)

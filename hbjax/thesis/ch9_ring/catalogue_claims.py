@@ -261,67 +261,6 @@ def _snaking(small):
     return tables, claims
 
 
-def _open_tree(small):
-    """The open tree (no rule): its journal's growth record and per-pattern counts (the branches are not loaded)."""
-    import json
-
-    claims, tables = [], {}
-
-    if small:
-        from ...models.ring import ring
-        from .catalogue import snaking_catalogue, step_seeds
-
-        m = ring(n=4, xi1=0.1)
-        _, seeds = step_seeds(m, ("in_phase", "alternating", "quadrature", "travelling"))
-        with tempfile.TemporaryDirectory() as tmp:
-            snaking_catalogue(m, seeds, out=Path(tmp) / "open", rule=False, max_sides=30, max_points=300, batch=4,
-                              progress=None)
-            meta = json.loads((Path(tmp) / "open" / "catalogue.json").read_text())
-    else:
-        js = STORE / "snaking-h1-open" / "catalogue.json"
-        if not js.exists():
-            raise FileNotFoundError(f"{js}: the open tree's journal (run snaking_catalogue(..., rule=False, "
-                                    f"max_sides=2000, out={js.parent}) first)")
-        meta = json.loads(js.read_text())
-    g = meta["growth"]
-    tables["open-growth"] = {k: np.array([r[k] for r in g], float) for k in ("sides", "branches", "pending", "seconds")}
-    by = Counter((r["n_vibrating"][0], r["n_vibrating"][1]) for r in meta["branches"])
-    tables["open-patterns"] = {"n_vib_min": np.array([k[0] for k in sorted(by)], float),
-                               "n_vib_max": np.array([k[1] for k in sorted(by)], float),
-                               "branches": np.array([by[k] for k in sorted(by)], float)}
-    s = meta["summary"]
-    half = [r for r in g if r["sides"] >= g[-1]["sides"] / 2] if g else []
-    rate = ((half[-1]["branches"] - half[0]["branches"]) / max(half[-1]["sides"] - half[0]["sides"], 1)) if half else 0
-    size = "4-mass ring (CI size)" if small else "12-mass ring"
-    where = "§9.4.4 (Figs 9.5, 9.8)"
-    claims += [
-        Claim("9.8-open-branches", where, "In obtaining the snaking picture we found and plotted 53 isolas and "
-              "connecting branches", f"the open tree (every located branch point switched, no rule), {size}, H = 1: "
-              f"symmetry-unique branches after {s['sides']} sides ({s['pending']} pending, {s['seconds']:.0f} s)",
-              s["branches"], note="by vibrating masses (min–max): " + ", ".join(
-                  f"{a}–{b}: {n}" for (a, b), n in sorted(by.items()))),
-        Claim("9.8-open-rate", where, "(does the open tree end?)", f"new branches per side visited over the second "
-              f"half of the budget, {size}", rate, note="pending sides grow with the sides visited: "
-              + ", ".join(f"{r['sides']}: {r['pending']}" for r in g[:: max(1, len(g) // 6)])),
-    ]
-    return tables, claims
-
-
-def _draw_open(t):
-    fig, (a, b) = figure(2, w=5.4, h=4.0)
-    g = t["open-growth"]
-    a.plot(g["sides"], g["branches"], "k-", label="symmetry-unique branches")
-    a.plot(g["sides"], g["pending"], "k:", label="sides pending")
-    style(a, "sides visited", "count", "the open tree (no rule): growth", fontsize=7)
-    p = t["open-patterns"]
-    lab = [f"{int(x)}–{int(y)}" for x, y in zip(p["n_vib_min"], p["n_vib_max"])]
-    b.bar(np.arange(len(lab)), p["branches"], color="0.4")
-    b.set_xticks(np.arange(len(lab)), lab, rotation=90, fontsize=6)
-    style(b, "vibrating masses along the branch (min–max)", "branches", "by localisation", legend=False)
-    fig.tight_layout()
-    return fig
-
-
 def _draw(t):
     rules = [r for r in RULES if f"{r}-diagram" in t]
     fig, axs = figure(len(rules) + 1, w=5.4, h=4.2)
@@ -363,11 +302,3 @@ register("snaking", 9, "Figs 9.5, 9.8: the one-harmonic snaking catalogue (singl
                  "budget of sides; its growth curve is the last panel.")
          )(_snaking)
 
-
-register("snaking-open", 9, "Figs 9.5, 9.8: the open tree without the single-cluster rule (a budget of sides)",
-         "Closer study shows that our isolas are actually not strictly speaking isolated […] there are further "
-         "bifurcations and interlinking solutions and connecting branches involved (§9.4.4).", draw=_draw_open,
-         drawn_in_thesis=False,
-         remark=("The same seeds as the `quarter` catalogue, every located branch point switched (both sides), H = 1, "
-                 "ξ1 ∈ [0, 0.2025], stopped at the budget or when the session's time ran out (the sides visited are "
-                 "in the claim); the journal is `snaking-h1-open/catalogue.json`."))(_open_tree)
