@@ -36,7 +36,7 @@ import numpy as np
 
 from ..registry import Claim, figure, register, style
 
-__all__ = ["JOURNAL", "key_class", "branch_classes", "growth_by_class", "end_estimate", "extrapolate"]
+__all__ = ["JOURNAL", "key_class", "branch_classes", "growth_by_class", "end_estimate", "extrapolate", "write_diagram"]
 
 #: the stored journal of the open tree
 JOURNAL = Path(__file__).resolve().parents[3] / "docs" / "reproduction" / "snaking-h1-open" / "catalogue.json"
@@ -128,6 +128,24 @@ def extrapolate(P: float, F: float, S: int, f0: float, slope: float, b: float, h
     return out
 
 
+def write_diagram(run_dir, out=None, max_points: int = 60) -> Path:
+    """The (ξ1, U_max) curves of an open-tree run's branches (``run_dir/branch_XXXX.npz``, the journal's
+    branches), each thinned to at most ``max_points`` points, as ``diagram.npz`` next to the stored journal
+    (columns ``id``, ``xi1``, ``U_max``, NaN between branches): the Fig 9.8-style picture of the tree."""
+    run_dir = Path(run_dir)
+    meta = json.loads((run_dir / "catalogue.json").read_text())
+    cols = {"id": [], "xi1": [], "U_max": []}
+    for r in meta["branches"]:
+        with np.load(run_dir / f"branch_{r['id']:04d}.npz") as a:
+            lam, U = a["y"][:, -1], a["U_max"]
+        idx = np.unique(np.linspace(0, len(lam) - 1, min(max_points, len(lam))).astype(int))
+        for k, v in (("id", np.full(idx.size, r["id"], float)), ("xi1", lam[idx]), ("U_max", U[idx])):
+            cols[k] += list(v) + [np.nan]
+    path = Path(out) if out is not None else JOURNAL.parent / "diagram.npz"
+    np.savez_compressed(path, **{k: np.asarray(v, float) for k, v in cols.items()})
+    return path
+
+
 def _meta(small: bool) -> dict:
     if not small:
         if not JOURNAL.exists():
@@ -156,6 +174,11 @@ def _open_tree(small):
                                "n_vib_max": np.array([k[1] for k in sorted(by)], float),
                                "branches": np.array([by[k] for k in sorted(by)], float)}
     tables["open-classes"] = growth_by_class(meta)
+    tables["open-fit"] = _fit_table(meta)
+    dia = JOURNAL.parent / "diagram.npz"
+    if not small and dia.exists():
+        with np.load(dia) as a:
+            tables["open-diagram"] = {k: a[k] for k in ("id", "xi1", "U_max")}
     s = meta["summary"]
     half = [r for r in g if r["sides"] >= g[-1]["sides"] / 2] if g else []
     rate = ((half[-1]["branches"] - half[0]["branches"]) / max(half[-1]["sides"] - half[0]["sides"], 1)) if half else 0
@@ -172,6 +195,19 @@ def _open_tree(small):
               + ", ".join(f"{r['sides']}: {r['pending']}" for r in g[:: max(1, len(g) // 6)])),
     ]
     return tables, claims + _class_claims(meta, tables["open-classes"], size, where)
+
+
+def _fit_table(meta, window: int = 100) -> dict:
+    """Per side: ``followed`` (1: it found a new branch), its running mean over ``window`` sides, and the line that
+    :func:`end_estimate` fits (NaN before the fitted half)."""
+    S = len(meta["sides"])
+    f = np.array([s["outcome"] == "followed" for s in meta["sides"]], float)
+    w = max(1, min(window, S))
+    run = np.convolve(f, np.ones(w) / w, mode="full")[:S] * w / np.minimum(np.arange(1, S + 1), w)
+    est = end_estimate(meta)
+    s = np.arange(1, S + 1, dtype=float)
+    line = np.where(s > int(0.5 * S), est["f0"] + est["slope"] * s, np.nan)
+    return {"sides": s, "followed": f, "running": run, "fit": line}
 
 
 def _class_claims(meta, cl, size, where):
@@ -204,25 +240,38 @@ def _class_claims(meta, cl, size, where):
 
 
 def _draw_open(t):
-    fig, (a, b, c, d) = figure(2, 2, w=5.4, h=4.0)
+    fig, axs = figure(2, 3, w=5.4, h=4.0)
+    a, b, c, d, e, h = axs
+    if "open-diagram" in t:
+        dg = t["open-diagram"]
+        a.plot(dg["xi1"], dg["U_max"], "k-", lw=0.4)
+        style(a, "ξ1 (–)", "U_max (–)", f"the open tree: {int(t['open-classes']['branches'][-1])} branches "
+              "(Fig 9.8 style)", legend=False)
+    else:
+        a.set_axis_off()
     g = t["open-growth"]
-    a.plot(g["sides"], g["branches"], "k-", label="symmetry-unique branches")
-    a.plot(g["sides"], g["pending"], "k:", label="sides pending")
-    a.axhline(53, color="r", lw=0.7, label="the thesis's 53")
-    style(a, "sides visited", "count", "the open tree (no rule): growth", fontsize=7)
+    b.plot(g["sides"], g["branches"], "k-", label="symmetry-unique branches")
+    b.plot(g["sides"], g["pending"], "k:", label="sides pending")
+    b.axhline(53, color="r", lw=0.7, label="the thesis's 53")
+    style(b, "sides visited", "count", "growth", fontsize=7)
     cl = t["open-classes"]
     for name, lab, ls in (("single_cluster", "one arc (single-cluster)", "-"), ("multi_cluster", "several arcs", "--"),
                           ("in_anti", "phases ± only", "-."), ("quarter", "quarter-period sectors (i/j)", ":")):
-        b.plot(cl["sides"], cl[name], ls, label=lab)
-    style(b, "sides visited", "unique branches", "by localisation pattern", fontsize=7)
+        c.plot(cl["sides"], cl[name], ls, label=lab)
+    c.axhline(53, color="r", lw=0.7)
+    style(c, "sides visited", "unique branches", "by localisation pattern", fontsize=7)
     for lo in (1, 4, 7, 10):
-        c.plot(cl["sides"], cl[f"k{lo}_{lo + 2}"], label=f"{lo}–{lo + 2} vibrating masses (largest)")
-    style(c, "sides visited", "unique branches", "by the number of vibrating masses", fontsize=7)
+        d.plot(cl["sides"], cl[f"k{lo}_{lo + 2}"], label=f"{lo}–{lo + 2} vibrating masses (largest)")
+    style(d, "sides visited", "unique branches", "by the number of vibrating masses", fontsize=7)
+    ft = t["open-fit"]
+    e.plot(ft["sides"], ft["running"], "k-", lw=0.8, label="new branch per side (running mean, 100 sides)")
+    e.plot(ft["sides"], ft["fit"], "r--", label="line fitted on the second half")
+    style(e, "sides visited", "fraction f", "where it would end: 2·b·f < 1 needed", fontsize=7)
     p = t["open-patterns"]
     lab = [f"{int(x)}–{int(y)}" for x, y in zip(p["n_vib_min"], p["n_vib_max"])]
-    d.bar(np.arange(len(lab)), p["branches"], color="0.4")
-    d.set_xticks(np.arange(len(lab)), lab, rotation=90, fontsize=5)
-    style(d, "vibrating masses along the branch (min–max)", "branches", "at the end of the run", legend=False)
+    h.bar(np.arange(len(lab)), p["branches"], color="0.4")
+    h.set_xticks(np.arange(len(lab)), lab, rotation=90, fontsize=4)
+    style(h, "vibrating masses along the branch (min–max)", "branches", "at the end of the run", legend=False)
     fig.tight_layout()
     return fig
 
