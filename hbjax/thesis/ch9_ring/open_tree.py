@@ -218,9 +218,14 @@ def _class_claims(meta, cl, size, where):
     at53 = int(cl["sides"][past[0]]) if past.size else -1
     after = (f"the count passed 53 at side {at53} and was {last['branches']} at side {last['sides']}" if past.size
              else f"the count stayed below 53 ({last['branches']}) up to side {last['sides']}")
-    end = (f"the fitted f(s) = {est['f0']:.4f} {est['slope']:+.2e}·s gives an end after ≈ {est['sides_end']:.0f} "
-           f"sides with ≈ {est['branches_end']:.0f} branches" if est["ends"] else
-           f"the fitted f(s) = {est['f0']:.4f} {est['slope']:+.2e}·s does not fall enough: no end in sight")
+    def says(e, part):
+        return (f"fitted on the {part}, f(s) = {e['f0']:.4f} {e['slope']:+.2e}·s gives an end after ≈ "
+                f"{e['sides_end']:.0f} sides with ≈ {e['branches_end']:.0f} branches" if e["ends"] else
+                f"fitted on the {part}, f(s) = {e['f0']:.4f} {e['slope']:+.2e}·s (2bf = {e['ratio']:.2f}) gives no "
+                f"end within {2_000_000:,} more sides")
+
+    late = end_estimate(meta, fit_from=0.75)
+    end = says(est, "second half") + "; " + says(late, "last quarter")
     return [
         Claim("9.8-open-single-cluster", where, "In obtaining the snaking picture we found and plotted 53 isolas and "
               "connecting branches", f"the open tree's symmetry-unique branches whose every pattern key is one arc of "
@@ -279,7 +284,19 @@ def _draw_open(t):
 register("snaking-open", 9, "Figs 9.5, 9.8: the open tree without the single-cluster rule (a budget of sides)",
          "Closer study shows that our isolas are actually not strictly speaking isolated […] there are further "
          "bifurcations and interlinking solutions and connecting branches involved (§9.4.4).", draw=_draw_open,
-         drawn_in_thesis=False,
-         remark=("The same seeds as the `quarter` catalogue, every located branch point switched (both sides), H = 1, "
-                 "ξ1 ∈ [0, 0.2025], stopped at the budget or when the session's time ran out (the sides visited are "
-                 "in the claim); the journal is `snaking-h1-open/catalogue.json`."))(_open_tree)
+         drawn_in_thesis=False, version=2,
+         remark=("The same seeds as the `quarter` catalogue (the 48 step seeds of four phase kinds, 16 of which "
+                 "converge at H = 1), every located branch point switched (both sides), H = 1, ξ1 ∈ [0, 0.2025], to "
+                 f"a budget of {BUDGET} sides (issue 33); the journal is `snaking-h1-open/catalogue.json`, the thinned "
+                 "branch curves of the first panel `snaking-h1-open/diagram.npz`. **Classes**, from each branch's "
+                 "canonical pattern keys: one arc or several arcs of vibrating masses on the ring; phases ± only or "
+                 "with quarter-period sectors (i/j); the largest number of vibrating masses. **What the curve says "
+                 "about the thesis's 53** (rows `9.8-open-53`, `9.8-open-branches`): the count of symmetry-unique "
+                 "branches passes 53 early and keeps rising, with more sides queued than visited all along; 53 is a "
+                 "point on the growth curve — where a search stops — not a property of the tree. **Where it would "
+                 "end** (row `9.8-open-ratio`): the tree can close only when the branching ratio 2·b·f (sides "
+                 "queued per side visited: b located branch points per new branch, f the fraction of sides that "
+                 "find a new branch) falls below 1; over the budget it stays above 1, and straight-line "
+                 "extrapolations of f over the second half and over the last quarter of the budget disagree (the "
+                 "note gives both): the curve sets no reliable end, only that an end, if there is one, lies far "
+                 "beyond 53 branches."))(_open_tree)
