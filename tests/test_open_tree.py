@@ -85,3 +85,25 @@ def test_stored_journal_pending_and_classes():
     assert np.all(g["single_cluster"] + g["multi_cluster"] == g["branches"])
     assert np.all(g["in_anti"] + g["quarter"] == g["branches"])
     assert np.all(sum(g[f"k{lo}_{lo + 2}"] for lo in (1, 4, 7, 10)) == g["branches"])
+
+
+def test_write_diagram_thins_each_branch(tmp_path):
+    from hbjax.thesis.ch9_ring.open_tree import write_diagram
+
+    run = tmp_path / "run"
+    run.mkdir()
+    lengths = (7, 250)
+    meta = {"branches": [{"id": i} for i in range(len(lengths))]}
+    (run / "catalogue.json").write_text(json.dumps(meta))
+    for i, n in enumerate(lengths):
+        lam = np.linspace(0.01 * (i + 1), 0.2, n)
+        np.savez(run / f"branch_{i:04d}.npz", y=np.c_[np.zeros((n, 3)), lam], U_max=lam ** 2)
+    with np.load(write_diagram(run, tmp_path / "d.npz", max_points=60)) as d:
+        ids, xi, U = d["id"], d["xi1"], d["U_max"]
+    # one NaN after each branch; at most 60 points each, its two ends kept, U_max read with its own xi1
+    parts = np.split(np.arange(ids.size), np.flatnonzero(np.isnan(ids)) + 1)[:-1]
+    assert [len(p) - 1 for p in parts] == [7, 60]
+    for i, p in enumerate(parts):
+        p = p[:-1]
+        assert np.all(ids[p] == i) and xi[p[0]] == pytest.approx(0.01 * (i + 1)) and xi[p[-1]] == 0.2
+        assert np.allclose(U[p], xi[p] ** 2, rtol=0, atol=0)

@@ -198,8 +198,9 @@ def _open_tree(small):
 
 
 def _fit_table(meta, window: int = 100) -> dict:
-    """Per side: ``followed`` (1: it found a new branch), its running mean over ``window`` sides, and the line that
-    :func:`end_estimate` fits (NaN before the fitted half)."""
+    """Per side: ``followed`` (1: it found a new branch), its running mean over ``window`` sides, the line that
+    :func:`end_estimate` fits (NaN before the fitted half) and ``threshold`` 1/(2b̄), below which the queue
+    shrinks."""
     S = len(meta["sides"])
     f = np.array([s["outcome"] == "followed" for s in meta["sides"]], float)
     w = max(1, min(window, S))
@@ -207,7 +208,8 @@ def _fit_table(meta, window: int = 100) -> dict:
     est = end_estimate(meta)
     s = np.arange(1, S + 1, dtype=float)
     line = np.where(s > int(0.5 * S), est["f0"] + est["slope"] * s, np.nan)
-    return {"sides": s, "followed": f, "running": run, "fit": line}
+    return {"sides": s, "followed": f, "running": run, "fit": line,
+            "threshold": np.full(S, 1 / (2 * est["b"]) if est["b"] > 0 else np.nan)}
 
 
 def _class_claims(meta, cl, size, where):
@@ -271,6 +273,7 @@ def _draw_open(t):
     ft = t["open-fit"]
     e.plot(ft["sides"], ft["running"], "k-", lw=0.8, label="new branch per side (running mean, 100 sides)")
     e.plot(ft["sides"], ft["fit"], "r--", label="line fitted on the second half")
+    e.plot(ft["sides"], ft["threshold"], "b:", label="1/(2b): below it the queue shrinks")
     style(e, "sides visited", "fraction f", "where it would end: 2·b·f < 1 needed", fontsize=7)
     p = t["open-patterns"]
     lab = [f"{int(x)}–{int(y)}" for x, y in zip(p["n_vib_min"], p["n_vib_max"])]
