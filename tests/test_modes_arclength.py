@@ -48,24 +48,46 @@ def test_mode_started_from_a_previous_mode():
     np.testing.assert_allclose(more.omega, np.sqrt(1 + 0.75 * gamma * more.modal_amplitude**2), rtol=1e-10)
 
 
+def _turns(a):
+    """Indices where a sequence turns (its monotone stretches' ends, the first and last index included)."""
+    d = np.sign(np.diff(a))
+    return [0] + [i + 1 for i in range(len(d) - 1) if d[i] != d[i + 1]] + [len(a) - 1]
+
+
 @pytest.mark.slow
-def test_nlvib_04_all_harmonics_follows_nlvib_through_the_first_loop():
-    """normalisation="all" (NLvib's), H = 9, a from 0.1: up to the first turn of a (the 1:3 loop) the mode
-    solved at NLvib's amplitudes (hb.nonlinear_mode_at from the branch) has NLvib's ω to 1e-6, and the turn is
-    NLvib's sampled one to 5 %. With the default normalisation to a = 100 the branch turns at a = 68.25 and
-    comes back to a = 0.1: RETURNED, never REACHED_BOUND at the lower bound."""
+def test_nlvib_04_all_harmonics_follows_nlvib_through_three_loops_to_the_tongue_tip():
+    """normalisation="all" (NLvib's), H = 9, a from 0.1 with the default continuation: the branch follows NLvib's
+    path (as shipped, fsolve's default tolerances) through the 1:3 loop and the next two (a turns at 68.4, 6.37,
+    44.99, 42.7, 362.7, each NLvib's sampled turn to 0.5 %), and on each of those six stretches the mode solved at
+    NLvib's amplitudes (nonlinear_mode_at from that stretch, ≥ 3 % from its ends) has NLvib's ω to 1e-5 (measured
+    ≤ 2e-6). It ends with STEP_COLLAPSED at the tip of the thin tongue at ω = 1.4115199, where the fundamental
+    vanishes and the Jacobian is singular to machine precision: NLvib with TolFun = TolX = 1e-13 is stuck at the
+    same place (a = 11.291, ω = 1.4115199 to 1e-7, its steps at dsmin; it only passes with its default 1e-6)."""
     m = nlvib_example_04()
-    br = hb.nonlinear_mode(m, amplitude=(0.1, 10 ** np.pi), harmonics=9, normalisation="all", max_points=60,
-                           warn=False)
+    br = hb.nonlinear_mode(m, amplitude=(0.1, 10 ** np.pi), harmonics=9, normalisation="all", warn=False)
     a = br.modal_amplitude
-    k = int(np.argmax(np.diff(a) < 0))                 # the first turn in a
     pa, pw = np.asarray(PEER["04"]["a"]), np.asarray(PEER["04"]["omega"])
-    kp = int(np.argmax(np.diff(pa) < 0))
-    assert k > 5 and a[k] == pytest.approx(pa[kp], rel=0.05)
-    for j in np.linspace(0, kp - 2, 8).astype(int):
-        pt = hb.nonlinear_mode_at(m, float(pa[j]), guess=br)
-        assert float(pt.omega) == pytest.approx(pw[j], abs=1e-6), (pa[j], float(pt.omega), pw[j])
-    fund = hb.nonlinear_mode(m, amplitude=(0.1, 100.0), harmonics=9, warn=False)
+    mine, theirs = _turns(a), _turns(pa)
+    assert len(mine) == 7 and br.stretches() == list(zip(mine[:-1], mine[1:]))
+    np.testing.assert_allclose(a[mine[1:6]], pa[theirs[1:6]], rtol=5e-3)
+    for j in range(6):
+        lo, hi = sorted((max(min(a[mine[j]], pa[theirs[j]]), min(a[mine[j + 1]], pa[theirs[j + 1]])),
+                         min(max(a[mine[j]], pa[theirs[j]]), max(a[mine[j + 1]], pa[theirs[j + 1]]))))
+        pts = [i for i in range(theirs[j], theirs[j + 1]) if 1.03 * lo < pa[i] < hi / 1.03][::4]
+        assert len(pts) >= (0 if j == 3 else 5)        # stretch 3 (44.99 -> 42.7) lies within 3 % of its ends
+        for i in pts:
+            pt = hb.nonlinear_mode_at(m, float(pa[i]), guess=br.guess(float(pa[i]), j))
+            assert float(pt.omega) == pytest.approx(pw[i], abs=1e-5), (j, pa[i], float(pt.omega), pw[i])
+    tight = PEER["04_tight"]
+    assert br.status == hb.RESULTS.STEP_COLLAPSED
+    assert br.omega[-1] == pytest.approx(tight["omega"][-1], abs=1e-6)
+    assert a[-1] == pytest.approx(min(tight["a"][600:]), rel=2e-3)
+
+
+def test_default_normalisation_to_100_returns():
+    """With the default normalisation to a = 100 the branch of NLvib example 04 turns at a = 68.25 (the 1:3
+    tongue) and comes back to a = 0.1: RETURNED, never REACHED_BOUND at the lower bound."""
+    fund = hb.nonlinear_mode(nlvib_example_04(), amplitude=(0.1, 100.0), harmonics=9, warn=False)
     assert fund.status in (hb.RESULTS.RETURNED, hb.RESULTS.REACHED_BOUND)
     if fund.status == hb.RESULTS.REACHED_BOUND:
         assert fund.modal_amplitude[-1] == pytest.approx(100.0, rel=1e-12)

@@ -1,10 +1,11 @@
 """NLvib's own nonlinear-mode examples 04, 05 and 09 under GNU Octave, run as the peer of ``hb.nonlinear_mode``.
 
-Usage: ``NLVIB_DIR=/path/to/NLvib python nlvib_modes_driver.py [04 05 09] [--out FILE]``. Each example is run with
+Usage: ``NLVIB_DIR=/path/to/NLvib python nlvib_modes_driver.py [04 04_tight 05 09] [--out FILE]``. Each example is run with
 the settings of its own script in ``EXAMPLES/`` (harmonics, samples, start and end levels, ds, Dscale, the
 example's start guess), through NLvib's ``solve_and_continue`` with its defaults otherwise (at most 1000 steps,
 ``stepmax``). Printed per example: the branch's modal amplitude a (NLvib's: the mass of the shape over all
-harmonics 0..H is 1), ω, the modal damping ratio D = ``del``, the number of points and the run time; for 09 also
+harmonics 0..H is 1), ω, the modal damping ratio D = ``del``, the number of points and the run time; for 04 also
+ρ_3, the share of harmonic 3 in the shape's mass (its 1:3 internal resonance, hb.HarmonicContent's reference); for 09 also
 the beam's mass and stiffness matrices (the FE model NLvib builds), so that hbjax solves the same system.
 Results go to ``benchmarks/peers/nlvib_modes.json`` (``--out``), which the tests read.
 """
@@ -38,7 +39,17 @@ Psi = zeros((2*H+1)*n,1); Psi(n+(1:n)) = phi; x0 = [Psi;om;0];
 ds = .013;
 Sopt = struct('Dscale',[1e-1*ones(size(x0,1)-2,1);1;1e-8;1],'dynamicDscale',1);
 tic; X = solve_and_continue(x0, @(X) HB_residual(X,osc,H,N,'NMA',inorm), -1, pi, ds, Sopt); t = toc;
+E = zeros(H+1, size(X,2)); E(1,:) = sum(X(1:n,:).^2, 1);
+for h = 1:H, E(h+1,:) = sum(X(n+(h-1)*2*n+(1:2*n),:).^2, 1); end
+printf('R3 %s\n', sprintf('%.15g ', E(4,:)./sum(E,1)));
 """ + _TAIL
+
+# example 04 with fsolve's TolFun = TolX = 1e-13 (its defaults are 1e-6): at the tip of the thin tongue at
+# a = 11.29, omega = 1.4115199 (the fundamental passes through zero there, the Jacobian is singular to machine
+# precision) the steps fall to dsmin and the branch turns back on the side it came from; it ends at stepmax = 1000
+EX04_TIGHT = EX04.replace("Sopt); t = toc;", "Sopt, [], Solopt); t = toc;").replace(
+    "tic; X", "Solopt = optimset(optimset('fsolve'),'Display','off','Jacobian','on','MaxIter',50,"
+    "'TolFun',1e-13,'TolX',1e-13);\ntic; X")
 
 # example 05: 2-DOF chain, tanh dry friction on DOF 1, H = 21, 2^10 samples, started from the fixed-contact mode
 EX05 = _HEAD + r"""
@@ -74,7 +85,7 @@ printf('KK %s\n', sprintf('%.17g ', beam.K(:)));
 printf('WNL %s\n', sprintf('%.17g ', w_nl(:)));
 """ + _TAIL
 
-EXAMPLES = {"04": (EX04, ("A", "W", "D")), "05": (EX05, ("A", "W", "D")),
+EXAMPLES = {"04": (EX04, ("A", "W", "D", "R3")), "04_tight": (EX04_TIGHT, ("A", "W", "D")), "05": (EX05, ("A", "W", "D")),
             "09": (EX09, ("A", "W", "D", "MM", "KK", "WNL"))}
 
 
@@ -87,6 +98,8 @@ def run(example: str) -> dict:
     n, t = r["result"]
     out = {"points": int(n), "seconds": t, "wall_s": time.perf_counter() - t0,
            "a": r["A"], "omega": r["W"], "D": r["D"]}
+    if "R3" in r:                     # example 04: the share of harmonic 3 in NLvib's shapes (Σ over DOFs, M = I)
+        out["rho3"] = r["R3"]
     if example == "09":
         m = int(round(len(r["MM"]) ** 0.5))
         out.update(M=r["MM"], K=r["KK"], n_dof=m, w_nl=r["WNL"])

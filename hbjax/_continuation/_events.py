@@ -14,7 +14,11 @@ distance to a simple root (regula falsi needs that; a power ``|φ|^{1/m}`` would
   through |μ| = 1, Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed. 2004, §10.2); it also
   vanishes at *neutral saddles* (real μ_i μ_j = 1), which :meth:`NeimarkSacker.check` discards;
 - :class:`AmplitudePeak`: ``φ = ∇A(X)·t_X``, the derivative of an amplitude measure along the branch,
-  from + to − at a local maximum of the response.
+  from + to − at a local maximum of the response;
+- :class:`HarmonicContent`: ``φ = ρ_h − ρ*`` with ``ρ_h = X̂_hᴴ M X̂_h / Σ_k X̂_kᴴ M X̂_k`` the share of
+  harmonic h in the mass-weighted motion: where an internal resonance hands the motion to another mode at h
+  times the frequency (the 1:3 tongue of a nonlinear mode: ρ_3 rises from ~0 to ~1 and back), or with
+  ``level=None`` ``φ = ∇ρ_h·t``, from + to − where ρ_h peaks along the branch.
 
 Events whose test needs no Floquet multipliers (``needs_floquet = False``) are evaluated at every
 point inside the compiled continuation loop and located there, between the two points where the
@@ -35,7 +39,7 @@ import numpy as np
 from .._pytree import Pytree
 
 __all__ = ["PointInfo", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker",
-           "AmplitudePeak", "DEFAULT_EVENTS"]
+           "AmplitudePeak", "HarmonicContent", "DEFAULT_EVENTS"]
 
 
 class PointInfo(Pytree):
@@ -152,6 +156,54 @@ class AmplitudePeak(AbstractEvent):
         X = problem.X_of(info.y)
         g = jax.grad(A)(X)
         return _sign_log(jnp.dot(g, problem.X_of(info.tangent)))
+
+
+@dataclass(frozen=True)
+class HarmonicContent(AbstractEvent):
+    """Where the share ``ρ_h`` of harmonic ``harmonic`` in the motion crosses ``level`` (either way), or, with
+    ``level=None``, where it peaks along the branch (module notes): an **internal resonance** located on a
+    branch (a nonlinear mode's h:1 tongue, a superharmonic resonance of an FRF). ``ρ_h = X̂_hᴴ M X̂_h /
+    Σ_k X̂_kᴴ M X̂_k`` over the basis' harmonics (k = 0 the mean, X̂_k = c_k − i s_k; NLvib's modal mass per
+    harmonic, Krack & Gross 2019, §4.5), in [0, 1]; it does not depend on the phase or on the amplitude's scale.
+    The located :class:`hbjax.Event`'s kind: ``"harmonic_content"`` (a level) or ``"harmonic_peak"``."""
+
+    harmonic: int = 3
+    level: float | None = 0.5
+
+    def __post_init__(self):
+        if not (isinstance(self.harmonic, (int, np.integer)) and self.harmonic >= 0):
+            raise ValueError(f"harmonic: must be an integer >= 0 (a harmonic of the basis), got {self.harmonic!r}")
+        if self.level is not None and not (np.isfinite(self.level) and 0.0 < self.level < 1.0):
+            raise ValueError(f"level: the share of harmonic {self.harmonic} must lie in (0, 1), or None for its "
+                             f"peak, got {self.level!r}")
+
+    def content(self, problem, X):
+        """ρ_h of the coefficients ``X`` (pure JAX)."""
+        basis = problem.basis
+        if self.harmonic not in basis.harmonics:
+            raise ValueError(f"harmonic: {self.harmonic} is not in the branch's harmonic set {basis.harmonics}")
+        Xm = basis.as_matrix(X)
+        per_row = jnp.einsum("ri,ij,rj->r", Xm, problem.model.M, Xm)
+        mine = jnp.asarray(np.asarray(basis.row_harmonic) == self.harmonic, dtype=float)
+        return jnp.dot(mine, per_row) / jnp.maximum(jnp.sum(per_row), 1e-300)
+
+    def value(self, problem, info):
+        # ρ_h does not change with the scale of X, so the unknowns' coefficient block serves for every problem
+        # (X of a forced response, the normalised shape Ψ = X/a of a nonlinear mode) and so does its tangent
+        n = problem.basis.n_coef
+        X = info.y[:n]
+        if self.level is not None:
+            return _sign_log(self.content(problem, X) - self.level)
+        g = jax.grad(lambda x: self.content(problem, x))(X)
+        return _sign_log(jnp.dot(g, info.tangent[:n]))
+
+    @property
+    def direction(self) -> int:          # a peak: ∇ρ·t from + to −; a level: both ways
+        return 0 if self.level is not None else -1
+
+    @property
+    def kind(self) -> str:
+        return "harmonic_content" if self.level is not None else "harmonic_peak"
 
 
 DEFAULT_EVENTS = (Fold(), BranchPoint())

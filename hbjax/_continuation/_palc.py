@@ -32,7 +32,9 @@ shrinks with the step); the natural step is as long as the last rejected one (2�
 least as far in λ as that converged point beyond the corner did. A shorter one can land short of the
 corner, and every further round then approaches it by a fixed fraction (steps of 10⁻⁶ and some twenty
 points at each stick–slip corner of a Jenkins FRF). The step after it predicts along the new tangent,
-not along the cubic through the corner.
+not along the cubic through the corner. A natural step whose chord is nearly normal to its new tangent (cosine < 0.25) has not passed a
+corner but landed on a branch that crosses this one past a fold in λ (the tip of a thin internal-resonance tongue,
+where the fundamental vanishes): it is rejected like any failed step.
 
 **Events** (:mod:`hbjax._continuation._events`) without Floquet multipliers are evaluated at every point; where one
 changes sign between two points it is located in the loop by the Illinois solver (:mod:`hbjax._bracket`)
@@ -434,7 +436,10 @@ class _Chunk:
         # scaled norm, as the two sides of a superharmonic loop, gives 0.05-0.2)
         h = jnp.sum(W * (y_new - s.y) * k.t)
         trapezoid = _wnorm(y_new - s.y - 0.5 * h * (k.t + t_new), W) <= 0.1 * jnp.abs(h)
-        near = k.natural | ~step | ((_wnorm(y_new - k.target, W) <= jnp.abs(s.ds)) & trapezoid)
+        # a natural step passes a corner: its chord runs along the tangent beyond it; one whose chord is nearly
+        # normal to the new tangent has landed on a crossing branch (past a fold in λ it cannot follow)
+        onward = jnp.sum(W * (y_new - s.y) * t_new) >= 0.25 * _wnorm(y_new - s.y, W)
+        near = (k.natural & onward) | ~step | ((_wnorm(y_new - k.target, W) <= jnp.abs(s.ds)) & trapezoid)
         good = r.ok & near & (~step | (angle <= st.max_angle) | k.natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
         lam = y_new[-1]
         over = step & ((lam > st.lam_max) | (lam < st.lam_min))

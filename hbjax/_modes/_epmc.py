@@ -362,20 +362,43 @@ class ModeBranch(Branch):
                             amplitude=jnp.asarray(10.0 ** y[-1]), status=jnp.asarray(RESULTS.CONVERGED),
                             iterations=jnp.asarray(0), problem=self.problem)
 
-    def interpolate(self, amplitude) -> np.ndarray:
-        """The row ``[Ψ, ω, ξ, log₁₀ a]`` interpolated linearly in log₁₀ a on the first stretch of the
-        branch that contains ``amplitude`` (a guess for :func:`nonlinear_mode_at`)."""
+    def stretches(self) -> list[tuple[int, int]]:
+        """The branch's monotone stretches in a, ``[(i0, i1), ...]`` (rows i0..i1 inclusive), split at every
+        turn of a (an internal resonance's loop turns it back and forth)."""
+        p = self.y[:, -1]
+        d = np.sign(np.diff(p))
+        cuts = [0] + [i + 1 for i in range(len(d) - 1) if d[i] != 0 and d[i + 1] != 0 and d[i] != d[i + 1]]
+        return [(cuts[j], cuts[j + 1] if j + 1 < len(cuts) else len(p) - 1) for j in range(len(cuts))]
+
+    def interpolate(self, amplitude, stretch: int = 0) -> np.ndarray:
+        """The row ``[Ψ, ω, ξ, log₁₀ a]`` interpolated linearly in log₁₀ a on the monotone stretch ``stretch``
+        (0 = the first, :meth:`stretches`) of the branch, which must contain ``amplitude`` (a guess for
+        :func:`nonlinear_mode_at`)."""
         lam = float(np.log10(amplitude))
         p = self.y[:, -1]
-        for i in range(len(p) - 1):
+        spans = self.stretches()
+        if not (isinstance(stretch, (int, np.integer)) and 0 <= stretch < len(spans)):
+            raise ValueError(f"stretch: must be an integer in [0, {len(spans) - 1}] (the branch's monotone "
+                             f"stretches in a), got {stretch!r}")
+        i0, i1 = spans[stretch]
+        for i in range(i0, i1):
             lo, hi = sorted((p[i], p[i + 1]))
             if lo <= lam <= hi:
                 t = 0.0 if hi == lo else (lam - p[i]) / (p[i + 1] - p[i])
                 row = (1 - t) * self.y[i] + t * self.y[i + 1]
                 row[-1] = lam
                 return row
-        raise ValueError(f"amplitude: {amplitude} lies outside the branch's range "
-                         f"[{10 ** p.min():.6g}, {10 ** p.max():.6g}]")
+        raise ValueError(f"amplitude: {amplitude} lies outside stretch {stretch} of the branch "
+                         f"[{10 ** min(p[i0], p[i1]):.6g}, {10 ** max(p[i0], p[i1]):.6g}]")
+
+    def guess(self, amplitude, stretch: int = 0) -> ModeSolution:
+        """:meth:`interpolate` as a :class:`ModeSolution` (not converged), for ``nonlinear_mode_at(guess=...)``
+        on a stretch other than the first."""
+        row = self.interpolate(amplitude, stretch)
+        N, a = self.basis.n_coef, 10.0 ** row[-1]
+        return ModeSolution(X=jnp.asarray(a * row[:N]), omega=jnp.asarray(row[N]), xi=jnp.asarray(row[N + 1]),
+                            amplitude=jnp.asarray(a), status=jnp.asarray(RESULTS.RUNNING), iterations=jnp.asarray(0),
+                            problem=self.problem)
 
 
 def _kinetic_max(basis: HarmonicBasis, X, omega, M):
