@@ -56,17 +56,19 @@ def _turns(a):
 
 @pytest.mark.slow
 def test_nlvib_04_all_harmonics_follows_nlvib_through_three_loops_to_the_tongue_tip():
-    """normalisation="all" (NLvib's), H = 9, a from 0.1 with the default continuation: the branch follows NLvib's
-    path (as shipped, fsolve's default tolerances) through the 1:3 loop and the next two (a turns at 68.4, 6.37,
-    44.99, 42.7, 362.7, each NLvib's sampled turn to 0.5 %), and on each of those six stretches the mode solved at
-    NLvib's amplitudes (nonlinear_mode_at from that stretch, ≥ 3 % from its ends) has NLvib's ω to 1e-5 (measured
-    ≤ 2e-6). It ends with STEP_COLLAPSED at the tip of the thin tongue at ω = 1.4115199, where the fundamental
-    vanishes and the Jacobian is singular to machine precision: NLvib with TolFun = TolX = 1e-13 is stuck at the
-    same place (a = 11.291, ω = 1.4115199 to 1e-7, its steps at dsmin; it only passes with its default 1e-6)."""
+    """normalisation="all" (NLvib's), H = 9, a from 0.1 to 10^π with the default continuation, against NLvib's
+    script run with fsolve's TolFun = TolX = 1e-13 ("04_tight"; as shipped, with its default 1e-6, the same path
+    to ~2e-6, benchmarks/bench_modes.py): the branch turns in a where NLvib's does (68.4, 6.37, 44.99, 42.7, 361,
+    each to 0.5 % of NLvib's sampled turn), and on each of those six stretches the mode solved at every fourth of
+    NLvib's amplitudes (nonlinear_mode_at from that stretch, ≥ 3 % from its ends) has NLvib's ω to 1e-10
+    (measured ≤ 4e-13). It ends with STEP_COLLAPSED at the tip of the thin 1:5 tongue at ω = 1.4115199, where the
+    fundamental vanishes and the Jacobian is singular to machine precision: NLvib at 1e-13 is stuck at the same
+    place (its steps at dsmin, a = 11.291 to 11.31 until its 1000 steps are spent; only its default 1e-6 passes)."""
     m = nlvib_example_04()
     br = hb.nonlinear_mode(m, amplitude=(0.1, 10 ** np.pi), harmonics=9, normalisation="all", warn=False)
     a = br.modal_amplitude
-    pa, pw = np.asarray(PEER["04"]["a"]), np.asarray(PEER["04"]["omega"])
+    tight = PEER["04_tight"]
+    pa, pw = np.asarray(tight["a"]), np.asarray(tight["omega"])
     mine, theirs = _turns(a), _turns(pa)
     assert len(mine) == 7 and br.stretches() == list(zip(mine[:-1], mine[1:]))
     np.testing.assert_allclose(a[mine[1:6]], pa[theirs[1:6]], rtol=5e-3)
@@ -77,11 +79,10 @@ def test_nlvib_04_all_harmonics_follows_nlvib_through_three_loops_to_the_tongue_
         assert len(pts) >= (0 if j == 3 else 5)        # stretch 3 (44.99 -> 42.7) lies within 3 % of its ends
         for i in pts:
             pt = hb.nonlinear_mode_at(m, float(pa[i]), guess=br.guess(float(pa[i]), j))
-            assert float(pt.omega) == pytest.approx(pw[i], abs=1e-5), (j, pa[i], float(pt.omega), pw[i])
-    tight = PEER["04_tight"]
+            assert float(pt.omega) == pytest.approx(pw[i], abs=1e-10), (j, pa[i], float(pt.omega), pw[i])
     assert br.status == hb.RESULTS.STEP_COLLAPSED
-    assert br.omega[-1] == pytest.approx(tight["omega"][-1], abs=1e-6)
-    assert a[-1] == pytest.approx(min(tight["a"][600:]), rel=2e-3)
+    assert br.omega[-1] == pytest.approx(pw[-1], abs=1e-7)
+    assert min(pa[theirs[5]:]) <= a[-1] <= 11.32
 
 
 def test_default_normalisation_to_100_returns():
