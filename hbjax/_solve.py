@@ -24,7 +24,10 @@ in this order:
    (``folds_in_force``) and reported, since they mean other solutions at that frequency.
 
 :func:`hbjax.frf` records which start it used in ``Branch.info["start"]`` (``method``: ``"stuck linear"``,
-``"free linear"``, ``"force homotopy"``, ``"solution"``; after a homotopy ``folds_in_force``: two or more mean several solutions at the start frequency, and the start is the one connected to the small-force response).
+``"free linear"``, ``"force homotopy"``, ``"solution"``; after a homotopy ``folds_in_force``: two or more mean several solutions at the start frequency, and the start is the one connected to the small-force response). Where the whole chain fails at the start bound (an undamped system started on its
+linear resonance: the linear response is singular), :func:`hbjax.frf` runs it at the far bound and continues back
+from there (``info["start"]["bound"] = "far"``); ``info["start"]["provenance"]`` says in words which branch the
+start lies on.
 """
 
 from __future__ import annotations

@@ -82,9 +82,32 @@ def test_duffing_default_start_inside_the_superharmonic_region():
     br = hb.frf(hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=F), (0.35, 3.0), 5)
     assert br.status == hb.RESULTS.REACHED_BOUND
     assert br.info["start"]["method"] in ("stuck linear", "force homotopy")
+    if br.info["start"]["method"] == "force homotopy" and br.info["start"]["folds_in_force"] >= 2:
+        assert "several solutions at Ω = 0.35" in br.info["start"]["provenance"]
     model = hb.models.duffing(zeta=ZETA, gamma=GAMMA, force=F)
     for k in (0, br.n_points - 1):
         _is_truncated_orbit(model, br.X[k], br.basis, br.omega[k], 0.05)
+
+
+def test_far_bound_start_where_the_start_bound_is_singular():
+    """The undamped Duffing oscillator (γ = 0.5, F = 0.1, H = 1) from Ω = 1, its linear resonance: the linear
+    response there is singular, so Newton from it and the homotopy in the force fail; hb.frf starts at the far
+    bound Ω = 3 instead and says so (``info["start"]["bound"] == "far"``, its provenance). That branch is the
+    anti-phase one, Ω² = 1 + ¾γA² + F/|A|: every point on it to 1e-12, it turns at its closed-form fold
+    (|A|³ = F/(1.5γ)) to 1e-6 and comes back to Ω = 3: RETURNED (the in-phase branch through Ω = 1 is another
+    curve when ζ = 0)."""
+    gamma, force = 0.5, 0.1
+    br = hb.frf(hb.models.duffing(zeta=0.0, gamma=gamma, force=force), (1.0, 3.0), 1, warn=False)
+    start = br.info["start"]
+    assert start["bound"] == "far" and start["omega"] == 3.0 and start["near"]["omega"] == 1.0
+    assert start["provenance"].startswith("far bound: Newton from the stuck linear response at Ω = 3")
+    A, W = br.X[:, br.basis.cos_row(1)], br.omega
+    np.testing.assert_allclose((1 - W**2) * A + 0.75 * gamma * A**3, force, atol=1e-12)
+    assert np.all(A < 0)
+    a_fold = (force / (1.5 * gamma)) ** (1 / 3)
+    w_fold = np.sqrt(1 + 0.75 * gamma * a_fold**2 + force / a_fold)
+    assert br.status == hb.RESULTS.RETURNED and W[0] == 3.0 and W[-1] == pytest.approx(3.0, abs=1e-12)
+    assert [e.omega for e in br.folds()] == [pytest.approx(w_fold, abs=1e-6)]
 
 
 def test_a_family_of_200_duffing_frfs_reaches_its_far_bound():

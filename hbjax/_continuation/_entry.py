@@ -23,7 +23,7 @@ from ._branch import Branch
 from ._driver import continue_branch, resolve
 from ._events import DEFAULT_EVENTS, AbstractEvent
 from ._palc import PALC
-from ._start import start_point
+from ._start import HOMOTOPY_START, start_point
 
 
 #: keywords of :func:`frf` and :func:`continuation` beyond what a user usually sets, still accepted (with these
@@ -65,7 +65,9 @@ def frf(
 
     Starts from a converged solution at ``ω_min`` (``start="min"``) or ``ω_max`` (``"max"``) reached from the
     stuck linear response, the free one or a homotopy in the force (:mod:`hbjax._solve`; ``Branch.info["start"]``
-    says which, and how many folds the homotopy met: several solutions at the start frequency), or from a
+    says which, and how many folds the homotopy met: several solutions at the start frequency; its
+    ``"provenance"`` says it in words); where all of them fail at that bound, by the same chain at the other
+    bound, running back (``info["start"]["bound"] == "far"``, :func:`far_bound_start`), or from a
     :class:`hbjax.Solution` (or one per model) of ``hb.solve`` inside the range (``direction`` ±1, default +1),
     and follows the branch through folds to a bound. A list of models (same constructor and element
     types, different parameter values) is one batch and gives a list of branches. Steps are in the
@@ -125,11 +127,13 @@ def frf(
         y0s = [np.append(np.asarray(p.problem.linear_guess(w0)), w0) for p in plans]
         start_info = [{"method": "linear (condensed)", "omega": w0} for _ in models]
     elif y0s is None:   # issue 31: the stuck linear response, the free one, a homotopy in the force (hbjax._solve)
-        y0s, start_info = [], []
+        y0s, start_info, lanes = [], [], []
         for m in models:
-            X0, info = start_point(m, basis, w0, loop["newton"])
-            y0s.append(np.append(np.asarray(linear_guess(m, basis, w0)) if X0 is None else X0, w0))
+            y0, info, d = far_bound_start(m, basis, (w0, b if w0 == a else a), dirs, loop["newton"])
+            y0s.append(y0)
             start_info.append(info)
+            lanes.append(d)
+        dirs = lanes
     elif plans:
         y0s = starts(plans, y0s)
     branches = continue_branch(problems, y0s, (a, b), direction=dirs, palc=palc, events=events, chunk=chunk,
@@ -141,6 +145,41 @@ def frf(
     for br, info in zip(branches, start_info):
         br.info["start"] = info
     return branches if isinstance(model, (list, tuple)) else branches[0]
+
+
+def far_bound_start(model: Model, basis, bounds, direction: float, newton):
+    """``(y0, info, direction)``: the start of :func:`frf` at the start bound ``bounds[0]`` by the chain of
+    :func:`hbjax._continuation._start.start_point`; where every way fails there (an undamped system started on its
+    linear resonance, where the linear response is singular), the same chain at the far bound ``bounds[1]``, and
+    the branch runs back from it (``direction`` reversed; ``info["bound"] = "far"``, ``info["near"]`` the failed
+    attempt). ``info["provenance"]`` says in words which branch it starts on."""
+    w0, w1 = bounds
+    X0, info = start_point(model, basis, w0, newton)
+    if X0 is not None:
+        return np.append(X0, w0), {**info, "bound": "start", "provenance": provenance(info)}, direction
+    X1, far = start_point(model, basis, w1, newton)
+    if X1 is None:   # nothing converged: the linear guess at the start bound, and START_FAILED says so
+        info = {**info, "bound": "start", "far": far, "provenance": "none: every start failed at both bounds"}
+        return np.append(np.asarray(linear_guess(model, basis, w0)), w0), info, direction
+    far = {**far, "bound": "far", "near": info,
+           "provenance": f"far bound: {provenance(far)} (every start at Ω = {w0:.6g} failed)"}
+    return np.append(X1, w1), far, -direction
+
+
+def provenance(info: dict) -> str:
+    """Which branch a start of :func:`frf` lies on, in words, from its ``info["start"]``."""
+    w = f"Ω = {info['omega']:.6g}"
+    method = info["method"]
+    if method == "stuck linear":
+        return f"Newton from the stuck linear response at {w} (the branch connected to the small-motion response)"
+    if method == "free linear":
+        return f"Newton from the free linear response at {w} (the elements dropped: an open or slipping contact)"
+    if method == "force homotopy":
+        n = info.get("folds_in_force", 0)
+        more = (f"; {n} folds in the force scale: one of several solutions at {w}, the one connected to the "
+                f"small-force response" if n else "")
+        return f"force homotopy at {w} from {HOMOTOPY_START:g}·F (the stuck linear response) to F{more}"
+    return f"{method} at {w}"
 
 
 def continuation(
