@@ -45,6 +45,7 @@ def test_mode_started_from_a_previous_mode():
     assert more.status == hb.RESULTS.REACHED_BOUND and more.modal_amplitude[-1] == pytest.approx(4.0, rel=1e-13)
     assert more.modal_amplitude[0] == pytest.approx(first.modal_amplitude[-1], rel=1e-12)
     assert more.omega[0] == pytest.approx(first.omega[-1], rel=1e-12)
+    assert more.info["start"]["method"] == "start" and "ModeBranch" in more.info["start"]["provenance"]
     np.testing.assert_allclose(more.omega, np.sqrt(1 + 0.75 * gamma * more.modal_amplitude**2), rtol=1e-10)
 
 
@@ -132,6 +133,7 @@ def test_tanh_friction_mode_starts_on_the_stuck_mode():
     br = hb.nonlinear_mode(nlvib_example_05(), amplitude=(10 ** -1.5, 10.0), harmonics=3, max_points=2, warn=False)
     assert br.n_points == 2 and br.status == hb.RESULTS.MAX_POINTS
     assert br.omega[0] == pytest.approx(np.sqrt(640.0), rel=1e-4)
+    assert br.info["start"]["method"] == "linear mode" and br.info["start"]["omega"] == br.omega[0]
 
 
 @pytest.mark.slow

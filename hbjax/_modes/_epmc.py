@@ -505,7 +505,8 @@ def nonlinear_mode(
     growing through an internal resonance, where the fundamental of the original mode shrinks).
     ``start``: an :class:`hbjax.ModeSolution` or :class:`hbjax.ModeBranch` (a previous mode; its point nearest
     ``amplitude[0]``) to start from instead of the linear mode; the branch then starts at that point's
-    amplitude.
+    amplitude. ``Branch.info["start"]`` says how it started (``method``: ``"linear mode"`` or ``"start"``,
+    the first point's ``omega`` and ``amplitude``, and its ``provenance`` in words).
 
     Works for any model (polynomial, exact Jenkins, user elements). A forced model's forcing is ignored
     (it sets the phase convention only). ``harmonics``: H, a harmonic set (must contain 1), or ``"auto"``
@@ -552,7 +553,23 @@ def nonlinear_mode(
                                events=events, chunk=chunk, progress=progress, throw=throw, warn=warn,
                                where="nonlinear mode (hb.nonlinear_mode)", **loop)
     out = [_as_mode_branch(b) for b in branches]
+    for br in out:
+        br.info["start"] = _start_info(br, mode, start)
     return out if isinstance(model, (list, tuple)) else out[0]
+
+
+def _start_info(br: ModeBranch, mode: int, start) -> dict:
+    """``Branch.info["start"]`` of a mode: how it started and, in words, on which branch."""
+    w0 = float(br.omega[0]) if br.n_points else float("nan")
+    a0 = float(br.modal_amplitude[0]) if br.n_points else float("nan")
+    if start is not None:
+        kind = type(start).__name__
+        return {"method": "start", "omega": w0, "amplitude": a0,
+                "provenance": f"the given {kind} at a = {a0:.6g} (ω = {w0:.6g})"}
+    return {"method": "linear mode", "mode": mode, "omega": w0, "amplitude": a0,
+            "provenance": f"linear mode {mode} of the system linearised at rest (the elements' stiffness and damping "
+                          f"at a tiny motion: a contact they declare stuck holds its DOF), corrected at a = {a0:.6g}: "
+                          f"ω = {w0:.6g}"}
 
 
 @partial(jit, static_argnames=("solver",))
