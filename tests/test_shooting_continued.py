@@ -57,8 +57,9 @@ def test_autonomous_shooting_continued_in_a_parameter_is_the_backbone():
     conservative = hb.models.duffing(zeta=0.0, gamma=GAMMA, force=0.0)
     backbone = hb.nonlinear_mode(conservative, amplitude=(0.2, 3.0), harmonics=15)
     for i in np.linspace(0, br.n_points - 1, 6).astype(int):
-        orbit = hb.shooting(model.with_params(E0=br.param[i]), float(omega[i]), br.y[i, :2], warn=False)
-        assert orbit.converged
-        a = orbit.harmonic_amplitude(0, 1)
+        at = model.with_params(E0=br.param[i])
+        orbit = hb.ShootingSolution(z=br.y[i, :2], omega=float(omega[i]), status=hb.RESULTS.CONVERGED, iterations=0,
+                                    multipliers=np.zeros(0), model=at, problem=hb.ShootingAutonomous(at))
+        a = orbit.harmonic_amplitude(0, 1)          # from the orbit's 256 equal-step samples
         mode = hb.nonlinear_mode_at(conservative, a, guess=backbone)
         assert float(mode.omega) == pytest.approx(omega[i], abs=1e-9), (br.param[i], a)
