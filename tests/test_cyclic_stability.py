@@ -140,3 +140,19 @@ def test_stability_on_a_cyclic_branch_gives_the_verdict_per_nodal_diameter(duffi
     assert np.array_equal(nu[:, 0] > 0, ~np.asarray(nd0.stable))
     upper = np.flatnonzero((nu[:, 0] == 0) & (nu[:, 1:].sum(1) > 0))
     assert upper.size >= 3 and np.all(br.harmonic_amplitude(dof=0)[upper] > 0.2)
+
+
+@pytest.mark.slow
+def test_nodal_hill_with_friction_dampers_equals_full_assembly_hill():
+    """The bladed disk with slipping under-platform dampers (N = 6, EO = 2, force 0.05, H = 3, ω = 0.80 and 0.86):
+    the per-ND Hill multipliers (Jenkins contacts across the interface) = the full assembly's hb.Hill multipliers to
+    1e-12 (measured 8e-14). (Hill's multipliers are approximate for hysteresis; this checks the reduction only.)"""
+    m = hb.models.bladed_disk(n_sectors=6, engine_order=2, force=0.05)
+    full = m.full()
+    for omega in (0.80, 0.86):
+        sol = hb.solve(m, omega, 3)
+        fsol = hb.solve(full, omega, 3, guess=m.expand(sol.X, sol.basis))
+        assert sol.converged and fsol.converged
+        mu = np.asarray(hb.floquet(sol, method=hb.models.NodalHill()).multipliers)
+        assert mu.shape == (2 * 3 * 6,)
+        assert _nearest(mu, np.asarray(hb.floquet(fsol, method=hb.Hill()).multipliers)) < 1e-12
