@@ -27,6 +27,9 @@ with the wave: a Jenkins contact's prescribed normal-load harmonics are those of
 
 from __future__ import annotations
 
+from functools import partial
+
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -35,7 +38,7 @@ from ..elements.base import Element
 from ..fourier import HarmonicBasis
 from .rotation import shift_matrix
 
-__all__ = ["Coupling", "TravellingWave", "interface_force", "coupling_force"]
+__all__ = ["Coupling", "TravellingWave", "interface_force", "coupling_force", "first_harmonic_tangent"]
 
 
 def _pair_matrix(value, n_i: int, name: str):
@@ -128,6 +131,24 @@ def coupling_force(coupling: Coupling, basis: HarmonicBasis, n_dof: int, X_prev,
     return _scatter(n_dof, r, l, F_next[:, :n_i], F_prev[:, n_i:])
 
 
+@partial(jax.jit, static_argnums=1)
+def first_harmonic_tangent(element, n: int):
+    """``(∂f_c1/∂c_1, −∂f_s1/∂c_1)`` (n, n) of ``element`` at the motion ``ε d cos θ`` (ε = 1e-9, d = 1..2), ω = 1:
+    the stuck tangent the default starts use (:func:`hbjax._solve.linearised`, compiled here)."""
+    degree = element.degree
+    basis = HarmonicBasis((0, 1), n, 8 if degree is None else max(8, 2 * (degree + 1) + 1))
+    c, s = basis.cos_row(1), basis.sin_row(1)
+    D = jnp.asarray(basis.D)
+
+    def f1(v):
+        Xm = jnp.zeros((basis.n_rows, n)).at[c].set(v)
+        F = element.fourier_force(basis, Xm, D @ Xm, 1.0)
+        return F[c], F[s]
+
+    Jc, Js = jax.jacfwd(f1)(1e-9 * jnp.linspace(1.0, 2.0, n))
+    return Jc, -Js
+
+
 class TravellingWave(Element):
     """The coupling of one sector to its two neighbours under the travelling-wave condition (module notes): the
     element the tuned cyclic model adds to the sector, so that every solver sees a plain model of one sector.
@@ -153,6 +174,12 @@ class TravellingWave(Element):
     def half_wave_odd(self) -> bool:
         """The time shift commutes with the half-period shift, so this holds when it holds for every coupling element."""
         return all(e.half_wave_odd() for e in self.coupling.elements)
+
+    def stuck_tangent(self, n: int):
+        """``(K_e, C_e)`` at rest for the default starts of ``hb.solve``/``hb.frf``: what they would otherwise take
+        by differentiating the first harmonic at a tiny motion, op by op on every call (∂f_c1/∂c_1 and
+        −∂f_s1/∂c_1 at ω = 1), here one compiled program per coupling structure (:func:`first_harmonic_tangent`)."""
+        return first_harmonic_tangent(self, int(n))
 
     def fourier_force(self, basis: HarmonicBasis, X, Xdot, omega):
         S = jnp.asarray(shift_matrix(basis, self.phase))
