@@ -1,12 +1,13 @@
 """Bladed disk benchmark: the one-sector travelling-wave HB against the full N-sector HB, per FRF point.
 
-    .venv/bin/python benchmarks/bench_disk.py [--sectors 12,24,48,96] [--max-full 48] [--harmonics 3] [--repeat 3]
+    .venv/bin/python benchmarks/bench_disk.py [--sectors 12,24,48,96] [--max-full 48] [--harmonics 3] [--repeat 7]
 
 For each N, the tuned ``hb.models.bladed_disk(n_sectors=N, engine_order=3)`` with its under-platform dampers
 (slipping: the default load) is continued over the band around *its* engine-order resonance,
 ``(ω_free − 0.04, ω_stuck + 0.06)`` with ω_free, ω_stuck the lowest natural frequency of nodal diameter 3 with the
 dampers free and stuck (``disk.frequencies``: for N = 24 (0.740, 0.904); the ND-3 frequency falls with N, so one fixed
-band would leave the larger disks off resonance), three ways, each compiled first and then timed (best of ``--repeat``):
+band would leave the larger disks off resonance), three ways, each compiled first and then timed (best of
+``--repeat`` rounds, sector and fixed alternated within a round):
 
 - ``sector``: the travelling-wave sector (3 DOFs, the neighbours by rotation), what ``hb.frf(disk, ...)`` runs;
 - ``fixed``: one sector with its neighbours held at rest (``disk.fixed_interface()``), the reference cost of a
@@ -49,23 +50,37 @@ def band(disk) -> tuple[float, float]:
     return float(disk.frequencies("free")[eo, 0]) - 0.04, float(disk.frequencies("stuck")[eo, 0]) + 0.06
 
 
-def measure(model, tip: int, harmonics: int, repeat: int, ds_max: float, omega) -> dict:
+def measure(model, tip: int, harmonics: int, ds_max: float, omega) -> tuple[dict, callable]:
+    """Compile and run ``model``'s FRF and solve once; returns the row and the timed FRF run (module notes)."""
     import hbjax as hb
 
     run = lambda: hb.frf(model, omega, harmonics, ds_max=ds_max)
     t0 = time.perf_counter()
     br = run()                                                  # compile + first run
     first = time.perf_counter() - t0
-    wall, br = _best(run, repeat)
     w_mid = 0.5 * (omega[0] + omega[1])
     hb.solve(model, w_mid, harmonics)
     solve_s, sol = _best(lambda: hb.solve(model, w_mid, harmonics), 5)
     amp = br.harmonic_amplitude(dof=tip)
     iters = int(np.sum(np.asarray(br.iterations)))
-    return {"n_dof": model.n_dof, "omega": list(omega), "points": br.n_points, "status": br.status.name,
-            "first_s": first, "frf_s": wall, "per_point_s": wall / br.n_points, "newton_iterations": iters,
-            "per_iteration_s": wall / max(iters, 1), "solve_s": solve_s, "solve_iterations": int(sol.iterations),
-            "peak": float(amp.max()), "peak_omega": float(np.asarray(br.omega)[int(np.argmax(amp))])}
+    row = {"n_dof": model.n_dof, "omega": list(omega), "points": br.n_points, "status": br.status.name,
+           "first_s": first, "newton_iterations": iters, "solve_s": solve_s, "solve_iterations": int(sol.iterations),
+           "peak": float(amp.max()), "peak_omega": float(np.asarray(br.omega)[int(np.argmax(amp))])}
+    return row, run
+
+
+def timed(rows: dict, runs: dict, repeat: int) -> None:
+    """Best wall time of each FRF over ``repeat`` rounds, the models alternated within a round (a load that drifts
+    during the run then hits them alike); fills ``frf_s``, ``per_point_s``, ``per_iteration_s``."""
+    best = {k: float("inf") for k in runs}
+    for _ in range(repeat):
+        for k, run in runs.items():
+            t0 = time.perf_counter()
+            run()
+            best[k] = min(best[k], time.perf_counter() - t0)
+    for k, t in best.items():
+        r = rows[k]
+        r.update(frf_s=t, per_point_s=t / r["points"], per_iteration_s=t / max(r["newton_iterations"], 1))
 
 
 def table(rows, args) -> None:
@@ -92,7 +107,7 @@ def main(argv=None) -> int:
     ap.add_argument("--sectors", default="12,24,48,96", help="comma-separated N (default 12,24,48,96)")
     ap.add_argument("--max-full", type=int, default=48, help="largest N whose full assembly is run (default 48)")
     ap.add_argument("--harmonics", type=int, default=3, help="H (default 3)")
-    ap.add_argument("--repeat", type=int, default=3, help="timed runs per FRF, best kept (default 3)")
+    ap.add_argument("--repeat", type=int, default=7, help="rounds of timed FRF runs (sector and fixed alternated), best kept (default 7)")
     ap.add_argument("--ds-max", type=float, default=0.01, help="largest continuation step (default 0.01)")
     args = ap.parse_args(argv)
     import hbjax as hb
@@ -105,13 +120,21 @@ def main(argv=None) -> int:
         disk = hb.models.bladed_disk(n_sectors=N, engine_order=3)
         omega = band(disk)
         row = {"N": N, "omega": list(omega)}
+        runs = {}
         for name, model, tip in (("sector", disk, TIP), ("fixed", disk.fixed_interface(), TIP),
                                  ("full", disk.full() if N <= args.max_full else None, TIP)):
             if model is None:
                 continue
             print(f"N = {N}: {name} ({model.n_dof} DOFs) ...", flush=True)
-            row[name] = measure(model, tip, args.harmonics, 1 if name == "full" else args.repeat, args.ds_max, omega)
-            print("   ", json.dumps(row[name]), flush=True)
+            row[name], run = measure(model, tip, args.harmonics, args.ds_max, omega)
+            if name == "full":
+                timed({"full": row[name]}, {"full": run}, 1)
+            else:
+                runs[name] = run
+        timed(row, runs, args.repeat)
+        for name in ("sector", "fixed", "full"):
+            if name in row:
+                print(f"    {name}:", json.dumps(row[name]), flush=True)
         rows.append(row)
         # written after every N, so that an interrupted run keeps what it measured
         (out / "disk.json").write_text(json.dumps({"rows": rows, "harmonics": args.harmonics, "ds_max": args.ds_max,

@@ -1,6 +1,7 @@
 """Write notebooks/bladed_disk.ipynb (run: .venv/bin/python notebooks/make_bladed_disk.py [--execute [--full]]).
 
-Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (H = 1, N = 12 for the mistuning, a handful of HB samples);
+Executed by tests/test_notebooks.py with HBJAX_SMALL=1 (H = 1, five damper loads, N = 6 for the mistuning with two
+scatters, 40 linear and 2 HB samples each);
 the figures are shown inline and also written to $HBJAX_NOTEBOOK_OUT/bladed_disk/ when that is set.
 """
 
@@ -23,16 +24,16 @@ $Q\cos(\omega t + 2\pi\,\mathrm{EO}\,j/N)$.
   assembly of every sample (linear: one complex solve per frequency; with friction: a batch of full HB FRFs) and
   reports each blade's peak, the amplification factor against the tuned disk and the localisation.
 
-""" + nb.stored("H = 1; mistuning on N = 12 with 100 linear samples and 3 HB samples per scatter",
+""" + nb.stored("H = 1, five damper loads; mistuning on N = 6, two scatters, 40 linear and 2 HB samples each",
                 "H = 3; mistuning on N = 12 with 100 linear and 100 HB samples per scatter"))
 
 nb.setup(r"""
 from hbjax.models.bladed_disk import TIP
 H = 1 if SMALL else 3
 N, EO = 24, 3
-N_MIS = 12                                      # sectors of the mistuning study
-N_LIN, N_HB = 100, (3 if SMALL else 100)        # samples per scatter: linear, full HB with friction
-SIGMAS = (0.01, 0.03, 0.05)
+N_MIS = 6 if SMALL else 12                      # sectors of the mistuning study
+N_LIN, N_HB = (40, 2) if SMALL else (100, 100)  # samples per scatter: linear, full HB with friction
+SIGMAS = (0.02, 0.05) if SMALL else (0.01, 0.03, 0.05)
 disk = hb.models.bladed_disk(n_sectors=N, engine_order=EO)
 print("settings:", "small (CI)" if SMALL else "full", f"H = {H}, mistuning on N = {N_MIS}, {N_HB} HB samples per σ")""")
 
@@ -72,7 +73,7 @@ The damper mass $m_D$ sets the normal load and so the slip force $S = \mu m_D r\
 dissipates and the peak has a minimum: the optimal normal load (Griffin 1980; the thesis's β_opt for one blade). All
 loads are one batch of travelling-wave FRFs on the 3-DOF sector.""")
 
-code(r"""masses = np.array([0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.3, 1.0])
+code(r"""masses = np.array([0.002, 0.01, 0.05, 0.3, 1.0] if SMALL else [0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.3, 1.0])
 BAND = (0.72, 0.95)                             # the free (0.780) and the stuck (0.844) resonances of ND 3
 branches = hb.frf([disk.with_params(damper_mass=float(md_)) for md_ in masses], BAND, H, ds_max=0.01)
 assert all(br.ok for br in branches)
@@ -109,7 +110,7 @@ mistuned sample, H = 1, one batch). The tuned reference of each case is its own 
 code(r"""mdisk = hb.models.bladed_disk(n_sectors=N_MIS, engine_order=EO)
 nodamp = hb.models.bladed_disk(n_sectors=N_MIS, engine_order=EO, damper=False)
 grid = np.linspace(0.80, 1.10, 301)
-BAND_MIS = (0.82, 1.06)                         # the blade family of N = 12 (EO 3) and its mistuned spread
+BAND_MIS = (0.82, 1.06)                         # the blade family of N = 6 or 12 (EO 3) and its mistuned spread
 cases = {"no damper": [], "dampers stuck": [], "friction (HB)": []}
 for i, sigma in enumerate(SIGMAS):
     dev = hb.studies.sample_deviations(sigma, N_LIN, N_MIS, seed=i)
