@@ -48,7 +48,7 @@ import numpy as np
 
 from .._stability import Floquet
 from .._stability._base import AbstractFloquetMethod
-from .._stability._hill import DEFAULT_TOL, SORTINGS, full_basis, hill_spectrum, select_floquet
+from .._stability._hill import DEFAULT_TOL, check_hill_fields, full_basis, hill_spectrum, select_floquet
 from .._residual import nonlinear_force
 from ..fourier import HarmonicBasis, embed
 from .interface import coupling_force
@@ -119,11 +119,7 @@ class NodalHill(AbstractFloquetMethod):
     tol: float = DEFAULT_TOL
 
     def __post_init__(self):
-        if self.sorting not in SORTINGS:
-            raise ValueError(f"sorting: must be one of {SORTINGS}, got {self.sorting!r}")
-        self.check_tol()
-        if self.harmonics is not None and (int(self.harmonics) != self.harmonics or self.harmonics < 1):
-            raise ValueError(f"harmonics: must be an integer >= 1, got {self.harmonics!r}")
+        check_hill_fields(self)
 
     def check(self, problem) -> None:
         model = problem.model

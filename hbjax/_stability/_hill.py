@@ -105,7 +105,8 @@ from ..model import Model
 from ._base import AbstractFloquetMethod, Floquet, floquet_points, floquet_rows
 
 __all__ = ["Floquet", "Hill", "hill_matrices", "hill_eigen", "hill_floquet", "floquet", "floquet_points",
-           "floquet_rows", "branch_floquet", "SORTINGS", "hill_spectrum", "select_floquet"]
+           "floquet_rows", "branch_floquet", "SORTINGS", "hill_spectrum", "select_floquet",
+           "check_hill_fields"]
 
 SORTINGS = ("weight", "imag")
 DEFAULT_TOL = 1e-6
@@ -127,11 +128,7 @@ class Hill(AbstractFloquetMethod):
     decided: bool = field(default=False, repr=False, compare=False)
 
     def __post_init__(self):
-        if self.sorting not in SORTINGS:
-            raise ValueError(f"sorting: must be one of {SORTINGS}, got {self.sorting!r}")
-        self.check_tol()
-        if self.harmonics is not None and (int(self.harmonics) != self.harmonics or self.harmonics < 1):
-            raise ValueError(f"harmonics: must be an integer >= 1, got {self.harmonics!r}")
+        check_hill_fields(self)
 
     def basis_for(self, basis: HarmonicBasis, model: Model) -> HarmonicBasis:
         return full_basis(basis, model, self.harmonics)
@@ -158,6 +155,15 @@ class Hill(AbstractFloquetMethod):
         Xf = embed(problem.basis, hill_basis, X)
         return hill_floquet(model, hill_basis, Xf, omega, autonomous=problem.autonomous, sorting=self.sorting,
                             tol=self.tol, split=bool(self.parity))
+
+
+def check_hill_fields(method) -> None:
+    """ValueError unless a Hill-type method's ``sorting``, ``tol`` and ``harmonics`` are admissible."""
+    if method.sorting not in SORTINGS:
+        raise ValueError(f"sorting: must be one of {SORTINGS}, got {method.sorting!r}")
+    method.check_tol()
+    if method.harmonics is not None and (int(method.harmonics) != method.harmonics or method.harmonics < 1):
+        raise ValueError(f"harmonics: must be an integer >= 1, got {method.harmonics!r}")
 
 
 def half_wave_decoupled(problem: AbstractProblem, Y) -> bool:
