@@ -23,12 +23,18 @@ class Status(enum.IntEnum):
     (what happened and what to do). :class:`RESULTS` is the core's (Newton, continuation); the periphery's
     (:class:`hbjax.timeint.smooth.SteadyStatus`, :class:`hbjax.timeint.coulomb.shooting.CoulombStatus`,
     :class:`hbjax.timeint.coulomb.exact.MarchStatus`, :class:`hbjax._stability._saltation.SaltationStatus`) are
-    subclasses. A subclass defines its members and the classmethods ``_messages`` ({code: message}) and ``_ok``
-    (the usable codes; default: code 0)."""
+    subclasses. A subclass defines its members, each ``NAME = code, "message"`` (or ``NAME = code`` with a
+    classmethod ``_messages``, {code: message}), and the classmethod ``_ok`` (the usable codes; default: code 0)."""
+
+    def __new__(cls, code: int, message: str | None = None):
+        member = int.__new__(cls, code)
+        member._value_ = code
+        member._message = message
+        return member
 
     @classmethod
     def _messages(cls) -> dict:
-        return {}
+        return {int(m): m._message for m in cls if m._message is not None}
 
     @classmethod
     def _ok(cls) -> frozenset:

@@ -76,14 +76,9 @@ class SaltationStatus(Status):
     """Status of :func:`friction_monodromy` (a :class:`hbjax._results.Status`; the compiled code uses the integer
     constants ``STATUS_*``)."""
 
-    OK = 0
-    EVENTS = 1
-    NONFINITE = 2
-
-    @classmethod
-    def _messages(cls) -> dict:
-        return {0: "monodromy computed", 1: "the transition search failed (event overflow or contact separation)",
-                2: "non-finite monodromy matrix"}
+    OK = 0, "monodromy computed"
+    EVENTS = 1, "the transition search failed (event overflow or contact separation)"
+    NONFINITE = 2, "non-finite monodromy matrix"
 
 
 STATUS_OK, STATUS_EVENTS, STATUS_NONFINITE = (int(s) for s in SaltationStatus)

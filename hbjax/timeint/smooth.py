@@ -47,21 +47,16 @@ class SteadyStatus(Status):
     """Outcome of :func:`steady_state` per initial condition (a :class:`hbjax._results.Status`: ``.ok`` for
     PERIODIC, ``.label``, ``.message``)."""
 
-    PERIODIC = 0      #: stationary periodic oscillation, period detected
-    AT_REST = 1       #: decayed to the static equilibrium (all amplitudes below ``rest_tol``)
-    NOT_STEADY = 2    #: amplitudes still drifting or the state does not return after one period
-    NO_PERIOD = 3     #: fewer than two upward zero crossings in the window
-    SOLVER_FAILED = 4  #: diffrax did not reach the end time (max_steps)
-
-    @classmethod
-    def _messages(cls) -> dict:
-        return {
-            0: "periodic steady state",
-            1: "at rest (the motion decayed)",
-            2: "not steady: integrate longer (t_settle) or the motion is not periodic",
-            3: "no period detected in the window: integrate longer or widen the window",
-            4: "the integrator hit max_steps: raise max_steps or loosen rtol",
-        }
+    #: stationary periodic oscillation, period detected
+    PERIODIC = 0, "periodic steady state"
+    #: decayed to the static equilibrium (all amplitudes below ``rest_tol``)
+    AT_REST = 1, "at rest (the motion decayed)"
+    #: amplitudes still drifting or the state does not return after one period
+    NOT_STEADY = 2, "not steady: integrate longer (t_settle) or the motion is not periodic"
+    #: fewer than two upward zero crossings in the window
+    NO_PERIOD = 3, "no period detected in the window: integrate longer or widen the window"
+    #: diffrax did not reach the end time (max_steps)
+    SOLVER_FAILED = 4, "the integrator hit max_steps: raise max_steps or loosen rtol"
 
 
 def _check_smooth(model: Model):

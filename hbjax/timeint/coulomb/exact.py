@@ -54,14 +54,9 @@ class MarchStatus(Status):
     """Status codes of :func:`simulate` (a :class:`hbjax._results.Status`; the compiled code uses the integer
     constants ``STATUS_*``)."""
 
-    OK = 0
-    MAX_CYCLES = 1
-    MAX_ITER = 2
-
-    @classmethod
-    def _messages(cls) -> dict:
-        return {0: "steady state reached", 1: "the steady-state criterion was not met within max_cycles",
-                2: "iteration cap hit (should not happen with the defaults)"}
+    OK = 0, "steady state reached"
+    MAX_CYCLES = 1, "the steady-state criterion was not met within max_cycles"
+    MAX_ITER = 2, "iteration cap hit (should not happen with the defaults)"
 
 
 #: status codes of :func:`simulate`, as plain integers
