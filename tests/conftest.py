@@ -140,6 +140,17 @@ SLOW = {
 
 
 def pytest_collection_modifyitems(config, items):
+    matched = set()
     for item in items:
-        if item.nodeid in SLOW or item.nodeid.split("[", 1)[0] in SLOW:
-            item.add_marker(pytest.mark.slow)
+        for name in (item.nodeid, item.nodeid.split("[", 1)[0]):
+            if name in SLOW:
+                item.add_marker(pytest.mark.slow)
+                matched.add(name)
+    # a renamed or removed test would silently leave the list: say so when every file it names was collected
+    files = {item.nodeid.split("::", 1)[0] for item in items}
+    stale = sorted(n for n in SLOW - matched if n.split("::", 1)[0] in files)
+    if stale:
+        import warnings
+
+        warnings.warn(f"tests/conftest.py SLOW names tests that do not exist: {stale}", pytest.PytestWarning,
+                      stacklevel=1)
