@@ -12,7 +12,8 @@ import os as _os
 # One BLAS thread, unless the user chose otherwise: hbjax's linear algebra is many small matrices, which
 # XLA already spreads over its own thread pool (batched LAPACK calls); OpenBLAS threads on top of that
 # oversubscribe the cores (Hill's eigenproblems ran several times slower: benchmarks/README.md). It takes
-# effect because jax loads scipy's OpenBLAS only at its first LAPACK call.
+# effect because jax loads scipy's OpenBLAS only at its first LAPACK call; where scipy.linalg was imported first
+# (its OpenBLAS already loaded, a thread per core), _config sets the loaded library to one thread at run time.
 _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import _config  # noqa: F401  (enables float64 before anything else touches JAX)

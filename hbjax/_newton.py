@@ -72,7 +72,8 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
     """Solve ``fun(y) = 0`` (square) from ``y0`` by damped Newton in one ``lax.while_loop``.
 
     ``scale``: positive scale of the unknowns (scalar or vector) for the step test (default
-    ``1 + ‖y0‖∞``). ``value_and_jac(y) -> (F, J)`` replaces forward-mode autodiff of ``fun``.
+    ``1 + ‖y0‖∞``). ``value_and_jac(y) -> (F, J)`` replaces forward-mode autodiff of ``fun`` (default: ``fun``'s
+    attribute ``value_and_jac`` if it has one, as :meth:`hbjax.AbstractProblem.bordered` gives).
     ``max_iter`` (may be traced) overrides ``solver.max_iter``; ``max_evals`` (may be traced) also ends the
     solve with ``MAX_ITERATIONS`` after that many evaluations, the line search's trials included (a continuation
     corrector that backtracks ten times per iteration would otherwise cost up to 11·max_iter evaluations before
@@ -82,6 +83,7 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
     loop: that keeps the compile time of large elements (exact friction) down.
     """
     y0 = jnp.asarray(y0, dtype=float)
+    value_and_jac = value_and_jac or getattr(fun, "value_and_jac", None)   # a problem's own Jacobian (bordered)
     if value_and_jac is None:
         def with_value(u):
             r = fun(u)

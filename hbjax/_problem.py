@@ -9,7 +9,10 @@ normalisation refer to it). Every problem gives:
 - ``split(z, lam) -> (X, ω, model)``: the HB solution a point represents;
 - ``omega_of(y)``, ``X_of(y)``: the same on arrays of points (leading axes allowed, NumPy or JAX);
 - ``scale_groups``: which unknowns share an automatic scale in the continuation's arclength
-  (0: the HB coefficients X; other groups: ω of an autonomous orbit, the fold system's null vector).
+  (0: the HB coefficients X; other groups: ω of an autonomous orbit, the fold system's null vector);
+- optionally ``value_and_jacobian(z, lam, ref) -> (R, ∂R/∂z, ∂R/∂λ)``: the Jacobian formed by the problem
+  itself (:mod:`hbjax._structure`), which :meth:`~AbstractProblem.bordered` hands to Newton instead of forward
+  mode over every unknown.
 
 The types:
 
@@ -66,6 +69,14 @@ class AbstractProblem(Pytree):
         def F(v):
             return jnp.concatenate([self.residual(v[:-1], v[-1], ref), jnp.dot(c, v - target)[None]])
 
+        vj = getattr(self, "value_and_jacobian", None)
+        if vj is not None:   # a problem that forms its Jacobian itself (issue 29: structures); Newton reads it
+            def value_and_jac(v):
+                r, Jz, r_lam = vj(v[:-1], v[-1], ref)
+                J = jnp.concatenate([jnp.concatenate([Jz, r_lam[:, None]], axis=1), c[None]], axis=0)
+                return jnp.concatenate([r, jnp.dot(c, v - target)[None]]), J
+
+            F.value_and_jac = value_and_jac
         return F
 
     def X_of(self, y):

@@ -168,7 +168,10 @@ def correct(problem: AbstractProblem, z0, lam, ref=None, solver: Newton = Newton
     ref = z0 if ref is None else ref
     ref = jax.lax.stop_gradient(ref)
     z0 = jax.lax.stop_gradient(z0)
-    res = newton(lambda z: problem.residual(z, jax.lax.stop_gradient(lam), ref), z0, solver)
+    lam_c = jax.lax.stop_gradient(lam)
+    vj = getattr(problem, "value_and_jacobian", None)      # a problem that forms its own Jacobian (structures)
+    res = newton(lambda z: problem.residual(z, lam_c, ref), z0, solver,
+                 value_and_jac=None if vj is None else (lambda z: vj(z, lam_c, ref)[:2]))
     z = implicit_root(_problem_residual, res.y, (problem, lam, ref))
     return res.replace(y=z)
 

@@ -51,7 +51,8 @@ from .._pytree import Pytree, is_concrete
 from ..fourier import HarmonicBasis
 from ..model import Model
 from ._dofs import restrict_element, support
-from ._jacobian import from_complex, residual as structured_residual, to_complex
+from ._jacobian import condensed_dense, contact_maps, elements_dense, from_complex
+from ._jacobian import residual as structured_residual, to_complex
 
 __all__ = ["AUTO_MIN_DOFS", "AUTO_MAX_SHARE", "Modal", "modal", "plan", "CondensedFRF", "Plan"]
 
@@ -113,15 +114,41 @@ def _modal_lapack(Mn, Kn, Cn, fc, fs) -> tuple[Modal, float]:
 
 
 # -- the linear blocks ------------------------------------------------------------------------------------------
+def _receptance(PhiN, g):
+    """H = Φ_N diag(g) Φ_Nᵀ per harmonic (nh, |N|, |N|): the real and imaginary parts as two real batched
+    products (2-4x faster than one complex three-operand einsum on the CPU, issue 29)."""
+    Hr = jnp.einsum("kaj,bj->kab", PhiN[None] * g.real[:, None, :], PhiN)
+    Hi = jnp.einsum("kaj,bj->kab", PhiN[None] * g.imag[:, None, :], PhiN)
+    return jax.lax.complex(Hr, Hi)
+
+
+def _modal_g(omega, hs, lam, c):
+    """g (nh, n) = 1/(λ_j − Ω² + iΩc_j) at Ω = hω, and dg/dω."""
+    Om = omega * hs
+    g = 1.0 / (lam[None, :] - (Om * Om)[:, None] + 1j * Om[:, None] * c[None, :])
+    dg = -g * g * (-2.0 * (Om * hs)[:, None] + 1j * hs[:, None] * c[None, :])
+    return g, dg
+
+
 def _blocks_impl(omega, hs, lam, PhiN, c, pc, ps, forced):
     """(Z_N (nh, |N|, |N|), x̂_N^lin (nh, |N|)) at the harmonics hs (complex)."""
-    Om = omega * hs
-    g = 1.0 / (lam[None, :] - (Om * Om)[:, None] + 1j * Om[:, None] * c[None, :])          # (nh, n)
-    H = jnp.einsum("aj,kj,bj->kab", PhiN, g, PhiN)
-    Z = jnp.linalg.inv(H)
+    g, _ = _modal_g(omega, hs, lam, c)
+    # one harmonic at a time: a batched inverse is one batched zgetrf, which splits its batch over XLA's thread
+    # pool and waits for it; two of them in one program (the residual's and its ω-tangent's) deadlocked
+    # jaxlib 0.10.2 (all threads in futex waits; hbjax._lapack.after has the same story)
+    Z = jax.lax.map(jnp.linalg.inv, _receptance(PhiN, g))
     p = (pc - 1j * ps)[None, :] * forced[:, None]                                            # f̂ at h = 1 only
     xlin = jnp.einsum("aj,kj->ka", PhiN, g * p)
     return Z, xlin
+
+
+def _blocks_omega(omega, hs, lam, PhiN, c, pc, ps, forced):
+    """``(Z, x̂^lin)`` and their ω-derivatives in closed form: dZ = −Z (Φ diag(dg) Φᵀ) Z, dx̂ = Φ (dg·f̂)."""
+    Z, xlin = _blocks_impl(omega, hs, lam, PhiN, c, pc, ps, forced)
+    _, dg = _modal_g(omega, hs, lam, c)
+    dZ = -jnp.matmul(Z, jnp.matmul(_receptance(PhiN, dg), Z))
+    p = (pc - 1j * ps)[None, :] * forced[:, None]
+    return (Z, xlin), (dZ, jnp.einsum("aj,kj->ka", PhiN, dg * p))
 
 
 @jax.custom_jvp
@@ -137,8 +164,7 @@ def _blocks_jvp(primals, tangents):
     omega, hs, lam, PhiN, c, pc, ps, forced = primals
     dom, _, dlam, dPhiN, dc, dpc, dps, _ = tangents
     # d/dω from the primals alone: under jacfwd only the scalar dω is batched, so this costs one evaluation
-    out, d_out = jax.jvp(lambda w: _blocks_impl(w, hs, lam, PhiN, c, pc, ps, forced), (omega,),
-                         (jnp.ones_like(omega),))
+    out, d_out = _blocks_omega(omega, hs, lam, PhiN, c, pc, ps, forced)
     tan = jax.tree_util.tree_map(jnp.zeros_like if _zero(dom) else (lambda d: d * dom), d_out)
     data = (dlam, dPhiN, dc, dpc, dps)
     if not all(_zero(t) for t in data):      # model-parameter tangents (implicit differentiation): a generic jvp
@@ -156,14 +182,16 @@ class CondensedFRF(AbstractProblem):
     """Forced response on the nonlinear DOFs ``dofs`` (module docstring): unknowns X_N (n_rows·|N|), λ = ω.
 
     ``model`` holds the elements on the |N| DOFs (its M, C, K are placeholders: the linear part is ``lam``,
-    ``PhiN``, ``c``, ``pc``, ``ps``); ``basis`` is the basis over the |N| DOFs."""
+    ``PhiN``, ``c``, ``pc``, ``ps``); ``basis`` is the basis over the |N| DOFs; ``maps`` the elements' contact
+    DOFs (:func:`._jacobian.contact_maps`, decided on the concrete model)."""
 
     _data = ("model", "lam", "PhiN", "c", "pc", "ps")
-    _static = ("basis",)
+    _static = ("basis", "maps")
     param = "omega"
 
     def __init__(self, model, basis, lam, PhiN, c, pc, ps):
-        self._set(model=model, basis=basis, lam=lam, PhiN=PhiN, c=c, pc=pc, ps=ps)
+        self._set(model=model, basis=basis, lam=lam, PhiN=PhiN, c=c, pc=pc, ps=ps,
+                  maps=contact_maps(model.elements))
 
     @property
     def n_unknowns(self) -> int:
@@ -197,6 +225,32 @@ class CondensedFRF(AbstractProblem):
         for e in self.model.elements:
             R = R + e.fourier_force(basis, Xm, Xd, lam)
         return basis.as_vector(R)
+
+    def value_and_jacobian(self, z, lam, ref):
+        """``(R, ∂R/∂X, ∂R/∂ω)`` with the Jacobian as a matrix (Newton's ``value_and_jac``, by
+        :meth:`hbjax.AbstractProblem.bordered`): the linear blocks and their ω-derivative once
+        (:func:`_blocks`), the real form of Z per harmonic, each contact's block on its own DOFs
+        (:func:`._jacobian.elements_dense`); no forward mode over all unknowns."""
+        basis = self.basis
+        lam = jnp.asarray(lam, dtype=float)
+        Xm = basis.as_matrix(z)
+        (Z, xlin), (dZ, dxlin) = jax.jvp(self.linear_blocks, (lam,), (jnp.ones_like(lam),))
+        dx = to_complex(basis, Xm) - xlin
+        r = jnp.einsum("kab,kb->ka", Z, dx)
+        r_w = jnp.einsum("kab,kb->ka", dZ, dx) - jnp.einsum("kab,kb->ka", Z, dxlin)
+        D = jnp.asarray(basis.D)
+
+        def forces(w):
+            F = jnp.zeros_like(Xm)
+            for e in self.model.elements:
+                F = F + e.fourier_force(basis, Xm, w * (D @ Xm), w)
+            return F
+
+        F, F_w = jax.jvp(forces, (lam,), (jnp.ones_like(lam),))
+        J4 = elements_dense(condensed_dense(basis, Z), self.model.elements, self.maps, basis, Xm, lam)
+        n = basis.n_coef
+        return (basis.as_vector(from_complex(basis, r) + F), J4.reshape(n, n),
+                basis.as_vector(from_complex(basis, r_w) + F_w))
 
     def split(self, z, lam):
         return z, lam, self.model

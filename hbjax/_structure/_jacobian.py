@@ -29,7 +29,8 @@ from .._pytree import is_concrete
 from ..elements.jenkins import AbstractJenkins
 from ..fourier import HarmonicBasis
 
-__all__ = ["structured", "contact_blocks", "residual", "to_complex", "from_complex"]
+__all__ = ["structured", "contact_blocks", "residual", "to_complex", "from_complex", "contact_maps",
+           "linear_dense", "condensed_dense", "elements_dense"]
 
 
 def structured(e) -> bool:
@@ -80,6 +81,77 @@ def contact_blocks(e, basis, Xm):
     return jax.vmap(one)(u.T, S, kd)
 
 
+# -- the Jacobian as a matrix (Newton's value_and_jac): no forward mode over all unknowns --------------------------
+def contact_maps(elements) -> tuple:
+    """Per element, decided in Python on the concrete model (inside the compiled continuation the elements'
+    fields are tracers): None (its Jacobian by forward mode over the coefficients) or, for a Jenkins element
+    without coupling, ``(idx, mask)``: each contact's nonzero DOFs ``idx (m, k)`` (k = the most any contact has;
+    padded with 0 where ``mask`` is 0), as nested tuples (static, hashable)."""
+    out = []
+    for e in elements:
+        if not is_concrete(e) or not structured(e):
+            out.append(None)
+            continue
+        W = np.atleast_2d(np.asarray(e.contact_arrays()[0]))
+        nz = W != 0
+        k = max(int(nz.sum(axis=1).max()), 1)
+        idx = np.zeros((W.shape[0], k), dtype=int)
+        mask = np.zeros((W.shape[0], k))
+        for i, row in enumerate(nz):
+            cols = np.flatnonzero(row)
+            idx[i, :cols.size], mask[i, :cols.size] = cols, 1.0
+        out.append((tuple(map(tuple, idx.tolist())), tuple(map(tuple, mask.tolist()))))
+    return tuple(out)
+
+
+def _selectors(basis: HarmonicBasis):
+    r"""``(Sr, Si)`` (nh, n_rows, n_rows): the real form of a complex block per harmonic in the basis layout,
+    :math:`[c_h; s_h]` rows of :math:`\mathcal{R}(Z(c_h - i s_h))` = ``[[Re Z, Im Z], [−Im Z, Re Z]]``."""
+    nh, nr = len(basis.harmonics), basis.n_rows
+    Sr, Si = np.zeros((nh, nr, nr)), np.zeros((nh, nr, nr))
+    for k, h in enumerate(basis.harmonics):
+        c = basis.cos_row(h)
+        Sr[k, c, c] = 1.0
+        if h:
+            s = basis.sin_row(h)
+            Sr[k, s, s] = 1.0
+            Si[k, c, s], Si[k, s, c] = 1.0, -1.0
+    return Sr, Si
+
+
+def condensed_dense(basis: HarmonicBasis, Z):
+    """``(n_rows, |N|, n_rows, |N|)``: the condensed linear part's Jacobian from the blocks Z (nh, |N|, |N|)."""
+    Sr, Si = _selectors(basis)
+    return jnp.einsum("kab,kpq->apbq", Sr, Z.real) + jnp.einsum("kab,kpq->apbq", Si, Z.imag)
+
+
+def linear_dense(basis: HarmonicBasis, M, C, K, omega):
+    r"""``(n_rows, n, n_rows, n)``: :math:`\partial R/\partial X` of :math:`XK^T + \omega DXC^T
+    + \omega^2D^2XM^T` (:func:`hbjax._residual.hb_residual`), i.e. :math:`I\otimes K + \omega D\otimes C
+    + \omega^2 D^2\otimes M` in the basis layout."""
+    D = np.asarray(basis.D)
+    out = jnp.einsum("ab,pq->apbq", np.eye(basis.n_rows), K) + omega * jnp.einsum("ab,pq->apbq", D, C)
+    return out + (omega * omega) * jnp.einsum("ab,pq->apbq", D @ D, M)
+
+
+def elements_dense(J4, elements, maps, basis: HarmonicBasis, Xm, lam):
+    r"""``J4`` plus every element's :math:`\partial F_e/\partial X`: a structured Jenkins element (``maps``,
+    :func:`contact_maps`) as :math:`\sum_i G_i \otimes w_iw_i^T` scattered onto its contacts' DOFs only (m·k²
+    blocks of ``(n_rows, n_rows)``, :func:`contact_blocks`), any other by forward mode over X."""
+    for e, mp in zip(elements, maps):
+        if mp is None:
+            f = lambda X, e=e: e.fourier_force(basis, X, lam * (jnp.asarray(basis.D) @ X), lam)  # noqa: E731
+            J4 = J4 + jax.jacfwd(f)(Xm)
+            continue
+        idx, mask = np.asarray(mp[0]), np.asarray(mp[1])
+        W = e.contact_arrays()[0]
+        val = jnp.take_along_axis(W, jnp.asarray(idx), axis=1) * mask              # (m, k)
+        G = contact_blocks(e, basis, Xm)                                             # (m, n_rows, n_rows)
+        V = G[:, None, None] * (val[:, :, None] * val[:, None, :])[..., None, None]  # (m, k, k, n_rows, n_rows)
+        J4 = J4.at[:, idx[:, :, None], :, idx[:, None, :]].add(V)
+    return J4
+
+
 def _zero(t):
     return t is None or isinstance(t, SymbolicZero)
 
@@ -118,8 +190,8 @@ def _apply_z(problem, Xm, lam, dXm):
     basis = problem.basis
     Z, _ = problem.linear_blocks(lam)
     dR = from_complex(basis, jnp.einsum("kab,kb->ka", Z, to_complex(basis, dXm)))
-    for e in problem.model.elements:
-        if structured(e):
+    for e, mp in zip(problem.model.elements, problem.maps):
+        if mp is not None:
             G = contact_blocks(e, basis, Xm)
             W = e.contact_arrays()[0]
             dT = jnp.einsum("mab,bm->am", G, dXm @ W.T)
