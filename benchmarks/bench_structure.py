@@ -136,43 +136,63 @@ def lu_rows(sizes, repeat=5):
 
 
 def newton_iteration(n=200, m=100, harmonics=7, repeat=3):
-    """One Newton iteration (residual + Jacobian + LU solve) of the condensed problem with m contacts on n DOFs,
-    against a bare LAPACK solve of the same size in the same process."""
+    """One Newton iteration (residual + Jacobian + LU solve) of the uncondensed problem with m contacts on n DOFs
+    (n·(2H+1) unknowns): the Jacobian as a matrix (:class:`hbjax._structure.StructuredFRF`, what hb.frf/hb.solve
+    use from 256 unknowns) and by ``jax.jacfwd`` over every unknown (before), against a bare LAPACK solve of the
+    same size in the same process; the pieces (residual, Jacobian) timed apart."""
     from hbjax._lu import factor_solve
     from hbjax._residual import make_basis
-    from hbjax._structure import plan
+    from hbjax._solve import linear_guess
+    from hbjax._structure import StructuredFRF
 
     model, rng, _ = chain(n, m, harmonics)
-    p = plan(model, make_basis(model, harmonics), True)
-    P = p.problem
+    basis = make_basis(model, harmonics)
+    P = StructuredFRF(model, basis)
     om = 0.5 * (rng[0] + rng[1])
-    z = P.linear_guess(om)
+    z = 3.0 * linear_guess(model, basis, om)          # three times the free response: the contacts slip
 
     @jax.jit
-    def iteration(z):
-        J, r = jax.jacfwd(lambda v: (P.residual(v, om, v),) * 2, has_aux=True)(z)
-        J = J[0] if isinstance(J, tuple) else J
+    def structured(P, z):
+        r, J, _ = P.value_and_jacobian(z, om, z)
         return factor_solve(J, r)[2]
+
+    @jax.jit
+    def jacobian_only(P, z):
+        return P.value_and_jacobian(z, om, z)[1]
+
+    @jax.jit
+    def residual_only(P, z):
+        return P.residual(z, om, z)
+
+    @jax.jit
+    def forward_mode(P, z):
+        J, r = jax.jacfwd(lambda v: (P.residual(v, om, v),) * 2, has_aux=True)(z)
+        return factor_solve(J[0] if isinstance(J, tuple) else J, r)[2]
 
     @jax.jit
     def bare(J, r):
         lu, piv = jax.scipy.linalg.lu_factor(J)
         return jax.scipy.linalg.lu_solve((lu, piv), r)
 
-    k = P.n_unknowns
+    k = basis.n_coef
     Jr = jnp.asarray(np.random.default_rng(1).standard_normal((k, k)) + k * np.eye(k))
     rr = jnp.ones(k)
     out = {}
-    for name, f, args in (("iteration", iteration, (z,)), ("lapack_solve", bare, (Jr, rr))):
+    cases = (("lapack_solve", bare, (Jr, rr)), ("iteration", structured, (P, z)),
+             ("jacobian", jacobian_only, (P, z)), ("residual", residual_only, (P, z)),
+             ("iteration_jacfwd", forward_mode, (P, z)), ("lapack_solve_again", bare, (Jr, rr)))
+    for name, f, args in cases:
         jax.block_until_ready(f(*args))
         best = np.inf
-        for _ in range(repeat):
+        for _ in range(repeat if name != "iteration_jacfwd" else 1):
             t0 = time.perf_counter()
             jax.block_until_ready(f(*args))
             best = min(best, time.perf_counter() - t0)
         out[name + "_s"] = best
-    return {"n": n, "contacts": m, "H": harmonics, "unknowns": k, **out,
-            "ratio": out["iteration_s"] / out["lapack_solve_s"]}
+        print(f"    {name}: {1e3 * best:.1f} ms", flush=True)
+    lap = min(out["lapack_solve_s"], out["lapack_solve_again_s"])
+    return {"n": n, "contacts": m, "H": harmonics, "unknowns": k, **out, "ratio": out["iteration_s"] / lap,
+            "ratio_jacfwd": out["iteration_jacfwd_s"] / lap}
 
 
 def slope(x, y):
@@ -249,9 +269,11 @@ def main(argv=None) -> int:
     if "newton" in sections:
         r = newton_iteration(200, 100, 7)
         res["newton"] = r
-        print(f"\nOne Newton iteration, n = {r['n']}, {r['contacts']} contacts, H = {r['H']}, condensed: "
-              f"{r['unknowns']} unknowns: {1e3 * r['iteration_s']:.1f} ms; bare LAPACK solve of that size: "
-              f"{1e3 * r['lapack_solve_s']:.1f} ms; ratio {r['ratio']:.1f} (target <= 3)")
+        print(f"\nOne Newton iteration, n = {r['n']}, {r['contacts']} contacts, H = {r['H']}, uncondensed, "
+              f"{r['unknowns']} unknowns: {1e3 * r['iteration_s']:.1f} ms (Jacobian as a matrix; by jacfwd "
+              f"{1e3 * r['iteration_jacfwd_s']:.1f} ms); bare LAPACK solve of that size: "
+              f"{1e3 * r['lapack_solve_s']:.1f} ms; ratio {r['ratio']:.2f} (target <= 3; jacfwd "
+              f"{r['ratio_jacfwd']:.2f})")
 
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

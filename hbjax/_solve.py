@@ -246,8 +246,10 @@ def solve(
             res = solve_compiled(cond.problem, z0, om, solver)
             X = cond.recover(res.y, om)
         else:
+            from ._structure import full_problem
+
             z0 = default_start(model, basis, omega) if guess is None else jnp.asarray(guess, dtype=float)
-            res = solve_compiled(ForcedFRF(model, basis), z0, om, solver)
+            res = solve_compiled(full_problem(model, basis), z0, om, solver)
             X = res.y
     sol = Solution(X=X, omega=om, status=res.status, iterations=res.iterations,
                    residual_norm=res.residual_norm, model=model, basis=basis)

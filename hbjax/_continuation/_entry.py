@@ -115,12 +115,12 @@ def frf(
         y0s = [np.append(np.asarray(s.X), float(s.omega)) for s in sols]
         start_info = [{"method": "solution", "omega": float(s.omega)} for s in sols]
         dirs = 1.0 if direction is None else direction
-    from .._structure import expand, plan, starts   # issue 29: the linear DOFs eliminated exactly
+    from .._structure import expand, full_problem, plan, starts   # issue 29: the linear DOFs eliminated exactly
 
     plans = [plan(m, basis, condense) for m in models]
     if any(p is None for p in plans):
         plans = None
-    problems = [p.problem for p in plans] if plans else [problem_for(m, basis, "omega") for m in models]
+    problems = [p.problem for p in plans] if plans else [full_problem(m, basis) for m in models]
     if y0s is None and plans:
         y0s = [np.append(np.asarray(p.problem.linear_guess(w0)), w0) for p in plans]
         start_info = [{"method": "linear (condensed)", "omega": w0} for _ in models]
