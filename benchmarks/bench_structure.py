@@ -12,13 +12,14 @@ whatever n and m.
 
 **How it measures.** One process; each FRF is called once to compile and then ``--repeat`` times (default 2),
 the best wall time counts ("warm"); per point = warm / points. The full model runs to n = 64 over the whole
-branch; at n = 128 it is capped at 40 points (marked "partial": a cost per point, not a branch). Condensed:
+branch; at n = 128 it is capped at 40 points (marked "partial": a cost per point, not a branch); from 256 unknowns
+it forms its Jacobian as a matrix (:class:`hbjax._structure.StructuredFRF`). Condensed:
 ``condense=True`` (what ``"auto"`` picks for these models); reduced: ``hb.reduce.craig_bampton`` with the contact
 DOFs and the tip as the boundary and 8 fixed-interface modes, solved as a small full model. Accuracy: the peak
 tip amplitude against the condensed branch's (condensed = full to 1e-10 is a test, tests/test_condense.py).
 Growth exponents: least-squares slopes of log(per point) against log(n) (fixed contacts) and log(m) (fixed n).
 
-Writes ``benchmarks/results/structure.json``. No peer in the same run: the issue's own measurement of the full
+Writes ``benchmarks/structure_results.json`` (with the date and the load average at start and end). No peer in the same run: the issue's own measurement of the full
 model (2.3, 19.5, 111, 814 ms per point at n = 16 … 128) is the "before".
 """
 
@@ -206,11 +207,12 @@ def main(argv=None) -> int:
     ap.add_argument("--max-n", type=int, default=1024, help="largest chain (default 1024)")
     ap.add_argument("--repeat", type=int, default=2, help="warm calls per FRF, the best counts (default 2)")
     ap.add_argument("--sections", default="lu,chain,contacts,newton", help="comma list of sections to run")
-    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "structure.json"))
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "structure_results.json"))
     args = ap.parse_args(argv)
     sections = set(args.sections.split(","))
     max_n = args.max_n
-    res = {"cpu_count": os.cpu_count(), "H": H, "quick": args.quick}
+    res = {"cpu_count": os.cpu_count(), "H": H, "quick": args.quick, "load_start": os.getloadavg(),
+           "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
 
     if "lu" in sections:
         res["lu"] = lu_rows([16, 32, 48, 64, 96, 128, 256, 512] + ([] if args.quick else [1024]))
@@ -226,7 +228,7 @@ def main(argv=None) -> int:
             for kind in ("condensed", "reduced", "full"):
                 if kind == "full" and n > (16 if args.quick else 128):
                     continue
-                if kind == "reduced" and args.quick and n > 64:
+                if kind == "reduced" and n > (64 if args.quick else 256):
                     continue
                 mp = 40 if (kind == "full" and n >= 128) or (args.quick and kind != "condensed") else None
                 rows.append(frf_row(n, 8, kind, args.repeat, mp))
@@ -252,19 +254,24 @@ def main(argv=None) -> int:
         print("(* partial branch: 40 points; the issue's full model: 2.3, 19.5, 111, 814 ms at n = 16, 32, 64, 128)")
 
     if "contacts" in sections:
-        n = 128 if args.quick else 256
-        ms = [8, 16, 32] + ([] if args.quick else [64])
+        n = 128 if args.quick else 512
+        ms = [8, 16, 32] + ([] if args.quick else [64, 128, 256])
         rows = []
-        for m in ms:
-            rows.append(frf_row(n, m, "condensed", args.repeat))
+        for m in ms:   # from 64 contacts (704+ unknowns) a 20-point cost, from 256 (2816 unknowns) an 8-point one
+            rows.append(frf_row(n, m, "condensed", args.repeat, 8 if m >= 256 else (20 if m >= 64 else None)))
             print(f"  {rows[-1]}", flush=True)
         res["contacts"] = rows
         res["exponent_contacts_condensed"] = slope(ms, [r["per_point_ms"] for r in rows])
+        big = [r for r in rows if r["contacts"] >= 32]
+        res["exponent_contacts_condensed_from_32"] = slope([r["contacts"] for r in big],
+                                                           [r["per_point_ms"] for r in big])
         print(f"\nChain n = {n}, condensed: per point against the number of contacts")
         print(f"{'contacts':>8} {'unknowns':>8} {'points':>6} {'ms/pt':>8}")
         for r in rows:
-            print(f"{r['contacts']:>8} {r['unknowns']:>8} {r['points']:>6} {r['per_point_ms']:8.2f}")
-        print(f"growth exponent in contacts: {res['exponent_contacts_condensed']:.2f}")
+            print(f"{r['contacts']:>8} {r['unknowns']:>8} {r['points']:>6}{'*' if r['partial'] else ' '}"
+                  f"{r['per_point_ms']:8.2f}")
+        print(f"growth exponent in contacts: {res['exponent_contacts_condensed']:.2f} (from 32 contacts: "
+              f"{res['exponent_contacts_condensed_from_32']:.2f})")
 
     if "newton" in sections:
         r = newton_iteration(200, 100, 7)
@@ -275,6 +282,7 @@ def main(argv=None) -> int:
               f"{1e3 * r['lapack_solve_s']:.1f} ms; ratio {r['ratio']:.2f} (target <= 3; jacfwd "
               f"{r['ratio_jacfwd']:.2f})")
 
+    res["load_end"] = os.getloadavg()
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(res, indent=1))
