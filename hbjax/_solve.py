@@ -171,7 +171,10 @@ def correct(problem: AbstractProblem, z0, lam, ref=None, solver: Newton = Newton
     ref = z0 if ref is None else ref
     ref = jax.lax.stop_gradient(ref)
     z0 = jax.lax.stop_gradient(z0)
-    res = newton(lambda z: problem.residual(z, jax.lax.stop_gradient(lam), ref), z0, solver)
+    lam_c = jax.lax.stop_gradient(lam)
+    vj = getattr(problem, "value_and_jacobian", None)      # a problem that forms its own Jacobian (structures)
+    res = newton(lambda z: problem.residual(z, lam_c, ref), z0, solver,
+                 value_and_jac=None if vj is None else (lambda z: vj(z, lam_c, ref)[:2]))
     z = implicit_root(_problem_residual, res.y, (problem, lam, ref))
     return res.replace(y=z)
 
@@ -246,8 +249,10 @@ def solve(
             res = solve_compiled(cond.problem, z0, om, solver)
             X = cond.recover(res.y, om)
         else:
+            from ._structure import full_problem
+
             z0 = default_start(model, basis, omega) if guess is None else jnp.asarray(guess, dtype=float)
-            res = solve_compiled(ForcedFRF(model, basis), z0, om, solver)
+            res = solve_compiled(full_problem(model, basis), z0, om, solver)
             X = res.y
     sol = Solution(X=X, omega=om, status=res.status, iterations=res.iterations,
                    residual_norm=res.residual_norm, model=model, basis=basis)
