@@ -24,6 +24,7 @@ from pathlib import Path
 
 import jax
 import numpy as np
+from jax.flatten_util import ravel_pytree
 
 from .. import _validate
 from .._jit import jit
@@ -33,9 +34,13 @@ from .._problem import AbstractProblem
 from .._results import RESULTS, HBError, report
 from ._branch import Branch, Event
 from ._events import DEFAULT_EVENTS, AbstractEvent
+from ._corner import pass_corner
 from ._palc import PALC, LoopConfig, flat_state, initial_state, make_settings, run_chunk
 
 __all__ = ["ContinuationOptions", "continue_branch", "batch_mode", "resolve"]
+
+#: corners (._corner) one branch may pass after the compiled loop gave up at them
+MAX_CORNERS = 16
 
 #: version of the layout of the ``save_to`` chunk files (stored in each as ``format_version``)
 CHUNK_FORMAT = 1
@@ -190,28 +195,12 @@ def continue_branch(
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
     n_chunks = 0
-    while True:
-        state, rows = chunk_fn(P, state, settings, config)
-        rows = jax.tree_util.tree_map(np.asarray, rows)
-        status = np.atleast_1d(rows["status"])
-        if mode == "one":
-            rows = {k: v[None] for k, v in rows.items()}
-        for b in range(n_lanes):
-            n, ne = int(rows["n"][b]), int(rows["n_ev"][b])
-            pieces[b].append({k: rows[k][b][:n] for k in ("Y", "T", "iters", "det")})
-            found[b].extend((int(rows["ev_event"][b][j]), int(rows["ev_index"][b][j]), rows["ev_y"][b][j],
-                             bool(rows["ev_ok"][b][j])) for j in range(ne))
-        if out_dir is not None:
-            np.savez(out_dir / f"chunk_{n_chunks:05d}.npz", format_version=np.int64(CHUNK_FORMAT), status=status,
-                     **{f"{k}_{b}": np.concatenate([p[k] for p in pieces[b][-1:]]) for b in range(n_lanes)
-                        for k in ("Y", "T")})
-        n_chunks += 1
-        if bar is not None:
-            last = [p[-1]["Y"][-1, -1] for p in pieces if len(p[-1]["Y"])]
-            bar.update(int(np.sum(rows["n"])))
-            if last:
-                bar.set_postfix_str(f"λ = {last[-1]:.6g}, running {int(np.sum(status == RESULTS.RUNNING))}/{n_lanes}")
-        if not np.any(status == RESULTS.RUNNING):
+    for _ in range(MAX_CORNERS + 1):
+        state, status, n_chunks = _run_chunks(chunk_fn, P, state, settings, config, pieces, found, bar, out_dir,
+                                              n_chunks, mode == "one")
+        # a branch that collapsed at a corner turning it by more than a right angle resumes past it (._corner)
+        state, resumed = _resume(problems, state, status, pieces, palc, settings, config, newton, mode == "one")
+        if not resumed:
             break
     if bar is not None:
         bar.close()
@@ -220,6 +209,65 @@ def continue_branch(
     if warn or throw:
         _report_lanes(branches, problems, where, throw, batched)
     return branches if batched else branches[0]
+
+
+def _run_chunks(chunk_fn, P, state, settings, config, pieces, found, bar, out_dir, n_chunks, one):
+    """Call the compiled chunk until no lane runs; each lane's rows go into ``pieces`` and its events into ``found``
+    (their rows counted from the lane's first point, over restarts past corners). Returns the state, the lanes'
+    statuses and the number of chunks so far."""
+    offsets = [sum(len(p["Y"]) for p in lane) for lane in pieces]
+    while True:
+        state, rows = chunk_fn(P, state, settings, config)
+        rows = jax.tree_util.tree_map(np.asarray, rows)
+        status = np.atleast_1d(rows["status"])
+        if one:
+            rows = {k: v[None] for k, v in rows.items()}
+        for b in range(len(pieces)):
+            n, ne = int(rows["n"][b]), int(rows["n_ev"][b])
+            pieces[b].append({k: rows[k][b][:n] for k in ("Y", "T", "iters", "det")})
+            found[b].extend((int(rows["ev_event"][b][j]), int(rows["ev_index"][b][j]) + offsets[b], rows["ev_y"][b][j],
+                             bool(rows["ev_ok"][b][j])) for j in range(ne))
+        if out_dir is not None:
+            np.savez(out_dir / f"chunk_{n_chunks:05d}.npz", format_version=np.int64(CHUNK_FORMAT), status=status,
+                     **{f"{k}_{b}": np.concatenate([p[k] for p in pieces[b][-1:]]) for b in range(len(pieces))
+                        for k in ("Y", "T")})
+        n_chunks += 1
+        if bar is not None:
+            last = [p[-1]["Y"][-1, -1] for p in pieces if len(p[-1]["Y"])]
+            bar.update(int(np.sum(rows["n"])))
+            if last:
+                bar.set_postfix_str(f"λ = {last[-1]:.6g}, running {int(np.sum(status == RESULTS.RUNNING))}/{len(pieces)}")
+        if not np.any(status == RESULTS.RUNNING):
+            return state, status, n_chunks
+
+
+def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopConfig, newton: Newton, one: bool):
+    """The loop state with every lane that collapsed at a corner restarted past it (:func:`._corner.pass_corner`),
+    and whether any was."""
+    resumed = False
+    state = np.array(state)
+    for b in np.flatnonzero(np.asarray(status) == RESULTS.STEP_COLLAPSED):
+        Y = np.concatenate([p["Y"] for p in pieces[b]])
+        T = np.concatenate([p["T"] for p in pieces[b]])
+        if len(Y) < 2:
+            continue
+        problem = problems[b]
+        flat = state if one else state[b]
+        groups = np.asarray(problem.scale_groups)
+        template = initial_state(np.zeros(Y.shape[1]), 1.0, 0.0, np.ones(int(groups.max()) + 1), len(config.events))
+        scale = np.asarray(ravel_pytree(template)[1](np.asarray(flat)).scale)
+        W = np.concatenate([(palc.weights[0] / scale[groups]) ** 2, [(palc.weights[1] / settings[4]) ** 2]])
+        past = pass_corner(problem, Y[-1], T[-1], W, newton)
+        if past is None:
+            continue
+        y_new, d = past
+        new = flat_state(initial_state(y_new, 1.0, palc.ds_min * 1e4, scale, len(config.events)).replace(t=d, t0=d))
+        if one:
+            state = new
+        else:
+            state[b] = new
+        resumed = True
+    return state, resumed
 
 
 def _progress_bar(progress, where):

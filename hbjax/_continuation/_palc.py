@@ -290,6 +290,7 @@ class _Constraint(NamedTuple):
     t_ref: jax.Array
     locate: jax.Array
     natural: jax.Array
+    corner: jax.Array
     d: jax.Array
     sigma: jax.Array
 
@@ -393,14 +394,22 @@ class _Chunk:
         sigma = _bracket.point(s.brk)
         natural = (s.mode == STEP) & (s.fails >= 3)
         arc = (s.mode == STEP) & ~natural
+        # where the tangent runs along an unknown of z more than along λ (a steep stretch), the step after three
+        # failures is a corner step instead: the tangent's hyperplane at twice the step, its turn not tested, as a
+        # natural step in λ would fail where λ turns back at the corner (a stuck contact that starts to slip on a
+        # steep branch); from the sixth failure on, every other step tries the other of the two
+        j = jnp.argmax(jnp.abs(t[:-1]) * jnp.sqrt(W[:-1]))
+        steep = jnp.abs(t[j]) * jnp.sqrt(W[j]) > jnp.abs(t[-1]) * jnp.sqrt(W[-1])
+        corner = natural & (steep != ((s.fails >= 6) & (s.fails % 2 == 1)))
         natural_step = self.e_lam * (jnp.where(t[-1] < 0, -1.0, 1.0) * 2.0 * jnp.abs(s.ds) * st.lam_scale / st.w_p)
-        c = jnp.select([arc, locate], [W * t, d], self.e_lam)
+        c = jnp.select([arc | corner, locate], [W * t, d], self.e_lam)
         predictor = jnp.where(s.has_prev, _hermite(s.y, t, s.y_prev, s.t_prev / _wnorm(s.t_prev, W), s.ds, W),
                               s.y + s.ds * t)
-        target = jnp.select([arc, natural, locate], [predictor, s.y + natural_step, s.seg_a + sigma * d], s.target)
+        target = jnp.select([arc, corner, natural, locate], [predictor, s.y + 2.0 * s.ds * t, s.y + natural_step,
+                                                           s.seg_a + sigma * d], s.target)
         ref = jnp.where(locate, s.seg_a, s.y)[:-1]
-        t_ref = jnp.select([locate, natural], [s.seg_t, natural_step], t)
-        return _Constraint(W, t, c, target, ref, t_ref, locate, natural, d, sigma)
+        t_ref = jnp.select([locate, corner, natural], [s.seg_t, t, natural_step], t)
+        return _Constraint(W, t, c, target, ref, t_ref, locate, natural, corner, d, sigma)
 
     def correct(self, s, k: _Constraint) -> _Corrected:
         """Stage 2: Newton on the bordered system, the tangent from its last factors, the event test functions."""
@@ -434,7 +443,9 @@ class _Chunk:
         # scaled norm, as the two sides of a superharmonic loop, gives 0.05-0.2)
         h = jnp.sum(W * (y_new - s.y) * k.t)
         trapezoid = _wnorm(y_new - s.y - 0.5 * h * (k.t + t_new), W) <= 0.1 * jnp.abs(h)
-        near = k.natural | ~step | ((_wnorm(y_new - k.target, W) <= jnp.abs(s.ds)) & trapezoid)
+        # (a corner step: within its length of its target, the trapezoid rule not tested: the tangent jumps)
+        near = (k.natural & ~k.corner) | ~step | ((_wnorm(y_new - k.target, W) <= jnp.where(k.corner, 2.0, 1.0)
+                                                  * jnp.abs(s.ds)) & (trapezoid | k.corner))
         good = r.ok & near & (~step | (angle <= st.max_angle) | k.natural | (jnp.abs(s.ds) <= 2.0 * st.ds_min))
         lam = y_new[-1]
         over = step & ((lam > st.lam_max) | (lam < st.lam_min))
