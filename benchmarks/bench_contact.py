@@ -14,8 +14,17 @@ and a warm repeat), with ratios. A table is printed and ``contact_results.json``
   Ω 1.6 → 0.8, amplitude: first harmonic of q1.
 - 07: 3-DOF chain with two Jenkins elements (k = 20, μN = 1), two cubic springs and a unilateral spring (gap 0.25),
   H = 7, Ω 0.5 → 2.0, amplitude: first harmonic of x2.
+- 05: 2-DOF chain (m = 0.02, 1; k = 0, 40, 600; no damping) with tanh friction (μN = 5, ε = 0.05) on x1, its first
+  nonlinear mode by EPMC (NLvib's analysis; H = 21, N = 2^10, log10 a from −1.5 to 1, NLvib's normalisation over all
+  harmonics): the peak of the modal damping ratio along the amplitude, and ω, D at log10 a = −1, 0, 0.5.
+- 08: cantilevered Euler–Bernoulli beam (16 DOFs, NLvib's beam.mat) with tanh friction (μN = 1.5, ε = 6e-7) at one
+  DOF, H = 7, Ω 370 → 110; amplitude: RMS of the tip displacement. NLvib's example steps Ω by 5 without step control;
+  here by 1 (its own sequential continuation), for a peak the parabola resolves. hbjax: defaults (the element's
+  default AFT grid) and, for the same discretisation, the element's ``n_samples = 128`` (NLvib's N = 2^7).
+- 03-aft: the unilateral spring by AFT at NLvib's N = 2^10 (``method="aft"``) instead of its exact contact angles:
+  the part of 03's difference that is NLvib's time grid, not its solver tolerance (already 1e-13).
 
-Usage: ``python benchmarks/bench_contact.py [03 06 07]``.
+Usage: ``python benchmarks/bench_contact.py [03 06 07 05 08 03-aft]``.
 """
 
 from __future__ import annotations
@@ -79,7 +88,34 @@ dK = 20*([1;0;0]*[1 0 0] + [-1;1;0]*[-1 1 0]);
 H = 7; N = 2^10; Om_s = .5; Om_e = 2; ds = .005; idof = 2;
 Sopt = struct('Dscale', [ones((2*H+1)*3, 1); Om_s]);
 """ + TAIL,
+    "05": HEAD + r"""
+ne = struct('type','tanhDryFriction','eps',.05,'friction_limit_force',5,'force_direction',[1;0]);
+osc = ChainOfOscillators([.02 1], 0*[0 40 600], [0 40 600], ne); n = osc.n;
+B = eye(n); B(:,1) = []; [PHI,OM2] = eig(B'*osc.K*B, B'*osc.M*B); [om,i] = sort(sqrt(diag(OM2))); PHI = B*PHI(:,i);
+H = 21; Ntd = 2^10; inorm = 2; om = om(1); phi = PHI(:,1);
+Psi = zeros((2*H+1)*n,1); Psi(n+(1:n)) = phi; x0 = [Psi;om;0]; fscl = mean(abs(osc.K*phi));
+for rep = 1:2
+  tic; X = solve_and_continue(x0, @(X) HB_residual(X,osc,H,Ntd,'NMA',inorm,fscl), -1.5, 1, .01, struct(), [], Solopt); t(rep) = toc;
+end
+printf('RESULT %d %.6f %.6f\n', size(X, 2), t(2), t(1));
+printf('L %s\n', sprintf('%.12g ', X(end,:))); printf('W %s\n', sprintf('%.12g ', X(end-2,:)));
+printf('D %s\n', sprintf('%.12g ', X(end-1,:)));
+""",
+    "08": HEAD + r"""
+load('{examples}/08_beam_tanhDryFriction/beam.mat','M','D','K','Fex1','W','T_tip');
+ne = {{}}; ne{{1}} = struct('type','tanhDryFriction','friction_limit_force',1.5,'eps',6e-7,'force_direction',W);
+beam = MechanicalSystem(M,D,K,ne,Fex1);
+H = 7; N = 2^7; x0 = zeros((2*H+1)*length(M),1);
+Sopt = struct('flag',0,'stepadapt',0,'Dscale',[1e-7*ones(size(x0));370]);
+for rep = 1:2
+  tic; X = solve_and_continue(x0, @(X) HB_residual(X,beam,H,N,'FRF'), 370, 110, 1, Sopt, [], Solopt); t(rep) = toc;
+end
+Qtip = kron(eye(2*H+1),T_tip)*X(1:end-1,:); a = sqrt(sum(Qtip.^2))/sqrt(2);
+printf('RESULT %d %.6f %.6f\n', size(X, 2), t(2), t(1));
+printf('W %s\n', sprintf('%.12g ', X(end,:))); printf('A %s\n', sprintf('%.12g ', a));
+""",
 }
+EXAMPLES = Path(os.environ["NLVIB_DIR"]) / "EXAMPLES"
 
 
 def chain(m, d_factor, k, force):
@@ -152,8 +188,94 @@ def run_hbjax(name):
                                       "status": int(pk.status)}, "first_s": first, "seconds": warm}
 
 
+def beam08(n_samples=None):
+    """NLvib's example 08 with ``hb.elements.tanh_friction`` (``n_samples``: the element's AFT grid, None: default)."""
+    from scipy.io import loadmat
+
+    d = loadmat(EXAMPLES / "08_beam_tanhDryFriction" / "beam.mat")
+    el = hb.elements.tanh_friction(d["W"][:, 0], 1.5, 6e-7, n_samples=n_samples)
+    return hb.Model(M=d["M"], C=d["D"], K=d["K"], force=d["Fex1"][:, 0], elements=[el])
+
+
+def chain05():
+    """NLvib's example 05: 2-DOF chain with tanh friction on x1 (no linear damping)."""
+    M, C, K, _ = chain([0.02, 1], 0.0, [0, 40, 600], [0, 0])
+    return hb.Model(M=M, C=C, K=K, elements=[hb.elements.tanh_friction([1, 0], 5.0, 0.05)])
+
+
+LEVELS05 = (-1.0, 0.0, 0.5)
+
+
+def mode_summary(L, W, D):
+    """The peak of the modal damping ratio D along log10 a (parabola through the largest sample and its neighbours)
+    and ω, D interpolated at ``LEVELS05``."""
+    L, W, D = (np.asarray(v, float) for v in (L, W, D))
+    i = int(np.argmax(D))
+    A = np.polyfit(L[i - 1:i + 2], D[i - 1:i + 2], 2)
+    lv = -A[1] / (2 * A[0])
+    o = np.argsort(L)
+    return {"peak": {"log10a": float(lv), "damping": float(np.polyval(A, lv)),
+                     "omega": float(np.interp(lv, L[o], W[o]))},
+            "levels": {str(lv_): {"omega": float(np.interp(lv_, L[o], W[o])), "damping": float(np.interp(lv_, L[o], D[o]))}
+                       for lv_ in LEVELS05}}
+
+
+def run_hbjax05():
+    model = chain05()
+    runs = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        br = hb.nonlinear_mode(model, mode=1, amplitude=(10 ** -1.5, 10.0), harmonics=21, normalisation="all")
+        runs.append(time.perf_counter() - t0)
+    L = np.asarray(br.param)
+    out = {"reached_bound": bool(br.ok and L.max() >= 1 - 1e-9), "status": str(br.status), "points": int(L.size),
+           "first_s": runs[0], "seconds": runs[1]}
+    return out | mode_summary(L, np.asarray(br.omega), np.asarray(br.modal_damping))
+
+
+def run_hbjax08(n_samples=None):
+    model = beam08(n_samples)
+    om = (110.0, 370.0)
+    runs = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        br = hb.frf(model, omega=om, harmonics=7, start="max")
+        runs.append(time.perf_counter() - t0)
+    w = np.asarray(br.omega)
+    pk = hb.studies.peak(model, omega=om, harmonics=7, dof=14, measure="rms", branch=br, warn=False)
+    return {"reached_bound": bool(br.ok and w.min() <= om[0] + 1e-6 and w.max() >= om[1] - 1e-6),
+            "status": str(br.status), "points": int(w.size), "omega_range": [float(w.min()), float(w.max())],
+            "peak": {"omega": float(pk.omega), "amplitude": float(pk.amplitude), "status": int(pk.status)},
+            "first_s": runs[0], "seconds": runs[1]}
+
+
+def run_hbjax03_aft():
+    """03 with the unilateral spring sampled on NLvib's grid (N = 2^10) instead of its exact contact angles."""
+    E = hb.elements
+    M, C, K, f = chain([1, 1], 0.03, [0, 1, 1], [0, 0.1])
+    model = hb.Model(M=M, C=C, K=K, force=f, elements=[E.unilateral([1, 0], 100.0, gap=1.0, method="aft")])
+    t0 = time.perf_counter()
+    br = hb.frf(model, omega=(0.5, 0.8), harmonics=21, n_time=1024)
+    first = time.perf_counter() - t0
+    pk = hb.studies.peak(model, omega=(0.5, 0.8), harmonics=21, dof=1, measure="h1", branch=br, n_time=1024, warn=False)
+    w = np.asarray(br.omega)
+    return {"reached_bound": bool(br.ok and w.min() <= 0.5 + 1e-6 and w.max() >= 0.8 - 1e-6), "status": str(br.status),
+            "points": int(w.size), "peak": {"omega": float(pk.omega), "amplitude": float(pk.amplitude),
+                                            "status": int(pk.status)}, "first_s": first, "seconds": first}
+
+
+def run_nlvib05():
+    r = nlvib.run(OCTAVE["05"], "ex05", ("L", "W", "D"))
+    if "error" in r:
+        return r
+    n, t_warm, t_first = r["result"]
+    return {"points": int(n), "first_s": t_first, "seconds": t_warm} | mode_summary(r["L"], r["W"], r["D"])
+
+
 def run_nlvib(name):
-    r = nlvib.run(OCTAVE[name], f"ex{name}", ("W", "A"))
+    if name == "05":
+        return run_nlvib05()
+    r = nlvib.run(OCTAVE[name.split("-")[0]], f"ex{name}", ("W", "A"), examples=EXAMPLES)
     if "error" in r:
         return r
     n, t_warm, t_first = r["result"]
@@ -165,31 +287,45 @@ def run_nlvib(name):
         "first_s": t_first, "seconds": t_warm}
 
 
+def _pk(r):
+    """(Ω, peak value) of a result (05: the modal damping ratio's peak), or '-'."""
+    if "peak" not in r:
+        return "-"
+    return f"({r['peak']['omega']:.5f}, {r['peak'].get('amplitude', r['peak'].get('damping')):.6f})"
+
+
+HBJAX = {"05": run_hbjax05, "08": run_hbjax08, "03-aft": run_hbjax03_aft}
+KEY = {"05": "damping"}
+
+
 def main(names):
-    rows = {}
+    out = Path(__file__).with_name("contact_results.json")
+    rows = json.loads(out.read_text()) if out.exists() else {}
     for name in names:
-        h = run_hbjax(name)
-        p = run_nlvib(name)
+        h = HBJAX.get(name, run_hbjax)(*(() if name in HBJAX else (name,)))
+        p = rows.get("03", {}).get("nlvib") if name == "03-aft" and "03" not in names else run_nlvib(name)
         row = {"hbjax": h, "nlvib": p}
+        if name == "08":
+            row["hbjax_n128"] = run_hbjax08(128)
         if "error" not in p and "error" not in h:
-            rel = abs(h["peak"]["amplitude"] - p["peak"]["amplitude"]) / p["peak"]["amplitude"]
+            key = KEY.get(name, "amplitude")
+            rel = abs(h["peak"][key] - p["peak"][key]) / p["peak"][key]
             row |= {"peak_rel_diff": rel, "agree": bool(rel <= TOL), "tolerance": TOL,
                     "ratio_warm": p["seconds"] / h["seconds"], "ratio_first": p["first_s"] / h["first_s"]}
         rows[name] = row
-    print(f"{'ex':>3} {'hbjax bound':>11} {'hbjax peak (Ω, a)':>24} {'NLvib peak (Ω, a)':>24} {'rel':>9} "
+    print(f"{'ex':>6} {'hbjax bound':>11} {'hbjax peak (Ω, a)':>24} {'NLvib peak (Ω, a)':>24} {'rel':>9} "
           f"{'hbjax s (first/warm)':>21} {'NLvib s (first/warm)':>21} {'NLvib/hbjax warm':>16}")
     for name, r in rows.items():
         h, p = r["hbjax"], r["nlvib"]
-        hp = f"({h['peak']['omega']:.5f}, {h['peak']['amplitude']:.6f})" if "peak" in h else "-"
+        hp = _pk(h)
         if "error" in p or "error" in h:
-            pp = f"({p['peak']['omega']:.5f}, {p['peak']['amplitude']:.6f})" if "peak" in p else "-"
-            print(f"{name:>3} {str(h['reached_bound']):>11} {hp:>24} {pp:>24}  error: {h.get('error') or p['error']}")
+            pp = _pk(p)
+            print(f"{name:>6} {str(h['reached_bound']):>11} {hp:>24} {pp:>24}  error: {h.get('error') or p['error']}")
             continue
-        pp = f"({p['peak']['omega']:.5f}, {p['peak']['amplitude']:.6f})"
-        print(f"{name:>3} {str(h['reached_bound']):>11} {hp:>24} {pp:>24} {r['peak_rel_diff']:9.2e} "
+        pp = _pk(p)
+        print(f"{name:>6} {str(h['reached_bound']):>11} {hp:>24} {pp:>24} {r['peak_rel_diff']:9.2e} "
               f"{h['first_s']:9.2f}/{h['seconds']:<9.2f}   {p['first_s']:9.2f}/{p['seconds']:<9.2f}   "
               f"{r['ratio_warm']:10.2f}")
-    out = Path(__file__).with_name("contact_results.json")
     out.write_text(json.dumps(rows, indent=1))
     print(f"wrote {out}")
 

@@ -30,3 +30,46 @@ def test_example_06_peak_equals_nlvib():
     assert abs(float(pk.amplitude) - ref["amplitude"]) <= 1e-4 * ref["amplitude"]
     assert abs(float(pk.omega) - ref["omega"]) <= 1e-4
     assert float(pk.amplitude) >= PEER["06"]["sampled_peak"]["amplitude"]        # located, not sampled
+
+
+def _chain(m, d_factor, k, force):
+    """NLvib's ChainOfOscillators: masses m, springs k_0..k_n (k_0 to ground at the left, k_n at the right)."""
+    n = len(m)
+    K = np.zeros((n, n))
+    K[0, 0] += k[0]
+    K[n - 1, n - 1] += k[n]
+    for i in range(1, n):
+        K[i - 1:i + 1, i - 1:i + 1] += k[i] * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    return np.diag(m), d_factor * K, K, np.asarray(force, float)
+
+
+def _vertex(w, a):
+    """The vertex of the parabolas a(s), Ω(s) in the arclength s through the largest sample and its neighbours (the
+    peak NLvib's numbers were read with, benchmarks/bench_contact.py)."""
+    i = int(np.argmax(a))
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(w[i - 1:i + 2]), np.diff(a[i - 1:i + 2])))])
+    A = np.polyfit(s, a[i - 1:i + 2], 2)
+    sv = -A[1] / (2 * A[0])
+    return float(np.polyval(np.polyfit(s, w[i - 1:i + 2], 2), sv)), float(np.polyval(A, sv))
+
+
+def test_example_07_reaches_2_and_its_peak_equals_nlvib():
+    """NLvib's example 07 (two Jenkins elements, two cubic springs, a unilateral spring; H = 7) by defaults: the
+    branch passes the corners where the second Jenkins element sticks for the whole period and starts to slip again
+    (one of them turns the branch by 96°, passed by hbjax._continuation._corner) and reaches Ω = 2 from 0.5; the
+    vertex of its sampled peak equals NLvib's (its Octave run, AFT with N = 2^10, step 0.005 with step control) to
+    1e-3 (each vertex read from samples spaced ~0.02 in Ω; the located peak of hb.studies.peak, 0.289269, is 8e-5
+    from NLvib's in benchmarks/contact_results.json)."""
+    M, C, K, f = _chain([1, 1, 1], 0.02, [1, 1, 1, 1], [0, 1, 0])
+    E = hb.elements
+    els = [E.jenkins([1, 0, 0], 20.0, 1.0), E.jenkins([-1, 1, 0], 20.0, 1.0), E.cubic_spring([0, 1, 0], 1.0),
+           E.cubic_spring([0, -1, 1], 1.0), E.unilateral([0, 0, 1], 1.0, gap=0.25)]
+    br = hb.frf(hb.Model(M=M, C=C, K=K, force=f, elements=els), omega=(0.5, 2.0), harmonics=7)
+    w = np.asarray(br.omega)
+    assert br.status == hb.RESULTS.REACHED_BOUND
+    assert w[0] == 0.5 and abs(w[-1] - 2.0) <= 1e-12 and w.min() >= 0.5 - 1e-12
+    X = np.asarray(br.X).reshape(len(w), 15, 3)
+    pw, pa = _vertex(w, np.hypot(X[:, 1, 1], X[:, 2, 1]))
+    ref = PEER["07"]["peak"]
+    assert abs(pa - ref["amplitude"]) <= 1e-3 * ref["amplitude"]
+    assert abs(pw - ref["omega"]) <= 2e-3
