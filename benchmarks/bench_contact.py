@@ -19,8 +19,8 @@ and a warm repeat), with ratios. A table is printed and ``contact_results.json``
   harmonics): the peak of the modal damping ratio along the amplitude, and ω, D at log10 a = −1, 0, 0.5.
 - 08: cantilevered Euler–Bernoulli beam (16 DOFs, NLvib's beam.mat) with tanh friction (μN = 1.5, ε = 6e-7) at one
   DOF, H = 7, Ω 370 → 110; amplitude: RMS of the tip displacement. NLvib's example steps Ω by 5 without step control;
-  here by 1 (its own sequential continuation), for a peak the parabola resolves. hbjax: defaults (the element's
-  default AFT grid) and, for the same discretisation, the element's ``n_samples = 128`` (NLvib's N = 2^7).
+  here by 1 (its own sequential continuation), for a peak the parabola resolves. hbjax: defaults (its AFT grid at
+  H = 7 is N = 128, NLvib's 2^7: the same discretisation).
 - 03-aft: the unilateral spring by AFT at NLvib's N = 2^10 (``method="aft"``) instead of its exact contact angles:
   the part of 03's difference that is NLvib's time grid, not its solver tolerance (already 1e-13).
 
@@ -234,6 +234,9 @@ def run_hbjax05():
 
 
 def run_hbjax08(n_samples=None):
+    """08 by defaults; its peak, as NLvib's, the vertex through the largest sample of NLvib's measure
+    √(Σ_h Q_h²)/√2 of the tip DOF (hb.studies.peak's refinement of this 16-DOF AFT model did not finish in 15 min
+    on the loaded machine of 2026-12-25, so it is not run here)."""
     model = beam08(n_samples)
     om = (110.0, 370.0)
     runs = []
@@ -242,11 +245,12 @@ def run_hbjax08(n_samples=None):
         br = hb.frf(model, omega=om, harmonics=7, start="max")
         runs.append(time.perf_counter() - t0)
     w = np.asarray(br.omega)
-    pk = hb.studies.peak(model, omega=om, harmonics=7, dof=14, measure="rms", branch=br, warn=False)
+    a = np.sqrt(np.sum(np.asarray(br.X).reshape(len(w), -1, model.n_dof)[:, :, 14] ** 2, axis=1) / 2)
+    pw, pa = parabola_peak(w, a)
     return {"reached_bound": bool(br.ok and w.min() <= om[0] + 1e-6 and w.max() >= om[1] - 1e-6),
             "status": str(br.status), "points": int(w.size), "omega_range": [float(w.min()), float(w.max())],
-            "peak": {"omega": float(pk.omega), "amplitude": float(pk.amplitude), "status": int(pk.status)},
-            "first_s": runs[0], "seconds": runs[1]}
+            "sampled_peak": {"omega": float(w[np.argmax(a)]), "amplitude": float(a.max())},
+            "peak": {"omega": pw, "amplitude": pa}, "first_s": runs[0], "seconds": runs[1]}
 
 
 def run_hbjax03_aft():
@@ -305,8 +309,6 @@ def main(names):
         h = HBJAX.get(name, run_hbjax)(*(() if name in HBJAX else (name,)))
         p = rows.get("03", {}).get("nlvib") if name == "03-aft" and "03" not in names else run_nlvib(name)
         row = {"hbjax": h, "nlvib": p}
-        if name == "08":
-            row["hbjax_n128"] = run_hbjax08(128)
         if "error" not in p and "error" not in h:
             key = KEY.get(name, "amplitude")
             rel = abs(h["peak"][key] - p["peak"][key]) / p["peak"][key]

@@ -73,3 +73,29 @@ def test_example_07_reaches_2_and_its_peak_equals_nlvib():
     ref = PEER["07"]["peak"]
     assert abs(pa - ref["amplitude"]) <= 1e-3 * ref["amplitude"]
     assert abs(pw - ref["omega"]) <= 2e-3
+
+
+def _vertex_in(x, y):
+    """The vertex of the parabola through the largest y and its neighbours, in x: (x_v, y_v)."""
+    i = int(np.argmax(y))
+    A = np.polyfit(x[i - 1:i + 2], y[i - 1:i + 2], 2)
+    xv = -A[1] / (2 * A[0])
+    return float(xv), float(np.polyval(A, xv))
+
+
+def test_example_05_mode_damping_peak_equals_nlvib():
+    """NLvib's example 05 (2-DOF chain, tanh friction μN = 5, ε = 0.05 on x1): its first nonlinear mode by EPMC
+    (hb.nonlinear_mode, H = 21, NLvib's normalisation over all harmonics) from log10 a = −1.5 to 1 by defaults; the
+    peak of the modal damping ratio along the amplitude (vertex through the largest sample) equals NLvib's (its Octave
+    run, the same vertex) to 1e-3, at the same amplitude to 2e-3 decades; ω there by the same interpolation to 1e-4."""
+    M, C, K, _ = _chain([0.02, 1], 0.0, [0, 40, 600], [0, 0])
+    m = hb.Model(M=M, C=C, K=K, elements=[hb.elements.tanh_friction([1, 0], 5.0, 0.05)])
+    br = hb.nonlinear_mode(m, mode=1, amplitude=(10 ** -1.5, 10.0), harmonics=21, normalisation="all")
+    L, D, W = np.asarray(br.param), np.asarray(br.modal_damping), np.asarray(br.omega)
+    assert br.status == hb.RESULTS.REACHED_BOUND and abs(L[-1] - 1.0) <= 1e-12
+    lv, dv = _vertex_in(L, D)
+    ref = PEER["05"]["peak"]
+    assert abs(dv - ref["damping"]) <= 1e-3 * ref["damping"]
+    assert abs(lv - ref["log10a"]) <= 2e-3
+    o = np.argsort(L)
+    assert abs(np.interp(lv, L[o], W[o]) - ref["omega"]) <= 1e-4 * ref["omega"]

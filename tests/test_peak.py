@@ -135,7 +135,9 @@ def test_peak_at_a_stick_slip_kink_is_the_branch_maximum():
         s = hb.solve(model, x, 1, guess=pk.branch.X[int(np.argmin(np.abs(w - x)))], warn=False)
         assert int(s.status) == 0
         dense.append(float(s.harmonic_amplitude(0, 1)))
-    assert 0 <= A - max(dense) < 2e-5 * A  # the kink's slope (measured ≤ 3.4) times the grid spacing
+    # the kink's slope (measured ≤ 3.4) times the grid spacing; the grid's centre is the reported Ω itself, whose solve
+    # may round 1 ulp above the refinement's value
+    assert -1e-12 * A <= A - max(dense) < 2e-5 * A
     coarse = [float(hb.solve(model, x, 1, guess=pk.branch.X[int(np.argmin(np.abs(w - x)))], warn=False)
                     .harmonic_amplitude(0, 1)) for x in np.linspace(w[k - 1], w[k + 1], 81)]
     assert max(coarse) <= A  # and nothing higher between the branch's neighbours of its maximum
