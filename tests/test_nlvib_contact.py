@@ -99,3 +99,22 @@ def test_example_05_mode_damping_peak_equals_nlvib():
     assert abs(lv - ref["log10a"]) <= 2e-3
     o = np.argsort(L)
     assert abs(np.interp(lv, L[o], W[o]) - ref["omega"]) <= 1e-4 * ref["omega"]
+
+
+def test_example_08_beam_peak_equals_nlvib():
+    """NLvib's example 08 (a 16-DOF cantilever from its beam.mat with tanh friction μN = 1.5, ε = 6e-7; H = 7, AFT on
+    128 samples in both: hbjax's default grid at H = 7 is NLvib's N = 2^7) by defaults from Ω = 370 down to 110: the
+    vertex of the sampled peak of NLvib's tip measure √(Σ_h Q_h²)/√2 equals NLvib's (its Octave run stepping Ω by 1) to
+    2e-4 (measured 2.6e-5), in Ω to 0.5 (hbjax's samples near the peak are ~4 apart in Ω)."""
+    d = {k: np.asarray(v) for k, v in json.loads((Path(__file__).parent / "data" / "nlvib_beam08.json").read_text())
+         .items() if k != "source"}
+    el = hb.elements.tanh_friction(d["W"][:, 0], 1.5, 6e-7)
+    m = hb.Model(M=d["M"], C=d["D"], K=d["K"], force=d["Fex1"][:, 0], elements=[el])
+    br = hb.frf(m, omega=(110.0, 370.0), harmonics=7, start="max")
+    w = np.asarray(br.omega)
+    assert br.status == hb.RESULTS.REACHED_BOUND and w[0] == 370.0 and abs(w[-1] - 110.0) <= 1e-9
+    a = np.sqrt(np.sum(np.asarray(br.X).reshape(len(w), 15, 16)[:, :, 14] ** 2, axis=1) / 2)
+    pw, pa = _vertex(w, a)
+    ref = PEER["08"]["peak"]
+    assert abs(pa - ref["amplitude"]) <= 2e-4 * ref["amplitude"]
+    assert abs(pw - ref["omega"]) <= 0.5
