@@ -101,14 +101,15 @@ def test_stick_slip_corners_cost_a_few_natural_steps():
     stuck linear system A = 1/|2 − Ω² + 2iζΩ| (m = k = Q1 = 1). Stick ends at the two roots Ω_c of
     (2 − Ω²)² + (2ζΩ)² = 1, ≈ 1.0001 and 1.7319, where the FRF has corners. The continuation passes each with
     one natural step: no two points closer in Ω than 5e-4 (natural steps that shrank with the halvings
-    approached each corner in steps of 1e-6, 81 points in all), at most 65 points. The stuck points equal
+    approached each corner in steps of 1e-6, 81 points in all; the last interval, cut by the bound, may be of any
+    length), at most 65 points. The stuck points equal
     the closed form to 1e-9, the ones between the corners slip (A > 1)."""
     zeta = 0.01
     model = hb.models.griffin(kd_over_k=1.0, zeta=zeta, beta=1.0, eta=0.0, delta=0.0)
     b = hb.frf(model, omega=(0.7, 1.8), harmonics=7)
     assert b.status == hb.RESULTS.REACHED_BOUND and b.n_points <= 65
     omega, amp = np.asarray(b.omega), b.amplitude(0)
-    assert np.min(np.abs(np.diff(omega))) > 5e-4
+    assert np.min(np.abs(np.diff(omega[:-1]))) > 5e-4
     corners = np.sqrt(np.sort(np.roots([1.0, -(4.0 - 4.0 * zeta**2), 3.0]).real))
     assert abs(corners[0] - 1.0001) < 1e-4 and abs(corners[1] - 1.7319) < 1e-4
     stuck = (omega < corners[0] - 1e-6) | (omega > corners[1] + 1e-6)

@@ -195,11 +195,20 @@ def continue_branch(
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
     n_chunks = 0
+    resumed, kept = [], set()
     for _ in range(MAX_CORNERS + 1):
         state, status, n_chunks = _run_chunks(chunk_fn, P, state, settings, config, pieces, found, bar, out_dir,
                                               n_chunks, mode == "one")
+        status = np.array(status)
+        # a lane whose restart past a corner did not start keeps the collapse it had (not the restart's failure),
+        # and is not tried again
+        for b in resumed:
+            if status[b] == RESULTS.START_FAILED:
+                status[b] = RESULTS.STEP_COLLAPSED
+                kept.add(b)
         # a branch that collapsed at a corner turning it by more than a right angle resumes past it (._corner)
-        state, resumed = _resume(problems, state, status, pieces, palc, settings, config, newton, mode == "one")
+        state, resumed = _resume(problems, state, status, pieces, palc, settings, config, newton, mode == "one",
+                                 kept)
         if not resumed:
             break
     if bar is not None:
@@ -241,12 +250,15 @@ def _run_chunks(chunk_fn, P, state, settings, config, pieces, found, bar, out_di
             return state, status, n_chunks
 
 
-def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopConfig, newton: Newton, one: bool):
-    """The loop state with every lane that collapsed at a corner restarted past it (:func:`._corner.pass_corner`),
-    and whether any was."""
-    resumed = False
+def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopConfig, newton: Newton, one: bool,
+            kept=frozenset()):
+    """The loop state with every lane that collapsed at a corner (and is not in ``kept``) restarted past it
+    (:func:`._corner.pass_corner`), and the lanes that were."""
+    resumed = []
     state = np.array(state)
     for b in np.flatnonzero(np.asarray(status) == RESULTS.STEP_COLLAPSED):
+        if b in kept:
+            continue
         Y = np.concatenate([p["Y"] for p in pieces[b]])
         T = np.concatenate([p["T"] for p in pieces[b]])
         if len(Y) < 2:
@@ -266,7 +278,7 @@ def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopC
             state = new
         else:
             state[b] = new
-        resumed = True
+        resumed.append(int(b))
     return state, resumed
 
 
