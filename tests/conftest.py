@@ -146,9 +146,12 @@ def pytest_collection_modifyitems(config, items):
             if name in SLOW:
                 item.add_marker(pytest.mark.slow)
                 matched.add(name)
-    # a renamed or removed test would silently leave the list: say so when every file it names was collected
+    # a renamed or removed test would silently leave the list: say so when its file was collected and no longer
+    # defines it (read from the file, so that running a few of its tests does not warn)
     files = {item.nodeid.split("::", 1)[0] for item in items}
-    stale = sorted(n for n in SLOW - matched if n.split("::", 1)[0] in files)
+    root = Path(str(config.rootpath))
+    stale = sorted(n for n in SLOW - matched if n.split("::", 1)[0] in files
+                   and f"def {n.split('::', 1)[1].split('[', 1)[0]}(" not in (root / n.split("::", 1)[0]).read_text())
     if stale:
         import warnings
 
