@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from functools import partial
 from pathlib import Path
 
 import matplotlib
@@ -62,9 +63,27 @@ def coulomb() -> None:
         shutil.copy(Path(tmp) / "stops_map.png", OUT / "coulomb_stops_map.png")
 
 
+def wedge_griffin() -> None:
+    """The Griffin damper on a 45° wedge whose normal load 2.2 + x opens at resonance (tests/test_contact_liftoff.py):
+    the first-harmonic amplitude and the lift-off fraction along Ω. Stability by Hill's method with the exponents
+    of smallest imaginary part (``sorting="imag"``): the default spectral-centroid sorting marks the stick-slip
+    start (Ω < 1.09) unstable, where the Newmark period map's multipliers are 0.07–0.36 (tests/contact_reference.py)."""
+    el = hb.elements.contact([1.0], [1.0], kt=1.5, kn=1.0, mu=0.5, n0=2.2)
+    model = hb.Model(M=1.0, C=0.1, K=1.0, force=0.0, force_sin=1.0, elements=[el])
+    branch = hb.stability(hb.frf(model, omega=(1.0, 2.2), harmonics=7), sorting="imag")
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
+    hb.plot.frf(branch, measure="h1", ax=top)
+    top.set_xlabel("")
+    hb.plot.frf(branch, measure=partial(hb.elements.liftoff_fraction, el), ax=bottom, events=False,
+                ylabel="lift-off fraction (N = 0)")
+    top.set_title("Griffin damper on a wedge: N = max(0, 2.2 + x), k_t = 1.5, μ = 0.5, ζ = 0.05, H = 7", fontsize=9)
+    fig.savefig(OUT / "griffin_wedge_liftoff.png", dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+
+
 if __name__ == "__main__":
     OUT.mkdir(exist_ok=True)
     np.set_printoptions(precision=4)
-    for draw in (duffing, tmd, griffin, coulomb):
+    for draw in (duffing, tmd, griffin, wedge_griffin, coulomb):
         print("drawing", draw.__name__, flush=True)
         draw()

@@ -4,6 +4,8 @@ of a small model with such contacts."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -77,3 +79,78 @@ def central_difference(M, C, K, force, omega, contacts, x0, v0, y0, n_periods, s
     _, (x, y, T, N) = run(state, jnp.arange(n_steps - steps_per_period, n_steps, dtype=float))
     t = dt * np.arange(n_steps - steps_per_period, n_steps)
     return t, np.asarray(x), np.asarray(y), np.asarray(T), np.asarray(N)
+
+
+def _contact_force(x, y, Wt, Wn, kt, kn, mu, n0):
+    """The contact law at one instant with the previous slider positions y (the implicit return map): N = max(0,
+    n0 + kn w_n·x), T = clip(kt (w_t·x − y), ±μN); returns the force Σ w_t T + w_n N, the new sliders and T, N."""
+    import jax.numpy as jnp
+
+    ut, N = Wt @ x, jnp.maximum(n0 + kn * (Wn @ x), 0.0)
+    T = jnp.clip(kt * (ut - y), -mu * N, mu * N)
+    return Wt.T @ T + Wn.T @ N, ut - T / kt, T, N
+
+
+def newmark_periodic(M, C, K, force_cos, force_sin, omega, contacts, x0, v0, y0, steps_per_period, n_shoot=12,
+                     n_newton=10):
+    r"""The periodic steady state of M x'' + C x' + K x + Σ (w_t T + w_n N) = f_c cos ωt + f_s sin ωt by Newmark's
+    average-acceleration rule (γ = 1/2, β = 1/4; second order in dt) with the contact law implicit in each step
+    (x_{n+1} solved by semi-smooth Newton on the return-mapped force of :func:`_contact_force`, ``n_newton``
+    iterations), and the period found by shooting: Newton on P(z) − z, z = (x, ẋ, y) at t = 0, P one period of
+    steps (its Jacobian by forward differentiation of the compiled ``lax.scan``), at most ``n_shoot`` iterations
+    from the given state. Nothing of hbjax is used.
+
+    Returns ``(t, x (steps, n), T, N (steps, m), defect, multipliers)``: one period of samples, the fixed-point
+    defect max|P(z) − z| / max|z| (the steady state's check) and the eigenvalues of ∂P/∂z there (the Floquet
+    multipliers of the discrete orbit; a slider in an open phase contributes a zero)."""
+    import jax.numpy as jnp
+
+    data = [jnp.atleast_1d(jnp.asarray(a, float)) for a in (force_cos, force_sin, *contacts)]
+    data[2], data[3] = jnp.atleast_2d(data[2]), jnp.atleast_2d(data[3])
+    mats = [jnp.atleast_2d(jnp.asarray(a, float)) for a in (M, C, K)]
+    shoot = _newmark_program(int(steps_per_period), int(n_newton))
+    z = jnp.concatenate([jnp.atleast_1d(jnp.asarray(a, float)) for a in (x0, v0, y0)])
+    for _ in range(n_shoot):
+        J, (z1, _) = shoot(z, float(omega), mats, data)
+        r = z1 - z
+        if float(jnp.abs(r).max()) <= 1e-11 * float(jnp.abs(z).max()):
+            break
+        z = z - jnp.linalg.solve(J - jnp.eye(z.size), r)
+    J, (z1, (x, T, N)) = shoot(z, float(omega), mats, data)
+    t = 2 * np.pi / omega / steps_per_period * np.arange(1, steps_per_period + 1)
+    return t, np.asarray(x), np.asarray(T), np.asarray(N), float(jnp.abs(z1 - z).max() / jnp.abs(z).max()), \
+        np.linalg.eigvals(np.asarray(J))
+
+
+@functools.lru_cache(maxsize=None)
+def _newmark_program(steps: int, n_newton: int):
+    """One compiled period of Newmark steps, ``(z, ω, (M, C, K), data) -> (∂P/∂z, (P(z), samples))``."""
+    import jax
+    import jax.numpy as jnp
+
+    def period(z, omega, mats, data):
+        M, C, K = mats
+        fc, fs, Wt, Wn, kt, kn, mu, n0 = data
+        law = lambda x, y: _contact_force(x, y, Wt, Wn, kt, kn, mu, n0)
+        n, dt = M.shape[0], 2 * jnp.pi / omega / steps
+        Keff = 4 / dt ** 2 * M + 2 / dt * C + K
+        f = lambda t: fc * jnp.cos(omega * t) + fs * jnp.sin(omega * t)
+
+        def step(state, i):
+            x, v, a, y = state
+            rhs = f((i + 1) * dt) + M @ (4 / dt ** 2 * x + 4 / dt * v + a) + C @ (2 / dt * x + v)
+            g = lambda x1: Keff @ x1 + law(x1, y)[0] - rhs
+            x1 = jax.lax.fori_loop(0, n_newton, lambda _, s: s - jnp.linalg.solve(jax.jacfwd(g)(s), g(s)),
+                                   x + dt * v + dt ** 2 / 4 * a)
+            _, y1, T1, N1 = law(x1, y)
+            a1 = 4 / dt ** 2 * (x1 - x - dt * v) - a
+            return (x1, v + dt / 2 * (a + a1), a1, y1), (x1, T1, N1)
+
+        x, v, y = z[:n], z[n:2 * n], z[2 * n:]
+        F, y, _, _ = law(x, y)
+        a = jnp.linalg.solve(M, f(0.0) - C @ v - K @ x - F)
+        (x, v, _, y), out = jax.lax.scan(step, (x, v, a, y), jnp.arange(steps, dtype=float))
+        z1 = jnp.concatenate([x, v, y])
+        return z1, (z1, out)
+
+    return jax.jit(jax.jacfwd(period, has_aux=True))

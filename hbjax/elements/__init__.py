@@ -12,6 +12,7 @@ from .regularised import TanhFriction as TanhFriction, tanh_friction as tanh_fri
 from .multipoly import MultiPolynomial as MultiPolynomial, polynomial as polynomial
 from .contact2d import Contact2D as Contact2D, contact as contact
 from .iwan import iwan as iwan, iwan_dissipation as iwan_dissipation
+from .liftoff import liftoff_fraction as liftoff_fraction
 
 from .._deprecated import forward as _forward  # noqa: E402
 
