@@ -47,6 +47,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.custom_derivatives import SymbolicZero
 
 from .. import _validate
 from .._pytree import is_concrete
@@ -54,7 +55,7 @@ from ..fourier import HarmonicBasis
 from ._intervals import live_angles, positive_length, positive_part, sign_changes
 from .jenkins import ProductIntegrals, embed_matrix, full_layout, phi, trig_eval
 from .base import Element, direction_rows, per_contact
-from .jenkins import aft_hysteresis
+from .jenkins import aft_hysteresis, contact_exact_available, contact_matrices
 
 __all__ = ["Contact2D", "contact"]
 
@@ -63,21 +64,23 @@ class Contact2D(Element):
     """Friction contact(s) with normal load from the gap; build with :func:`contact`.
 
     Fields: ``w_t``, ``w_n`` (n,) or (m, n); ``kt``, ``kn`` (force/length), ``mu`` (–), ``n0`` (force), scalars or
-    (m,). Static: ``n_samples`` (tangential loop samples per period), ``n_grid`` (bracketing intervals for the
-    lift-off angles; None: ``max(64, 16·H)``).
+    (m,). Static: ``method`` (``"exact"``: transition angles; ``"aft"``: the sampled loop), ``n_samples``
+    (samples per period of the sampled loop), ``n_grid`` (bracketing intervals for the angles; None:
+    ``max(64, 16·H)``).
     """
 
     _data = ("w_t", "w_n", "kt", "kn", "mu", "n0")
-    _static = ("n_samples", "n_grid")
+    _static = ("n_samples", "n_grid", "method")
     degree = None
     hysteretic = True
 
-    def __init__(self, w_t, w_n, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None):
+    def __init__(self, w_t, w_n, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None,
+                 method: str = "exact"):
         w_t, w_n = direction_rows(w_t, "w_t"), direction_rows(w_n, "w_n")
         m = None if w_t.ndim == 1 else int(w_t.shape[0])
         pc = lambda v, name: per_contact(v, m, name)
         self._set(w_t=w_t, w_n=w_n, kt=pc(kt, "kt"), kn=pc(kn, "kn"), mu=pc(mu, "mu"), n0=pc(n0, "n0"),
-                  n_samples=int(n_samples), n_grid=n_grid)
+                  n_samples=int(n_samples), n_grid=n_grid, method=method)
 
     @property
     def n_contacts(self) -> int:
@@ -136,8 +139,12 @@ class Contact2D(Element):
         return th, ut, Nv, jnp.where(corr, 0.0, T)
 
     def contact_coefficients(self, basis: HarmonicBasis, X):
-        """Fourier coefficients ``(T_c (m, n_rows), N_c (m, n_rows))`` of the tangential and normal forces."""
+        """Fourier coefficients ``(T_c (m, n_rows), N_c (m, n_rows))`` of the tangential and normal forces: from
+        the transition angles (``method="exact"`` where Numba is installed), else from the sampled loop."""
         Ut, V, P = self.polynomials(basis, X)
+        if self.method == "exact" and contact_exact_available():
+            kt, mu = self.contact_arrays()[2], self.contact_arrays()[4]
+            return _exact_coefficients(basis, self._grid(P))(Ut, V, kt, mu)
         sc = sign_changes(jax.lax.stop_gradient(V), P, self._grid(P))
         Nc = positive_part(ProductIntegrals(basis, P), V, sc)
         th, _, _, T = self._loop(Ut, V, sc, P, self.n_samples)
@@ -176,7 +183,53 @@ class Contact2D(Element):
         return th, self._single(ut), self._single(Nv), self._single(T)
 
 
-def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None) -> Contact2D:
+def _exact_coefficients(basis: HarmonicBasis, n_grid: int):
+    r"""``(U_t, V, k_t, μ) ↦ (T_c, N_c)`` (leading contact axis) from the kernel's matrices
+    (:func:`.jenkins.contact_matrices`): :math:`T_c = k_t A U_t + B\,\mu V`, :math:`N_c = Q V`, with the first
+    derivative :math:`\delta T_c = \delta k_t A U_t + k_t A\,\delta U_t + B\,\delta(\mu V) + E\,\delta V`,
+    :math:`\delta N_c = Q\,\delta V` (module notes). The matrices are computed once per evaluation (value and
+    tangents share them) and held fixed by a second derivative (which therefore misses the angles' motion)."""
+    h, s = np.asarray(basis.row_harmonic), np.asarray(basis.row_is_sin)
+
+    def matrices(Ut, V, kt, mu):
+        sg = jax.lax.stop_gradient
+        A, B, E, Q, _failed = contact_matrices(sg(Ut), sg(V), sg(kt), sg(mu), n_grid, h, s)
+        return A, B, E, Q
+
+    def value(mats, Ut, V, kt, mu):
+        A, B, _, Q = mats
+        Tc = kt[:, None] * jnp.einsum("mkp,mp->mk", A, Ut) + jnp.einsum("mkp,mp->mk", B, mu[:, None] * V)
+        return Tc, jnp.einsum("mkp,mp->mk", Q, V)
+
+    @jax.custom_jvp
+    def coefficients(Ut, V, kt, mu):
+        return value(matrices(Ut, V, kt, mu), Ut, V, kt, mu)
+
+    def coefficients_jvp(primals, tangents):
+        Ut, V, kt, mu = primals
+        dU, dV, dkt, dmu = tangents
+        mats = matrices(Ut, V, kt, mu)
+        A, B, E, Q = mats
+        Tc, Nc = value(mats, Ut, V, kt, mu)
+        mv = lambda M, v: jnp.einsum("mkp,mp->mk", M, v)
+        dT, dN = jnp.zeros_like(Tc), jnp.zeros_like(Nc)
+        # symbolic zeros (kt, μ and n0 in a Jacobian in X) are skipped
+        if not isinstance(dkt, SymbolicZero):
+            dT = dT + dkt[:, None] * mv(A, Ut)
+        if not isinstance(dU, SymbolicZero):
+            dT = dT + kt[:, None] * mv(A, dU)
+        if not isinstance(dmu, SymbolicZero):
+            dT = dT + dmu[:, None] * mv(B, V)
+        if not isinstance(dV, SymbolicZero):
+            dT, dN = dT + mv(B, mu[:, None] * dV) + mv(E, dV), mv(Q, dV)
+        return (Tc, Nc), (dT, dN)
+
+    coefficients.defjvp(coefficients_jvp, symbolic_zeros=True)
+    return coefficients
+
+
+def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None,
+            method: str = "exact") -> Contact2D:
     r"""A friction contact with normal load :math:`N = \max(0, n_0 + k_n w_n\cdot x)` and a Jenkins tangential
     force :math:`T = k_t(w_t\cdot x - y)`, :math:`|T| \le \mu N` (module notes).
 
@@ -184,9 +237,13 @@ def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | No
     - ``w_t``, ``w_n``: tangential and normal directions (n,), or one row per contact (m, n) each.
     - ``kt``: tangential contact stiffness > 0 (force/length); ``kn``: normal contact stiffness > 0 (force/length).
     - ``mu``: friction coefficient ≥ 0; ``n0``: normal pre-load at x = 0 (force; < 0: an initial gap −n0/kn).
-    - ``n_samples``: samples per period of the tangential loop (an integer ≥ 16; error O(N_s⁻²)).
-    - ``n_grid``: bracketing intervals per period for the lift-off angles (None: ``max(64, 16·H)``).
+    - ``method``: ``"exact"`` (transition angles, default; needs Numba, else the sampled loop is used) or
+      ``"aft"`` (the sampled steady loop on ``n_samples`` samples per period).
+    - ``n_samples``: samples per period of the sampled loop (an integer ≥ 16; error O(N_s⁻²)).
+    - ``n_grid``: bracketing intervals per period for the angles (None: ``max(64, 16·H)``).
     """
+    if method not in ("exact", "aft"):
+        raise ValueError(f"method: must be 'exact' or 'aft', got {method!r}")
     _validate.positive("kt", kt)
     _validate.positive("kn", kn)
     _validate.positive("mu", mu, strict=False)
@@ -203,4 +260,4 @@ def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | No
         for name, v in (("kt", kt), ("kn", kn), ("mu", mu), ("n0", n0)):
             if np.ndim(v) > 1 or (np.ndim(v) == 1 and (len(st) == 1 or np.shape(v)[0] != m)):
                 raise ValueError(f"{name}: must be a scalar or one value per contact ({m},), got shape {np.shape(v)}")
-    return Contact2D(w_t, w_n, kt, kn, mu, n0, n_samples=n_samples, n_grid=n_grid)
+    return Contact2D(w_t, w_n, kt, kn, mu, n0, n_samples=n_samples, n_grid=n_grid, method=method)

@@ -693,3 +693,10 @@ def handler(frame):
         _search(U[b], S[b], par[b, 0], int(par[b, 1]), out[b])
         _closed_form(out[b], (m - 1) // 2, par[b, 0], rows[b], AB[b])
     return _ptr(0)
+
+
+# the scalar building blocks under public names, for the 2-D contact's kernel (:mod:`._contact_kernel`), which
+# runs this search where the contact stays closed and the same root search, windows and closed forms where it opens
+trig, on_grid, grid_table, hermite_root, refine = _trig, _on_grid, _grid_table, _hermite_root, _refine
+bounds_on_grid, roots, search, closed_form = _bounds_on_grid, _roots, _search, _closed_form
+multiples, integrals, product_row, layout = _multiples, _integrals, _product_row, _layout
