@@ -24,7 +24,14 @@ and a warm repeat), with ratios. A table is printed and ``contact_results.json``
 - 03-aft: the unilateral spring by AFT at NLvib's N = 2^10 (``method="aft"``) instead of its exact contact angles:
   the part of 03's difference that is NLvib's time grid, not its solver tolerance (already 1e-13).
 
-Usage: ``python benchmarks/bench_contact.py [03 06 07 05 08 03-aft]``.
+- speed: the 2-D contact's residual + Jacobian at H = 7 (``hb.elements.contact``, exact transition angles) against
+  the exact Jenkins element's in the same run: a 1-DOF wedge (u_t = x, u_n = x/2, k_t = 1.5, k_n = 1, μ = 0.5, force
+  0.3, Ω = 1.1) closed throughout (n₀ = 2: the contact is the Jenkins element with the wedge coupling μ k_n w_n, which
+  is the peer) and opening over about half the cycle (n₀ = 0.1), and the sampled loop (``method="aft"``, 1024
+  samples); µs per evaluation inside one compiled loop over 100 points (as ``benchmarks/bench_jenkins.py``), ratios
+  to the Jenkins element.
+
+Usage: ``python benchmarks/bench_contact.py [03 06 07 05 08 03-aft speed]``.
 """
 
 from __future__ import annotations
@@ -302,9 +309,73 @@ HBJAX = {"05": run_hbjax05, "08": run_hbjax08, "03-aft": run_hbjax03_aft}
 KEY = {"05": "damping"}
 
 
+def _eval_cost(model, omega, H, n=100, repeat=7):
+    """(µs residual, µs residual + Jacobian) of one evaluation at the HB solution at ω, inside one compiled loop
+    over n slightly different points (``lax.map``), the Jacobian by one forward pass as ``hb.Newton`` takes it."""
+    import jax
+    import jax.numpy as jnp
+
+    basis = hb.make_basis(model, H)
+    s = hb.solve(model, omega, H)
+    x = jnp.asarray(s.X)
+    xs = x[None] * (1.0 + 1e-9 * jnp.arange(n))[:, None]
+    R = lambda v: hb.hb_residual(model, basis, v, omega)
+
+    def value_and_jacobian(v):
+        J, r = jax.jacfwd(lambda u: (lambda q: (q, q))(R(u)), has_aux=True)(v)
+        return r, J
+
+    out = []
+    for f in (R, value_and_jacobian):
+        g = jax.jit(lambda xs, f=f: jax.lax.map(f, xs))
+        jax.block_until_ready(g(xs))
+        ts = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            jax.block_until_ready(g(xs))
+            ts.append((time.perf_counter() - t0) / n)
+        out.append(float(np.median(ts)) * 1e6)
+    return out, int(s.status)
+
+
+def run_speed(omega=1.1, H=7):
+    """Residual and residual + Jacobian costs of the contact (closed, opening, sampled) and the Jenkins peer."""
+    E = hb.elements
+    wedge = lambda el: hb.Model(M=[[1.0]], C=[[0.1]], K=[[1.0]], force=[0.3], elements=[el])
+    cases = {"jenkins exact (wedge coupling)": E.jenkins([1.0], 1.5, 0.5 * 2.0, normal_coupling=([0.5], 1.0), mu=0.5),
+             "contact exact, closed (n0 = 2)": E.contact([1.0], [0.5], kt=1.5, kn=1.0, mu=0.5, n0=2.0),
+             "contact exact, opens (n0 = 0.1)": E.contact([1.0], [0.5], kt=1.5, kn=1.0, mu=0.5, n0=0.1),
+             "contact aft 1024, opens (n0 = 0.1)": E.contact([1.0], [0.5], kt=1.5, kn=1.0, mu=0.5, n0=0.1,
+                                                            method="aft")}
+    res = {}
+    for name, el in cases.items():
+        (r, rj), status = _eval_cost(wedge(el), omega, H)
+        res[name] = {"residual_us": r, "residual_jacobian_us": rj, "solve_status": status}
+    ref = res["jenkins exact (wedge coupling)"]
+    for v in res.values():
+        v["ratio_residual"] = v["residual_us"] / ref["residual_us"]
+        v["ratio_residual_jacobian"] = v["residual_jacobian_us"] / ref["residual_jacobian_us"]
+    res["load_1min"] = os.getloadavg()[0]
+    res["cpus"] = os.cpu_count()
+    print(f"{'H = 7, Ω = 1.1':>38} {'residual µs':>12} {'R + J µs':>10} {'R ratio':>8} {'R+J ratio':>9}")
+    for name, v in res.items():
+        if isinstance(v, dict):
+            print(f"{name:>38} {v['residual_us']:12.1f} {v['residual_jacobian_us']:10.1f} {v['ratio_residual']:8.2f} "
+                  f"{v['ratio_residual_jacobian']:9.2f}")
+    print(f"load average (1 min) {res['load_1min']:.2f} on {res['cpus']} CPUs")
+    return res
+
+
 def main(names):
     out = Path(__file__).with_name("contact_results.json")
     rows = json.loads(out.read_text()) if out.exists() else {}
+    if "speed" in names:
+        rows["speed"] = run_speed()
+        names = [n for n in names if n != "speed"]
+        if not names:
+            out.write_text(json.dumps(rows, indent=1))
+            print(f"wrote {out}")
+            return
     for name in names:
         h = HBJAX.get(name, run_hbjax)(*(() if name in HBJAX else (name,)))
         p = rows.get("03", {}).get("nlvib") if name == "03-aft" and "03" not in names else run_nlvib(name)
@@ -318,6 +389,8 @@ def main(names):
     print(f"{'ex':>6} {'hbjax bound':>11} {'hbjax peak (Ω, a)':>24} {'NLvib peak (Ω, a)':>24} {'rel':>9} "
           f"{'hbjax s (first/warm)':>21} {'NLvib s (first/warm)':>21} {'NLvib/hbjax warm':>16}")
     for name, r in rows.items():
+        if name == "speed":
+            continue
         h, p = r["hbjax"], r["nlvib"]
         hp = _pk(h)
         if "error" in p or "error" in h:

@@ -1,7 +1,9 @@
-"""The 2-D friction contact with normal load from the gap: coefficients vs an independent sequential march (2^16
-samples) for motions that stick, slip, open and re-close; without lift-off vs the exact Jenkins element with wedge
-coupling; Jacobian vs central differences; several contacts vs single elements; HB vs a central-difference time
-integration (amplitude, lift-off fraction, dissipation per cycle); stuck tangent; bad input."""
+"""The 2-D friction contact with normal load from the gap: coefficients (exact transition angles, and the sampled
+loop ``method="aft"``) vs an independent sequential march (2^16 samples) for motions that stick, slip, open and
+re-close, on fixed cases and a random fixed-seed family; without lift-off vs the exact Jenkins element with wedge
+coupling (to 1e-12, forces and Jacobians); Jacobian vs central differences; several contacts vs single elements;
+the host-callback path (other backends) vs the FFI kernel; HB vs a central-difference time integration
+(amplitude, lift-off fraction, dissipation per cycle); stuck tangent; bad input."""
 
 import jax
 import jax.numpy as jnp
@@ -54,10 +56,11 @@ VJ = jax.jit(lambda e, X: (e.fourier_force(BASIS, X, X, 1.0), jax.jacfwd(lambda 
 CASES = [(0, 0.3, 2.0), (1, 0.3, 0.3), (3, 0.5, 0.2), (2, 0.3, -5.0), (4, 50.0, 2.0), (5, 0.5, 0.0)]
 
 
-@pytest.mark.parametrize("seed,mu,n0", CASES)
-def test_equals_sequential_march(seed, mu, n0):
+@pytest.mark.parametrize("seed,mu,n0,method", [c + ("exact",) for c in CASES] + [(1, 0.3, 0.3, "aft"),
+                                                                                  (5, 0.5, 0.0, "aft")])
+def test_equals_sequential_march(seed, mu, n0, method):
     X = motion(seed)
-    e = hb.elements.contact(WT, WN, kt=2.0, kn=1.5, mu=mu, n0=n0, n_samples=2 ** 14)
+    e = hb.elements.contact(WT, WN, kt=2.0, kn=1.5, mu=mu, n0=n0, n_samples=2 ** 14, method=method)
     ref, open_frac = reference_force(BASIS, X, WT, WN, 2.0, 1.5, mu, n0)
     F = np.asarray(FF(e, X))
     scale = np.abs(ref).max()
@@ -68,23 +71,53 @@ def test_equals_sequential_march(seed, mu, n0):
     assert abs(float(LIFT(e, X)) - open_frac) <= 2 / N_REF * 4       # the grid's fraction: ≤ 1/N per crossing
 
 
-@pytest.mark.slow
+def closed_intervals(basis, X, wn, kn, n0):
+    """Number of closed intervals (N > 0) per period on the reference grid."""
+    pos = n0 + kn * (rows(basis) @ np.asarray(X) @ wn) > 0
+    return int(np.sum(pos & ~np.roll(pos, 1)))
+
+
+def test_random_family_equals_sequential_march():
+    """30 random motions and contacts (fixed seed): the exact coefficients = the sequential march (2^16 samples)
+    to 1e-6 of the largest coefficient; the family holds contacts that never open, open once and open twice or
+    more per period."""
+    rng = np.random.default_rng(30)
+    counts = []
+    for k in range(30):
+        X = motion(100 + k, decay=0.6 if k % 2 else 0.95)                  # every other one rich in harmonics
+        kt, kn, mu, n0 = rng.uniform(0.5, 3.0), rng.uniform(0.5, 3.0), rng.uniform(0.05, 2.0), rng.uniform(-0.5, 2.0)
+        e = hb.elements.contact(WT, WN, kt=kt, kn=kn, mu=mu, n0=n0)
+        ref, _ = reference_force(BASIS, X, WT, WN, kt, kn, mu, n0)
+        F = np.asarray(FF(e, X))
+        assert np.abs(F - ref).max() <= 1e-6 * np.abs(ref).max(), (k, kt, kn, mu, n0)
+        counts.append(closed_intervals(BASIS, X, WN, kn, n0))
+    counts = np.array(counts)
+    assert np.sum(counts == 0) >= 1 and np.sum(counts == 1) >= 5 and np.sum(counts >= 2) >= 5, counts
+
+
 def test_without_liftoff_equals_exact_jenkins():
-    """N > 0 throughout: the contact is the exact Jenkins element with slip force μ n0 and coupling μ kn w_n."""
-    X = motion(0)
-    mu, n0, kn, kt = 0.3, 2.0, 1.5, 2.0
-    e = hb.elements.contact(WT, WN, kt=kt, kn=kn, mu=mu, n0=n0, n_samples=2 ** 14)
-    j = hb.elements.jenkins(WT, kt, mu * n0, normal_coupling=(WN, kn), mu=mu)
-    normal = hb.elements.unilateral(WN, kn, gap=-n0 / kn)                   # kn·max(u_n + n0/kn, 0) along w_n
-    Ft = np.asarray(FF(e, X)) - np.asarray(normal.fourier_force(BASIS, X, X, 1.0))
-    Fj = np.asarray(j.fourier_force(BASIS, X, X, 1.0))
-    assert np.abs(Ft - Fj).max() <= 1e-6 * np.abs(Fj).max()
+    """N > 0 throughout: the contact is the exact Jenkins element with slip force μ n0 and coupling μ kn w_n plus
+    the normal spring, forces and Jacobians to 1e-12 (slipping, and stuck throughout at μ = 50)."""
+    for seed, mu in ((0, 0.3), (4, 50.0)):
+        X = motion(seed)
+        n0, kn, kt = 2.0, 1.5, 2.0
+        e = hb.elements.contact(WT, WN, kt=kt, kn=kn, mu=mu, n0=n0)
+        assert abs(float(LIFT(e, X))) <= 1e-15
+        j = hb.elements.jenkins(WT, kt, mu * n0, normal_coupling=(WN, kn), mu=mu)
+        normal = hb.elements.unilateral(WN, kn, gap=-n0 / kn)               # kn·max(u_n + n0/kn, 0) along w_n
+        F, J = VJ(e, X)
+        Fj, Jj = VJ(j, X)
+        Fn, Jn = VJ(normal, X)
+        assert np.abs(F - Fj - Fn).max() <= 1e-12 * np.abs(Fj).max()
+        assert np.abs(J - Jj - Jn).max() <= 1e-12 * np.abs(Jj).max()
 
 
-def test_jacobian_equals_central_differences():
-    X = motion(1)
-    e = hb.elements.contact(WT, WN, kt=2.0, kn=1.5, mu=0.3, n0=0.3)        # default sampling
-    assert 0.01 < float(LIFT(e, X)) < 0.9
+@pytest.mark.parametrize("seed,mu,n0", [(1, 0.3, 0.3), (202, 1.34, 0.07), (203, 3.0, 0.98), (4, 50.0, 2.0)])
+def test_jacobian_equals_central_differences(seed, mu, n0):
+    """Slip and lift-off (once, twice per period), sticking after re-contact, and stuck throughout: the
+    re-contact angle's motion (the matrix E) is part of the derivative."""
+    X = motion(seed)
+    e = hb.elements.contact(WT, WN, kt=2.0, kn=1.5, mu=mu, n0=n0)
     J = np.asarray(VJ(e, X)[1]).reshape(X.size, X.size)
     h = 1e-6
     cols = []
@@ -93,6 +126,19 @@ def test_jacobian_equals_central_differences():
         cols.append(np.asarray(FF(e, X + d) - FF(e, X - d)).ravel() / (2 * h))
     Jfd = np.stack(cols, 1)
     assert np.abs(J - Jfd).max() <= 1e-6 * np.abs(Jfd).max()
+
+
+def test_host_callback_equals_kernel(monkeypatch):
+    """``HBJAX_NATIVE_SEARCH=0`` (as on other backends): the same kernel on the host through ``pure_callback``
+    gives the FFI call's forces and Jacobians to round-off."""
+    X = motion(3)
+    e = hb.elements.contact(WT, WN, kt=2.0, kn=1.5, mu=0.5, n0=0.6)
+    F, J = VJ(e, X)
+    monkeypatch.setenv("HBJAX_NATIVE_SEARCH", "0")
+    Fh, Jh = jax.jit(lambda X: (e.fourier_force(BASIS, X, X, 1.0),
+                                jax.jacfwd(lambda Y: e.fourier_force(BASIS, Y, Y, 1.0))(X)))(X)
+    assert np.abs(F - Fh).max() <= 1e-14 * np.abs(F).max()
+    assert np.abs(J - Jh).max() <= 1e-14 * np.abs(J).max()
 
 
 def test_several_contacts_equal_single_elements():
@@ -170,6 +216,7 @@ def test_stuck_tangent():
 @pytest.mark.parametrize("kwargs,name", [
     (dict(kn=0.0), "kn"), (dict(kn=-1.0), "kn"), (dict(kt=0.0), "kt"), (dict(mu=-0.1), "mu"), (dict(n0=np.nan), "n0"),
     (dict(w_n=[1.0, 0.0, 0.0]), "w_n"), (dict(w_t=[0.0, 0.0]), "w_t"), (dict(n_samples=8), "n_samples"),
+    (dict(method="sampled"), "method"),
     (dict(w_t=[[1.0, 0.0], [0.0, 1.0]], w_n=[[0.0, 1.0], [1.0, 0.0]], mu=[0.1, 0.2, 0.3]), "mu")])
 def test_bad_input(kwargs, name):
     args = dict(w_t=[1.0, 0.0], w_n=[0.0, 1.0], kt=1.0, kn=1.0, mu=0.3, n0=1.0) | kwargs

@@ -20,7 +20,32 @@ force. The element's force is :math:`\sum_i w_{t,i} T_i + w_{n,i} N_i`. This is 
 coefficients come from the lift-off and re-contact angles (the zeros of v) in closed form (:mod:`._intervals`, the
 unilateral spring's machinery), exact whatever the sampling.
 
-**Tangential force: the steady loop on a grid.** On :math:`\theta_j = 2\pi j/N_s` the slider obeys the exact return
+**Tangential force: exact transition angles** (``method="exact"``, the default). The slip limit
+:math:`S = \mu\max(v, 0)` vanishes on the open intervals, where the slider follows :math:`u_t`; so an open
+interval erases the slider's memory, and each closed interval :math:`[a, b]` (re-contact a: an up-crossing of v,
+lift-off b: the next down-crossing) is a forward march from :math:`y = u_t(a)` (both bounds
+:math:`u_t \mp S/k_t` meet there), with no periodicity condition. Its events are those of the Jenkins element
+(:mod:`hbjax.elements.jenkins`): stops where :math:`g_\pm = k_t u_t' \mp S'` changes sign against the slip (the
+slider stops, y = u_t ∓ S/k_t there), slip± starts where :math:`\pm k_t(u_t - y_c) - S` rises through zero on the
+monotone rise to the next ± stop beyond the current level (the earlier of the two directions wins), with the
+lift-off b as one more stop of both directions (S → 0 there, so y = u_t(b)). At re-contact
+:math:`f_\pm = \pm k_t(u_t - y) - S` starts at zero with slope :math:`\pm g_\pm(a)`: the contact slips at once where
+:math:`k_t|u_t'(a)| > \mu v'(a)`, else it sticks from T = 0. Every piece of T is a trig polynomial (stick:
+:math:`k_t(u_t - u_t(\theta_c)) \pm S(\theta_c)`, slip: ±S, open: 0), so the coefficients are closed-form
+integrals over the pieces, :math:`T_c = k_t A U_t + B\,\mu V`. Without lift-off (v > 0 throughout) the law is
+:func:`hbjax.elements.jenkins` with ``slip_force = μ n0`` and ``coupling = μ k_n w_n``, and its loop (a cycle,
+found by the Jenkins element's search) is used as it is. The angles and matrices come from one Numba kernel
+(:mod:`hbjax.elements.jenkins._contact_kernel`: an XLA FFI call on the CPU, a host callback elsewhere).
+
+**Jacobian.** T is continuous at every event and the slider velocity vanishes at the stops, so the angles drop
+out of the first derivative, except the re-contact angle a: the stick level :math:`u_t(a)` after it moves with
+it. By the implicit function theorem :math:`\dot a = -\dot v(a)/v'(a)`, which adds
+:math:`E\,\delta V` with :math:`E = k_t\nu\,G_a\,(u_t'(a)/v'(a))\,\varphi(a)^{\mathsf T}`
+(:math:`G_a = \int\varphi_k` over the stick after a); :math:`\delta T_c = \delta k_t A U_t + k_t A\,\delta U_t +
+B\,\delta(\mu V) + E\,\delta V`. Second derivatives hold the matrices fixed (the angles' motion is missed there).
+
+**Tangential force: the sampled steady loop** (``method="aft"``, and where Numba is missing). On
+:math:`\theta_j = 2\pi j/N_s` the slider obeys the exact return
 map :math:`y_j = \mathrm{clip}(y_{j-1};\ u_{t,j} - \mu N_j/k_t,\ u_{t,j} + \mu N_j/k_t)` (an open sample clamps y
 to :math:`u_{t,j}`), evaluated as a parallel prefix of clamp maps (:func:`.jenkins._aft.aft_hysteresis`); the loop
 entered at the centre of the period map's fixed points is the steady one (unique after any slip or lift-off), and
@@ -29,8 +54,7 @@ re-contact angle (a zero of v), not at the sample, so the slider that sticks aft
 then the coefficients converge as :math:`O(N_s^{-2})` (the other events fall between samples, where ẏ = 0 or the
 force is continuous);
 ``n_samples`` (default 1024) sets :math:`N_s`. The derivative is exact for the sampled map (a gather, custom JVP).
-Without lift-off (N > 0 throughout) the same law is :func:`hbjax.elements.jenkins` with ``slip_force = μ n0`` and
-``coupling = μ k_n w_n``, whose transition angles are exact.
+:meth:`Contact2D.loop` returns this sampled loop with either method.
 
 Closed contact at rest (:math:`n_0 > 0`): the tangent is :math:`k_t w_t w_t^{\mathsf T} + k_n w_n w_n^{\mathsf T}`
 (:meth:`Contact2D.stuck_tangent`).
