@@ -20,7 +20,32 @@ force. The element's force is :math:`\sum_i w_{t,i} T_i + w_{n,i} N_i`. This is 
 coefficients come from the lift-off and re-contact angles (the zeros of v) in closed form (:mod:`._intervals`, the
 unilateral spring's machinery), exact whatever the sampling.
 
-**Tangential force: the steady loop on a grid.** On :math:`\theta_j = 2\pi j/N_s` the slider obeys the exact return
+**Tangential force: exact transition angles** (``method="exact"``, the default). The slip limit
+:math:`S = \mu\max(v, 0)` vanishes on the open intervals, where the slider follows :math:`u_t`; so an open
+interval erases the slider's memory, and each closed interval :math:`[a, b]` (re-contact a: an up-crossing of v,
+lift-off b: the next down-crossing) is a forward march from :math:`y = u_t(a)` (both bounds
+:math:`u_t \mp S/k_t` meet there), with no periodicity condition. Its events are those of the Jenkins element
+(:mod:`hbjax.elements.jenkins`): stops where :math:`g_\pm = k_t u_t' \mp S'` changes sign against the slip (the
+slider stops, y = u_t ∓ S/k_t there), slip± starts where :math:`\pm k_t(u_t - y_c) - S` rises through zero on the
+monotone rise to the next ± stop beyond the current level (the earlier of the two directions wins), with the
+lift-off b as one more stop of both directions (S → 0 there, so y = u_t(b)). At re-contact
+:math:`f_\pm = \pm k_t(u_t - y) - S` starts at zero with slope :math:`\pm g_\pm(a)`: the contact slips at once where
+:math:`k_t|u_t'(a)| > \mu v'(a)`, else it sticks from T = 0. Every piece of T is a trig polynomial (stick:
+:math:`k_t(u_t - u_t(\theta_c)) \pm S(\theta_c)`, slip: ±S, open: 0), so the coefficients are closed-form
+integrals over the pieces, :math:`T_c = k_t A U_t + B\,\mu V`. Without lift-off (v > 0 throughout) the law is
+:func:`hbjax.elements.jenkins` with ``slip_force = μ n0`` and ``coupling = μ k_n w_n``, and its loop (a cycle,
+found by the Jenkins element's search) is used as it is. The angles and matrices come from one Numba kernel
+(:mod:`hbjax.elements.jenkins._contact_kernel`: an XLA FFI call on the CPU, a host callback elsewhere).
+
+**Jacobian.** T is continuous at every event and the slider velocity vanishes at the stops, so the angles drop
+out of the first derivative, except the re-contact angle a: the stick level :math:`u_t(a)` after it moves with
+it. By the implicit function theorem :math:`\dot a = -\dot v(a)/v'(a)`, which adds
+:math:`E\,\delta V` with :math:`E = k_t\nu\,G_a\,(u_t'(a)/v'(a))\,\varphi(a)^{\mathsf T}`
+(:math:`G_a = \int\varphi_k` over the stick after a); :math:`\delta T_c = \delta k_t A U_t + k_t A\,\delta U_t +
+B\,\delta(\mu V) + E\,\delta V`. Second derivatives hold the matrices fixed (the angles' motion is missed there).
+
+**Tangential force: the sampled steady loop** (``method="aft"``, and where Numba is missing). On
+:math:`\theta_j = 2\pi j/N_s` the slider obeys the exact return
 map :math:`y_j = \mathrm{clip}(y_{j-1};\ u_{t,j} - \mu N_j/k_t,\ u_{t,j} + \mu N_j/k_t)` (an open sample clamps y
 to :math:`u_{t,j}`), evaluated as a parallel prefix of clamp maps (:func:`.jenkins._aft.aft_hysteresis`); the loop
 entered at the centre of the period map's fixed points is the steady one (unique after any slip or lift-off), and
@@ -29,8 +54,7 @@ re-contact angle (a zero of v), not at the sample, so the slider that sticks aft
 then the coefficients converge as :math:`O(N_s^{-2})` (the other events fall between samples, where ẏ = 0 or the
 force is continuous);
 ``n_samples`` (default 1024) sets :math:`N_s`. The derivative is exact for the sampled map (a gather, custom JVP).
-Without lift-off (N > 0 throughout) the same law is :func:`hbjax.elements.jenkins` with ``slip_force = μ n0`` and
-``coupling = μ k_n w_n``, whose transition angles are exact.
+:meth:`Contact2D.loop` returns this sampled loop with either method.
 
 Closed contact at rest (:math:`n_0 > 0`): the tangent is :math:`k_t w_t w_t^{\mathsf T} + k_n w_n w_n^{\mathsf T}`
 (:meth:`Contact2D.stuck_tangent`).
@@ -47,6 +71,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.custom_derivatives import SymbolicZero
 
 from .. import _validate
 from .._pytree import is_concrete
@@ -54,7 +79,7 @@ from ..fourier import HarmonicBasis
 from ._intervals import live_angles, positive_length, positive_part, sign_changes
 from .jenkins import ProductIntegrals, embed_matrix, full_layout, phi, trig_eval
 from .base import Element, direction_rows, per_contact
-from .jenkins import aft_hysteresis
+from .jenkins import aft_hysteresis, contact_exact_available, contact_matrices
 
 __all__ = ["Contact2D", "contact"]
 
@@ -63,21 +88,23 @@ class Contact2D(Element):
     """Friction contact(s) with normal load from the gap; build with :func:`contact`.
 
     Fields: ``w_t``, ``w_n`` (n,) or (m, n); ``kt``, ``kn`` (force/length), ``mu`` (–), ``n0`` (force), scalars or
-    (m,). Static: ``n_samples`` (tangential loop samples per period), ``n_grid`` (bracketing intervals for the
-    lift-off angles; None: ``max(64, 16·H)``).
+    (m,). Static: ``method`` (``"exact"``: transition angles; ``"aft"``: the sampled loop), ``n_samples``
+    (samples per period of the sampled loop), ``n_grid`` (bracketing intervals for the angles; None:
+    ``max(64, 16·H)``).
     """
 
     _data = ("w_t", "w_n", "kt", "kn", "mu", "n0")
-    _static = ("n_samples", "n_grid")
+    _static = ("n_samples", "n_grid", "method")
     degree = None
     hysteretic = True
 
-    def __init__(self, w_t, w_n, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None):
+    def __init__(self, w_t, w_n, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None,
+                 method: str = "exact"):
         w_t, w_n = direction_rows(w_t, "w_t"), direction_rows(w_n, "w_n")
         m = None if w_t.ndim == 1 else int(w_t.shape[0])
         pc = lambda v, name: per_contact(v, m, name)
         self._set(w_t=w_t, w_n=w_n, kt=pc(kt, "kt"), kn=pc(kn, "kn"), mu=pc(mu, "mu"), n0=pc(n0, "n0"),
-                  n_samples=int(n_samples), n_grid=n_grid)
+                  n_samples=int(n_samples), n_grid=n_grid, method=method)
 
     @property
     def n_contacts(self) -> int:
@@ -136,8 +163,12 @@ class Contact2D(Element):
         return th, ut, Nv, jnp.where(corr, 0.0, T)
 
     def contact_coefficients(self, basis: HarmonicBasis, X):
-        """Fourier coefficients ``(T_c (m, n_rows), N_c (m, n_rows))`` of the tangential and normal forces."""
+        """Fourier coefficients ``(T_c (m, n_rows), N_c (m, n_rows))`` of the tangential and normal forces: from
+        the transition angles (``method="exact"`` where Numba is installed), else from the sampled loop."""
         Ut, V, P = self.polynomials(basis, X)
+        if self.method == "exact" and contact_exact_available():
+            kt, mu = self.contact_arrays()[2], self.contact_arrays()[4]
+            return _exact_coefficients(basis, self._grid(P))(Ut, V, kt, mu)
         sc = sign_changes(jax.lax.stop_gradient(V), P, self._grid(P))
         Nc = positive_part(ProductIntegrals(basis, P), V, sc)
         th, _, _, T = self._loop(Ut, V, sc, P, self.n_samples)
@@ -176,7 +207,53 @@ class Contact2D(Element):
         return th, self._single(ut), self._single(Nv), self._single(T)
 
 
-def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None) -> Contact2D:
+def _exact_coefficients(basis: HarmonicBasis, n_grid: int):
+    r"""``(U_t, V, k_t, μ) ↦ (T_c, N_c)`` (leading contact axis) from the kernel's matrices
+    (:func:`.jenkins.contact_matrices`): :math:`T_c = k_t A U_t + B\,\mu V`, :math:`N_c = Q V`, with the first
+    derivative :math:`\delta T_c = \delta k_t A U_t + k_t A\,\delta U_t + B\,\delta(\mu V) + E\,\delta V`,
+    :math:`\delta N_c = Q\,\delta V` (module notes). The matrices are computed once per evaluation (value and
+    tangents share them) and held fixed by a second derivative (which therefore misses the angles' motion)."""
+    h, s = np.asarray(basis.row_harmonic), np.asarray(basis.row_is_sin)
+
+    def matrices(Ut, V, kt, mu):
+        sg = jax.lax.stop_gradient
+        A, B, E, Q, _failed = contact_matrices(sg(Ut), sg(V), sg(kt), sg(mu), n_grid, h, s)
+        return A, B, E, Q
+
+    def value(mats, Ut, V, kt, mu):
+        A, B, _, Q = mats
+        Tc = kt[:, None] * jnp.einsum("mkp,mp->mk", A, Ut) + jnp.einsum("mkp,mp->mk", B, mu[:, None] * V)
+        return Tc, jnp.einsum("mkp,mp->mk", Q, V)
+
+    @jax.custom_jvp
+    def coefficients(Ut, V, kt, mu):
+        return value(matrices(Ut, V, kt, mu), Ut, V, kt, mu)
+
+    def coefficients_jvp(primals, tangents):
+        Ut, V, kt, mu = primals
+        dU, dV, dkt, dmu = tangents
+        mats = matrices(Ut, V, kt, mu)
+        A, B, E, Q = mats
+        Tc, Nc = value(mats, Ut, V, kt, mu)
+        mv = lambda M, v: jnp.einsum("mkp,mp->mk", M, v)
+        dT, dN = jnp.zeros_like(Tc), jnp.zeros_like(Nc)
+        # symbolic zeros (kt, μ and n0 in a Jacobian in X) are skipped
+        if not isinstance(dkt, SymbolicZero):
+            dT = dT + dkt[:, None] * mv(A, Ut)
+        if not isinstance(dU, SymbolicZero):
+            dT = dT + kt[:, None] * mv(A, dU)
+        if not isinstance(dmu, SymbolicZero):
+            dT = dT + dmu[:, None] * mv(B, V)
+        if not isinstance(dV, SymbolicZero):
+            dT, dN = dT + mv(B, mu[:, None] * dV) + mv(E, dV), mv(Q, dV)
+        return (Tc, Nc), (dT, dN)
+
+    coefficients.defjvp(coefficients_jvp, symbolic_zeros=True)
+    return coefficients
+
+
+def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None,
+            method: str = "exact") -> Contact2D:
     r"""A friction contact with normal load :math:`N = \max(0, n_0 + k_n w_n\cdot x)` and a Jenkins tangential
     force :math:`T = k_t(w_t\cdot x - y)`, :math:`|T| \le \mu N` (module notes).
 
@@ -184,9 +261,13 @@ def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | No
     - ``w_t``, ``w_n``: tangential and normal directions (n,), or one row per contact (m, n) each.
     - ``kt``: tangential contact stiffness > 0 (force/length); ``kn``: normal contact stiffness > 0 (force/length).
     - ``mu``: friction coefficient ≥ 0; ``n0``: normal pre-load at x = 0 (force; < 0: an initial gap −n0/kn).
-    - ``n_samples``: samples per period of the tangential loop (an integer ≥ 16; error O(N_s⁻²)).
-    - ``n_grid``: bracketing intervals per period for the lift-off angles (None: ``max(64, 16·H)``).
+    - ``method``: ``"exact"`` (transition angles, default; needs Numba, else the sampled loop is used) or
+      ``"aft"`` (the sampled steady loop on ``n_samples`` samples per period).
+    - ``n_samples``: samples per period of the sampled loop (an integer ≥ 16; error O(N_s⁻²)).
+    - ``n_grid``: bracketing intervals per period for the angles (None: ``max(64, 16·H)``).
     """
+    if method not in ("exact", "aft"):
+        raise ValueError(f"method: must be 'exact' or 'aft', got {method!r}")
     _validate.positive("kt", kt)
     _validate.positive("kn", kn)
     _validate.positive("mu", mu, strict=False)
@@ -203,4 +284,4 @@ def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | No
         for name, v in (("kt", kt), ("kn", kn), ("mu", mu), ("n0", n0)):
             if np.ndim(v) > 1 or (np.ndim(v) == 1 and (len(st) == 1 or np.shape(v)[0] != m)):
                 raise ValueError(f"{name}: must be a scalar or one value per contact ({m},), got shape {np.shape(v)}")
-    return Contact2D(w_t, w_n, kt, kn, mu, n0, n_samples=n_samples, n_grid=n_grid)
+    return Contact2D(w_t, w_n, kt, kn, mu, n0, n_samples=n_samples, n_grid=n_grid, method=method)
