@@ -69,13 +69,17 @@ def chain(n: int, m: int, harmonics=H):
     return model, (0.85 * w_free, 1.15 * w_stuck), contacts
 
 
-def timed(fn, repeat: int):
+def timed(fn, repeat: int, cpu: list | None = None):
+    """(output, best warm wall time); ``cpu`` gets the best warm CPU time of the process (all threads), which a
+    loaded machine inflates far less than the wall time."""
     out = fn()                                   # compile
-    best = np.inf
+    best, best_cpu = np.inf, np.inf
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         out = fn()
-        best = min(best, time.perf_counter() - t)
+        best, best_cpu = min(best, time.perf_counter() - t), min(best_cpu, time.process_time() - c)
+    if cpu is not None:
+        cpu.append(best_cpu)
     return out, best
 
 
@@ -88,7 +92,8 @@ def frf_row(n, m, kind, repeat, max_points=None):
     else:
         call = lambda: hb.frf(model, rng, H, condense=(kind == "condensed"), max_points=max_points)  # noqa: E731
     t0 = time.perf_counter()
-    br, warm = timed(call, repeat)
+    cpu = []
+    br, warm = timed(call, repeat, cpu)
     total = time.perf_counter() - t0
     if kind == "reduced":
         X = np.asarray(red.recover(br.X))
@@ -99,7 +104,8 @@ def frf_row(n, m, kind, repeat, max_points=None):
     return {"n": n, "contacts": m, "kind": kind, "unknowns": (m if kind == "condensed" else
                                                                (red.n_dof if kind == "reduced" else n)) * (2 * H + 1),
             "points": int(br.n_points), "status": br.status.name, "partial": max_points is not None,
-            "warm_s": warm, "per_point_ms": 1e3 * warm / max(br.n_points, 1), "first_call_s": total - repeat * warm,
+            "warm_s": warm, "per_point_ms": 1e3 * warm / max(br.n_points, 1),
+            "cpu_per_point_ms": 1e3 * cpu[0] / max(br.n_points, 1), "first_call_s": total - repeat * warm,
             "peak_tip": float(amp.max()), "peak_omega": float(br.omega[int(np.argmax(amp))])}
 
 
@@ -196,6 +202,38 @@ def newton_iteration(n=200, m=100, harmonics=7, repeat=3):
             "ratio_jacfwd": out["iteration_jacfwd_s"] / lap}
 
 
+def alternated(ns=(128, 1024), rounds=5):
+    """The issue's target (condensed chain, 8 contacts, defaults): n = 128 and n = 1024 called in turn in one
+    process, ``rounds`` warm calls each (after one to compile), so that both see the same machine load; per point
+    the wall and the CPU time (``time.process_time``, all threads) of every call, their medians and minima, and
+    the load average. The ratio n = 1024 / n = 128 of the medians is the issue's "≤ 3×"."""
+    cases = {}
+    for n in ns:
+        model, rng, _ = chain(n, 8)
+        call = (lambda model=model, rng=rng: hb.frf(model, rng, H))   # noqa: E731  (condense="auto" picks it)
+        br = call()
+        assert br.info.get("condensed") is not None, "condense='auto' did not condense the chain"
+        cases[n] = (call, br.n_points)
+    wall = {n: [] for n in ns}
+    cpu = {n: [] for n in ns}
+    loads = []
+    for _ in range(rounds):
+        for n in ns:
+            call, pts = cases[n]
+            t, c = time.perf_counter(), time.process_time()
+            call()
+            wall[n].append(1e3 * (time.perf_counter() - t) / pts)
+            cpu[n].append(1e3 * (time.process_time() - c) / pts)
+            loads.append(os.getloadavg()[0])
+    rows = [{"n": n, "points": cases[n][1], "wall_ms": wall[n], "cpu_ms": cpu[n],
+             "wall_median_ms": float(np.median(wall[n])), "wall_min_ms": float(np.min(wall[n])),
+             "cpu_median_ms": float(np.median(cpu[n])), "cpu_min_ms": float(np.min(cpu[n]))} for n in ns]
+    a, b = rows[0], rows[-1]
+    return {"rows": rows, "load": [min(loads), max(loads)],
+            "ratio_wall_median": b["wall_median_ms"] / a["wall_median_ms"],
+            "ratio_cpu_median": b["cpu_median_ms"] / a["cpu_median_ms"]}
+
+
 def slope(x, y):
     return float(np.polyfit(np.log(x), np.log(y), 1)[0]) if len(x) > 1 else float("nan")
 
@@ -206,7 +244,7 @@ def main(argv=None) -> int:
                     help="full model at n = 16 and reduced to n = 64, 40 points each; contacts to 32 at n = 128")
     ap.add_argument("--max-n", type=int, default=1024, help="largest chain (default 1024)")
     ap.add_argument("--repeat", type=int, default=2, help="warm calls per FRF, the best counts (default 2)")
-    ap.add_argument("--sections", default="lu,chain,contacts,newton", help="comma list of sections to run")
+    ap.add_argument("--sections", default="target,lu,chain,contacts,newton", help="comma list of sections to run")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "structure_results.json"))
     args = ap.parse_args(argv)
     sections = set(args.sections.split(","))
@@ -220,6 +258,18 @@ def main(argv=None) -> int:
         print(f"{'n':>5} {'native us':>10} {'LAPACK us':>10} {'native/LAPACK':>13}")
         for r in res["lu"]:
             print(f"{r['n']:>5} {r['native_us']:10.1f} {r['lapack_us']:10.1f} {r['ratio']:13.2f}")
+
+    if "target" in sections:
+        r = alternated()
+        res["target"] = r
+        print(f"\nTarget: condensed chain, 8 contacts, H = {H}, defaults; n = 128 and 1024 alternated, 5 warm calls "
+              f"each; load {r['load'][0]:.1f}-{r['load'][1]:.1f}")
+        print(f"{'n':>5} {'points':>6} {'wall med':>9} {'wall min':>9} {'cpu med':>8} {'cpu min':>8}  (ms per point)")
+        for q in r["rows"]:
+            print(f"{q['n']:>5} {q['points']:>6} {q['wall_median_ms']:9.2f} {q['wall_min_ms']:9.2f} "
+                  f"{q['cpu_median_ms']:8.2f} {q['cpu_min_ms']:8.2f}")
+        print(f"n = 1024 / n = 128 (medians): wall {r['ratio_wall_median']:.2f}, CPU {r['ratio_cpu_median']:.2f} "
+              "(target <= 3); n = 1024 <= 20 ms per point")
 
     if "chain" in sections:
         rows = []
@@ -285,6 +335,12 @@ def main(argv=None) -> int:
     res["load_end"] = os.getloadavg()
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
+    if out.exists() and sections != set(ap.get_default("sections").split(",")):
+        # a subset of the sections: the others' stored results kept, this run's under "runs" by section
+        old = json.loads(out.read_text())
+        old.setdefault("runs", {}).update({s: {k: res[k] for k in ("date", "load_start", "load_end")}
+                                           for s in sections})
+        res = {**old, **{k: v for k, v in res.items() if k not in ("date", "load_start", "load_end", "quick")}}
     out.write_text(json.dumps(res, indent=1))
     print(f"\nwrote {out}")
     return 0

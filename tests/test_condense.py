@@ -129,3 +129,31 @@ def test_structured_jacobian_is_forward_mode_over_every_unknown():
     Jp = np.asarray(jax.jit(jax.jacfwd(lambda v: P._plain_residual(v[:-1], v[-1])))(y))
     assert Js.shape == (7 * len(CONTACTS), 7 * len(CONTACTS) + 1)
     np.testing.assert_allclose(Js, Jp, rtol=0, atol=1e-12 * np.abs(Jp).max())
+
+
+@pytest.mark.parametrize("n_dofs", [3, 11])
+def test_receptance_both_ways_is_the_inverse_dynamic_stiffness(n_dofs):
+    """H_NN(Ω) by the outer-product table (|N| ≤ OUTER_MAX_DOFS) and by the modal rows, against the N × N block of
+    (K − Ω²M + iΩC)⁻¹ by a dense solve, at two harmonics of ω (and dH/dω against a central difference)."""
+    from hbjax._structure._condense import OUTER_MAX_DOFS, _modal_g, _receptance, modal, outer_products
+
+    m = model(1.0)
+    dofs = np.arange(N - n_dofs, N)
+    modes = modal(m)
+    PhiN = modes.Phi[dofs]
+    B = outer_products(PhiN)
+    assert (B is None) == (n_dofs > OUTER_MAX_DOFS)
+    hs = np.array([1.0, 3.0])
+    om = 0.27
+    g, dg = _modal_g(om, hs, modes.lam, modes.c)
+    Hn, dH = _receptance(PhiN, B, g, dg)
+    M, C, K = (np.asarray(a) for a in (m.M, m.C, m.K))
+
+    def direct(w):
+        return np.stack([np.linalg.inv(K - (h * w) ** 2 * M + 1j * h * w * C)[np.ix_(dofs, dofs)] for h in hs])
+
+    ref = direct(om)
+    np.testing.assert_allclose(np.asarray(Hn), ref, rtol=0, atol=1e-11 * np.abs(ref).max())
+    e = 1e-6
+    fd = (direct(om + e) - direct(om - e)) / (2 * e)
+    np.testing.assert_allclose(np.asarray(dH), fd, rtol=0, atol=1e-6 * np.abs(fd).max())

@@ -90,15 +90,27 @@ def modal(model: Model) -> Modal:
 _MODAL_CACHE: dict = {}
 
 
+#: the same cache by the identity of the model's (immutable) JAX arrays: the same model called again skips even the
+#: hash of its matrices (0.1 s at n = 1024, issue 29); each entry holds the arrays, so their ids stay theirs
+_MODAL_BY_ID: dict = {}
+
+
 def _modal_concrete(model: Model) -> tuple[Modal, float]:
     """(:class:`Modal`, the largest off-diagonal entry of ΦᵀCΦ relative to its largest entry) of a concrete model,
-    by LAPACK, cached (:data:`_MODAL_CACHE`)."""
-    arrays = tuple(np.asarray(a, dtype=float) for a in (model.M, model.K, model.C, model.force, model.force_sin))
+    by LAPACK, cached (:data:`_MODAL_CACHE`, :data:`_MODAL_BY_ID`)."""
+    raw = (model.M, model.K, model.C, model.force, model.force_sin)
+    ident = tuple(map(id, raw))
+    hit = _MODAL_BY_ID.get(ident)
+    if hit is not None and all(a is b for a, b in zip(hit[0], raw)) and all(isinstance(a, jax.Array) for a in raw):
+        return hit[1]
+    arrays = tuple(np.asarray(a, dtype=float) for a in raw)
     key = hashlib.blake2b(b"".join(np.ascontiguousarray(a).tobytes() for a in arrays), digest_size=16).digest()
     if key not in _MODAL_CACHE:
         _MODAL_CACHE[key] = _modal_lapack(*arrays)
-        while len(_MODAL_CACHE) > 8:
-            _MODAL_CACHE.pop(next(iter(_MODAL_CACHE)))
+    for cache in (_MODAL_CACHE, _MODAL_BY_ID):
+        while len(cache) > 8:
+            cache.pop(next(iter(cache)))
+    _MODAL_BY_ID[ident] = (raw, _MODAL_CACHE[key])
     return _MODAL_CACHE[key]
 
 
@@ -114,12 +126,36 @@ def _modal_lapack(Mn, Kn, Cn, fc, fs) -> tuple[Modal, float]:
 
 
 # -- the linear blocks ------------------------------------------------------------------------------------------
-def _receptance(PhiN, g):
-    """H = Φ_N diag(g) Φ_Nᵀ per harmonic (nh, |N|, |N|): the real and imaginary parts as two real batched
-    products (2-4x faster than one complex three-operand einsum on the CPU, issue 29)."""
-    Hr = jnp.einsum("kaj,bj->kab", PhiN[None] * g.real[:, None, :], PhiN)
-    Hi = jnp.einsum("kaj,bj->kab", PhiN[None] * g.imag[:, None, :], PhiN)
-    return jax.lax.complex(Hr, Hi)
+#: the receptance on N as one product with the modes' outer products (:func:`outer_products`) up to this many
+#: nonlinear DOFs; above, as products of the modal rows (measured at n = 128 … 4096 on the 2-core CPU, issue 29:
+#: 2.4x faster at |N| = 8, n = 1024; slower from |N| ≈ 12, where the n·|N|(|N|+1)/2 table outgrows the cache)
+OUTER_MAX_DOFS = 8
+
+
+def outer_products(PhiN):
+    """``B (n, |N|(|N|+1)/2)``: row j the upper triangle of φ_{N,j} φ_{N,j}ᵀ, or None above
+    :data:`OUTER_MAX_DOFS` nonlinear DOFs; traceable (its tangent follows Φ_N's)."""
+    nN = PhiN.shape[0]
+    if nN > OUTER_MAX_DOFS:
+        return None
+    a, b = np.triu_indices(nN)
+    return (PhiN[a] * PhiN[b]).T
+
+
+def _receptance(PhiN, B, *gs):
+    """H = Φ_N diag(g) Φ_Nᵀ per harmonic (nh, |N|, |N|) for each g (nh, n) in ``gs``: with the outer products B,
+    one real product ``[Re g; Im g; …] @ B`` and the symmetric blocks unpacked; without, the real and imaginary
+    parts as two real batched products (2-4x faster than one complex three-operand einsum on the CPU)."""
+    if B is None:
+        return tuple(jax.lax.complex(jnp.einsum("kaj,bj->kab", PhiN[None] * g.real[:, None, :], PhiN),
+                                     jnp.einsum("kaj,bj->kab", PhiN[None] * g.imag[:, None, :], PhiN)) for g in gs)
+    nN, nh = PhiN.shape[0], gs[0].shape[0]
+    a, b = np.triu_indices(nN)
+    pos = np.zeros((nN, nN), dtype=int)
+    pos[a, b] = pos[b, a] = np.arange(a.size)
+    F = jnp.concatenate([p for g in gs for p in (g.real, g.imag)]) @ B             # (2 nh len(gs), |N|(|N|+1)/2)
+    F = F[:, pos].reshape(len(gs), 2, nh, nN, nN)
+    return tuple(jax.lax.complex(F[i, 0], F[i, 1]) for i in range(len(gs)))
 
 
 def _modal_g(omega, hs, lam, c):
@@ -130,30 +166,37 @@ def _modal_g(omega, hs, lam, c):
     return g, dg
 
 
-def _blocks_impl(omega, hs, lam, PhiN, c, pc, ps, forced):
-    """(Z_N (nh, |N|, |N|), x̂_N^lin (nh, |N|)) at the harmonics hs (complex)."""
-    g, _ = _modal_g(omega, hs, lam, c)
+def _inverse(Hn):
     # one harmonic at a time: a batched inverse is one batched zgetrf, which splits its batch over XLA's thread
     # pool and waits for it; two of them in one program (the residual's and its ω-tangent's) deadlocked
     # jaxlib 0.10.2 (all threads in futex waits; hbjax._lapack.after has the same story)
-    Z = jax.lax.map(jnp.linalg.inv, _receptance(PhiN, g))
+    return jax.lax.map(jnp.linalg.inv, Hn)
+
+
+def _blocks_impl(omega, hs, lam, PhiN, B, c, pc, ps, forced):
+    """(Z_N (nh, |N|, |N|), x̂_N^lin (nh, |N|)) at the harmonics hs (complex)."""
+    g, _ = _modal_g(omega, hs, lam, c)
+    Z = _inverse(_receptance(PhiN, B, g)[0])
     p = (pc - 1j * ps)[None, :] * forced[:, None]                                            # f̂ at h = 1 only
     xlin = jnp.einsum("aj,kj->ka", PhiN, g * p)
     return Z, xlin
 
 
-def _blocks_omega(omega, hs, lam, PhiN, c, pc, ps, forced):
-    """``(Z, x̂^lin)`` and their ω-derivatives in closed form: dZ = −Z (Φ diag(dg) Φᵀ) Z, dx̂ = Φ (dg·f̂)."""
-    Z, xlin = _blocks_impl(omega, hs, lam, PhiN, c, pc, ps, forced)
-    _, dg = _modal_g(omega, hs, lam, c)
-    dZ = -jnp.matmul(Z, jnp.matmul(_receptance(PhiN, dg), Z))
+def _blocks_omega(omega, hs, lam, PhiN, B, c, pc, ps, forced):
+    """``(Z, x̂^lin)`` and their ω-derivatives in closed form: dZ = −Z (Φ diag(dg) Φᵀ) Z, dx̂ = Φ (dg·f̂); both
+    receptances in one product."""
+    g, dg = _modal_g(omega, hs, lam, c)
+    Hn, dH = _receptance(PhiN, B, g, dg)
+    Z = _inverse(Hn)
+    dZ = -jnp.matmul(Z, jnp.matmul(dH, Z))
     p = (pc - 1j * ps)[None, :] * forced[:, None]
+    xlin = jnp.einsum("aj,kj->ka", PhiN, g * p)
     return (Z, xlin), (dZ, jnp.einsum("aj,kj->ka", PhiN, dg * p))
 
 
 @jax.custom_jvp
-def _blocks(omega, hs, lam, PhiN, c, pc, ps, forced):
-    return _blocks_impl(omega, hs, lam, PhiN, c, pc, ps, forced)
+def _blocks(omega, hs, lam, PhiN, B, c, pc, ps, forced):
+    return _blocks_impl(omega, hs, lam, PhiN, B, c, pc, ps, forced)
 
 
 def _zero(t):
@@ -161,15 +204,15 @@ def _zero(t):
 
 
 def _blocks_jvp(primals, tangents):
-    omega, hs, lam, PhiN, c, pc, ps, forced = primals
-    dom, _, dlam, dPhiN, dc, dpc, dps, _ = tangents
+    omega, hs, lam, PhiN, B, c, pc, ps, forced = primals
+    dom, _, dlam, dPhiN, dB, dc, dpc, dps, _ = tangents
     # d/dω from the primals alone: under jacfwd only the scalar dω is batched, so this costs one evaluation
-    out, d_out = _blocks_omega(omega, hs, lam, PhiN, c, pc, ps, forced)
+    out, d_out = _blocks_omega(omega, hs, lam, PhiN, B, c, pc, ps, forced)
     tan = jax.tree_util.tree_map(jnp.zeros_like if _zero(dom) else (lambda d: d * dom), d_out)
-    data = (dlam, dPhiN, dc, dpc, dps)
+    data = (dlam, dPhiN, dB, dc, dpc, dps)
     if not all(_zero(t) for t in data):      # model-parameter tangents (implicit differentiation): a generic jvp
-        prim = (lam, PhiN, c, pc, ps)
-        data = tuple(jnp.zeros_like(p) if _zero(t) else t for p, t in zip(prim, data))
+        prim = (lam, PhiN, B, c, pc, ps)
+        data = tuple(jnp.zeros_like(p) if _zero(t) and p is not None else t for p, t in zip(prim, data))
         _, t2 = jax.jvp(lambda *a: _blocks_impl(omega, hs, *a, forced), prim, data)
         tan = jax.tree_util.tree_map(jnp.add, tan, t2)
     return out, tan
@@ -182,15 +225,15 @@ class CondensedFRF(AbstractProblem):
     """Forced response on the nonlinear DOFs ``dofs`` (module docstring): unknowns X_N (n_rows·|N|), λ = ω.
 
     ``model`` holds the elements on the |N| DOFs (its M, C, K are placeholders: the linear part is ``lam``,
-    ``PhiN``, ``c``, ``pc``, ``ps``); ``basis`` is the basis over the |N| DOFs; ``maps`` the elements' contact
-    DOFs (:func:`._jacobian.contact_maps`, decided on the concrete model)."""
+    ``PhiN``, ``B`` (:func:`outer_products`), ``c``, ``pc``, ``ps``); ``basis`` is the basis over the |N| DOFs;
+    ``maps`` the elements' contact DOFs (:func:`._jacobian.contact_maps`, decided on the concrete model)."""
 
-    _data = ("model", "lam", "PhiN", "c", "pc", "ps")
+    _data = ("model", "lam", "PhiN", "B", "c", "pc", "ps")
     _static = ("basis", "maps")
     param = "omega"
 
     def __init__(self, model, basis, lam, PhiN, c, pc, ps):
-        self._set(model=model, basis=basis, lam=lam, PhiN=PhiN, c=c, pc=pc, ps=ps,
+        self._set(model=model, basis=basis, lam=lam, PhiN=PhiN, B=outer_products(PhiN), c=c, pc=pc, ps=ps,
                   maps=contact_maps(model.elements))
 
     @property
@@ -204,12 +247,13 @@ class CondensedFRF(AbstractProblem):
 
     def linear_blocks(self, omega):
         hs, forced = self._consts()
-        return _blocks(jnp.asarray(omega, dtype=float), hs, self.lam, self.PhiN, self.c, self.pc, self.ps, forced)
+        return _blocks(jnp.asarray(omega, dtype=float), hs, self.lam, self.PhiN, self.B, self.c, self.pc, self.ps,
+                       forced)
 
     def linear_guess(self, omega):
-        """The linear response on N (elements dropped) at ω, as a coefficient vector."""
-        _, xlin = self.linear_blocks(omega)
-        return self.basis.as_vector(from_complex(self.basis, xlin))
+        """The linear response on N (elements dropped) at ω, as a coefficient vector (compiled once per shape:
+        called eagerly, its batched inverse compiled again at every call, 0.5 s, issue 29)."""
+        return _linear_guess(self, jnp.asarray(omega, dtype=float))
 
     def residual(self, z, lam, ref):
         """The HB residual on N (module docstring), differentiated by structure (:mod:`._jacobian`)."""
@@ -259,6 +303,12 @@ class CondensedFRF(AbstractProblem):
         return y[..., -1]
 
 
+@jax.jit
+def _linear_guess(P: CondensedFRF, omega):
+    _, xlin = P.linear_blocks(omega)
+    return P.basis.as_vector(from_complex(P.basis, xlin))
+
+
 @dataclasses.dataclass(frozen=True)
 class Plan:
     """A condensation of ``model`` onto ``dofs`` at the full basis ``full``: the problem, the modal data, and
@@ -277,7 +327,7 @@ class Plan:
 
     def recover(self, z, omega):
         """Every DOF's coefficients (n_coef,) from the condensed solution z at ω (module docstring)."""
-        return _recover(self.problem, self.modes, self.full, z, omega)
+        return _recover_one(self.problem, self.modes, self.full, z, jnp.asarray(omega, dtype=float))
 
 
 def _recover(P: CondensedFRF, m: Modal, full: HarmonicBasis, z, omega):
@@ -290,6 +340,9 @@ def _recover(P: CondensedFRF, m: Modal, full: HarmonicBasis, z, omega):
     q = g * ((m.pc - 1j * m.ps)[None, :] * forced[:, None] + v @ P.PhiN)
     # in real rows before the n × n product: one real GEMM (2H+1 rows), not a complex one (4 real products)
     return full.as_vector(from_complex(full, q) @ m.Phi.T)
+
+
+_recover_one = jax.jit(_recover, static_argnames=("full",))
 
 
 @partial(jax.jit, static_argnames=("full",))
@@ -357,6 +410,11 @@ def plan(model: Model, full: HarmonicBasis, condense="auto", extra_dofs=()) -> P
 
 
 # -- branches -----------------------------------------------------------------------------------------------------
+#: a branch is recovered in blocks of this many points: one compiled recovery whatever the branch's length, at most
+#: RECOVER_BLOCK − 1 padded points computed for nothing
+RECOVER_BLOCK = 32
+
+
 def starts(plans, y0s):
     """Condensed starts ``[z, ω]`` from full ones (the FRF's linear start or a full :class:`hbjax.Solution`)."""
     return [np.append(np.asarray(p.restrict(y[:-1])), y[-1]) for p, y in zip(plans, y0s)]
@@ -371,11 +429,12 @@ def expand(p: Plan, branch):
 
     Y, T = np.asarray(branch.y), np.asarray(branch.tangent)
     k = Y.shape[0]
-    pad = -(-max(k, 1) // 64) * 64 - k        # lengths in steps of 64: a few compiled recoveries, not one per branch
+    pad = -(-max(k, 1) // RECOVER_BLOCK) * RECOVER_BLOCK - k
     Yp = np.concatenate([Y, np.repeat(Y[-1:] if k else np.ones((1, Y.shape[1])), pad, axis=0)])
     Tp = np.concatenate([T, np.repeat(T[-1:] if k else np.ones((1, T.shape[1])), pad, axis=0)])
-    Yf, Tf = (np.asarray(a)[:k] for a in _recover_points(p.problem, p.modes, p.full, jnp.asarray(Yp),
-                                                          jnp.asarray(Tp)))
+    out = [_recover_points(p.problem, p.modes, p.full, jnp.asarray(Yp[i:i + RECOVER_BLOCK]),
+                           jnp.asarray(Tp[i:i + RECOVER_BLOCK])) for i in range(0, Yp.shape[0], RECOVER_BLOCK)]
+    Yf, Tf = (np.concatenate([np.asarray(o[j]) for o in out])[:k] for j in (0, 1))
     events = []
     for e in branch.events:
         y = np.append(np.asarray(p.recover(jnp.asarray(e.y[:-1]), e.y[-1])), e.y[-1])
