@@ -154,3 +154,43 @@ def _newmark_program(steps: int, n_newton: int):
         return z1, (z1, out)
 
     return jax.jit(jax.jacfwd(period, has_aux=True))
+
+
+def march_loop_3d(ut, N, kt, mu, recontact=None, max_periods=500):
+    """Tangential force samples (n, 2) of the steady loop of a slider in a circular cone |T| ≤ μN: the radial
+    return map d = u_j − y, y ← u_j − d·min(1, ρ_j/|d|), ρ_j = μN_j/kt, marched sample by sample in plain Python
+    floats, period after period from the centre of the box max(u − ρ) ≤ y ≤ min(u + ρ) until the slider at the
+    period's end repeats to 1e-15 of the motion (the centre itself when it never leaves the cone). ``recontact``:
+    ``(v, u)`` callables of θ as in :func:`march_loop` (u returns the two components): the last open sample before
+    each re-contact holds the slider at u_t of the re-contact angle (Brent's method on v)."""
+    import math
+
+    n = ut.shape[0]
+    rho = mu * np.maximum(N, 0.0) / kt
+    target = ut.copy()
+    if recontact is not None:
+        v, u = recontact
+        dth = 2 * np.pi / n
+        open_ = N <= 0
+        for j in np.where(open_ & ~np.roll(open_, -1))[0]:
+            a, b = j * dth, (j + 1) * dth
+            if v(a) < 0 < v(b):
+                target[j] = u(brentq(v, a, b, xtol=1e-15))
+    tx, ty, rr = target[:, 0].tolist(), target[:, 1].tolist(), rho.tolist()
+    y = [0.5 * (max(tx[j] - rr[j] for j in range(n)) + min(tx[j] + rr[j] for j in range(n))),
+         0.5 * (max(ty[j] - rr[j] for j in range(n)) + min(ty[j] + rr[j] for j in range(n)))]
+    scale = float(np.abs(ut).max() + rho.max())
+    T = np.empty((n, 2))
+    for _ in range(max_periods):
+        y_start = list(y)
+        for j in range(n):
+            dx, dy = tx[j] - y[0], ty[j] - y[1]
+            norm = math.hypot(dx, dy)
+            if norm > rr[j]:
+                f = rr[j] / norm
+                dx, dy = dx * f, dy * f
+            y = [tx[j] - dx, ty[j] - dy]
+            T[j] = kt * dx, kt * dy
+        if max(abs(y[0] - y_start[0]), abs(y[1] - y_start[1])) <= 1e-15 * scale:
+            return T
+    raise RuntimeError("march_loop_3d: the slider did not repeat within max_periods")

@@ -11,6 +11,7 @@ from .unilateral import Unilateral as Unilateral, unilateral as unilateral
 from .regularised import TanhFriction as TanhFriction, tanh_friction as tanh_friction
 from .multipoly import MultiPolynomial as MultiPolynomial, polynomial as polynomial
 from .contact2d import Contact2D as Contact2D, contact as contact
+from .contact3d import Contact3D as Contact3D, contact3d as contact3d
 from .iwan import iwan as iwan, iwan_dissipation as iwan_dissipation
 from .liftoff import liftoff_fraction as liftoff_fraction
 

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._jit import jit
 from ..fourier import HarmonicBasis
 
 __all__ = ["liftoff_fraction"]
@@ -23,6 +26,15 @@ def liftoff_fraction(element, basis: HarmonicBasis, X) -> np.ndarray:
     X = np.asarray(X, dtype=float)
     if X.shape[-1] != basis.n_coef or X.ndim > 2:
         raise ValueError(f"X: expected (n_coef,) or (k, n_coef) with n_coef = {basis.n_coef}, got shape {X.shape}")
-    one = jax.jit(jax.vmap(lambda x: element.liftoff_fraction(basis, basis.as_matrix(x))))
-    out = np.clip(np.asarray(one(jnp.atleast_2d(X))), 0.0, 1.0)     # 1 − 2π/2π may round to −2e-17
+    rows = np.atleast_2d(X)
+    k = rows.shape[0]
+    size = max(8, 1 << (k - 1).bit_length())           # padded to a power of two: few compiled shapes per basis
+    rows = np.concatenate([rows, np.repeat(rows[-1:], size - k, axis=0)])
+    out = np.clip(np.asarray(_fractions(element, basis, jnp.asarray(rows)))[:k], 0.0, 1.0)     # 1 − 2π/2π may round to −2e-17
     return out[0] if X.ndim == 1 else out
+
+
+@partial(jit, static_argnums=1)
+def _fractions(element, basis: HarmonicBasis, X):
+    """One compiled program per element structure and basis (the element's numbers are traced)."""
+    return jax.vmap(lambda x: element.liftoff_fraction(basis, basis.as_matrix(x)))(X)
