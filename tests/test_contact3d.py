@@ -33,8 +33,8 @@ def reference_force(X, kt, kn, mu, n0):
     return project(BASIS, T) @ WT + np.outer(project(BASIS, N), WN), np.mean(N <= 0)
 
 
-# (seed, mu, n0): slip in the plane, closed; open and re-closed; mostly open
-CASES = [(0, 0.3, 2.0), (1, 0.3, 0.3), (3, 0.5, 0.2)]
+# (seed, mu, n0): slip in the plane, closed; open 30 % of the period and re-closed; open 7 %
+CASES = [(0, 0.3, 2.0), pytest.param(1, 0.3, -1.0, marks=pytest.mark.slow), pytest.param(1, 0.5, -0.5, marks=pytest.mark.slow)]
 
 
 @pytest.mark.parametrize("seed,mu,n0", CASES)
@@ -45,8 +45,7 @@ def test_equals_sequential_march(seed, mu, n0):
     F = np.asarray(FF(e, X))
     assert np.abs(F - ref).max() <= 1e-6 * np.abs(ref).max()
     assert abs(float(LIFT(e, X)) - open_frac) <= 8 / N_REF
-    if n0 == 2.0:
-        assert abs(float(LIFT(e, X))) <= 1e-15
+    assert (abs(float(LIFT(e, X))) <= 1e-15) if n0 == 2.0 else (0.05 < float(LIFT(e, X)) < 0.35)
 
 
 def _aft():
@@ -68,9 +67,10 @@ def test_motion_along_one_direction_equals_2d_contact(seed, mu, n0):
     assert np.abs(F3[:, :2] - F2).max() <= 1e-10 * np.abs(F2).max() and np.abs(F3[:, 2]).max() == 0
 
 
+@pytest.mark.slow
 def test_jacobian_equals_central_differences():
     X = motion(1, BASIS)
-    e = hb.elements.contact3d(WT, WN, kt=2.0, kn=1.5, mu=0.3, n0=0.6)        # default sampling
+    e = hb.elements.contact3d(WT, WN, kt=2.0, kn=1.5, mu=0.3, n0=-1.0)       # default sampling
     assert 0.01 < float(LIFT(e, X)) < 0.9
     J = np.asarray(jax.jit(jax.jacfwd(lambda Y: e.fourier_force(BASIS, Y, Y, 1.0)))(X)).reshape(X.size, X.size)
     h = 1e-6

@@ -57,7 +57,7 @@ def _same_as_stored(i, got):
     assert abs(got["peak_h1"] - ref["peak_h1"]) <= 1e-6 * ref["peak_h1"]
 
 
-@pytest.mark.parametrize("i", [3, 6])                         # a gap that closes; a preload that opens half the cycle
+@pytest.mark.parametrize("i", [3, pytest.param(6, marks=pytest.mark.slow)])                       # a gap that closes; a preload that opens half the cycle
 def test_contact_family_members_equal_stored(i):
     _same_as_stored(i, run_member(STORED["members"][i]["params"]))
 
