@@ -28,8 +28,8 @@ and a warm repeat), with ratios. A table is printed and ``contact_results.json``
   the exact Jenkins element's in the same run: a 1-DOF wedge (u_t = x, u_n = x/2, k_t = 1.5, k_n = 1, μ = 0.5, force
   0.3, Ω = 1.1) closed throughout (n₀ = 2: the contact is the Jenkins element with the wedge coupling μ k_n w_n, which
   is the peer) and opening over about half the cycle (n₀ = 0.1), and the sampled loop (``method="aft"``, 1024
-  samples); µs per evaluation inside one compiled loop over 100 points (as ``benchmarks/bench_jenkins.py``), ratios
-  to the Jenkins element.
+  samples); µs per evaluation inside one compiled loop over 100 points (as ``benchmarks/bench_jenkins.py``), the
+  fastest of 40 interleaved rounds, ratios to the Jenkins element; written to ``contact_speed_results.json``.
 
 Usage: ``python benchmarks/bench_contact.py [03 06 07 05 08 03-aft speed]``.
 """
@@ -309,37 +309,34 @@ HBJAX = {"05": run_hbjax05, "08": run_hbjax08, "03-aft": run_hbjax03_aft}
 KEY = {"05": "damping"}
 
 
-def _eval_cost(model, omega, H, n=100, repeat=7):
-    """(µs residual, µs residual + Jacobian) of one evaluation at the HB solution at ω, inside one compiled loop
-    over n slightly different points (``lax.map``), the Jacobian by one forward pass as ``hb.Newton`` takes it."""
+def _eval_programs(model, omega, H, n=100):
+    """Compiled programs (residual, residual + Jacobian) that evaluate n slightly different points near the HB
+    solution at ω in one sequential loop (``lax.map``), the Jacobian by one forward pass as ``hb.Newton`` takes
+    it; their input, and the solve's status."""
     import jax
     import jax.numpy as jnp
 
     basis = hb.make_basis(model, H)
     s = hb.solve(model, omega, H)
-    x = jnp.asarray(s.X)
-    xs = x[None] * (1.0 + 1e-9 * jnp.arange(n))[:, None]
+    xs = jnp.asarray(s.X)[None] * (1.0 + 1e-9 * jnp.arange(n))[:, None]
     R = lambda v: hb.hb_residual(model, basis, v, omega)
 
     def value_and_jacobian(v):
         J, r = jax.jacfwd(lambda u: (lambda q: (q, q))(R(u)), has_aux=True)(v)
         return r, J
 
-    out = []
-    for f in (R, value_and_jacobian):
-        g = jax.jit(lambda xs, f=f: jax.lax.map(f, xs))
+    progs = [jax.jit(lambda xs, f=f: jax.lax.map(f, xs)) for f in (R, value_and_jacobian)]
+    for g in progs:
         jax.block_until_ready(g(xs))
-        ts = []
-        for _ in range(repeat):
-            t0 = time.perf_counter()
-            jax.block_until_ready(g(xs))
-            ts.append((time.perf_counter() - t0) / n)
-        out.append(float(np.median(ts)) * 1e6)
-    return out, int(s.status)
+    return progs, xs, int(s.status)
 
 
-def run_speed(omega=1.1, H=7):
-    """Residual and residual + Jacobian costs of the contact (closed, opening, sampled) and the Jenkins peer."""
+def run_speed(omega=1.1, H=7, n=100, rounds=40):
+    """Residual and residual + Jacobian costs (µs per evaluation) of the contact (closed, opening, sampled) and
+    the Jenkins peer: every round times every program once in turn, and each keeps its fastest round (the least
+    disturbed by other work on a shared machine, and all measured in the same minutes)."""
+    import jax
+
     E = hb.elements
     wedge = lambda el: hb.Model(M=[[1.0]], C=[[0.1]], K=[[1.0]], force=[0.3], elements=[el])
     cases = {"jenkins exact (wedge coupling)": E.jenkins([1.0], 1.5, 0.5 * 2.0, normal_coupling=([0.5], 1.0), mu=0.5),
@@ -347,10 +344,18 @@ def run_speed(omega=1.1, H=7):
              "contact exact, opens (n0 = 0.1)": E.contact([1.0], [0.5], kt=1.5, kn=1.0, mu=0.5, n0=0.1),
              "contact aft 1024, opens (n0 = 0.1)": E.contact([1.0], [0.5], kt=1.5, kn=1.0, mu=0.5, n0=0.1,
                                                             method="aft")}
-    res = {}
-    for name, el in cases.items():
-        (r, rj), status = _eval_cost(wedge(el), omega, H)
-        res[name] = {"residual_us": r, "residual_jacobian_us": rj, "solve_status": status}
+    progs = {name: _eval_programs(wedge(el), omega, H, n) for name, el in cases.items()}
+    best = {name: [np.inf, np.inf] for name in cases}
+    for r in range(rounds):
+        for name, (gs, xs, _) in progs.items():
+            if name.startswith("contact aft") and r >= 5:        # ~1000x slower: a few rounds are enough
+                continue
+            for k, g in enumerate(gs):
+                t0 = time.perf_counter()
+                jax.block_until_ready(g(xs))
+                best[name][k] = min(best[name][k], (time.perf_counter() - t0) / n * 1e6)
+    res = {name: {"residual_us": best[name][0], "residual_jacobian_us": best[name][1], "solve_status": progs[name][2]}
+           for name in cases}
     ref = res["jenkins exact (wedge coupling)"]
     for v in res.values():
         v["ratio_residual"] = v["residual_us"] / ref["residual_us"]
@@ -369,12 +374,12 @@ def run_speed(omega=1.1, H=7):
 def main(names):
     out = Path(__file__).with_name("contact_results.json")
     rows = json.loads(out.read_text()) if out.exists() else {}
-    if "speed" in names:
-        rows["speed"] = run_speed()
+    if "speed" in names:                      # its own file: the speed rows are measured on their own
+        speed = Path(__file__).with_name("contact_speed_results.json")
+        speed.write_text(json.dumps(run_speed(), indent=1))
+        print(f"wrote {speed}")
         names = [n for n in names if n != "speed"]
         if not names:
-            out.write_text(json.dumps(rows, indent=1))
-            print(f"wrote {out}")
             return
     for name in names:
         h = HBJAX.get(name, run_hbjax)(*(() if name in HBJAX else (name,)))
@@ -389,8 +394,6 @@ def main(names):
     print(f"{'ex':>6} {'hbjax bound':>11} {'hbjax peak (Ω, a)':>24} {'NLvib peak (Ω, a)':>24} {'rel':>9} "
           f"{'hbjax s (first/warm)':>21} {'NLvib s (first/warm)':>21} {'NLvib/hbjax warm':>16}")
     for name, r in rows.items():
-        if name == "speed":
-            continue
         h, p = r["hbjax"], r["nlvib"]
         hp = _pk(h)
         if "error" in p or "error" in h:

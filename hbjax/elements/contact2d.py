@@ -236,16 +236,19 @@ def _exact_coefficients(basis: HarmonicBasis, n_grid: int):
         A, B, E, Q = mats
         Tc, Nc = value(mats, Ut, V, kt, mu)
         mv = lambda M, v: jnp.einsum("mkp,mp->mk", M, v)
+        zero = lambda t: isinstance(t, SymbolicZero)
         dT, dN = jnp.zeros_like(Tc), jnp.zeros_like(Nc)
-        # symbolic zeros (kt, μ and n0 in a Jacobian in X) are skipped
-        if not isinstance(dkt, SymbolicZero):
+        # symbolic zeros (kt, μ and n0 in a Jacobian in X) are skipped; δU and δV share one product
+        if not zero(dkt):
             dT = dT + dkt[:, None] * mv(A, Ut)
-        if not isinstance(dU, SymbolicZero):
-            dT = dT + kt[:, None] * mv(A, dU)
-        if not isinstance(dmu, SymbolicZero):
+        if not zero(dmu):
             dT = dT + dmu[:, None] * mv(B, V)
-        if not isinstance(dV, SymbolicZero):
-            dT, dN = dT + mv(B, mu[:, None] * dV) + mv(E, dV), mv(Q, dV)
+        if not (zero(dU) and zero(dV)):
+            both = jnp.concatenate([kt[:, None, None] * A, mu[:, None, None] * B + E], -1)
+            dT = dT + mv(both, jnp.concatenate([jnp.zeros_like(Ut) if zero(dU) else dU,
+                                                jnp.zeros_like(V) if zero(dV) else dV], -1))
+        if not zero(dV):
+            dN = mv(Q, dV)
         return (Tc, Nc), (dT, dN)
 
     coefficients.defjvp(coefficients_jvp, symbolic_zeros=True)
