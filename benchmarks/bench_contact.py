@@ -29,7 +29,7 @@ and a warm repeat), with ratios. A table is printed and ``contact_results.json``
   0.3, Ω = 1.1) closed throughout (n₀ = 2: the contact is the Jenkins element with the wedge coupling μ k_n w_n, which
   is the peer) and opening over about half the cycle (n₀ = 0.1), and the sampled loop (``method="aft"``, 1024
   samples); µs per evaluation inside one compiled loop over 100 points (as ``benchmarks/bench_jenkins.py``), the
-  fastest of 40 interleaved rounds, ratios to the Jenkins element; written to ``contact_speed_results.json``.
+  fastest of 80 interleaved rounds, ratios to the Jenkins element; written to ``contact_speed_results.json``.
 
 Usage: ``python benchmarks/bench_contact.py [03 06 07 05 08 03-aft speed]``.
 """
@@ -331,7 +331,7 @@ def _eval_programs(model, omega, H, n=100):
     return progs, xs, int(s.status)
 
 
-def run_speed(omega=1.1, H=7, n=100, rounds=40):
+def run_speed(omega=1.1, H=7, n=100, rounds=80):
     """Residual and residual + Jacobian costs (µs per evaluation) of the contact (closed, opening, sampled) and
     the Jenkins peer: every round times every program once in turn, and each keeps its fastest round (the least
     disturbed by other work on a shared machine, and all measured in the same minutes)."""
