@@ -37,20 +37,13 @@ import numpy as np
 from numba import carray, cfunc, njit, types
 
 from ..._native._ffi import buffer, frame, ptr
-from ._loop import EPS, STEPS_SLIP
+from ._loop import STEPS_SLIP
 from ._loop_kernel import (bounds_on_grid, closed_form, grid_table, hermite_root, integrals, layout, multiples,
-                           on_grid, product_row, refine, roots, search, trig)
+                           inputs, on_grid, product_row, refine, rel_angle, roots, search, trig)
 
 _TWO_PI = 2 * np.pi
 
 _jit = njit(cache=True, fastmath=False, error_model="numpy")
-
-
-@_jit
-def _rel(a, b):
-    """Angle from a to b, in (ε, 2π + ε]."""
-    d = b - a - EPS
-    return d - _TWO_PI * math.floor(d / _TWO_PI) + EPS
 
 
 @_jit
@@ -84,7 +77,7 @@ def _intervals(V, n, P):
         if up[k] == up[nxt]:                               # zeros must alternate in sign
             failed = True
         if up[k] and count < P:
-            a[count], b[count] = ang[k], ang[k] + _rel(ang[k], ang[nxt])
+            a[count], b[count] = ang[k], ang[k] + rel_angle(ang[k], ang[nxt])
             count += 1
     return a, b, count, nz == 0 and v[0] > 0, failed
 
@@ -135,7 +128,7 @@ def _next_slip(U, S, kt, th_c, y_c, fresh, b, u_b, stops, crit, tol, grid, cs, P
             tau, y_next, at_end = b, u_b, True
         for k in range(stops.shape[0]):
             if stops[k, 3] > 0.5 and stops[k, 1] == s and s * (stops[k, 2] - y_c) > tol:
-                t = th_c + _rel(th_c, stops[k, 0])
+                t = th_c + rel_angle(th_c, stops[k, 0])
                 if t < tau and t < b:
                     tau, y_next, at_end = t, stops[k, 2], False
         if tau == np.inf:
@@ -143,7 +136,7 @@ def _next_slip(U, S, kt, th_c, y_c, fresh, b, u_b, stops, crit, tol, grid, cs, P
         low, crit_low = th_c, False
         for k in range(crit.shape[0]):
             if crit[k, 2] > 0.5 and crit[k, 1] == s:
-                t = th_c + _rel(th_c, crit[k, 0])
+                t = th_c + rel_angle(th_c, crit[k, 0])
                 if low < t < tau:
                     low, crit_low = t, True
         for p in range(m):
@@ -331,17 +324,9 @@ def contact_handler(call_frame):
     run, args, rets = frame(call_frame, 4, 2)
     if not run:
         return ptr(0)
-    du, dims = buffer(args[0])
-    m = dims[dims.shape[0] - 1]
-    batch = 1
-    for k in range(dims.shape[0] - 1):
-        batch *= dims[k]
-    dr, rdims = buffer(args[3])
-    nr = rdims[rdims.shape[0] - 2]
-    U = carray(ptr(du), (batch, m), np.float64)
-    V = carray(ptr(buffer(args[1])[0]), (batch, m), np.float64)
-    par = carray(ptr(buffer(args[2])[0]), (batch, 3), np.float64)
-    rows = carray(ptr(dr), (batch, nr, 2), np.float64)
+    U, V, par, rows = inputs(args)
+    batch, m = U.shape
+    nr = rows.shape[1]
     out = carray(ptr(buffer(rets[0])[0]), (batch, 4, nr, m), np.float64)
     flags = carray(ptr(buffer(rets[1])[0]), (batch,), np.float64)
     contact_batch(U, V, par, rows, out, flags)

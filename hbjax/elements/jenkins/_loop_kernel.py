@@ -654,18 +654,19 @@ def _add_moments(cg, sg, j, n, M, w, Cm, Sm):
 @_jit
 def _inputs(args):
     """The four inputs both handlers take, U, S (batch, 2P+1), params (batch, 2) = (k_d, n), rows (batch, n_rows, 2),
-    with the batch size (the product of the leading dimensions)."""
+    with the batch size (the product of the leading dimensions). Also the 2-D contact's handler
+    (:mod:`._contact_kernel`: U, V and params (batch, 3)): the params' width is read from their shape."""
     du, dims = _buffer(args[0])
     m = dims[dims.shape[0] - 1]
     batch = 1
     for k in range(dims.shape[0] - 1):
         batch *= dims[k]
     ds, _ = _buffer(args[1])
-    dp, _ = _buffer(args[2])
+    dp, pdims = _buffer(args[2])
     dr, rdims = _buffer(args[3])
     nr = rdims[rdims.shape[0] - 2]
     return (carray(_ptr(du), (batch, m), np.float64), carray(_ptr(ds), (batch, m), np.float64),
-            carray(_ptr(dp), (batch, 2), np.float64), carray(_ptr(dr), (batch, nr, 2), np.float64))
+            carray(_ptr(dp), (batch, pdims[pdims.shape[0] - 1]), np.float64), carray(_ptr(dr), (batch, nr, 2), np.float64))
 
 
 @cfunc(types.voidptr(types.voidptr), cache=True)
@@ -697,6 +698,6 @@ def handler(frame):
 
 # the scalar building blocks under public names, for the 2-D contact's kernel (:mod:`._contact_kernel`), which
 # runs this search where the contact stays closed and the same root search, windows and closed forms where it opens
-trig, on_grid, grid_table, hermite_root, refine = _trig, _on_grid, _grid_table, _hermite_root, _refine
+trig, on_grid, grid_table, hermite_root, refine, rel_angle = _trig, _on_grid, _grid_table, _hermite_root, _refine, _rel
 bounds_on_grid, roots, search, closed_form = _bounds_on_grid, _roots, _search, _closed_form
-multiples, integrals, product_row, layout = _multiples, _integrals, _product_row, _layout
+multiples, integrals, product_row, layout, inputs = _multiples, _integrals, _product_row, _layout, _inputs
