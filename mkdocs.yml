@@ -105,6 +105,7 @@ nav:
       - Nonlinear modes: studies/nonlinear-modes.md
       - Sweeps: studies/sweeps.md
       - Bladed disks: studies/bladed-disk.md
+      - Jointed structures: studies/jointed-structures.md
       - "The thesis reproduced (ch. 7–9)": reproduction/report.md
   - Notebooks:
       - Coulomb oscillator: notebooks/coulomb_oscillator.ipynb

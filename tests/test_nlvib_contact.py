@@ -102,23 +102,13 @@ def test_example_05_mode_damping_peak_equals_nlvib():
 
 
 def _cantilever_08(n_el=8, length=2.0, height=0.1, width=0.3, E=185e9, rho=7830.0, zeta=0.01):
-    """The clamped-free steel beam of NLvib's example 08, built here: ``n_el`` Euler–Bernoulli elements with cubic
-    Hermite shape functions (deflection and rotation per node; the textbook consistent mass and stiffness matrices,
-    e.g. Przemieniecki, *Theory of Matrix Structural Analysis*, 1968, ch. 5 and 11), the clamped node removed, and
-    stiffness-proportional damping C = βK with ζ = 1 % at the first mode of the beam with the friction DOF (index 4)
-    held, β = 2ζ/ω₁. Equals the example's beam.mat to 2e-16 (M, K) and 5e-12 (C), checked once against the file."""
-    Le, A, I = length / n_el, height * width, width * height**3 / 12
-    ke = E * I / Le**3 * np.array([[12, 6 * Le, -12, 6 * Le], [6 * Le, 4 * Le**2, -6 * Le, 2 * Le**2],
-                                   [-12, -6 * Le, 12, -6 * Le], [6 * Le, 2 * Le**2, -6 * Le, 4 * Le**2]])
-    me = rho * A * Le / 420 * np.array([[156, 22 * Le, 54, -13 * Le], [22 * Le, 4 * Le**2, 13 * Le, -3 * Le**2],
-                                        [54, 13 * Le, 156, -22 * Le], [-13 * Le, -3 * Le**2, -22 * Le, 4 * Le**2]])
-    n = 2 * (n_el + 1)
-    M, K = np.zeros((n, n)), np.zeros((n, n))
-    for e in range(n_el):
-        M[2 * e:2 * e + 4, 2 * e:2 * e + 4] += me
-        K[2 * e:2 * e + 4, 2 * e:2 * e + 4] += ke
-    M, K = M[2:, 2:], K[2:, 2:]
-    held = np.delete(np.arange(n - 2), 4)
+    """The clamped-free steel beam of NLvib's example 08, built by `hb.models.beam` (``n_el`` Euler–Bernoulli Hermite
+    elements, the clamped node removed), with stiffness-proportional damping C = βK, ζ = 1 % at the first mode of the
+    beam with the friction DOF (index 4) held, β = 2ζ/ω₁. Equals the example's beam.mat to 2e-16 (M, K) and 5e-12 (C),
+    checked once against the file."""
+    fe = hb.models.beam(length, height, width, E, rho, n_el, "clamped-free")
+    M, K = fe.M, fe.K
+    held = np.delete(np.arange(M.shape[0]), 4)
     lam = np.linalg.eigvals(np.linalg.solve(M[np.ix_(held, held)], K[np.ix_(held, held)])).real
     return M, 2 * zeta / np.sqrt(lam.min()) * K, K
 

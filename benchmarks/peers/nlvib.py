@@ -13,10 +13,12 @@ import tempfile
 from pathlib import Path
 
 
-def run(script: str, name: str, arrays, **values) -> dict:
+def run(script: str, name: str, arrays, *, root=None, edit=None, **values) -> dict:
     """Run ``script`` (formatted with ``src`` = NLvib's copied SRC and ``values``) in Octave; returns
-    ``{"result": [floats after RESULT], KEY: [floats] for KEY in arrays}`` or ``{"error": ...}``."""
-    src0 = Path(os.environ.get("NLVIB_DIR", "")) / "SRC"
+    ``{"result": [floats after RESULT], KEY: [floats] for KEY in arrays}`` or ``{"error": ...}``. ``root``: the
+    NLvib checkout (default ``$NLVIB_DIR``); ``edit``: a function called with the copied SRC folder (more Octave
+    patches, e.g. the PEACE branch's ``optimoptions``)."""
+    src0 = Path(root or os.environ.get("NLVIB_DIR", "")) / "SRC"
     if not src0.is_dir():
         return {"error": "NLVIB_DIR does not point at an NLvib checkout"}
     if shutil.which("octave") is None:
@@ -26,6 +28,8 @@ def run(script: str, name: str, arrays, **values) -> dict:
         shutil.copytree(src0, src)
         sc = src / "solve_and_continue.m"
         sc.write_text(sc.read_text().replace("optimset(@fsolve)", "optimset('fsolve')"))
+        if edit is not None:
+            edit(src)
         path = Path(tmp) / f"{name}.m"
         path.write_text(script.format(src=src, **values))
         out = subprocess.run(["octave", "--no-gui", "--quiet", str(path)], capture_output=True, text=True, cwd=tmp)

@@ -9,6 +9,7 @@ from .coulomb import coulomb_steady_state as coulomb_steady_state, stops_map as 
 from .isolas import trace_isolas as trace_isolas, Catalogue as Catalogue, SymmetryGroup as SymmetryGroup
 from .optimise import optimise as optimise, OptimiseResult as OptimiseResult
 from . import modal_design as modal_design
+from .phase_resonance import phase_resonance as phase_resonance, PhaseResonance as PhaseResonance
 from .mistuning import mistuned_peaks as mistuned_peaks, MistuningResult as MistuningResult
 from .mistuning import whitehead_bound as whitehead_bound, sample_deviations as sample_deviations
 
