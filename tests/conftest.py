@@ -37,6 +37,7 @@ def _release_compiled_programs():
 #: its parametrisations. Kept here, not in the files, so that the list is one place to tune (and the files of
 #: the other issues of that round stay untouched).
 SLOW = {
+    "tests/test_lap_joint.py::test_epmc_equals_forced_response_at_phase_resonance",
     "tests/test_peace03.py::test_mode_5_modes_H11_exact_element_against_nlvib",
     "tests/test_aot.py::test_a_compile_switch_keys_other_executables",
     "tests/test_bifurcation.py::test_batched_switches_equal_single_switches_and_the_halves_are_mirror_images",

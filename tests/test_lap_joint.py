@@ -19,6 +19,26 @@ def _stuck(model, slip):
     return float(np.sqrt(sl.eigh(K, np.asarray(model.M), eigvals_only=True, subset_by_index=[0, 0])[0]))
 
 
+def _stuck_epmc(model, slip, w0):
+    """The EPMC limit of the stuck (linear) joint: ξ such that λ²M + λ(C − ξM) + K_stuck has an eigenvalue λ = iω on
+    the imaginary axis (the one nearest i·w0), by Brent's method on Re λ(ξ); returns (ω, ξ). C = βK is not
+    proportional to K_stuck, so ω differs from the undamped eigenfrequency at O(ζ²)."""
+    from scipy.optimize import brentq
+
+    M, C, K = (np.asarray(a) for a in (model.M, model.C, model.K))
+    K = K.copy()
+    K[slip, slip] += KT
+    n = M.shape[0]
+
+    def lam(xi):
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C - xi * M)]])
+        ev = np.linalg.eigvals(A)
+        return ev[np.argmin(np.abs(ev - 1j * w0))]
+
+    xi = brentq(lambda x: lam(x).real, 0.0, 1.0, xtol=1e-15, rtol=1e-15)
+    return abs(lam(xi).imag), xi
+
+
 @pytest.fixture(scope="module")
 def mode():
     cb = hb.models.lap_joint(**SMALL, n_modes=6)
@@ -26,13 +46,17 @@ def mode():
 
 
 def test_stuck_limit_is_the_linear_eigenfrequency_with_stuck_contacts(mode):
-    """At a = 1e-6 every contact sticks: EPMC's ω equals the Craig–Bampton model's eigenfrequency with K + k_t Σ e eᵀ to
-    1e-8 (it is linear there), and that equals the full model's to 1e-5 (Craig–Bampton with 6 fixed-interface modes)."""
+    """At a = 1e-6 every contact sticks, so the mode is the linear one of K + k_t Σ e eᵀ: EPMC's ω and ξ equal the
+    damped linear EPMC mode (`_stuck_epmc`, an eigenproblem) to 1e-10 and 1e-8, ω the undamped eigenfrequency to 1e-7
+    (measured 1.1e-8: the O(ζ²) of non-proportional damping), and the Craig–Bampton model's eigenfrequency the full
+    model's to 1e-5 (6 fixed-interface modes; measured 1e-6)."""
     cb, br = mode
     full = hb.models.lap_joint(**SMALL)
     w_cb, w_full = _stuck(cb, np.arange(6)), _stuck(full, hb.models.lap_joint_dofs(**SMALL)["slip"])
+    w_e, xi_e = _stuck_epmc(cb, np.arange(6), w_cb)
     assert br.status == hb.RESULTS.REACHED_BOUND
-    assert abs(float(br.omega[0]) / w_cb - 1) <= 1e-8
+    assert abs(float(br.omega[0]) / w_e - 1) <= 1e-10 and abs(float(br.xi[0]) / xi_e - 1) <= 1e-8
+    assert abs(float(br.omega[0]) / w_cb - 1) <= 1e-7
     assert abs(w_cb / w_full - 1) <= 1e-5
     # the backbone: frequency drops and damping rises with amplitude (slip)
     assert br.omega[-1] < 0.99 * br.omega[0] and br.modal_damping.max() > 2 * br.modal_damping[0]
