@@ -7,7 +7,7 @@
 axial slip of the free beam).
 
 - **EPMC** (:func:`hbjax.nonlinear_mode`) on the Craig–Bampton model (the slip DOFs and 10 fixed-interface modes;
-  EPMC does not condense) over a = 1e-4 … 0.3 (modal amplitude, √kg·m).
+  EPMC does not condense) over a = 1e-4 … 1 (modal amplitude, √kg·m).
 - **Forced response** on the full model, condensed onto the slip DOFs (``condense=True``; exact), tip force
   F cos Ωt at several levels F: ``hb.frf`` over the resonance, then its **phase resonance** (tip lagging the force by
   90°) by :func:`hbjax.studies.phase_resonance`, which gives ω and the damping ratio from the energy balance
@@ -41,7 +41,7 @@ sys.path.insert(0, str(ROOT))
 import hbjax as hb  # noqa: E402
 
 HARMONICS = (1, 3, 5)
-FORCES = (0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
+FORCES = (0.1, 0.3, 1.0, 3.0, 10.0, 20.0)
 OUT = ROOT / "benchmarks" / "lap_joint_results.json"
 FIG = ROOT / "docs" / "gallery" / "lap_joint_backbone.png"
 
@@ -66,7 +66,7 @@ def run(n_contacts: int, forces=FORCES, n_modes: int = 10):
     kt = 2e8
     w_stuck = stuck_frequency(full, d["slip"], kt)
     w_stuck_cb = stuck_frequency(cb, np.arange(n_contacts), kt)
-    mode = lambda: hb.nonlinear_mode(cb, amplitude=(1e-4, 0.3), harmonics=HARMONICS, ds_max=0.05)
+    mode = lambda: hb.nonlinear_mode(cb, amplitude=(1e-4, 1.0), harmonics=HARMONICS, ds_max=0.05)
     br, first, _ = timed(mode)
     br, warm, warm_cpu = timed(mode)
     out = {"n_contacts": n_contacts, "n_dof": full.n_dof, "n_dof_cb": cb.n_dof, "harmonics": HARMONICS,
@@ -80,7 +80,10 @@ def run(n_contacts: int, forces=FORCES, n_modes: int = 10):
     lo, hi = 0.97 * float(np.min(br.omega)), 1.01 * w_stuck
     for F in forces:
         m = hb.models.lap_joint(n_contacts, force=F)
-        s0 = hb.solve(m, lo, HARMONICS, condense=False)
+        s0 = hb.solve(m, lo, HARMONICS, condense=False, warn=False)
+        if not s0.converged:
+            out["forced"].append({"force": F, "error": f"the start at Ω = {lo:.4f} did not converge"})
+            continue
         fr, t_frf, c_frf = timed(lambda: hb.frf(m, omega=(lo, hi), harmonics=HARMONICS, condense=True, start=s0))
         prs, t_pr, c_pr = timed(lambda: hb.studies.phase_resonance(fr, d["tip"], condense=True))
         for p in prs:
@@ -90,6 +93,10 @@ def run(n_contacts: int, forces=FORCES, n_modes: int = 10):
                                   "phase_resonance_s": t_pr, "amplitude": p.amplitude, "omega": p.omega,
                                   "D": p.damping, "epmc_omega": we, "epmc_D": De,
                                   "rel_omega": p.omega / we - 1, "rel_D": p.damping / De - 1})
+            print(f"F = {F}: a = {p.amplitude:.3e}, dω/ω = {p.omega / we - 1:.1e}, dD/D = {p.damping / De - 1:.1e} "
+                  f"(frf {t_frf:.1f} s, {fr.n_points} points)", flush=True)
+    out["forced"], out["failed"] = [r for r in out["forced"] if "error" not in r], \
+        [r for r in out["forced"] if "error" in r]
     out["max_rel_omega"] = max(abs(r["rel_omega"]) for r in out["forced"])
     out["max_rel_D"] = max(abs(r["rel_D"]) for r in out["forced"])
     return out
@@ -139,6 +146,8 @@ def main(argv=None):
               f"{r['epmc_omega'] / 2 / np.pi:10.5f} {100 * r['epmc_D']:8.4f} {r['rel_omega']:9.1e} {r['rel_D']:9.1e} "
               f"{r['frf_s']:6.1f} {r['points']:4d}")
     print(f"max |dω/ω| = {out['max_rel_omega']:.1e}, max |dD/D| = {out['max_rel_D']:.1e}")
+    for r in out["failed"]:
+        print(f"F = {r['force']}: {r['error']}")
     OUT.write_text(json.dumps(out, indent=1) + "\n")
     print(f"wrote {OUT.relative_to(ROOT)}")
     if args.plot:

@@ -65,19 +65,19 @@ def _physical(length, overlap, height, width, E, rho, n_contacts, n_outside):
     Ma, Ka = assemble(lengths_a, E * I, rho * A, E * A)
     Mb, Kb = assemble(lengths_b, E * I, rho * A, E * A)
     Mx, Kx = sl.block_diag(Ma[3:, 3:], Mb), sl.block_diag(Ka[3:, 3:], Kb)
-    n_nodes = len(lengths_a) + 1
-    kinds = "uwt"
-    labels = [f"A.{k}{j}" for j in range(1, n_nodes) for k in kinds] + \
-             [f"B.{k}{j}" for j in range(n_nodes) for k in kinds]
-    return Mx, Kx, labels
+    return Mx, Kx, _labels(len(lengths_a) + 1)
+
+
+def _labels(n_nodes):
+    """The physical DOFs' names: A's nodes 1 … n_nodes − 1 (node 0 clamped), then B's 0 … n_nodes − 1, each u, w, t."""
+    return [f"A.{k}{j}" for j in range(1, n_nodes) for k in "uwt"] + [f"B.{k}{j}" for j in range(n_nodes) for k in "uwt"]
 
 
 def lap_joint_dofs(n_contacts: int = 21, n_outside: int = 12) -> dict:
     """Indices in :func:`lap_joint`'s model: ``"slip"`` (the n_contacts slip DOFs s_i, from the clamp's side),
     ``"tip"`` (the tip's deflection), ``"labels"`` (every DOF's name: ``"A.w3"``, ``"B.t0"``, ``"s4"``)."""
     n_nodes = n_contacts + n_outside
-    labels = [f"A.{k}{j}" for j in range(1, n_nodes) for k in "uwt"] + \
-             [f"B.{k}{j}" for j in range(n_nodes) for k in "uwt"]
+    labels = _labels(n_nodes)
     for i in range(n_contacts):
         labels[labels.index(f"B.u{i}")] = f"s{i}"
     return {"slip": np.array([labels.index(f"s{i}") for i in range(n_contacts)]),
