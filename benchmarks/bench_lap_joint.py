@@ -41,7 +41,7 @@ sys.path.insert(0, str(ROOT))
 import hbjax as hb  # noqa: E402
 
 HARMONICS = (1, 3, 5)
-FORCES = (0.1, 0.3, 1.0, 3.0, 10.0, 20.0)
+FORCES = (0.1, 0.3, 1.0, 3.0, 5.0, 10.0, 20.0)
 OUT = ROOT / "benchmarks" / "lap_joint_results.json"
 FIG = ROOT / "docs" / "gallery" / "lap_joint_backbone.png"
 
