@@ -65,7 +65,7 @@ def test_stuck_limit_is_the_linear_eigenfrequency_with_stuck_contacts(mode):
 def test_epmc_equals_forced_response_at_phase_resonance(mode):
     """Forced response of the full model condensed onto the 6 slip DOFs (tip force 1 and 5 N, in the microslip range),
     its phase resonance (tip 90° behind the force) by `hb.studies.phase_resonance`: ω and the energy-balance damping
-    ratio equal EPMC's at the same modal amplitude to 1e-3 (the issue asks 1 %; measured ≤ 4e-5 in ω and D): a single
+    ratio equal EPMC's at the same modal amplitude to 1e-3 (the issue asks 1 %; measured 2.7e-5 in ω, 7.1e-5 in D): a single
     tip force nearly compensates the mode's dissipation as EPMC's mass-proportional term does."""
     cb, br = mode
     tip = hb.models.lap_joint_dofs(**SMALL)["tip"]
