@@ -128,6 +128,20 @@ def test_jacobian_equals_central_differences(seed, mu, n0):
     assert np.abs(J - Jfd).max() <= 1e-6 * np.abs(Jfd).max()
 
 
+@pytest.mark.parametrize("seed,mu,n0", [(1, 0.3, 0.3), (202, 1.34, 0.07)])
+def test_second_derivative_equals_central_differences(seed, mu, n0):
+    """d/dX (J v) along w (as the peak's extended system takes it) = central differences of J v to 1e-6."""
+    X = motion(seed)
+    e = hb.elements.contact(WT, WN, kt=2.0, kn=1.5, mu=mu, n0=n0)
+    rng = np.random.default_rng(seed)
+    v, w = (jnp.asarray(rng.normal(size=X.shape)) for _ in range(2))
+    Jv = jax.jit(lambda Y: jax.jvp(lambda Z: e.fourier_force(BASIS, Z, Z, 1.0), (Y,), (v,))[1])
+    H = jax.jit(lambda Y: jax.jvp(Jv, (Y,), (w,))[1])(X)
+    h = 1e-5
+    Hfd = (Jv(X + h * w) - Jv(X - h * w)) / (2 * h)
+    assert np.abs(H - Hfd).max() <= 1e-6 * np.abs(Hfd).max()
+
+
 def test_host_callback_equals_kernel(monkeypatch):
     """``HBJAX_NATIVE_SEARCH=0`` (as on other backends): the same kernel on the host through ``pure_callback``
     gives the FFI call's forces and Jacobians to round-off."""

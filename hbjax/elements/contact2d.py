@@ -42,7 +42,8 @@ out of the first derivative, except the re-contact angle a: the stick level :mat
 it. By the implicit function theorem :math:`\dot a = -\dot v(a)/v'(a)`, which adds
 :math:`E\,\delta V` with :math:`E = k_t\nu\,G_a\,(u_t'(a)/v'(a))\,\varphi(a)^{\mathsf T}`
 (:math:`G_a = \int\varphi_k` over the stick after a); :math:`\delta T_c = \delta k_t A U_t + k_t A\,\delta U_t +
-B\,\delta(\mu V) + E\,\delta V`. Second derivatives hold the matrices fixed (the angles' motion is missed there).
+B\,\delta(\mu V) + E\,\delta V`. Second derivatives (the peak's extended system) move the matrices along the
+tangent by central differences of the kernel (relative step 1e-5).
 
 **Tangential force: the sampled steady loop** (``method="aft"``, and where Numba is missing). On
 :math:`\theta_j = 2\pi j/N_s` the slider obeys the exact return
@@ -211,31 +212,25 @@ def _exact_coefficients(basis: HarmonicBasis, n_grid: int):
     r"""``(U_t, V, k_t, μ) ↦ (T_c, N_c)`` (leading contact axis) from the kernel's matrices
     (:func:`.jenkins.contact_matrices`): :math:`T_c = k_t A U_t + B\,\mu V`, :math:`N_c = Q V`, with the first
     derivative :math:`\delta T_c = \delta k_t A U_t + k_t A\,\delta U_t + B\,\delta(\mu V) + E\,\delta V`,
-    :math:`\delta N_c = Q\,\delta V` (module notes). The matrices are computed once per evaluation (value and
-    tangents share them) and held fixed by a second derivative (which therefore misses the angles' motion)."""
+    :math:`\delta N_c = Q\,\delta V` (module notes); value and tangents share one kernel call. Second derivatives
+    move the matrices (the angles) along the tangent by central differences of the kernel (:func:`_live`, relative
+    step 1e-5: ~1e-10 where the events do not change between the two points)."""
     h, s = np.asarray(basis.row_harmonic), np.asarray(basis.row_is_sin)
-
-    def matrices(Ut, V, kt, mu):
-        sg = jax.lax.stop_gradient
-        A, B, E, Q, _failed = contact_matrices(sg(Ut), sg(V), sg(kt), sg(mu), n_grid, h, s)
-        return A, B, E, Q
-
-    def value(mats, Ut, V, kt, mu):
-        A, B, _, Q = mats
-        Tc = kt[:, None] * jnp.einsum("mkp,mp->mk", A, Ut) + jnp.einsum("mkp,mp->mk", B, mu[:, None] * V)
-        return Tc, jnp.einsum("mkp,mp->mk", Q, V)
+    sg = jax.lax.stop_gradient
+    kernel = lambda Ut, V, kt, mu: contact_matrices(Ut, V, kt, mu, n_grid, h, s)[:4]
+    live = _live(kernel)
+    mv = lambda M, v: jnp.einsum("mkp,mp->mk", M, v)
 
     @jax.custom_jvp
-    def coefficients(Ut, V, kt, mu):
-        return value(matrices(Ut, V, kt, mu), Ut, V, kt, mu)
+    def coefficients(Ut, V, kt, mu, mats):
+        A, B, _, Q = mats
+        return kt[:, None] * mv(A, Ut) + mv(B, mu[:, None] * V), mv(Q, V)
 
     def coefficients_jvp(primals, tangents):
-        Ut, V, kt, mu = primals
-        dU, dV, dkt, dmu = tangents
-        mats = matrices(Ut, V, kt, mu)
-        A, B, E, Q = mats
-        Tc, Nc = value(mats, Ut, V, kt, mu)
-        mv = lambda M, v: jnp.einsum("mkp,mp->mk", M, v)
+        Ut, V, kt, mu, mats = primals
+        dU, dV, dkt, dmu = tangents[:4]
+        A, B, E, Q = live(Ut, V, kt, mu, mats)
+        Tc, Nc = coefficients(Ut, V, kt, mu, mats)
         zero = lambda t: isinstance(t, SymbolicZero)
         dT, dN = jnp.zeros_like(Tc), jnp.zeros_like(Nc)
         # symbolic zeros (kt, μ and n0 in a Jacobian in X) are skipped; δU and δV share one product
@@ -252,7 +247,31 @@ def _exact_coefficients(basis: HarmonicBasis, n_grid: int):
         return (Tc, Nc), (dT, dN)
 
     coefficients.defjvp(coefficients_jvp, symbolic_zeros=True)
-    return coefficients
+    return lambda Ut, V, kt, mu: coefficients(Ut, V, kt, mu, kernel(sg(Ut), sg(V), sg(kt), sg(mu)))
+
+
+def _live(kernel, rel_step: float = 1e-5):
+    """``(U_t, V, k_t, μ, mats) ↦ mats`` whose derivative is the kernel's matrices' central difference along the
+    tangent (relative step ``rel_step`` of the largest relative component of the tangent): the angles' motion, for
+    second derivatives of the coefficients (the first derivative holds them fixed)."""
+    @jax.custom_jvp
+    def live(Ut, V, kt, mu, mats):
+        return mats
+
+    @live.defjvp
+    def live_jvp(primals, tangents):
+        Ut, V, kt, mu, mats = primals
+        sg = jax.lax.stop_gradient
+        dU, dV, dkt, dmu = (sg(t) for t in tangents[:4])
+        size = lambda t, x: jnp.max(jnp.abs(t)) / jnp.maximum(jnp.max(jnp.abs(x)), 1e-300)
+        norm = jnp.maximum(jnp.maximum(size(dU, Ut), size(dV, V)), jnp.maximum(size(dkt, kt), size(dmu, mu)))
+        eps = rel_step / jnp.where(norm > 0, norm, 1.0)
+        at = lambda e: kernel(*(sg(x) + e * t for x, t in ((Ut, dU), (V, dV), (kt, dkt), (mu, dmu))))
+        plus, minus = at(eps), at(-eps)
+        diff = tuple(jnp.where(norm > 0, (p - q) / (2 * eps), 0.0) for p, q in zip(plus, minus))
+        return mats, diff
+
+    return live
 
 
 def contact(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | None = None,
