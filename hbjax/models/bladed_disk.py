@@ -49,6 +49,7 @@ import numpy as np
 from .. import _validate
 from ..elements.jenkins import jenkins
 from ..model import Model, model_constructor
+from .._cyclic.assembly import MISTUNING_KEYS
 from .cyclic import Coupling, check_engine_order, cyclic
 
 __all__ = ["bladed_disk", "sample_mistuning", "DISK", "PLATFORM", "TIP"]
@@ -101,17 +102,49 @@ def bladed_disk(n_sectors: int = 24, engine_order: int = 3, mistuning=None, damp
         raise ValueError(f"damper: True (under-platform dampers) or False (none), got {damper!r}")
     check_engine_order(engine_order, n_sectors)
     mis = sample_mistuning(mistuning, int(n_sectors))
-    return _bladed_disk(n_sectors=int(n_sectors), engine_order=int(engine_order), mistuning=mis, damper=bool(damper),
-                        **{**_DEFAULTS, **params})
+    values = {**_DEFAULTS, **params}
+    static = dict(n_sectors=int(n_sectors), engine_order=int(engine_order), damper=bool(damper))
+    if mis is None:
+        return _tuned_disk(**static, **values)
+    mis = dict(mis)
+    bad = set(mis) - set(MISTUNING_KEYS)
+    if bad:
+        raise ValueError(f"mistuning: unknown key(s) {sorted(bad)}; the per-blade scatter may be {MISTUNING_KEYS}")
+    if not damper and set(mis) - {"stiffness"}:
+        raise ValueError("mistuning: 'slip_force' and 'contact_stiffness' scatter the dampers; with damper=False "
+                         "only 'stiffness' applies")
+    deviations = {f"mistuning_{k}": np.asarray(mis.get(k, np.zeros(int(n_sectors)))) for k in MISTUNING_KEYS}
+    return _mistuned_disk(**static, **values, **deviations)
 
 
 _DEFAULTS = dict(m_disk=3.0, m_platform=0.3, m_blade=1.0, k_ground=1.0, k_coupling=5.0, k_root=10.0, k_blade=1.0,
                  zeta=0.005, force=0.01, k_contact=2.0, mu=0.5, damper_mass=0.02, radius=1.0, speed=1.0)
 
 
-@model_constructor(static=("n_sectors", "engine_order", "mistuning", "damper"))
-def _bladed_disk(n_sectors, engine_order, mistuning, damper, m_disk, m_platform, m_blade, k_ground, k_coupling,
-                 k_root, k_blade, zeta, force, k_contact, mu, damper_mass, radius, speed):
+@model_constructor(static=("n_sectors", "engine_order", "damper"))
+def _tuned_disk(n_sectors, engine_order, damper, m_disk, m_platform, m_blade, k_ground, k_coupling, k_root, k_blade,
+                zeta, force, k_contact, mu, damper_mass, radius, speed):
+    return _disk(n_sectors, engine_order, None, damper, **_numeric(locals()))
+
+
+@model_constructor(static=("n_sectors", "engine_order", "damper"))
+def _mistuned_disk(n_sectors, engine_order, damper, m_disk, m_platform, m_blade, k_ground, k_coupling, k_root, k_blade,
+                   zeta, force, k_contact, mu, damper_mass, radius, speed, mistuning_stiffness, mistuning_slip_force,
+                   mistuning_contact_stiffness):
+    """The full assembly; the per-blade deviations are numeric parameters (``model.params["mistuning_stiffness"]``
+    etc., (N,) each), so ``with_params(mistuning_stiffness=δ)`` is another sample of the same structure."""
+    mis = {"stiffness": mistuning_stiffness}
+    if damper:
+        mis.update(slip_force=mistuning_slip_force, contact_stiffness=mistuning_contact_stiffness)
+    return _disk(n_sectors, engine_order, mis, damper, **_numeric(locals()))
+
+
+def _numeric(values: dict) -> dict:
+    return {k: values[k] for k in _DEFAULTS}
+
+
+def _disk(n_sectors, engine_order, mistuning, damper, m_disk, m_platform, m_blade, k_ground, k_coupling, k_root, k_blade,
+          zeta, force, k_contact, mu, damper_mass, radius, speed):
     import jax.numpy as jnp
 
     for name, v in (("m_disk", m_disk), ("m_platform", m_platform), ("m_blade", m_blade), ("k_ground", k_ground),
@@ -136,5 +169,5 @@ def _bladed_disk(n_sectors, engine_order, mistuning, damper, m_disk, m_platform,
                         stiffness=jnp.stack([k_coupling, 0.0 * k_coupling]),
                         damping=jnp.stack([2.0 * zeta * k_coupling, 0.0 * k_coupling]), elements=elements)
     return cyclic(sector, n_sectors, coupling, engine_order=engine_order,
-                  mistuning=None if mistuning is None else {k: jnp.asarray(v) for k, v in mistuning},
+                  mistuning=mistuning,
                   blade_stiffness=Kb, blade_tip=TIP)

@@ -87,19 +87,22 @@ def param_map(names: tuple[str, ...], x0: np.ndarray, bounds: dict, log: dict) -
 class Design(Pytree):
     """What is minimised: ``v(u)`` (m scenarios × k peaks) and its aggregate ``F(u)``.
 
-    Either the tracked peaks of ``model`` (``measure`` of DOF ``dof``) at ``p·scenarios[j]`` from seeds,
+    Either the tracked peaks of ``model`` (``measure`` of DOF ``dof``) at ``p·scenarios[j]`` from seeds (with the
+    other model parameters of ``samples[name][j]`` where ``samples`` is a dict: each scenario another sample of the
+    same model structure, e.g. the per-blade deviations of a mistuned disk, stacked and vmapped),
     or a user function ``fn(p) -> scalar`` (then ``model`` is None), or the entries of a modal ``target``
     (:class:`hbjax.studies.modal_design.ModalDamping` or ``SynthesisedPeakLoss``; None: FRF peaks) from
     :class:`hbjax.studies.modal_design.ModeSeed` seeds. ``kind``: ``"worst"`` (smooth max over all entries)
     or ``"mean"`` (mean over scenarios of the smooth max over peaks).
     """
 
-    _data = ("model", "scenarios", "pmap")
+    _data = ("model", "scenarios", "pmap", "samples")
     _static = ("names", "basis", "dof", "measure", "options", "kind", "fn", "target")
 
-    def model_at(self, p, scenario) -> Model:
+    def model_at(self, p, scenario, sample=None) -> Model:
+        """The model at ``p·scenario`` with the parameter values ``sample`` (one row of ``samples``, or None)."""
         p = p * scenario
-        return self.model.with_params(**{k: p[i] for i, k in enumerate(self.names)})
+        return self.model.with_params(**{k: p[i] for i, k in enumerate(self.names)}, **(sample or {}))
 
 
 def peak_values(u, design: Design, seeds: PeakSeed | None, locate: bool = False):
@@ -108,15 +111,15 @@ def peak_values(u, design: Design, seeds: PeakSeed | None, locate: bool = False)
     if design.fn is not None:
         return jnp.reshape(design.fn(p), (1, 1)), None
     if design.target is not None:
-        pts = jax.vmap(lambda sc, seed: design.target.solve(design.model_at(p, sc), seed, design.basis,
-                                                            design.options))(design.scenarios, seeds)
+        pts = jax.vmap(lambda sc, sa, seed: design.target.solve(design.model_at(p, sc, sa), seed, design.basis,
+                                                                design.options))(design.scenarios, design.samples, seeds)
         return pts.value, pts
 
-    def one(scenario, seed):
-        return track(design.model_at(p, scenario), seed, design.basis, design.dof, design.measure,
+    def one(scenario, sample, seed):
+        return track(design.model_at(p, scenario, sample), seed, design.basis, design.dof, design.measure,
                      design.options, locate=locate)
 
-    tr = jax.vmap(one)(design.scenarios, seeds)
+    tr = jax.vmap(one)(design.scenarios, design.samples, seeds)
     return tr.amplitude, tr
 
 
@@ -128,7 +131,7 @@ def aggregate(v, kind: str, tau):
     return jnp.mean(inner)
 
 
-def _peak_derivatives(design: Design, u, scenario, y, b, second: bool):
+def _peak_derivatives(design: Design, u, scenario, sample, y, b, second: bool):
     r"""Gradient (and Hessian) of one peak value ``P(u) = max_branch A`` at its converged point ``y = (X, ω)``.
 
     The peak maximises ``A(X)`` over the branch ``R(y, u) = 0``: with ``λ`` from
@@ -142,7 +145,7 @@ def _peak_derivatives(design: Design, u, scenario, y, b, second: bool):
     n1 = y.shape[0]
 
     def R(yy, w):
-        return hb_residual(design.model_at(design.pmap.to_p(w), scenario), design.basis, yy[:-1], yy[-1])
+        return hb_residual(design.model_at(design.pmap.to_p(w), scenario, sample), design.basis, yy[:-1], yy[-1])
 
     Ry, Ru = jax.jacfwd(R, argnums=(0, 1))(y, u)
     Jb = jnp.vstack([Ry, (b / jnp.linalg.norm(b))[None]])
@@ -185,16 +188,16 @@ def _target_derivatives(u, design: Design, seeds, second: bool):
     tgt = design.target
     v, pts = peak_values(u, design, seeds)
 
-    def one(scenario, seed, ys):
+    def one(scenario, sample, seed, ys):
         def entry(i, y):
             def R(yy, ww):
-                return tgt.residual(design.model_at(design.pmap.to_p(ww), scenario), seed, design.basis, yy, i)
+                return tgt.residual(design.model_at(design.pmap.to_p(ww), scenario, sample), seed, design.basis, yy, i)
 
             return root_derivatives(R, lambda yy: tgt.value(yy, design.basis), y, u, second)
 
         return jax.vmap(entry)(jnp.arange(ys.shape[0]), ys)
 
-    G, H = jax.vmap(one)(design.scenarios, seeds, pts.y)
+    G, H = jax.vmap(one)(design.scenarios, design.samples, seeds, pts.y)
     return v, G, H, pts
 
 
@@ -221,8 +224,9 @@ def peak_derivatives(u, design: Design, seeds: PeakSeed | None, second: bool = F
         return _target_derivatives(u, design, seeds, second)
     v, tr = peak_values(u, design, seeds)
     y = jnp.concatenate([tr.X, tr.omega[..., None]], axis=-1)
-    per_peak = jax.vmap(lambda yy, bb, s: _peak_derivatives(design, u, s, yy, bb, second), in_axes=(0, 0, None))
-    G, H = jax.vmap(per_peak)(y, seeds.b, design.scenarios)
+    per_peak = jax.vmap(lambda yy, bb, s, sa: _peak_derivatives(design, u, s, sa, yy, bb, second),
+                        in_axes=(0, 0, None, None))
+    G, H = jax.vmap(per_peak)(y, seeds.b, design.scenarios, design.samples)
     return v, G, H, tr
 
 

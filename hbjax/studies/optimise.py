@@ -55,6 +55,10 @@ design of the same model structure does not compile again.
 **Robust design.** ``robust={"param": "beta", "rel": 0.2, "n": 5, "kind": "worst"|"mean"}`` evaluates the
 peak at ``p·(1 + rel·ξ_j)``, ``ξ_j`` equispaced in [−1, 1] (one tracked seed per scenario, one vmapped
 call), and minimises their maximum (``"worst"``, min–max as above) or mean (``"mean"``).
+``robust={"samples": {name: values (m, ...)}, "kind": ...}`` instead takes m scenarios that set other (not
+optimised) parameters of the same model, scalars or arrays: a fixed sample of uncertain parameters, e.g. the
+per-blade stiffness deviations of a mistuned disk (``model.params["mistuning_stiffness"]``,
+:func:`hbjax.studies.mistuned_design`); the scenario models share one structure, so they are stacked and vmapped.
 
 Evaluation counts: ``n_evaluations`` counts compiled evaluations of all tracked peaks (Newton on the
 extended system from a warm start, with first or second derivatives), ``frf_evaluations`` the
@@ -146,13 +150,15 @@ class _Seeder:
     frf_kwargs: dict
     frf_evaluations: int = 0
 
-    def one(self, p) -> PeakSeed:
+    def one(self, p, j: int = 0) -> PeakSeed:
+        """The seeds of scenario j at the parameter values p (already scaled by the scenario's factors)."""
         d = self.design
+        sample = {} if d.samples is None else {k: v[j] for k, v in d.samples.items()}
+        model = d.model.with_params(**{k: float(p[i]) for i, k in enumerate(d.names)}, **sample)
         if d.target is not None:
             self.frf_evaluations += 1
-            return d.target.seed(d.model.with_params(**{k: float(p[i]) for i, k in enumerate(d.names)}), d.basis,
-                                 self.frf_kwargs)
-        pk = peak(d.model.with_params(**{k: float(p[i]) for i, k in enumerate(d.names)}), self.omega,
+            return d.target.seed(model, d.basis, self.frf_kwargs)
+        pk = peak(model, self.omega,
                   d.basis.harmonics, d.dof, d.measure, n_time=d.basis.n_time, options=d.options, **self.frf_kwargs)
         self.frf_evaluations += pk.frf_evaluations
         y, b = pk.seed.y, pk.seed.b
@@ -164,7 +170,7 @@ class _Seeder:
         return PeakSeed(y=y[:k], b=b[:k])
 
     def all(self, p) -> PeakSeed:
-        seeds = [self.one(np.asarray(p) * np.asarray(s)) for s in self.design.scenarios]
+        seeds = [self.one(np.asarray(p) * np.asarray(s), j) for j, s in enumerate(self.design.scenarios)]
         return jax.tree_util.tree_map(lambda *a: jnp.stack(a), *seeds)
 
     def refresh(self, p, seeds: PeakSeed, aux) -> PeakSeed:
@@ -175,7 +181,7 @@ class _Seeder:
             return seeds
         bad = (np.asarray(status) != RESULTS.CONVERGED) | ~np.asarray(valid)
         for j in np.unique(np.nonzero(bad)[0]):
-            fresh = self.one(np.asarray(p) * np.asarray(self.design.scenarios[j]))
+            fresh = self.one(np.asarray(p) * np.asarray(self.design.scenarios[j]), int(j))
             new = jax.tree_util.tree_map(lambda a, f: a.at[j].set(f), new, fresh)
         return new
 
@@ -264,7 +270,7 @@ def _start(objective_or_model, names, x0, robust) -> tuple[Model | None, np.ndar
         unknown = [k for k in names if k not in model.params]
         if unknown:
             raise ValueError(f"params: unknown {unknown}; this model has {sorted(model.params)}")
-        if robust is not None and robust.get("param") not in model.params:
+        if robust is not None and "samples" not in robust and robust.get("param") not in model.params:
             raise ValueError(f"robust['param']: must be a model parameter, got {robust.get('param')!r}")
         start = {k: float(model.params[k]) for k in names}
         start.update({k: float(v) for k, v in (x0 or {}).items()})
@@ -276,13 +282,47 @@ def _start(objective_or_model, names, x0, robust) -> tuple[Model | None, np.ndar
     return None, np.array([float(x0[k]) for k in names])
 
 
-def _scenarios(robust, names) -> tuple[np.ndarray, str]:
-    """Multiplicative factors (m, n) of the parameters, and the aggregation kind."""
+def _samples(robust, names, model) -> dict:
+    """``robust["samples"]`` validated: {name: (m, *shape)} of model parameters that are not optimised, all with the
+    same number m ≥ 1 of rows, each row shaped like the model's value."""
+    samples = robust["samples"]
+    extra = set(robust) - {"samples", "kind"}
+    if extra:
+        raise ValueError(f"robust: with 'samples' only 'kind' may be given too, got {sorted(extra)}")
+    if not isinstance(samples, dict) or not samples:
+        raise ValueError("robust['samples']: a non-empty dict {parameter name: values (m, ...)}")
+    out, m = {}, None
+    for k, v in samples.items():
+        if k not in model.params:
+            raise ValueError(f"robust['samples']: {k!r} is not a parameter of the model ({sorted(model.params)})")
+        if k in names:
+            raise ValueError(f"robust['samples']: {k!r} is optimised; the samples set the other parameters")
+        arr = np.asarray(v, dtype=float)
+        shape = np.shape(model.params[k])
+        if arr.ndim != len(shape) + 1 or arr.shape[1:] != shape or arr.shape[0] < 1:
+            raise ValueError(f"robust['samples'][{k!r}]: one value of shape {shape} per scenario, i.e. (m,) + "
+                             f"{shape} with m >= 1, got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"robust['samples'][{k!r}]: values must be finite")
+        if m is not None and arr.shape[0] != m:
+            raise ValueError(f"robust['samples']: every parameter needs the same number of scenarios, got "
+                             f"{arr.shape[0]} for {k!r} and {m} before")
+        m, out[k] = arr.shape[0], jnp.asarray(arr)
+    return out
+
+
+def _scenarios(robust, names, model=None) -> tuple[np.ndarray, str, dict | None]:
+    """Multiplicative factors (m, n) of the parameters, the aggregation kind, and the sampled parameter values
+    (``robust["samples"]``, or None)."""
     if robust is None:
-        return np.ones((1, len(names))), "worst"
-    rel, n_s, kind = float(robust.get("rel", 0.2)), int(robust.get("n", 5)), robust.get("kind", "worst")
+        return np.ones((1, len(names))), "worst", None
+    kind = robust.get("kind", "worst")
     if kind not in ("worst", "mean"):
         raise ValueError(f"robust['kind']: 'worst' or 'mean', got {kind!r}")
+    if "samples" in robust:
+        samples = _samples(robust, names, model)
+        return np.ones((next(iter(samples.values())).shape[0], len(names))), kind, samples
+    rel, n_s = float(robust.get("rel", 0.2)), int(robust.get("n", 5))
     _validate.in_range("robust['rel']", rel, 0.0, 1.0, lo_open=True, hi_open=True)
     if n_s < 2:
         raise ValueError(f"robust['n']: need >= 2 scenarios, got {n_s}")
@@ -291,7 +331,7 @@ def _scenarios(robust, names) -> tuple[np.ndarray, str]:
         raise ValueError(f"robust['param']: {rp!r} must be one of the optimised params {names}")
     scen = np.ones((n_s, len(names)))
     scen[:, names.index(rp)] = 1.0 + rel * np.linspace(-1.0, 1.0, n_s)
-    return scen, kind
+    return scen, kind, None
 
 
 def optimise(
@@ -334,7 +374,8 @@ def optimise(
       ``dof`` and ``measure`` are unused and extra keywords go to :func:`hbjax.nonlinear_mode` (seeding).
     - ``params``: names; ``x0``: start values (default: the model's); ``bounds``: ``{name: (lo, hi)}``;
       ``log``: ``{name: bool}`` (default True for positive scale parameters, see :data:`LOG_PARAMS`).
-    - ``robust``: ``{"param", "rel", "n", "kind"}`` (see the module docstring).
+    - ``robust``: ``{"param", "rel", "n", "kind"}`` (scaled copies of one optimised parameter) or
+      ``{"samples": {name: (m, ...)}, "kind"}`` (m scenarios setting other parameters); see the module docstring.
     - ``method``: ``"lbfgs"`` (:class:`optimistix.LBFGS`) or ``"adam"``; ``max_steps`` per stage;
       ``gtol``: a stage ends when ``‖∇F‖ ≤ gtol·(1 + |F|)`` in the preconditioned variables (or by
       optimistix's own test, ``rtol = atol = gtol`` on steps and values).
@@ -354,9 +395,10 @@ def optimise(
     logs.update(log or {})
     pmap = param_map(names, x0_arr, bounds, logs)
     pmap = pmap.replace(s0=pmap.to_u(x0_arr))  # u = 0 at the start
-    scen, kind = _scenarios(robust, names) if model is not None else (np.ones((1, len(names))), "worst")
+    scen, kind, samples = (_scenarios(robust, names, model) if model is not None
+                           else (np.ones((1, len(names))), "worst", None))
     basis: HarmonicBasis | None = make_basis(model, harmonics, frf_kwargs.pop("n_time", None)) if model else None
-    design = Design(model=model, scenarios=jnp.asarray(scen), pmap=pmap, names=names, basis=basis, dof=dof,
+    design = Design(model=model, scenarios=jnp.asarray(scen), samples=samples, pmap=pmap, names=names, basis=basis, dof=dof,
                     measure=measure, options=options, kind=kind,
                     fn=None if model is not None else objective_or_model, target=target)
     seeder = _Seeder(design, tuple(omega), n_peaks, frf_kwargs)
