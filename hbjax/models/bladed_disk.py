@@ -94,6 +94,12 @@ def bladed_disk(n_sectors: int = 24, engine_order: int = 3, mistuning=None, damp
       ``m_disk`` (3.0), ``m_platform`` (0.3), ``m_blade`` (1.0), ``k_ground`` (1.0), ``k_coupling`` (5.0),
       ``k_root`` (10.0), ``k_blade`` (1.0), ``zeta`` (0.005), ``force`` Q (0.01), ``k_contact`` k_t (2.0),
       ``mu`` (0.5), ``damper_mass`` m_D (0.02), ``radius`` r (1.0), ``speed`` Ω0 (1.0).
+
+    A mistuned disk also has its deviations as numeric parameters, ``mistuning_stiffness``,
+    ``mistuning_slip_force``, ``mistuning_contact_stiffness`` ((N,) each, zeros where not scattered), so
+    ``model.with_params(mistuning_stiffness=δ)`` is another sample of the same structure: samples stack, vmap and
+    serve as the scenarios of :func:`hbjax.studies.optimise` (``robust={"samples": ...}``,
+    :func:`hbjax.studies.mistuned_design`).
     """
     unknown = set(params) - set(_DEFAULTS)
     if unknown:

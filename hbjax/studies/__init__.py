@@ -11,6 +11,7 @@ from .optimise import optimise as optimise, OptimiseResult as OptimiseResult
 from . import modal_design as modal_design
 from .mistuning import mistuned_peaks as mistuned_peaks, MistuningResult as MistuningResult
 from .mistuning import whitehead_bound as whitehead_bound, sample_deviations as sample_deviations
+from .mistuned_design import mistuned_design as mistuned_design, MistunedDesign as MistunedDesign
 
 __getattr__ = _forward(globals(), {
     "griffin": ("hbjax.thesis.ch8_griffin.study", "hbjax.thesis.ch8_griffin.study"),

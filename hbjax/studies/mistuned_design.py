@@ -123,21 +123,24 @@ def mistuned_design(model, deviations, params=("damper_mass",), *, omega, harmon
     - other keywords go to :func:`hbjax.studies.optimise` (``bounds``, ``x0``, ``max_steps``, ...).
     """
     d = _check(model, deviations, key, candidates, rounds)
+    optimise_kwargs.setdefault("n_peaks", 1)      # the largest peak of each tracked blade (verified below)
     frf_options = dict(frf_options or {})
     names = tuple(params)
     start = {k: float(v) for k, v in (optimise_kwargs.get("x0") or {}).items()}
     peaks0 = blade_peaks(model, d, start, omega, harmonics, key, **frf_options)
     pairs = np.argwhere(peaks0 >= candidates * peaks0.max())
     peaks, res = peaks0, None
-    for r in range(1, int(rounds) + 1):
+    n_rounds = 0
+    for _ in range(int(rounds)):
+        n_rounds += 1
         res = optimise(model, names, robust={"samples": {key: rotated_samples(d, pairs)}, "kind": "worst"},
                        omega=omega, harmonics=harmonics, dof=model.blade_tip, measure="h1", **optimise_kwargs)
         peaks = blade_peaks(model, d, res.params, omega, harmonics, key, **frf_options)
         tracked = np.zeros(peaks.shape, bool)
         tracked[tuple(pairs.T)] = True
-        missed = np.argwhere(~tracked & (peaks > res.value * (1.0 + rtol)))
-        if missed.size == 0:
+        above = peaks > res.value * (1.0 + rtol)      # untracked, or a tracked blade's other peak grown larger
+        if not np.any(above):
             break
-        pairs = np.concatenate([pairs, missed])
+        pairs = np.concatenate([pairs, np.argwhere(above & ~tracked)])
         optimise_kwargs = {**optimise_kwargs, "x0": res.params}
-    return MistunedDesign(result=res, pairs=pairs, peaks=peaks, start_peaks=peaks0, rounds=r)
+    return MistunedDesign(result=res, pairs=pairs, peaks=peaks, start_peaks=peaks0, rounds=n_rounds)
