@@ -67,7 +67,7 @@ __all__ = [
     "synthesise_frf", "synthesised_peak", "SynthesisedFRF", "SynthesisedPeak",
     "truncation_error", "TruncationError", "auto_harmonics", "AutoHarmonics",
     "elements", "models", "io", "reduce", "plot", "studies", "timeint", "monodromy", "fd_monodromy", "sweep",
-    "Saltation", "shooting", "shooting_frf", "shooting_state", "ShootingSolution", "ShootingForced",
+    "Saltation", "HillArnoldi", "shooting", "shooting_frf", "shooting_state", "ShootingSolution", "ShootingForced",
     "ShootingAutonomous", "ShootingIntegrator", "ShootingFloquet",
 ]
 
@@ -78,6 +78,7 @@ _LAZY = {
     "monodromy": ("hbjax._stability._monodromy", "monodromy"),
     "fd_monodromy": ("hbjax._stability._monodromy", "fd_monodromy"),
     "Saltation": ("hbjax._stability._saltation", "Saltation"),
+    "HillArnoldi": ("hbjax._stability._arnoldi", "HillArnoldi"),
     **{name: ("hbjax._shooting", attr) for name, attr in (
         ("shooting", "shooting"), ("shooting_frf", "shooting_frf"), ("shooting_state", "state_of"),
         ("ShootingSolution", "ShootingSolution"), ("ShootingForced", "ShootingForced"),

@@ -33,9 +33,13 @@ from .._newton import Newton
 from ..model import Model
 from ._base import floquet_rows, resolved
 from ._hill import Hill, floquet_method
+from ._arnoldi import HillArnoldi
 from ._saltation import Saltation, contacts
 
 __all__ = ["stability", "locate_events", "default_floquet_method", "checked_floquet_rows", "FLOQUET_EVENTS"]
+
+#: from this many DOFs, :func:`default_floquet_method` picks :class:`HillArnoldi` where it applies
+ARNOLDI_MIN_DOFS = 256
 
 FLOQUET_EVENTS = {"period_doubling": PeriodDoubling(), "neimark_sacker": NeimarkSacker()}
 
@@ -206,11 +210,15 @@ def default_floquet_method(model: Model):
     """The Floquet method :func:`hbjax.stability` uses when none is given: :class:`Saltation` (exact) for a
     model whose hysteretic elements are all exact Jenkins elements (at least one), :class:`hbjax.Hill`
     elsewhere (smooth models; the AFT Jenkins element, which has no transition angles); a model that names its own
-    (``model.default_floquet_method()`` not None: the tuned cyclic model's per-nodal-diameter Hill) gets that."""
+    (``model.default_floquet_method()`` not None: the tuned cyclic model's per-nodal-diameter Hill) gets that; a
+    forced structure of at least :data:`ARNOLDI_MIN_DOFS` DOFs that :class:`HillArnoldi` applies to gets it (the
+    dense Hill matrix and the saltation monodromy are ``O((2n)^3)`` per point there, issue 29)."""
     own = getattr(model, "default_floquet_method", None)
     method = own() if callable(own) else None
     if method is not None:
         return method
+    if model.n_dof >= ARNOLDI_MIN_DOFS and HillArnoldi.applies(model):
+        return HillArnoldi()
     try:
         contacts(model)
     except ValueError:

@@ -54,7 +54,7 @@ from ._dofs import restrict_element, support
 from ._jacobian import condensed_dense, contact_maps, elements_dense, from_complex
 from ._jacobian import residual as structured_residual, to_complex
 
-__all__ = ["AUTO_MIN_DOFS", "AUTO_MAX_SHARE", "Modal", "modal", "plan", "CondensedFRF", "Plan"]
+__all__ = ["AUTO_MIN_DOFS", "AUTO_MAX_SHARE", "Modal", "modal", "modal_concrete", "plan", "CondensedFRF", "Plan"]
 
 #: ``condense="auto"`` condenses models of at least this many DOFs ...
 AUTO_MIN_DOFS = 24
@@ -112,6 +112,12 @@ def _modal_concrete(model: Model) -> tuple[Modal, float]:
             cache.pop(next(iter(cache)))
     _MODAL_BY_ID[ident] = (raw, _MODAL_CACHE[key])
     return _MODAL_CACHE[key]
+
+
+def modal_concrete(model: Model) -> tuple[Modal, float]:
+    """The cached :class:`Modal` of a concrete model and its damping's off-diagonal share (for other solvers on the
+    modes: :class:`hbjax.HillArnoldi`)."""
+    return _modal_concrete(model)
 
 
 def _modal_lapack(Mn, Kn, Cn, fc, fs) -> tuple[Modal, float]:
