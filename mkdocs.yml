@@ -105,6 +105,7 @@ nav:
       - Nonlinear modes: studies/nonlinear-modes.md
       - Sweeps: studies/sweeps.md
       - Bladed disks: studies/bladed-disk.md
+      - Structures (FE models, condensation): studies/structures.md
       - "The thesis reproduced (ch. 7–9)": reproduction/report.md
   - Notebooks:
       - Coulomb oscillator: notebooks/coulomb_oscillator.ipynb
@@ -123,6 +124,7 @@ nav:
       - hb.models: api/models.md
       - hb.timeint: api/timeint.md
       - hb.io: api/io.md
+      - hb.reduce: api/reduce.md
       - hb.plot: api/plot.md
       - hb.sweep: api/sweep.md
   - Command line: cli.md

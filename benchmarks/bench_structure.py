@@ -234,6 +234,45 @@ def alternated(ns=(128, 1024), rounds=5):
             "ratio_cpu_median": b["cpu_median_ms"] / a["cpu_median_ms"]}
 
 
+def stability_rows(ns=(24, 1024), points=8):
+    """``hb.stability`` on the condensed chain (8 contacts, H = 5): :class:`hbjax.HillArnoldi` (the default from
+    256 DOFs) at ``points`` points of the branch, per point warm, against the dense :class:`hbjax.Hill` where it
+    fits (n = 24: a 528-square companion matrix, per padded block of 32 points; n = 1024 would be 22 528-square);
+    at n = 24 the largest distance of HillArnoldi's exponents to the dense spectrum's eigenvalues
+    (hbjax._stability._hill.hill_eigen)."""
+    from hbjax._stability._hill import full_basis, hill_eigen
+    from hbjax.fourier import embed
+
+    rows = []
+    for n in ns:
+        model, rng, _ = chain(n, 8)
+        br = hb.frf(model, rng, H)
+        idx = np.linspace(0, br.n_points - 1, points).astype(int)
+        sub = br.replace(y=br.y[idx], tangent=br.tangent[idx], iterations=br.iterations[idx],
+                         det_sign=br.det_sign[idx], events=())
+        row = {"n": n, "points": points}
+        methods = [("arnoldi", hb.HillArnoldi())] + ([("hill", hb.Hill())] if n <= 24 else [])
+        for name, meth in methods:
+            cpu = []
+            out, wall = timed(lambda meth=meth: hb.stability(sub, method=meth, locate=False), 1, cpu)
+            row[f"{name}_ms"] = 1e3 * wall / points
+            row[f"{name}_cpu_ms"] = 1e3 * cpu[0] / points
+            row[f"{name}_max_mu"] = float(np.abs(out.multipliers).max())
+            if name == "arnoldi" and n <= 24:
+                prob = sub.problem
+                basis = full_basis(prob.basis, prob.model, None)
+                err = 0.0
+                for i in range(points):
+                    X, om, m = prob.split(jnp.asarray(sub.y[i, :-1]), jnp.asarray(sub.y[i, -1]))
+                    full = np.asarray(hill_eigen(m, basis, embed(prob.basis, basis, X), om)[0])
+                    lam = np.asarray(out.info["exponents"][i])
+                    err = max(err, float(np.abs(lam[:, None] - full[None]).min(axis=1).max() / float(om)))
+                row["arnoldi_err_rel"] = err
+        print(f"  {row}", flush=True)
+        rows.append(row)
+    return rows
+
+
 def slope(x, y):
     return float(np.polyfit(np.log(x), np.log(y), 1)[0]) if len(x) > 1 else float("nan")
 
@@ -244,7 +283,7 @@ def main(argv=None) -> int:
                     help="full model at n = 16 and reduced to n = 64, 40 points each; contacts to 32 at n = 128")
     ap.add_argument("--max-n", type=int, default=1024, help="largest chain (default 1024)")
     ap.add_argument("--repeat", type=int, default=2, help="warm calls per FRF, the best counts (default 2)")
-    ap.add_argument("--sections", default="target,lu,chain,contacts,newton", help="comma list of sections to run")
+    ap.add_argument("--sections", default="target,lu,chain,contacts,stability,newton", help="comma list of sections to run")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "structure_results.json"))
     args = ap.parse_args(argv)
     sections = set(args.sections.split(","))
@@ -322,6 +361,15 @@ def main(argv=None) -> int:
                   f"{r['per_point_ms']:8.2f}")
         print(f"growth exponent in contacts: {res['exponent_contacts_condensed']:.2f} (from 32 contacts: "
               f"{res['exponent_contacts_condensed_from_32']:.2f})")
+
+    if "stability" in sections:
+        res["stability"] = stability_rows()
+        print(f"\nStability on the condensed chain (8 contacts, H = {H}), per point (warm, ms wall / CPU)")
+        print(f"{'n':>5} {'HillArnoldi':>16} {'dense Hill':>16} {'err/omega':>10}")
+        for r in res["stability"]:
+            dense = f"{r['hill_ms']:7.1f}/{r['hill_cpu_ms']:7.1f}" if "hill_ms" in r else f"{'-':>15}"
+            print(f"{r['n']:>5} {r['arnoldi_ms']:7.1f}/{r['arnoldi_cpu_ms']:7.1f} {dense:>16} "
+                  f"{r.get('arnoldi_err_rel', float('nan')):10.1e}")
 
     if "newton" in sections:
         r = newton_iteration(200, 100, 7)

@@ -48,6 +48,7 @@ NAMESPACES = (
     ("api/models.md", "hbjax.models", "hb.models"),
     ("api/timeint.md", "hbjax.timeint", "hb.timeint"),
     ("api/io.md", "hbjax.io", "hb.io"),
+    ("api/reduce.md", "hbjax.reduce", "hb.reduce"),
     ("api/plot.md", "hbjax.plot", "hb.plot"),
     ("api/sweep.md", "hbjax.sweep", "hb.sweep"),
 )
