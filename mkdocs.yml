@@ -106,6 +106,7 @@ nav:
       - Sweeps: studies/sweeps.md
       - Bladed disks: studies/bladed-disk.md
       - Jointed structures: studies/jointed-structures.md
+      - Structures (FE models, condensation): studies/structures.md
       - "The thesis reproduced (ch. 7–9)": reproduction/report.md
   - Notebooks:
       - Coulomb oscillator: notebooks/coulomb_oscillator.ipynb
@@ -124,6 +125,7 @@ nav:
       - hb.models: api/models.md
       - hb.timeint: api/timeint.md
       - hb.io: api/io.md
+      - hb.reduce: api/reduce.md
       - hb.plot: api/plot.md
       - hb.sweep: api/sweep.md
   - Command line: cli.md
