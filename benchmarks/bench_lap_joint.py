@@ -130,6 +130,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--contacts", type=int, default=41)
     ap.add_argument("--plot", action="store_true")
+    ap.add_argument("--out", type=Path, default=OUT, help="the JSON to write (default benchmarks/lap_joint_results.json)")
     args = ap.parse_args(argv)
     out = run(args.contacts)
     out["load_average"] = os.getloadavg()
@@ -148,8 +149,8 @@ def main(argv=None):
     print(f"max |dω/ω| = {out['max_rel_omega']:.1e}, max |dD/D| = {out['max_rel_D']:.1e}")
     for r in out["failed"]:
         print(f"F = {r['force']}: {r['error']}")
-    OUT.write_text(json.dumps(out, indent=1) + "\n")
-    print(f"wrote {OUT.relative_to(ROOT)}")
+    args.out.write_text(json.dumps(out, indent=1) + "\n")
+    print(f"wrote {args.out}")
     if args.plot:
         plot(out)
         print(f"wrote {FIG.relative_to(ROOT)}")

@@ -134,6 +134,8 @@ def main(argv=None):
     for key, a in out["agreement"].items():
         print(f"{key:28s} {a['points']:6d} {a['max_rel_omega']:10.2e} {a['max_rel_D']:10.2e}"
               + (f"  ({a['failed_at_nlvib']} PEACE points not converged at NLvib, left out)" if a["failed_at_nlvib"] else ""))
+    for a in out["agreement"].values():     # the per-point values served the AFT-vs-exact rows above
+        a.pop("hbjax", None)
     OUT.write_text(json.dumps(out, indent=1) + "\n")
     print(f"\nwrote {OUT.relative_to(ROOT)}")
 
