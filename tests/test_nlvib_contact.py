@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import hbjax as hb
 
@@ -141,3 +142,24 @@ def test_example_08_beam_peak_equals_nlvib():
     ref = PEER["08"]["peak"]
     assert abs(pa - ref["amplitude"]) <= 2e-4 * ref["amplitude"]
     assert abs(pw - ref["omega"]) <= 0.5
+
+
+@pytest.mark.slow
+def test_example_03_nlvib_point_is_its_1024_sample_aft():
+    """Why 03's peak differs from NLvib's by 1.5e-4 (issue 30): NLvib samples the k = 100 unilateral spring on
+    N = 2^10 points. At NLvib's highest sampled point (Ω = 0.751697, stored), hbjax's unilateral spring by AFT on the
+    same 1024 samples (H = 21) gives NLvib's amplitude to 1e-9 (measured 8e-12), while its exact contact angles give
+    0.937118, 2.8e-4 lower; more samples approach the exact value (4096: 3.5e-6 above it, 16384: 1.2e-6)."""
+    M, C, K, f = _chain([1, 1], 0.03, [0, 1, 1], [0, 0.1])
+    model = lambda method: hb.Model(M=M, C=C, K=K, force=f,
+                                    elements=[hb.elements.unilateral([1, 0], 100.0, gap=1.0, method=method)])
+    br = hb.frf(model("exact"), omega=(0.5, 0.8), harmonics=21, start="max", warn=False)
+    w, a = np.asarray(br.omega), np.asarray(br.harmonic_amplitude(1, 1))
+    ref = PEER["03"]["sampled_peak"]
+    i = int(np.argmin(np.abs(w - ref["omega"]) + 10 * (a < 0.5)))            # the upper branch near NLvib's point
+    exact = hb.solve(model("exact"), omega=ref["omega"], harmonics=21, guess=br.X[i])
+    aft = hb.solve(model("aft"), omega=ref["omega"], harmonics=21, n_time=1024, guess=exact.X)
+    assert int(exact.status) == 0 and int(aft.status) == 0
+    a_exact, a_aft = float(exact.harmonic_amplitude(1, 1)), float(aft.harmonic_amplitude(1, 1))
+    assert abs(a_aft - ref["amplitude"]) <= 1e-9 * ref["amplitude"]
+    assert 2e-4 <= (a_aft - a_exact) / a_exact <= 4e-4
