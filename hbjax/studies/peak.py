@@ -175,31 +175,37 @@ class Tracked(Pytree):
 
 
 def _newton_extended(model, basis, static, y0, b, options: Newton):
-    """Newton (:func:`hbjax._newton.newton`) on F(y) = [R; ∇A·t_X].
+    r"""Newton (:func:`hbjax._newton.newton`) on F(y) = [R; g], g = ∇A·t_X, t the tangent ([J; bᵀ] t = e).
 
-    The rows of R use the exact Jacobian (forward mode); the last row's gradient is a central difference
-    (step 1e-6·(1+‖y‖∞)) of g = ∇A·t_X, which avoids nesting forward mode twice through the nonlinear
-    elements (compile time) at the price of a ~1e-10 relative error in one Jacobian row: the root itself
-    is exact (F is), the convergence quadratic down to that level.
+    The rows of R use the exact Jacobian (forward mode). The last row, :math:`\nabla g = H_A t_X -
+    \lambda^{\mathsf T}\,\partial(Jt)/\partial y` with :math:`[J; b^{\mathsf T}]^{\mathsf T}\lambda = (\nabla A, 0)`,
+    needs the derivative of J along t only (the second derivative of R is symmetric): one central difference of
+    the Jacobian along t (step 1e-6·(1+‖y‖∞)), and one of ∇A. Three Jacobian evaluations per iteration instead
+    of the 2(n+1) + 1 of a difference per coordinate (issue 30: NLvib 07's four peaks, n = 46, took 116 s warm),
+    and no forward mode nested through the elements (compile time). The root is exact (F is); the last row's
+    ~1e-10 relative error only bounds the quadratic convergence.
     """
     _, dof, measure = static
     A = measure_function(basis, dof, measure)
+    grad_A = jax.grad(A)
     e_last = jnp.zeros(y0.shape[0]).at[-1].set(1.0)
-
-    def parts(y):
-        Jb = _bordered(model, basis, y, b)
-        t = jnp.linalg.solve(Jb, e_last)
-        g = jnp.dot(jax.grad(A)(y[:-1]), t[:-1])
-        return _R(model, basis, y), Jb[:-1], g
+    jac = jax.jacfwd(lambda v: _R(model, basis, v))
 
     def value_and_jac(y):
         h = 1e-6 * (1.0 + jnp.max(jnp.abs(y)))
-        E = h * jnp.eye(y.shape[0])
-        # one vmapped evaluation (a single copy of the element's Jacobian code): centre, +h e_j, -h e_j
-        Rs, JRs, gs = jax.vmap(parts)(jnp.concatenate([y[None], y + E, y - E]))
-        n1 = y.shape[0]
-        dg = (gs[1:1 + n1] - gs[1 + n1:]) / (2.0 * h)
-        return jnp.concatenate([Rs[0], gs[0][None]]), jnp.vstack([JRs[0], dg[None]])
+        J = jac(y)
+        Jb = jnp.vstack([J, b[None]])
+        t = jnp.linalg.solve(Jb, e_last)
+        tn = jnp.linalg.norm(t)
+        u = t / tn
+        gA = grad_A(y[:-1])
+        # one vmapped evaluation (a single copy of the element's Jacobian code) at y ± h u
+        Jpm = jax.vmap(jac)(jnp.stack([y + h * u, y - h * u]))
+        dJt = tn * (Jpm[0] - Jpm[1]) / (2.0 * h)                         # ∂(J t)/∂y, (n, n+1)
+        HAt = tn * (grad_A(y[:-1] + h * u[:-1]) - grad_A(y[:-1] - h * u[:-1])) / (2.0 * h)
+        lam = jnp.linalg.solve(Jb.T, jnp.concatenate([gA, jnp.zeros(1)]))
+        dg = jnp.concatenate([HAt, jnp.zeros(1)]) - lam[:-1] @ dJt
+        return jnp.concatenate([_R(model, basis, y), jnp.dot(gA, t[:-1])[None]]), jnp.vstack([J, dg[None]])
 
     return newton(None, y0, options, value_and_jac=value_and_jac)
 
