@@ -35,7 +35,8 @@ from .._results import RESULTS, HBError, report
 from ._branch import Branch, Event
 from ._events import DEFAULT_EVENTS, AbstractEvent
 from ._corner import pass_corner
-from ._palc import PALC, LoopConfig, flat_state, initial_state, make_settings, run_chunk
+from ._jump import jump_over, singular
+from ._palc import PALC, STEP, LoopConfig, flat_state, initial_state, make_settings, run_chunk
 
 __all__ = ["ContinuationOptions", "continue_branch", "batch_mode", "resolve"]
 
@@ -252,8 +253,10 @@ def _run_chunks(chunk_fn, P, state, settings, config, pieces, found, bar, out_di
 
 def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopConfig, newton: Newton, one: bool,
             kept=frozenset()):
-    """The loop state with every lane that collapsed at a corner (and is not in ``kept``) restarted past it
-    (:func:`._corner.pass_corner`), and the lanes that were."""
+    """The loop state with every lane that collapsed (and is not in ``kept``) restarted past the place where it
+    collapsed, and the lanes that were: past a corner (:func:`._corner.pass_corner`), where the Jacobian is regular,
+    or over a nearly singular stretch (:func:`._jump.jump_over`: the landing point is appended to the lane's
+    points and the loop resumes from it with a step, not a start)."""
     resumed = []
     state = np.array(state)
     for b in np.flatnonzero(np.asarray(status) == RESULTS.STEP_COLLAPSED):
@@ -269,11 +272,19 @@ def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopC
         template = initial_state(np.zeros(Y.shape[1]), 1.0, 0.0, np.ones(int(groups.max()) + 1), len(config.events))
         scale = np.asarray(ravel_pytree(template)[1](np.asarray(flat)).scale)
         W = np.concatenate([(palc.weights[0] / scale[groups]) ** 2, [(palc.weights[1] / settings[4]) ** 2]])
-        past = pass_corner(problem, Y[-1], T[-1], W, newton)
-        if past is None:
-            continue
-        y_new, d = past
-        new = flat_state(initial_state(y_new, 1.0, palc.ds_min * 1e4, scale, len(config.events)).replace(t=d, t0=d))
+        jumped = jump_over(problem, Y[-1], T[-1], W, palc.max_angle) if singular(problem, Y[-1]) else None
+        if jumped is not None:
+            y_new, t_new, h = jumped
+            new = flat_state(initial_state(y_new, 1.0, 0.5 * h, scale, len(config.events)).replace(
+                t=t_new, t0=t_new, mode=np.int64(STEP)))
+            last = pieces[b][-1] if len(pieces[b][-1]["Y"]) else {"det": np.ones(1)}
+            pieces[b].append({"Y": y_new[None], "T": t_new[None], "iters": np.zeros(1), "det": last["det"][-1:]})
+        else:
+            past = pass_corner(problem, Y[-1], T[-1], W, newton)
+            if past is None:
+                continue
+            y_new, d = past
+            new = flat_state(initial_state(y_new, 1.0, palc.ds_min * 1e4, scale, len(config.events)).replace(t=d, t0=d))
         if one:
             state = new
         else:
