@@ -42,6 +42,9 @@ __all__ = ["ContinuationOptions", "continue_branch", "batch_mode", "resolve"]
 
 #: corners (._corner) one branch may pass after the compiled loop gave up at them
 MAX_CORNERS = 16
+#: nearly singular stretches (._jump) one branch may jump over (each jump moves it on by at least 0.02 in the scaled
+#: arclength; NLvib 04's tongue tips take about ten each)
+MAX_JUMPS = 128
 
 #: version of the layout of the ``save_to`` chunk files (stored in each as ``format_version``)
 CHUNK_FORMAT = 1
@@ -90,6 +93,16 @@ def batch_mode(batching: str = "auto") -> str:
             raise ValueError(f"HBJAX_BATCHING: must be 'vmap' or 'map', got {env!r}")
         return env
     return "map" if jax.default_backend() == "cpu" else "vmap"
+
+
+def smooth(problem) -> bool:
+    """Whether every nonlinear element of ``problem``'s model declares its force law smooth (``Element.smooth``:
+    polynomials, the tanh friction law); then its branches have no corners, and neither the loop's corner steps
+    nor :func:`._corner.pass_corner` are tried (at a branch point of a smooth system they would accept a point of
+    the crossing branch). A problem without a model or with an element that does not declare it is not smooth."""
+    model = getattr(problem, "model", None)
+    elements = getattr(model, "elements", None)
+    return elements is not None and all(getattr(el, "smooth", False) for el in elements)
 
 
 # -- the compiled pieces -------------------------------------------------------------------------------
@@ -176,7 +189,8 @@ def continue_branch(
     if max_events < max(len(events), 1):
         raise ValueError(f"max_events: must be >= the number of events ({len(events)}), got {max_events}")
     config = LoopConfig(chunk=int(chunk), max_events=int(max_events), max_corrector=palc.max_corrector,
-                        newton=newton, events=events, fixed_scale=palc.scale != "auto")
+                        newton=newton, events=events, fixed_scale=palc.scale != "auto",
+                        corners=not smooth(problems[0]))
     settings = make_settings(palc, (lo, hi), max_points)
     fixed = None if palc.scale == "auto" else float(palc.scale)
     mode = "one" if len(problems) == 1 else batch_mode(batching)
@@ -196,8 +210,8 @@ def continue_branch(
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
     n_chunks = 0
-    resumed, kept = [], set()
-    for _ in range(MAX_CORNERS + 1):
+    resumed, kept, counts = [], set(), [[0, 0] for _ in problems]
+    for _ in range(MAX_CORNERS + MAX_JUMPS + 1):
         state, status, n_chunks = _run_chunks(chunk_fn, P, state, settings, config, pieces, found, bar, out_dir,
                                               n_chunks, mode == "one")
         status = np.array(status)
@@ -209,7 +223,7 @@ def continue_branch(
                 kept.add(b)
         # a branch that collapsed at a corner turning it by more than a right angle resumes past it (._corner)
         state, resumed = _resume(problems, state, status, pieces, palc, settings, config, newton, mode == "one",
-                                 kept)
+                                 kept, counts)
         if not resumed:
             break
     if bar is not None:
@@ -252,11 +266,13 @@ def _run_chunks(chunk_fn, P, state, settings, config, pieces, found, bar, out_di
 
 
 def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopConfig, newton: Newton, one: bool,
-            kept=frozenset()):
+            kept=frozenset(), counts=None):
     """The loop state with every lane that collapsed (and is not in ``kept``) restarted past the place where it
     collapsed, and the lanes that were: past a corner (:func:`._corner.pass_corner`), where the Jacobian is regular,
     or over a nearly singular stretch (:func:`._jump.jump_over`: the landing point is appended to the lane's
-    points and the loop resumes from it with a step, not a start)."""
+    points and the loop resumes from it with a step, not a start). ``counts``: per lane, the corners passed and the
+    jumps made so far (updated; a lane past :data:`MAX_CORNERS` or :data:`MAX_JUMPS` is not resumed that way)."""
+    counts = counts if counts is not None else [[0, 0] for _ in problems]
     resumed = []
     state = np.array(state)
     for b in np.flatnonzero(np.asarray(status) == RESULTS.STEP_COLLAPSED):
@@ -272,17 +288,25 @@ def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopC
         template = initial_state(np.zeros(Y.shape[1]), 1.0, 0.0, np.ones(int(groups.max()) + 1), len(config.events))
         scale = np.asarray(ravel_pytree(template)[1](np.asarray(flat)).scale)
         W = np.concatenate([(palc.weights[0] / scale[groups]) ** 2, [(palc.weights[1] / settings[4]) ** 2]])
-        jumped = jump_over(problem, Y[-1], T[-1], W, palc.max_angle) if singular(problem, Y[-1]) else None
+        j_norm = singular(problem, Y[-1]) if counts[b][1] < MAX_JUMPS else None
+        jumped = None if j_norm is None else jump_over(problem, Y[-1], T[-1], W, palc.max_angle, j_norm)
         if jumped is not None:
+            counts[b][1] += 1
             y_new, t_new, h = jumped
-            new = flat_state(initial_state(y_new, 1.0, 0.5 * h, scale, len(config.events)).replace(
-                t=t_new, t0=t_new, mode=np.int64(STEP)))
+            # the start, the reach and the count of points stay (closure, RETURNED and max_points see the whole
+            # branch); no event is located on the first step (its test values at the jump's start are unknown)
+            old = ravel_pytree(template)[1](np.asarray(flat))
+            new = flat_state(old.replace(
+                y=y_new, t=t_new, y_prev=y_new, t_prev=t_new, has_prev=False, ds=0.5 * h, fails=0, mode=STEP,
+                status=RESULTS.RUNNING, ev_sign=np.zeros_like(old.ev_sign), ev_log=np.zeros_like(old.ev_log)))
             last = pieces[b][-1] if len(pieces[b][-1]["Y"]) else {"det": np.ones(1)}
             pieces[b].append({"Y": y_new[None], "T": t_new[None], "iters": np.zeros(1), "det": last["det"][-1:]})
         else:
-            past = pass_corner(problem, Y[-1], T[-1], W, newton)
+            corners = config.corners and counts[b][0] < MAX_CORNERS
+            past = pass_corner(problem, Y[-1], T[-1], W, newton) if corners else None
             if past is None:
                 continue
+            counts[b][0] += 1
             y_new, d = past
             new = flat_state(initial_state(y_new, 1.0, palc.ds_min * 1e4, scale, len(config.events)).replace(t=d, t0=d))
         if one:

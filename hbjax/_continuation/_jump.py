@@ -16,9 +16,9 @@ stalls at the same tip.)
 :data:`SINGULAR` of the largest):
 
 1. for the steps ``h`` of :data:`STEPS` (scaled arclength) in turn: Newton on ``R(y') = 0``,
-   ``(W t)ᵀ(y' − y − h t) = 0`` from the tangent predictor, with the tolerant :data:`TOLERANT` settings
-   (the attainable accuracy there);
-2. a converged point is accepted when ``‖R‖∞ ≤`` :data:`RESIDUAL` there, it lies within ``h/4`` of the predictor
+   ``(W t)ᵀ(y' − y − h t) = 0`` from the tangent predictor (:data:`POLISH`);
+2. its last iterate is accepted when ``‖R‖∞ ≤`` :data:`RESIDUAL` ``‖J‖₂`` there (Newton's status aside: it stagnates at
+   the attainable accuracy), it lies within ``h/4`` of the predictor
    (not on a crossing branch, which leaves the tangent line at a finite angle), its tangent (from the
    Jacobian's null vector, oriented along ``t``) is within ``max_angle`` of ``t``, and the chord agrees with the
    trapezoid rule on the two tangents to ``0.1 h`` (the tests of a loop step);
@@ -39,18 +39,19 @@ import numpy as np
 
 from .._jit import jit
 from .._newton import Newton, newton
-from .._results import RESULTS
 
-__all__ = ["jump_over", "SINGULAR", "STEPS", "TOLERANT", "RESIDUAL"]
+__all__ = ["jump_over", "SINGULAR", "STEPS", "POLISH", "RESIDUAL"]
 
 #: the Jacobian counts as singular below this ratio of its smallest to its largest singular value
 SINGULAR = 1e-8
-#: the jumps tried, in the scaled arclength, shortest first
-STEPS = (0.05, 0.1, 0.2)
-#: Newton's settings for the jump: the accuracy attainable where a singular value is ~1e-10
-TOLERANT = Newton(xtol=1e-6, ftol=1e-10, max_iter=30)
-#: the largest residual ‖R‖∞ accepted at the landing point
-RESIDUAL = 1e-7
+#: the jumps tried, in the scaled arclength, longest first (the farthest landing that passes the tests)
+STEPS = (0.3, 0.2, 0.1, 0.05, 0.02)
+#: Newton's settings for the jump: the loop's tolerances, at most 20 iterations (it stagnates where a singular value
+#: is ~1e-10, and the landing point is judged by its residual, not by Newton's status)
+POLISH = Newton(max_iter=20)
+#: the largest residual ‖R‖∞ accepted at the landing point, relative to the largest singular value of the Jacobian
+#: at the jump's start (Newton stagnates at ~1e-11 of it near NLvib 04's tongue tips)
+RESIDUAL = 1e-9
 
 
 @jit
@@ -62,7 +63,7 @@ def _jacobian(problem, y, ref):
 def _land(problem, c, target, ref, scale, solver):
     res = newton(problem.bordered(c, target, ref), target, solver, scale=scale)
     y = res.y
-    return y, res.status, jnp.max(jnp.abs(problem.residual(y[:-1], y[-1], ref)))
+    return y, jnp.max(jnp.abs(problem.residual(y[:-1], y[-1], ref)))
 
 
 def _null_tangent(J, t, W):
@@ -73,26 +74,28 @@ def _null_tangent(J, t, W):
     return v if np.sum(W * v * t) >= 0 else -v
 
 
-def singular(problem, y) -> bool:
-    """Whether the Jacobian of ``problem``'s residual at ``y`` is numerically rank deficient (:data:`SINGULAR`)."""
+def singular(problem, y) -> float | None:
+    """``‖J‖₂`` where the Jacobian of ``problem``'s residual at ``y`` is numerically rank deficient (its smallest
+    singular value below :data:`SINGULAR` of its largest), else None."""
     s = np.linalg.svd(np.asarray(_jacobian(problem, jnp.asarray(y), jnp.asarray(y[:-1]))), compute_uv=False)
-    return bool(np.all(np.isfinite(s)) and s[-1] <= SINGULAR * s[0])
+    return float(s[0]) if np.all(np.isfinite(s)) and s[-1] <= SINGULAR * s[0] else None
 
 
-def jump_over(problem, y, t, W, max_angle: float):
+def jump_over(problem, y, t, W, max_angle: float, j_norm: float):
     """``(y', t', h)``: the first point past a nearly singular stretch of the branch at ``y`` (its last point), its
     unit tangent and the jump's length, or None (module notes). ``t``: the branch's tangent at ``y``; ``W``: the
-    metric of the scaled arclength (one weight per unknown); ``max_angle``: the largest accepted turn, rad."""
+    metric of the scaled arclength (one weight per unknown); ``max_angle``: the largest accepted turn, rad; ``j_norm``:
+    ``‖J‖₂`` at ``y`` (:func:`singular`)."""
     y, t, W = (np.asarray(v, dtype=float) for v in (y, t, W))
     norm = lambda v: float(np.sqrt(np.sum(W * v * v)))  # noqa: E731
     t = t / norm(t)
     ref = jnp.asarray(y[:-1])
     for h in STEPS:
         target = y + h * t
-        y_new, status, res = _land(problem, jnp.asarray(W * t), jnp.asarray(target), ref,
-                                   jnp.asarray(1.0 / np.sqrt(W)), TOLERANT)
+        y_new, res = _land(problem, jnp.asarray(W * t), jnp.asarray(target), ref,
+                                   jnp.asarray(1.0 / np.sqrt(W)), POLISH)
         y_new = np.asarray(y_new)
-        if int(status) != RESULTS.CONVERGED or not np.all(np.isfinite(y_new)) or float(res) > RESIDUAL:
+        if not (np.all(np.isfinite(y_new)) and float(res) <= RESIDUAL * j_norm):
             continue
         if norm(y_new - target) > 0.25 * h:
             continue

@@ -26,6 +26,10 @@ class Element(Pytree):
     degree: int | None = None
     #: True for hysteretic elements: no instantaneous time-domain law, only Fourier coefficients.
     hysteretic: bool = False
+    #: True where the force law is smooth in (x, ẋ) (a polynomial, a tanh law): a continued branch then has no
+    #: corners, and the continuation tries no corner steps there (:func:`hbjax._continuation._driver.smooth`); the
+    #: default False (unknown: a stick-slip or contact law may have corners) keeps them.
+    smooth: bool = False
 
     def time_force(self, x, xdot, theta):
         """Force samples ``(n_time, n)`` from displacement and velocity samples ``(n_time, n)`` at angles θ."""

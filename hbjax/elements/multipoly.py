@@ -32,6 +32,7 @@ __all__ = ["MultiPolynomial", "polynomial"]
 class MultiPolynomial(Element):
     """``f = Wᵀ Eᵀ z(W x)``, ``z_i = Π_j q_j^{p_ij}``; build with :func:`polynomial`. Fields ``W`` (r, n),
     ``coeffs`` E (n_terms, r); static ``exponents`` (a tuple of tuples), ``velocity``, ``degree``."""
+    smooth = True
 
     _data = ("W", "coeffs")
     _static = ("exponents", "velocity", "degree")

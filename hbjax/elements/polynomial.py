@@ -18,6 +18,7 @@ class Polynomial(RelativeElement):
 
     **Arguments:** ``w`` direction (n,); ``x_coeffs``, ``v_coeffs`` coefficient sequences by power.
     """
+    smooth = True
 
     _data = ("w", "x_coeffs", "v_coeffs")
     _static = ("degree",)

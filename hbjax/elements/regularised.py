@@ -41,6 +41,7 @@ def sampled_coefficients(basis: HarmonicBasis, fn, X, Xdot, n_samples: int):
 class TanhFriction(RelativeElement):
     """``f = S·tanh(u̇/ε)`` along ``w``; build with :func:`tanh_friction`. Fields ``w`` (n,), ``slip_force`` S
     (force), ``eps`` ε (length/time); static ``n_samples`` (AFT samples per period, None: the basis's)."""
+    smooth = True
 
     _data = ("w", "slip_force", "eps")
     _static = ("n_samples",)
