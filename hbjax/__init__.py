@@ -32,6 +32,7 @@ from ._continuation import AbstractEvent as AbstractEvent, Fold as Fold, BranchP
 from ._continuation import PeriodDoubling as PeriodDoubling, NeimarkSacker as NeimarkSacker
 from ._continuation import AmplitudePeak as AmplitudePeak
 from ._continuation import HarmonicContent as HarmonicContent
+from ._continuation import InternalResonance as InternalResonance
 from ._continuation import PALC as PALC
 from ._continuation import ContinuationOptions as ContinuationOptions, continue_branch as continue_branch
 from ._continuation import continuation as continuation, frf as frf
@@ -60,7 +61,7 @@ __all__ = [
     "HarmonicBasis", "harmonic_set", "embed", "Model", "hb_residual", "make_basis",
     "AbstractProblem", "ForcedFRF", "ForcedInParam", "Autonomous",
     "Newton", "Solution", "solve",
-    "Branch", "Event", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker", "AmplitudePeak", "HarmonicContent",
+    "Branch", "Event", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker", "AmplitudePeak", "HarmonicContent", "InternalResonance",
     "PALC", "ContinuationOptions", "continue_branch", "continuation", "frf",
     "Floquet", "Hill", "Monodromy", "floquet", "stability", "locate_events", "switch_branch", "fold_curve", "FoldCurve",
     "NonlinearMode", "ModeBranch", "ModeSolution", "nonlinear_mode", "nonlinear_mode_at", "linear_modes",

@@ -56,22 +56,28 @@ def _turns(a):
 
 
 @pytest.mark.slow
-def test_nlvib_04_all_harmonics_follows_nlvib_through_three_loops_to_the_tongue_tip():
-    """normalisation="all" (NLvib's), H = 9, a from 0.1 to 10^π with the default continuation, against NLvib's
-    script run with fsolve's TolFun = TolX = 1e-13 ("04_tight"; as shipped, with its default 1e-6, the same path
-    to ~2e-6, benchmarks/bench_modes.py): the branch turns in a where NLvib's does (68.4, 6.37, 44.99, 42.7, 361,
+def test_nlvib_04_all_harmonics_follows_nlvib_through_the_tongue_tips_to_its_peak():
+    """normalisation="all" (NLvib's), H = 9, a from 0.1 to 10^π with the default continuation, against NLvib 1.3's
+    own example 04 under Octave, run with fsolve's TolFun = TolX = 1e-13 ("04_tight") and as shipped ("04", its
+    default 1e-6).
+
+    Up to the 1:5 tongue (as "04_tight"): the branch turns in a where NLvib's does (68.4, 6.37, 44.99, 42.7, 361,
     each to 0.5 % of NLvib's sampled turn), and on each of those six stretches the mode solved at every fourth of
-    NLvib's amplitudes (nonlinear_mode_at from that stretch, ≥ 3 % from its ends) has NLvib's ω to 1e-10
-    (measured ≤ 4e-13). It ends with STEP_COLLAPSED at the tip of the thin 1:5 tongue at ω = 1.4115199, where the
-    fundamental vanishes and the Jacobian is singular to machine precision: NLvib at 1e-13 is stuck at the same
-    place (its steps at dsmin, a = 11.291 to 11.31 until its 1000 steps are spent; only its default 1e-6 passes)."""
+    NLvib's amplitudes (nonlinear_mode_at from that stretch, ≥ 3 % from its ends) has NLvib's ω to 1e-10 (measured
+    ≤ 4e-13). At the tongue's tip (a = 11.29, ω = 1.4115199: the fundamental vanishes, the Jacobian's smallest
+    singular value is ~1e-12 of its largest; "04_tight" stalls there) the branch jumps over the singular stretch
+    (hbjax._continuation._jump) and turns within 0.5 % of NLvib's tip, at its ω to 1e-7. Beyond it (as "04", which
+    alone passes): on the next four stretches, through the peak (NLvib's sample 969.04 at ω = 1.4117442; the branch
+    peaks at 978.6, sampled more finely, and passes through NLvib's sample) down into the next tongue, every third
+    of NLvib's points where nonlinear_mode_at converges has NLvib's ω to 1e-5 (its tolerance; measured ≤ 7e-6 at a
+    small wiggle of NLvib's path near a = 236 that a run with ds_max = 0.002 does not have, ≤ 4e-8 elsewhere)."""
     m = nlvib_example_04()
     br = hb.nonlinear_mode(m, amplitude=(0.1, 10 ** np.pi), harmonics=9, normalisation="all", warn=False)
     a = br.modal_amplitude
     tight = PEER["04_tight"]
     pa, pw = np.asarray(tight["a"]), np.asarray(tight["omega"])
     mine, theirs = _turns(a), _turns(pa)
-    assert len(mine) == 7 and br.stretches() == list(zip(mine[:-1], mine[1:]))
+    assert len(mine) >= 11 and br.stretches()[:10] == list(zip(mine[:10], mine[1:11]))
     np.testing.assert_allclose(a[mine[1:6]], pa[theirs[1:6]], rtol=5e-3)
     for j in range(6):
         lo, hi = sorted((max(min(a[mine[j]], pa[theirs[j]]), min(a[mine[j + 1]], pa[theirs[j + 1]])),
@@ -81,9 +87,24 @@ def test_nlvib_04_all_harmonics_follows_nlvib_through_three_loops_to_the_tongue_
         for i in pts:
             pt = hb.nonlinear_mode_at(m, float(pa[i]), guess=br.guess(float(pa[i]), j))
             assert float(pt.omega) == pytest.approx(pw[i], abs=1e-10), (j, pa[i], float(pt.omega), pw[i])
-    assert br.status == hb.RESULTS.STEP_COLLAPSED
-    assert br.omega[-1] == pytest.approx(pw[-1], abs=1e-7)
-    assert min(pa[theirs[5]:]) <= a[-1] <= 11.32
+    # the 1:5 tip, passed
+    shipped = PEER["04"]
+    sa, sw = np.asarray(shipped["a"]), np.asarray(shipped["omega"])
+    tip = int(np.argmin(sa[: int(np.argmax(sa))]))
+    assert a[mine[6]] == pytest.approx(sa[tip], rel=5e-3) and br.omega[mine[6]] == pytest.approx(sw[tip], abs=1e-7)
+    peak = int(np.argmax(sa))
+    assert a[mine[9]] >= sa[peak]
+    # the four stretches beyond the tip against NLvib as shipped, its peak sample included
+    errors = {}
+    for i in sorted({*range(tip + 2, tip + 200, 3), peak}):
+        for j in range(6, 10):     # the stretches that contain NLvib's amplitude: the one its point lies on
+            lo, hi = sorted((a[mine[j]], a[mine[j + 1]]))
+            if 1.001 * lo < sa[i] < hi / 1.001:
+                pt = hb.nonlinear_mode_at(m, float(sa[i]), guess=br.guess(float(sa[i]), j), warn=False)
+                if int(pt.status) == hb.RESULTS.CONVERGED:
+                    errors[i] = min(errors.get(i, np.inf), abs(float(pt.omega) - sw[i]))
+    assert len(errors) >= 25 and peak in errors, sorted(errors)
+    assert max(errors.values()) <= 1e-5, max(errors.items(), key=lambda kv: kv[1])
 
 
 def test_default_normalisation_to_100_returns():
@@ -168,3 +189,21 @@ def test_bad_input_names_the_argument():
         hb.nonlinear_mode(m, amplitude=(0.1, 1.0), harmonics=3, start=first)
     with pytest.raises(ValueError, match="start: its amplitude"):
         hb.nonlinear_mode(m, amplitude=(1.0, 3.0), harmonics=1, start=first)
+
+
+def test_internal_resonance_event_where_k_omega_meets_a_frequency():
+    """hb.InternalResonance(ratio=3, frequency=3.6) on the one-harmonic Duffing backbone ω² = 1 + ¾γa² (closed
+    form): located where 3ω = 3.6, i.e. a = √((1.2² − 1)/(¾γ)), to 1e-9; a ratio or frequency out of range is refused
+    naming the argument."""
+    gamma = 0.5
+    ev = hb.InternalResonance(ratio=3, frequency=3.6)
+    br = hb.nonlinear_mode(hb.models.duffing(zeta=0.0, gamma=gamma, force=0.0), amplitude=(1e-2, 3.0), harmonics=1,
+                           events=(hb.Fold(), ev))
+    found = [e for e in br.events if e.kind == "internal_resonance"]
+    assert len(found) == 1 and found[0].converged
+    assert 3 * found[0].omega == pytest.approx(3.6, abs=1e-10)
+    assert 10 ** found[0].param == pytest.approx(np.sqrt((1.2**2 - 1) / (0.75 * gamma)), rel=1e-9)
+    with pytest.raises(ValueError, match="ratio"):
+        hb.InternalResonance(ratio=0, frequency=1.0)
+    with pytest.raises(ValueError, match="frequency"):
+        hb.InternalResonance(ratio=2, frequency=-1.0)

@@ -12,6 +12,7 @@ from ._events import AbstractEvent as AbstractEvent, Fold as Fold, BranchPoint a
 from ._events import PeriodDoubling as PeriodDoubling, NeimarkSacker as NeimarkSacker
 from ._events import AmplitudePeak as AmplitudePeak
 from ._events import HarmonicContent as HarmonicContent
+from ._events import InternalResonance as InternalResonance
 from ._palc import PALC as PALC
 from ._driver import ContinuationOptions as ContinuationOptions, continue_branch as continue_branch
 from ._entry import continuation as continuation, frf as frf

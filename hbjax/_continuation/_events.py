@@ -18,7 +18,10 @@ distance to a simple root (regula falsi needs that; a power ``|φ|^{1/m}`` would
 - :class:`HarmonicContent`: ``φ = ρ_h − ρ*`` with ``ρ_h = X̂_hᴴ M X̂_h / Σ_k X̂_kᴴ M X̂_k`` the share of
   harmonic h in the mass-weighted motion: where an internal resonance hands the motion to another mode at h
   times the frequency (the 1:3 tongue of a nonlinear mode: ρ_3 rises from ~0 to ~1 and back), or with
-  ``level=None`` ``φ = ∇ρ_h·t``, from + to − where ρ_h peaks along the branch.
+  ``level=None`` ``φ = ∇ρ_h·t``, from + to − where ρ_h peaks along the branch;
+- :class:`InternalResonance`: ``φ = (kω − ω_j)/ω_j``, where k times the branch's frequency meets a given
+  frequency ω_j (another mode's linear eigenfrequency, :func:`hbjax.linear_modes`): the k:1 internal resonance
+  condition of a lightly nonlinear system, where the other mode's frequency stays near its linear value.
 
 Events whose test needs no Floquet multipliers (``needs_floquet = False``) are evaluated at every
 point inside the compiled continuation loop and located there, between the two points where the
@@ -39,7 +42,7 @@ import numpy as np
 from .._pytree import Pytree
 
 __all__ = ["PointInfo", "AbstractEvent", "Fold", "BranchPoint", "PeriodDoubling", "NeimarkSacker",
-           "AmplitudePeak", "HarmonicContent", "DEFAULT_EVENTS"]
+           "AmplitudePeak", "HarmonicContent", "InternalResonance", "DEFAULT_EVENTS"]
 
 
 class PointInfo(Pytree):
@@ -204,6 +207,32 @@ class HarmonicContent(AbstractEvent):
     @property
     def kind(self) -> str:
         return "harmonic_content" if self.level is not None else "harmonic_peak"
+
+
+@dataclass(frozen=True)
+class InternalResonance(AbstractEvent):
+    """Where ``ratio`` times the branch's frequency ω crosses ``frequency`` ω_j (rad/s; either way): the k:1
+    internal resonance condition ``k ω = ω_j`` with another mode (module notes; ω_j e.g.
+    ``hb.linear_modes(model)[0][j - 1]``, the linear eigenfrequency of mode j). The test is
+    ``φ = (k ω − ω_j)/ω_j``, linear in ω, so the located point has ``k ω = ω_j`` to the bracket's tolerance. Where
+    the other mode stiffens with the motion (a strongly nonlinear tongue), the interaction lies elsewhere:
+    :class:`HarmonicContent` locates it by the motion itself. The located :class:`hbjax.Event`'s kind:
+    ``"internal_resonance"``."""
+
+    ratio: int = 3
+    frequency: float = 1.0
+    kind: ClassVar[str] = "internal_resonance"
+
+    def __post_init__(self):
+        if not (isinstance(self.ratio, (int, np.integer)) and not isinstance(self.ratio, bool) and self.ratio >= 1):
+            raise ValueError(f"ratio: must be an integer >= 1 (k of the k:1 resonance k·ω = frequency), "
+                             f"got {self.ratio!r}")
+        f = self.frequency
+        if not (isinstance(f, (int, float, np.floating)) and np.isfinite(f) and f > 0):
+            raise ValueError(f"frequency: must be a finite frequency > 0 in rad/s (another mode's), got {f!r}")
+
+    def value(self, problem, info):
+        return _sign_log((self.ratio * problem.omega_of(info.y) - self.frequency) / self.frequency)
 
 
 DEFAULT_EVENTS = (Fold(), BranchPoint())

@@ -77,8 +77,14 @@ def _null_tangent(J, t, W):
 def singular(problem, y) -> float | None:
     """``‖J‖₂`` where the Jacobian of ``problem``'s residual at ``y`` is numerically rank deficient (its smallest
     singular value below :data:`SINGULAR` of its largest), else None."""
-    s = np.linalg.svd(np.asarray(_jacobian(problem, jnp.asarray(y), jnp.asarray(y[:-1]))), compute_uv=False)
-    return float(s[0]) if np.all(np.isfinite(s)) and s[-1] <= SINGULAR * s[0] else None
+    J = np.asarray(_jacobian(problem, jnp.asarray(y), jnp.asarray(y[:-1])))
+    if not np.all(np.isfinite(J)):
+        return None
+    try:
+        s = np.linalg.svd(J, compute_uv=False)
+    except np.linalg.LinAlgError:
+        return None
+    return float(s[0]) if s[-1] <= SINGULAR * s[0] else None
 
 
 def jump_over(problem, y, t, W, max_angle: float, j_norm: float):
