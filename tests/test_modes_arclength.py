@@ -69,8 +69,12 @@ def test_nlvib_04_all_harmonics_follows_nlvib_through_the_tongue_tips_to_its_pea
     (hbjax._continuation._jump) and turns within 0.5 % of NLvib's tip, at its ω to 1e-7. Beyond it (as "04", which
     alone passes): on the next four stretches, through the peak (NLvib's sample 969.04 at ω = 1.4117442; the branch
     peaks at 978.6, sampled more finely, and passes through NLvib's sample) down into the next tongue, every third
-    of NLvib's points where nonlinear_mode_at converges has NLvib's ω to 1e-5 (its tolerance; measured ≤ 7e-6 at a
-    small wiggle of NLvib's path near a = 236 that a run with ds_max = 0.002 does not have, ≤ 4e-8 elsewhere)."""
+    of NLvib's points above a = 60 and ≥ 3 % from a stretch's ends (away from the tips' singular stretches and the turns,
+    where an interpolated guess may converge
+    to the other side) where nonlinear_mode_at converges has NLvib's ω to 1e-5 (its tolerance; measured ≤ 7e-6 at a
+    small wiggle of NLvib's path near a = 236 that a run with ds_max = 0.002 does not have, ≤ 4e-8 elsewhere).
+    The branch then ends STEP_COLLAPSED inside the next tongue (ω = 1.412366, a ≈ 20; NLvib as shipped turns at
+    15.98 there and wanders at a ≈ 500–600 until its steps are spent)."""
     m = nlvib_example_04()
     br = hb.nonlinear_mode(m, amplitude=(0.1, 10 ** np.pi), harmonics=9, normalisation="all", warn=False)
     a = br.modal_amplitude
@@ -90,13 +94,21 @@ def test_nlvib_04_all_harmonics_follows_nlvib_through_the_tongue_tips_to_its_pea
     # the 1:5 tip, passed
     shipped = PEER["04"]
     sa, sw = np.asarray(shipped["a"]), np.asarray(shipped["omega"])
-    tip = int(np.argmin(sa[: int(np.argmax(sa))]))
-    assert a[mine[6]] == pytest.approx(sa[tip], rel=5e-3) and br.omega[mine[6]] == pytest.approx(sw[tip], abs=1e-7)
     peak = int(np.argmax(sa))
+    near = np.flatnonzero((sw[:peak] > 1.41) & (sa[:peak] < 20))      # the 1:5 tip, before NLvib's peak
+    tip = int(near[np.argmin(sa[near])])
+    assert a[mine[6]] == pytest.approx(sa[tip], rel=5e-3) and br.omega[mine[6]] == pytest.approx(sw[tip], abs=1e-7)
     assert a[mine[9]] >= sa[peak]
     # the four stretches beyond the tip against NLvib as shipped, its peak sample included
     errors = {}
-    for i in sorted({*range(tip + 2, tip + 200, 3), peak}):
+    turns = _turns(sa)
+
+    def inside(i):     # ≥ 3 % from the ends of NLvib's own stretch (its turns), above a = 60 (away from the tips)
+        k = np.searchsorted(turns, i, side="right")
+        lo, hi = sorted((sa[turns[k - 1]], sa[turns[k]]))
+        return sa[i] > 60 and 1.03 * lo < sa[i] < hi / 1.03
+
+    for i in sorted({*(i for i in range(tip + 2, tip + 200, 3) if inside(i)), peak}):
         for j in range(6, 10):     # the stretches that contain NLvib's amplitude: the one its point lies on
             lo, hi = sorted((a[mine[j]], a[mine[j + 1]]))
             if 1.001 * lo < sa[i] < hi / 1.001:

@@ -44,8 +44,8 @@ __all__ = ["jump_over", "SINGULAR", "STEPS", "POLISH", "RESIDUAL"]
 
 #: the Jacobian counts as singular below this ratio of its smallest to its largest singular value
 SINGULAR = 1e-8
-#: the jumps tried, in the scaled arclength, longest first (the farthest landing that passes the tests)
-STEPS = (0.3, 0.2, 0.1, 0.05, 0.02)
+#: the jumps tried, in the scaled arclength, shortest first
+STEPS = (0.05, 0.1, 0.2, 0.3)
 #: Newton's settings for the jump: the loop's tolerances, at most 20 iterations (it stagnates where a singular value
 #: is ~1e-10, and the landing point is judged by its residual, not by Newton's status)
 POLISH = Newton(max_iter=20)

@@ -84,12 +84,6 @@ __all__ = ["PALC", "LoopConfig", "Settings", "LoopState", "initial_state", "run_
 
 START, STEP, BOUND, LOCATE = 0, 1, 2, 3
 
-#: a corrector of a smooth problem that stagnates (``MAX_ITERATIONS``) with ``‖R‖∞`` below ``STAGNATED`` of the
-#: largest pivot of its LU factors, where the smallest pivot is below ``SINGULAR_LU`` of the largest, has converged
-#: to the attainable accuracy (module notes)
-STAGNATED = 1e-9
-SINGULAR_LU = 1e-8
-
 
 @dataclass(frozen=True)
 class PALC:
@@ -145,7 +139,8 @@ class LoopConfig:
     newton: Newton = Newton()
     events: tuple[AbstractEvent, ...] = DEFAULT_EVENTS
     fixed_scale: bool = False
-    #: corner steps after three failures (False for a smooth problem, :func:`hbjax._continuation._driver.smooth`)
+    #: whether the problem may have corners (False for a smooth one, :func:`hbjax._continuation._driver.smooth`):
+    #: the driver passes corners after the loop only then
     corners: bool = True
 
 
@@ -398,7 +393,7 @@ class _Chunk:
         locate = s.mode == LOCATE
         d = s.seg_b - s.seg_a
         sigma = _bracket.point(s.brk)
-        natural = (s.mode == STEP) & (s.fails >= 3) & self.config.corners
+        natural = (s.mode == STEP) & (s.fails >= 3)
         arc = (s.mode == STEP) & ~natural
         # where the tangent runs along an unknown of z more than along λ (a steep stretch), the step after three
         # failures is a corner step instead: the tangent's hyperplane at twice the step, its turn not tested, as a
@@ -433,13 +428,7 @@ class _Chunk:
         info = PointInfo(y=y_new, tangent=t_new, bp_sign=det_sign * orient, bp_log=det_log + jnp.log(norm_t),
                          multipliers=None)
         vs, vl = self.values(info)
-        # where the Jacobian is numerically singular (the tip of a thin tongue, :mod:`._jump`) Newton stagnates at
-        # the attainable accuracy: its last iterate counts when the residual there is below STAGNATED of the largest
-        # pivot of the LU factors (a smooth problem only: there the chord and turn tests keep it on its branch)
-        diag = jnp.abs(jnp.diag(res.lu))
-        stagnated = (res.status == RESULTS.MAX_ITERATIONS) & (res.residual_norm <= STAGNATED * jnp.max(diag)) & \
-            (jnp.min(diag) <= SINGULAR_LU * jnp.max(diag)) & (not config.corners)
-        ok = ((res.status == RESULTS.CONVERGED) | stagnated) & jnp.all(jnp.isfinite(t_new)) & jnp.all(jnp.isfinite(y_new))
+        ok = (res.status == RESULTS.CONVERGED) & jnp.all(jnp.isfinite(t_new)) & jnp.all(jnp.isfinite(y_new))
         return _Corrected(res, y_new, t_new, vs, vl, info.bp_sign, ok)
 
     def advance(self, s, k: _Constraint, r: _Corrected):
