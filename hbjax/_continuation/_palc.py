@@ -139,6 +139,9 @@ class LoopConfig:
     newton: Newton = Newton()
     events: tuple[AbstractEvent, ...] = DEFAULT_EVENTS
     fixed_scale: bool = False
+    #: whether the problem may have corners (False for a smooth one, :func:`hbjax._continuation._driver.smooth`):
+    #: the driver passes corners after the loop only then
+    corners: bool = True
 
 
 class Settings(Pytree):
