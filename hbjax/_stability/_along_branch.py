@@ -195,6 +195,11 @@ def stability(branch: Branch, *, method=None, harmonics: int | None = None, sort
     """
     given = method is not None or harmonics is not None or sorting is not None or tol is not None
     hill = floquet_method(method, harmonics, sorting, tol) if given else default_floquet_method(branch.problem.model)
+    if not given and isinstance(hill, HillArnoldi):
+        warnings.warn(f"hb.stability: {branch.problem.model.n_dof} DOFs, so the default is HillArnoldi, which computes "
+                      f"only the {2 * hill.pairs} Floquet exponents nearest i*{hill.shift}*omega (a least-damped mode "
+                      "far from the shift is not seen); pass method=hb.Hill() for the full spectrum (dense, "
+                      "O((2n)^3) per point)", RuntimeWarning, stacklevel=2)
     hill = resolved(hill, branch.problem, branch.y)
     fl, fallback = checked_floquet_rows(branch.problem, branch.y, hill)
     info = dict(branch.info)
@@ -212,7 +217,8 @@ def default_floquet_method(model: Model):
     elsewhere (smooth models; the AFT Jenkins element, which has no transition angles); a model that names its own
     (``model.default_floquet_method()`` not None: the tuned cyclic model's per-nodal-diameter Hill) gets that; a
     forced structure of at least :data:`ARNOLDI_MIN_DOFS` DOFs that :class:`HillArnoldi` applies to gets it (the
-    dense Hill matrix and the saltation monodromy are ``O((2n)^3)`` per point there, issue 29)."""
+    dense Hill matrix and the saltation monodromy are ``O((2n)^3)`` per point there, issue 29), and
+    :func:`stability` then warns that only the exponents nearest the shift are computed."""
     own = getattr(model, "default_floquet_method", None)
     method = own() if callable(own) else None
     if method is not None:
