@@ -245,7 +245,8 @@ def solve(
         if guess is not None and jnp.shape(guess) != (basis.n_coef,):
             raise ValueError(f"guess: expected shape ({basis.n_coef},), got {jnp.shape(guess)}")
         if cond is not None:
-            z0 = cond.problem.linear_guess(om) if guess is None else cond.restrict(jnp.asarray(guess, dtype=float))
+            z0 = (cond.problem.stuck_guess(om, *element_tangent(cond.problem.model)) if guess is None
+                  else cond.restrict(jnp.asarray(guess, dtype=float)))
             res = solve_compiled(cond.problem, z0, om, solver)
             X = cond.recover(res.y, om)
         else:

@@ -157,3 +157,28 @@ def test_receptance_both_ways_is_the_inverse_dynamic_stiffness(n_dofs):
     e = 1e-6
     fd = (direct(om + e) - direct(om - e)) / (2 * e)
     np.testing.assert_allclose(np.asarray(dH), fd, rtol=0, atol=1e-6 * np.abs(fd).max())
+
+
+def test_condensed_start_knows_the_contacts():
+    """A lap joint whose 6 contacts carry the load (k_t = 2e8 on beams of EI ~ 1e5): the condensed stuck guess
+    (`CondensedFRF.stuck_guess`) = the full model's stuck linear response on the contact DOFs (`linear_response`, a
+    dense solve of M, C, K + K_e) to 1e-7 (measured 2e-9: the Schur complement of the stiff contacts), and
+    `hb.solve` condensed from it converges to the full model's solution to 1e-7 (measured 2.5e-9); the free guess
+    (contacts dropped), the former default, is a factor ≥ 2 away."""
+    from hbjax._residual import make_basis
+    from hbjax._solve import element_tangent, linear_response
+    from hbjax._structure import plan
+
+    m = hb.models.lap_joint(n_contacts=6, n_outside=4, force=1.0)
+    H, w = (1, 3, 5), 200.0
+    basis = make_basis(m, H)
+    P = plan(m, basis, True)
+    ref = np.asarray(P.restrict(linear_response(m, basis, w)))
+    guess = np.asarray(P.problem.stuck_guess(w, *element_tangent(P.problem.model)))
+    free = np.asarray(P.problem.linear_guess(w))
+    scale = np.abs(ref).max()
+    assert np.abs(guess - ref).max() <= 1e-7 * scale
+    assert np.abs(free - ref).max() >= 0.5 * scale
+    s1, s0 = hb.solve(m, w, H, condense=True), hb.solve(m, w, H, condense=False)
+    assert s1.status == hb.RESULTS.CONVERGED and s0.status == hb.RESULTS.CONVERGED
+    assert np.abs(np.asarray(s1.X) - np.asarray(s0.X)).max() <= 1e-7 * np.abs(np.asarray(s0.X)).max()

@@ -72,7 +72,8 @@ def test_epmc_equals_forced_response_at_phase_resonance(mode):
     lo, hi = 0.97 * float(br.omega.min()), 1.01 * float(br.omega[0])
     for F in (1.0, 5.0):
         m = hb.models.lap_joint(**SMALL, force=F)
-        fr = hb.frf(m, omega=(lo, hi), harmonics=H, condense=True, start=hb.solve(m, lo, H, condense=False))
+        fr = hb.frf(m, omega=(lo, hi), harmonics=H, condense=True)        # the default start (condensed, stuck)
+        assert fr.status == hb.RESULTS.REACHED_BOUND
         (p,) = hb.studies.phase_resonance(fr, tip, condense=True)
         e = hb.nonlinear_mode_at(cb, p.amplitude, harmonics=H, guess=br)
         assert abs(p.omega / float(e.omega) - 1) <= 1e-3

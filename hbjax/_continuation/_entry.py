@@ -10,13 +10,15 @@ from __future__ import annotations
 from dataclasses import fields, replace
 from functools import partial
 
+import jax.numpy as jnp
 import numpy as np
 
 from .. import _validate
 from .._newton import Newton
 from .._problem import AbstractProblem, ForcedFRF, problem_for
 from .._residual import make_basis
-from .._solve import Solution, linear_guess
+from .._results import RESULTS
+from .._solve import Solution, element_tangent, linear_guess, solve_compiled
 from .._truncation import Truncated, TruncationError, check_tol, estimates, ladder_search, restrict_rows
 from ..model import Model, as_models
 from ._branch import Branch
@@ -123,9 +125,18 @@ def frf(
     if any(p is None for p in plans):
         plans = None
     problems = [p.problem for p in plans] if plans else [full_problem(m, basis) for m in models]
-    if y0s is None and plans:
-        y0s = [np.append(np.asarray(p.problem.linear_guess(w0)), w0) for p in plans]
-        start_info = [{"method": "linear (condensed)", "omega": w0} for _ in models]
+    if y0s is None and plans:      # the condensed chain; where it fails, the full model's (below), restricted to N
+        y0s, start_info, lanes = [], [], []
+        for m, p in zip(models, plans):
+            y0, info = condensed_start(p.problem, w0, loop["newton"])
+            d = dirs
+            if y0 is None:
+                y0, info, d = far_bound_start(m, basis, (w0, b if w0 == a else a), dirs, loop["newton"])
+                y0 = starts([p], [y0])[0]
+            y0s.append(y0)
+            start_info.append(info)
+            lanes.append(d)
+        dirs = lanes
     elif y0s is None:   # issue 31: the stuck linear response, the free one, a homotopy in the force (hbjax._solve)
         y0s, start_info, lanes = [], [], []
         for m in models:
@@ -145,6 +156,21 @@ def frf(
     for br, info in zip(branches, start_info):
         br.info["start"] = info
     return branches if isinstance(model, (list, tuple)) else branches[0]
+
+
+def condensed_start(problem, w0: float, newton):
+    """``(y0, info)``: the start of :func:`frf` on a condensed problem (:class:`hbjax._structure.CondensedFRF`),
+    Newton from its stuck linear response, then from the free one; ``(None, info)`` when both fail (then
+    :func:`frf` runs the full model's chain, :func:`far_bound_start`)."""
+    w = jnp.asarray(w0, dtype=float)
+    guesses = (("stuck linear (condensed)", lambda: problem.stuck_guess(w, *element_tangent(problem.model))),
+               ("free linear (condensed)", lambda: problem.linear_guess(w)))
+    for method, guess in guesses:
+        res = solve_compiled(problem, guess(), w, newton)
+        if int(res.status) == RESULTS.CONVERGED:
+            info = {"method": method, "omega": float(w0), "bound": "start"}
+            return np.append(np.asarray(res.y), w0), {**info, "provenance": provenance(info)}
+    return None, {"method": "condensed", "omega": float(w0)}
 
 
 def far_bound_start(model: Model, basis, bounds, direction: float, newton):

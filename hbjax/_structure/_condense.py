@@ -261,6 +261,14 @@ class CondensedFRF(AbstractProblem):
         called eagerly, its batched inverse compiled again at every call, 0.5 s, issue 29)."""
         return _linear_guess(self, jnp.asarray(omega, dtype=float))
 
+    def stuck_guess(self, omega, Ke, Ce):
+        r"""The stuck linear response on N: per harmonic h, :math:`(Z_N(h\omega) + K_e + ih\omega C_e)\,\hat x_h =
+        Z_N(h\omega)\,\hat x^{lin}_h`, with ``Ke``, ``Ce`` (|N|, |N|) the elements' tangent at rest
+        (:func:`hbjax._solve.element_tangent` of ``self.model``): the condensed form of the full model's stuck
+        linear response (a joint whose contacts carry the load starts stuck, not free)."""
+        return _stuck_guess(self, jnp.asarray(omega, dtype=float), jnp.asarray(Ke, dtype=float),
+                            jnp.asarray(Ce, dtype=float))
+
     def residual(self, z, lam, ref):
         """The HB residual on N (module docstring), differentiated by structure (:mod:`._jacobian`)."""
         return structured_residual(z, jnp.asarray(lam, dtype=float), self)
@@ -313,6 +321,16 @@ class CondensedFRF(AbstractProblem):
 def _linear_guess(P: CondensedFRF, omega):
     _, xlin = P.linear_blocks(omega)
     return P.basis.as_vector(from_complex(P.basis, xlin))
+
+
+@jax.jit
+def _stuck_guess(P: CondensedFRF, omega, Ke, Ce):
+    hs, _ = P._consts()
+    Z, xlin = P.linear_blocks(omega)
+    rhs = jnp.einsum("kab,kb->ka", Z, xlin)
+    # one harmonic at a time: two batched complex LUs in one program deadlocked jaxlib 0.10.2 (see _receptance)
+    x = jnp.stack([jnp.linalg.solve(Z[k] + Ke + 1j * hs[k] * omega * Ce, rhs[k]) for k in range(Z.shape[0])])
+    return P.basis.as_vector(from_complex(P.basis, x))
 
 
 @dataclasses.dataclass(frozen=True)
