@@ -68,6 +68,21 @@ def test_motion_along_one_direction_equals_2d_contact(seed, mu, n0):
 
 
 @pytest.mark.slow
+def test_several_contacts_equal_single_elements():
+    """Two contacts in one element (one closed and slipping in the plane, one that opens) = the two single elements
+    summed, to 1e-12 of the largest coefficient (the vectorised return map treats the contacts independently)."""
+    X = motion(1, BASIS)
+    WT2 = np.array([[[0.2, 1.0, -0.3], [1.0, 0.0, 0.5]], [[1.0, -0.5, 0.2], [0.1, 0.4, 1.0]]])
+    WN2 = np.array([[1.0, 0.1, 0.0], [0.3, 1.0, -0.2]])
+    kw = dict(kt=[2.0, 1.2], kn=[1.5, 3.0], mu=[0.3, 0.6], n0=[2.0, -1.0], n_samples=512)
+    both = np.asarray(FF(hb.elements.contact3d(WT2, WN2, **kw), X))
+    single = sum(np.asarray(FF(hb.elements.contact3d(WT2[i], WN2[i], **{k: v[i] for k, v in kw.items()
+                                                                         if k != "n_samples"}, n_samples=512), X))
+                 for i in range(2))
+    assert np.abs(both - single).max() <= 1e-12 * np.abs(single).max()
+
+
+@pytest.mark.slow
 def test_jacobian_equals_central_differences():
     X = motion(1, BASIS)
     e = hb.elements.contact3d(WT, WN, kt=2.0, kn=1.5, mu=0.3, n0=-1.0)       # default sampling

@@ -244,7 +244,8 @@ def contact3d(w_t, w_n, *, kt, kn, mu, n0, n_samples: int = 1024, n_grid: int | 
     - ``kt``: tangential contact stiffness > 0 (force/length, isotropic in the plane); ``kn``: normal contact
       stiffness > 0 (force/length); ``mu``: friction coefficient ≥ 0; ``n0``: normal pre-load at x = 0 (force;
       < 0: an initial gap −n0/kn). Scalars or one per contact (m,).
-    - ``n_samples``: samples per period of the tangential loop (an integer ≥ 16; error O(N_s⁻²)).
+    - ``n_samples``: samples per period of the tangential loop (an integer ≥ 16; error O(N_s⁻²) for slip along a
+      fixed direction, O(N_s⁻¹) where the slip direction turns in the plane).
     - ``n_grid``: bracketing intervals per period for the lift-off angles (None: ``max(64, 16·H)``).
     - ``max_periods``: periods of the return map at most while the slider state converges (an integer ≥ 2).
     """
