@@ -2,12 +2,15 @@
 
 import warnings
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import hbjax as hb
-from hbjax._continuation._driver import _chunk_one
+from hbjax._continuation._corner import pass_corner
+from hbjax._continuation._driver import _chunk_one, smooth
+from hbjax._continuation._jump import jump_over
 from hbjax.timeint.newmark import newmark_steady
 
 
@@ -177,3 +180,56 @@ def test_absorber_neimark_sacker_points_and_folds_with_default_steps():
     for e, r in zip(b.events, ref.events):
         assert e.converged and r.converged
         assert np.max(np.abs(e.y - r.y)) < 1e-6
+
+
+def _antiphase_pair(smooth_law=True):
+    """Two equal Duffing oscillators (ζ = 0.02, γ = 1) coupled by a linear spring 0.1, forced in antiphase
+    (F, −F) (as in tests/test_bifurcation.py): the antiphase orbit x₁ = −x₂ exists at every ω and meets two
+    symmetry-breaking pitchforks (ω ≈ 1.0361, 1.2054), where the in-phase perturbation resonates parametrically."""
+    K = np.array([[1.1, -0.1], [-0.1, 1.1]])
+    return hb.Model(M=np.eye(2), C=0.04 * np.eye(2), K=K, force=[0.05, -0.05],
+                    elements=[hb.elements.cubic_spring([1.0, 0.0], 1.0), hb.elements.cubic_spring([0.0, 1.0], 1.0)])
+
+
+def test_a_smooth_branch_through_pitchforks_stays_on_the_primary_branch():
+    """At a branch point of a smooth system the driver never takes the crossing branch: the corner pass
+    (:func:`hbjax._continuation._corner.pass_corner`, which would land on it) is off for polynomial elements.
+
+    The default FRF (H = 3, ω 0.95 → 1.45) crosses both pitchforks and stays on the antiphase subspace
+    (|x₁ + x₂| ≤ 1e-12 in every coefficient; measured 5e-15), and every point solves the 1-DOF reduction of the
+    antiphase motion, ẍ + 0.04 ẋ + 1.2 x + x³ = 0.05 cos ωt (its HB residual ≤ 1e-12; 6e-16), whose own FRF has
+    its folds at the same frequencies (1e-9; 2e-16). The contrast, at the located first branch point (smallest
+    singular value of the Jacobian 4.2e-8 of the largest: above the jump's :data:`~hbjax._continuation._jump.SINGULAR`,
+    so a collapse there would not be jumped and a non-smooth problem would get the corner pass): the corner pass
+    lands on the crossing, symmetry-broken branch (|x₁ + x₂| = 1.1e-4, its step 1e-4 along the in-phase null
+    vector), the jump stays on the antiphase one (1e-15) and moves on in ω by 0.016."""
+    model = _antiphase_pair()
+    b = hb.frf(model, omega=(0.95, 1.45), harmonics=3)
+    assert b.status == hb.RESULTS.REACHED_BOUND and b.param[-1] == pytest.approx(1.45)
+    assert smooth(b.problem)
+    bps = [e for e in b.events if e.kind == "branch_point"]
+    assert len(bps) == 2 and abs(bps[0].omega - 1.0361) < 1e-3 and abs(bps[1].omega - 1.2054) < 1e-3
+    Xm = np.asarray(b.basis.as_matrix(jnp.asarray(b.X)))
+    assert np.abs(Xm[:, :, 0] + Xm[:, :, 1]).max() <= 1e-12
+    # the 1-DOF reduction, independently: its HB residual at the branch's x₁ coefficients, and its own FRF's folds
+    one = hb.Model(M=1.0, C=0.04, K=1.2, force=0.05, elements=[hb.elements.cubic_spring([1.0], 1.0)])
+    basis1 = hb.make_basis(one, 3)
+    res = [np.abs(np.asarray(hb.hb_residual(one, basis1, jnp.asarray(Xm[i, :, 0]), float(w)))).max()
+           for i, w in enumerate(b.omega)]
+    assert max(res) <= 1e-12
+    ref = hb.frf(one, omega=(0.95, 1.45), harmonics=3)
+    folds, folds1 = (sorted(e.omega for e in br.events if e.kind == "fold") for br in (b, ref))
+    assert len(folds) == 2 and np.allclose(folds, folds1, rtol=0, atol=1e-9)
+    # the contrast at the first branch point: what the corner pass would do there, and what the jump does
+    bp = bps[0]
+    y = np.asarray(bp.y)
+    J = np.asarray(jax.jacfwd(lambda v: b.problem.residual(v[:-1], v[-1], jnp.asarray(y[:-1])))(jnp.asarray(y)))
+    s = np.linalg.svd(J, compute_uv=False)
+    assert s[-1] <= 1e-6 * s[0]
+    t = np.asarray(b.tangent[bp.index])
+    W = np.ones_like(y)
+    asym = lambda v: np.abs(np.asarray(b.basis.as_matrix(jnp.asarray(v[:-1]))).sum(axis=1)).max()  # noqa: E731
+    corner = pass_corner(b.problem, y, t, W)
+    assert corner is not None and asym(corner[0]) > 5e-5
+    jumped = jump_over(b.problem, y, t, W, 0.3, float(s[0]))
+    assert jumped is not None and asym(jumped[0]) <= 1e-12 and jumped[0][-1] > y[-1] + 0.01

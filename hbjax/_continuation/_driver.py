@@ -97,9 +97,11 @@ def batch_mode(batching: str = "auto") -> str:
 
 def smooth(problem) -> bool:
     """Whether every nonlinear element of ``problem``'s model declares its force law smooth (``Element.smooth``:
-    polynomials, the tanh friction law); then its branches have no corners, and neither the loop's corner steps
-    nor :func:`._corner.pass_corner` are tried (at a branch point of a smooth system they would accept a point of
-    the crossing branch). A problem without a model or with an element that does not declare it is not smooth."""
+    polynomials, the tanh friction law); then its branches have no corners, and :func:`._corner.pass_corner` is not
+    tried after a collapse (at a branch point of a smooth system it would accept a point of the crossing branch:
+    ``tests/test_engine.py``, the antiphase Duffing pair). The loop's own corner steps (natural steps after three
+    failures, :mod:`._palc`) do not depend on it. A problem without a model or with
+    an element that does not declare it is not smooth."""
     model = getattr(problem, "model", None)
     elements = getattr(model, "elements", None)
     return elements is not None and all(getattr(el, "smooth", False) for el in elements)
