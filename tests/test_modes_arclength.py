@@ -9,6 +9,8 @@ Octave (benchmarks/peers/nlvib_modes_driver.py, its points in benchmarks/peers/n
 import json
 from pathlib import Path
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -73,8 +75,9 @@ def test_nlvib_04_all_harmonics_follows_nlvib_through_the_tongue_tips_to_its_pea
     where an interpolated guess may converge
     to the other side) where nonlinear_mode_at converges has NLvib's ω to 1e-5 (its tolerance; measured ≤ 7e-6 at a
     small wiggle of NLvib's path near a = 236 that a run with ds_max = 0.002 does not have, ≤ 4e-8 elsewhere).
-    The branch then ends STEP_COLLAPSED inside the next tongue (ω = 1.412366, a ≈ 20; NLvib as shipped turns at
-    15.98 there and wanders at a ≈ 500–600 until its steps are spent)."""
+    Inside the next (1:7) tongue the branch turns at a = 16.02 where NLvib as shipped turns at 15.98 (0.5 %), climbs
+    to a ≈ 305 and ends STEP_COLLAPSED there (NLvib wanders at a ≈ 500–600 until its steps are spent) at a point
+    that solves the equations (‖R‖∞ ≤ 1e-9 ‖J‖₂: a last point that does not is dropped, benchmarks/README.md)."""
     m = nlvib_example_04()
     br = hb.nonlinear_mode(m, amplitude=(0.1, 10 ** np.pi), harmonics=9, normalisation="all", warn=False)
     a = br.modal_amplitude
@@ -117,6 +120,13 @@ def test_nlvib_04_all_harmonics_follows_nlvib_through_the_tongue_tips_to_its_pea
                     errors[i] = min(errors.get(i, np.inf), abs(float(pt.omega) - sw[i]))
     assert len(errors) >= 25 and peak in errors, sorted(errors)
     assert max(errors.values()) <= 1e-5, max(errors.items(), key=lambda kv: kv[1])
+    # the 1:7 tongue's turn after the peak, and a last point on the branch
+    after = turns[turns.index(peak) + 1]
+    assert len(mine) >= 12 and a[mine[10]] == pytest.approx(sa[after], rel=5e-3), (a[mine[10]], sa[after])
+    assert br.status == hb.RESULTS.STEP_COLLAPSED and a[-1] > 10 * a[mine[10]]
+    y = jnp.asarray(br.y[-1])
+    J = jax.jacfwd(lambda v: br.problem.residual(v[:-1], v[-1], y[:-1]))(y)
+    assert float(jnp.max(jnp.abs(br.problem.residual(y[:-1], y[-1], y[:-1])))) <= 1e-9 * float(jnp.linalg.norm(J, 2))
 
 
 def test_default_normalisation_to_100_returns():

@@ -35,7 +35,7 @@ from .._results import RESULTS, HBError, report
 from ._branch import Branch, Event
 from ._events import DEFAULT_EVENTS, AbstractEvent
 from ._corner import pass_corner
-from ._jump import jump_over, singular
+from ._jump import jump_over, off_branch, singular
 from ._palc import PALC, STEP, LoopConfig, flat_state, initial_state, make_settings, run_chunk
 
 __all__ = ["ContinuationOptions", "continue_branch", "batch_mode", "resolve"]
@@ -272,7 +272,8 @@ def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopC
     """The loop state with every lane that collapsed (and is not in ``kept``) restarted past the place where it
     collapsed, and the lanes that were: past a corner (:func:`._corner.pass_corner`), where the Jacobian is regular,
     or over a nearly singular stretch (:func:`._jump.jump_over`: the landing point is appended to the lane's
-    points and the loop resumes from it with a step, not a start). ``counts``: per lane, the corners passed and the
+    points and the loop resumes from it with a step, not a start). A last point that is not a solution
+    (:func:`._jump.off_branch`) is dropped first. ``counts``: per lane, the corners passed and the
     jumps made so far (updated; a lane past :data:`MAX_CORNERS` or :data:`MAX_JUMPS` is not resumed that way)."""
     counts = counts if counts is not None else [[0, 0] for _ in problems]
     resumed = []
@@ -285,6 +286,12 @@ def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopC
         if len(Y) < 2:
             continue
         problem = problems[b]
+        if off_branch(problem, Y[-1]):
+            # its last point is not a solution (._jump.off_branch): the branch ends, or resumes, at the one before
+            _drop_last(pieces[b])
+            Y, T = Y[:-1], T[:-1]
+            if len(Y) < 2:
+                continue
         flat = state if one else state[b]
         groups = np.asarray(problem.scale_groups)
         template = initial_state(np.zeros(Y.shape[1]), 1.0, 0.0, np.ones(int(groups.max()) + 1), len(config.events))
@@ -317,6 +324,15 @@ def _resume(problems, state, status, pieces, palc: PALC, settings, config: LoopC
             state[b] = new
         resumed.append(int(b))
     return state, resumed
+
+
+def _drop_last(lane):
+    """Remove the last stored row of one lane's pieces."""
+    for piece in reversed(lane):
+        if len(piece["Y"]):
+            for key in ("Y", "T", "iters", "det"):
+                piece[key] = piece[key][:-1]
+            return
 
 
 def _progress_bar(progress, where):

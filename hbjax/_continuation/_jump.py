@@ -40,7 +40,7 @@ import numpy as np
 from .._jit import jit
 from .._newton import Newton, newton
 
-__all__ = ["jump_over", "SINGULAR", "STEPS", "POLISH", "RESIDUAL"]
+__all__ = ["jump_over", "off_branch", "SINGULAR", "STEPS", "POLISH", "RESIDUAL"]
 
 #: the Jacobian counts as singular below this ratio of its smallest to its largest singular value
 SINGULAR = 1e-8
@@ -85,6 +85,20 @@ def singular(problem, y) -> float | None:
     except np.linalg.LinAlgError:
         return None
     return float(s[0]) if s[-1] <= SINGULAR * s[0] else None
+
+
+def off_branch(problem, y) -> bool:
+    """Whether ``y`` fails the residual test of a landing point, ``‖R(y)‖∞ >`` :data:`RESIDUAL` ``‖J(y)‖₂``: not a
+    point of the branch. The driver drops such a last point of a collapsed branch before it tries to resume (Newton
+    converged by ``‖F‖ ≤ ftol`` at its last evaluation returns ``y + Δ``, and next to a singular Jacobian that
+    predicted step is large: on NLvib 04's 1:7 tongue a point with ``‖R‖∞ = 11`` was stored this way and every step
+    from it failed)."""
+    y = jnp.asarray(y)
+    J = np.asarray(_jacobian(problem, y, y[:-1]))
+    r = np.asarray(problem.residual(y[:-1], y[-1], y[:-1]))
+    if not (np.all(np.isfinite(J)) and np.all(np.isfinite(r))):
+        return True
+    return float(np.max(np.abs(r))) > RESIDUAL * float(np.linalg.norm(J, 2))
 
 
 def jump_over(problem, y, t, W, max_angle: float, j_norm: float):
