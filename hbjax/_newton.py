@@ -24,11 +24,15 @@ from typing import Callable
 import jax
 import jax.numpy as jnp
 
+from ._krylov import gmres_solve
 from ._lu import factor_solve
 from ._pytree import Pytree
 from ._results import RESULTS
 
-__all__ = ["Newton", "NewtonResult", "newton", "implicit_root"]
+__all__ = ["Newton", "NewtonResult", "newton", "implicit_root", "LINEAR_SOLVERS"]
+
+#: the values of ``Newton.linear_solver``
+LINEAR_SOLVERS = ("lu", "gmres")
 
 
 @dataclass(frozen=True)
@@ -38,13 +42,25 @@ class Newton:
     - ``xtol``: converged when the predicted step is ``≤ xtol`` in scaled units (relative to the
       unknowns' scale; the default scale is ``1 + ‖y‖∞``);
     - ``ftol``: or when ``‖F‖∞ ≤ ftol`` (absolute, in the residual's units);
-    - ``max_iter``: Jacobian evaluations at most; ``line_search``: Armijo backtracking on ‖F‖₂.
+    - ``max_iter``: Jacobian evaluations at most; ``line_search``: Armijo backtracking on ‖F‖₂;
+    - ``linear_solver``: how each step ``J Δ = −F`` is solved: ``"lu"`` (default; the native small LU or
+      LAPACK's blocked LU by size, :mod:`hbjax._lu`) or ``"gmres"`` (restarted GMRES with the harmonic-block
+      preconditioner, :mod:`hbjax._krylov`; for a harmonic-balance problem's bordered system, whose function
+      carries its ``harmonic_blocks``), to the relative tolerance ``gmres_rtol``, restarted every
+      ``gmres_restart`` steps, at most ``gmres_max_steps`` steps (not converged: ``RESULTS.LINEAR_SOLVE_FAILED``).
+      With ``"gmres"`` no LU factors of J exist: ``NewtonResult.lu``/``pivots`` are ``(1, 1)``/``(1,)`` zeros,
+      so it is for single solves (:func:`hbjax.solve`, ``correct``), not the continuation (whose tangent
+      reuses the factors).
     """
 
     xtol: float = 1e-11
     ftol: float = 1e-12
     max_iter: int = 30
     line_search: bool = True
+    linear_solver: str = "lu"
+    gmres_rtol: float = 1e-12
+    gmres_restart: int = 40
+    gmres_max_steps: int = 400
 
     def __post_init__(self):
         for name in ("xtol", "ftol"):
@@ -53,6 +69,14 @@ class Newton:
                 raise ValueError(f"{name}: must be a number >= 0, got {v!r}")
         if not (isinstance(self.max_iter, int) and self.max_iter >= 1):
             raise ValueError(f"max_iter: must be an integer >= 1, got {self.max_iter!r}")
+        if self.linear_solver not in LINEAR_SOLVERS:
+            raise ValueError(f"linear_solver: must be one of {LINEAR_SOLVERS}, got {self.linear_solver!r}")
+        if not (isinstance(self.gmres_rtol, (int, float)) and 0 < self.gmres_rtol < 1):
+            raise ValueError(f"gmres_rtol: must be a number in (0, 1), got {self.gmres_rtol!r}")
+        for name in ("gmres_restart", "gmres_max_steps"):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and not isinstance(v, bool) and v >= 1):
+                raise ValueError(f"{name}: must be an integer >= 1, got {v!r}")
 
 
 class NewtonResult(Pytree):
@@ -96,6 +120,7 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
     limit = solver.max_iter if max_iter is None else max_iter
     eval_limit = jnp.iinfo(jnp.int32).max if max_evals is None else max_evals
     n = y0.shape[0]
+    step_solve, n_lu = _step_solver(fun, solver, n)
 
     def body(state):
         y, r, J, lu, piv, dy, alpha, halvings, it, evals, _ = state
@@ -109,7 +134,7 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         accept = armijo | (halvings >= 10) | (not solver.line_search) | first
         take = accept & finite
         y, r, J = jnp.where(take, y_t, y), jnp.where(take, r_t, r), jnp.where(take, J_t, J)
-        lu, piv, minus_dy = factor_solve(J, r)     # J (−Δ) = r: solving for −r would add a negation kernel
+        lu, piv, minus_dy, failed = step_solve(J, r)   # J (−Δ) = r: solving for −r would add a negation kernel
         dy_new = -minus_dy
         it = jnp.where(accept, it + 1, it)
         singular = ~jnp.all(jnp.isfinite(dy_new))
@@ -120,8 +145,8 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         small = (step <= solver.xtol) | ((theta < 0.5) & (theta * step <= solver.xtol)) | \
             (jnp.max(jnp.abs(r)) <= solver.ftol)
         status = jnp.select(
-            [accept & ~finite, take & singular, take & small, (accept & (it >= limit)) | (evals + 1 >= eval_limit)],
-            [RESULTS.NON_FINITE, RESULTS.SINGULAR, RESULTS.CONVERGED, RESULTS.MAX_ITERATIONS],
+            [accept & ~finite, take & failed, take & singular, take & small, (accept & (it >= limit)) | (evals + 1 >= eval_limit)],
+            [RESULTS.NON_FINITE, RESULTS.LINEAR_SOLVE_FAILED, RESULTS.SINGULAR, RESULTS.CONVERGED, RESULTS.MAX_ITERATIONS],
             RESULTS.RUNNING,
         )
         # the predicted step that passed the test is taken without another evaluation
@@ -131,11 +156,28 @@ def newton(fun: Callable, y0, solver: Newton = Newton(), *, scale=None,
         halvings = jnp.where(accept, 0, halvings + 1)
         return y, r, J, lu, piv, dy, alpha, halvings, it, evals + 1, status
 
-    init = (y0, jnp.full(n, jnp.inf), jnp.zeros((n, n)), jnp.zeros((n, n)), jnp.zeros(n, dtype=jnp.int32),
+    init = (y0, jnp.full(n, jnp.inf), jnp.zeros((n, n)), jnp.zeros((n_lu, n_lu)), jnp.zeros(n_lu, dtype=jnp.int32),
             jnp.zeros_like(y0), jnp.asarray(1.0), jnp.asarray(0), jnp.asarray(0), jnp.asarray(0), jnp.asarray(RESULTS.RUNNING))
     y, r, J, lu, piv, _, _, _, it, _, status = jax.lax.while_loop(lambda c: c[-1] == RESULTS.RUNNING, body, init)
     return NewtonResult(y=y, status=status, iterations=it, residual_norm=jnp.max(jnp.abs(r)), jacobian=J,
                         lu=lu, pivots=piv)
+
+
+def _step_solver(fun, solver: Newton, n: int):
+    """``(solve, n_lu)``: ``solve(J, r) -> (lu, pivots, x, failed)`` with ``J x = r`` by ``solver.linear_solver``,
+    and the size of the factors it returns (``n``; 1 for GMRES, which has none)."""
+    if solver.linear_solver == "lu":
+        return (lambda J, r: (*factor_solve(J, r), jnp.asarray(False))), n
+    blocks = getattr(fun, "harmonic_blocks", None)
+    if blocks is None:
+        raise ValueError("linear_solver: 'gmres' needs a harmonic-balance problem's bordered system (a function "
+                         "with harmonic_blocks, AbstractProblem.bordered); use 'lu' for this function")
+    idx, mask = blocks
+
+    def solve(J, r):
+        x, ok, _ = gmres_solve(J, r, idx, mask, solver.gmres_rtol, solver.gmres_restart, solver.gmres_max_steps)
+        return jnp.zeros((1, 1)), jnp.zeros(1, dtype=jnp.int32), x, ~ok
+    return solve, 1
 
 
 @partial(jax.custom_jvp, nondiff_argnums=(0,))

@@ -61,6 +61,7 @@ class RESULTS(Status):
     MAX_ITERATIONS = 1
     SINGULAR = 2
     NON_FINITE = 3
+    LINEAR_SOLVE_FAILED = 4
     # continuation (hb.frf, hb.continuation, ...)
     RUNNING = 10
     REACHED_BOUND = 11
@@ -97,6 +98,9 @@ _MESSAGES = {
     RESULTS.MAX_ITERATIONS: "Newton reached its iteration limit: give a better initial guess or raise max_iter",
     RESULTS.SINGULAR: "singular Jacobian: the point may be a fold or branch point; use continuation instead",
     RESULTS.NON_FINITE: "non-finite residual: the guess or the parameters produce inf/NaN forces",
+    RESULTS.LINEAR_SOLVE_FAILED: (
+        "the iterative linear solve (Newton(linear_solver='gmres')) did not converge: raise gmres_max_steps or "
+        "use the direct solve (linear_solver='lu')"),
     RESULTS.RUNNING: "running",
     RESULTS.REACHED_BOUND: "reached the parameter bound",
     RESULTS.MAX_POINTS: "stopped at the max_points you gave: raise it (or leave it None) to go further",

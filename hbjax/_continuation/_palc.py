@@ -143,6 +143,12 @@ class LoopConfig:
     #: the driver passes corners after the loop only then
     corners: bool = True
 
+    def __post_init__(self):
+        if self.newton.linear_solver != "lu":
+            raise ValueError(f"newton.linear_solver: the continuation reuses Newton's LU factors for its tangent "
+                             f"and its branch-point test, so it needs 'lu', got {self.newton.linear_solver!r} "
+                             f"('gmres' is for hb.solve)")
+
 
 class Settings(Pytree):
     """Numeric settings of the loop (traced: changing them does not recompile); passed to the compiled chunk
