@@ -14,7 +14,7 @@ inter-harmonic coupling of half the DOFs to resolve). The Jacobian is formed as 
 **What is timed** (best of ``--repeat`` warm calls after a compiling one): ``jacobian`` (residual + J, common to
 both), ``lu`` (``jax.scipy.linalg.lu_factor`` + ``lu_solve``, what ``linear_solver="lu"`` runs at this size),
 ``gmres`` (the blocks' LU + preconditioned GMRES to rtol 1e-12, what ``linear_solver="gmres"`` runs); one
-iteration = jacobian + solve; up to 3 000 unknowns also ``lineax.GMRES`` with the same preconditioner (one warm
+iteration = jacobian + solve (above 12 000 unknowns one call each, compilation included); up to 3 000 unknowns also ``lineax.GMRES`` with the same preconditioner (one warm
 call; the reason hbjax runs its own GMRES loop). Accuracy: ‖x_gmres − x_lu‖∞ / ‖x_lu‖∞. Writes ``benchmarks/krylov_results.json``
 (with the date and the load average at start and end).
 """
@@ -45,11 +45,15 @@ from hbjax._structure import StructuredFRF  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 H = 7
 LINEAX_MAX = 3000
+COLD_FROM = 12000          # above this many unknowns one (compiling) call per case
 
 
 def best_of(f, args, repeat):
+    """(output, best of ``repeat`` warm calls); ``repeat = 0``: the first call, compilation included (the large
+    sizes, where one LU takes minutes and compiling under a second)."""
+    t0 = time.perf_counter()
     out = jax.block_until_ready(f(*args))
-    best = np.inf
+    best = time.perf_counter() - t0 if repeat == 0 else np.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
         out = jax.block_until_ready(f(*args))
@@ -59,6 +63,7 @@ def best_of(f, args, repeat):
 
 def row(n: int, repeat: int) -> dict:
     m = n // 2
+    repeat = 0 if n * (2 * H + 1) > COLD_FROM else repeat
     model, rng, _ = chain(n, m, H)
     basis = make_basis(model, H)
     P = StructuredFRF(model, basis)
@@ -80,7 +85,7 @@ def row(n: int, repeat: int) -> dict:
     err = float(jnp.max(jnp.abs(x_gm - x_lu)) / jnp.max(jnp.abs(x_lu)))
     res = float(jnp.max(jnp.abs(J @ x_gm - r)) / jnp.max(jnp.abs(r)))
     del J
-    out = {"n": n, "contacts": m, "H": H, "unknowns": basis.n_coef, "jacobian_s": t_jac, "lu_s": t_lu,
+    out = {"n": n, "contacts": m, "H": H, "unknowns": basis.n_coef, "cold_call": repeat == 0, "jacobian_s": t_jac, "lu_s": t_lu,
            "gmres_s": t_gm, "lineax_gmres_s": t_lx, "lineax_gmres_steps": steps_lx, "gmres_ok": bool(ok), "gmres_steps": int(steps), "rel_diff": err, "rel_residual": res,
            "iteration_lu_s": t_jac + t_lu, "iteration_gmres_s": t_jac + t_gm,
            "ratio_iteration": (t_jac + t_gm) / (t_jac + t_lu), "ratio_solve": t_gm / t_lu}
@@ -92,7 +97,8 @@ def row(n: int, repeat: int) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sizes", type=int, nargs="+", default=[200, 667])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[10, 20, 40, 67, 100, 200, 667],
+                    help="chain DOFs n (unknowns 15 n); 1333 (~20 000 unknowns) takes minutes and ~14 GB")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "krylov_results.json"))
     a = ap.parse_args(argv)

@@ -45,7 +45,7 @@ class Newton:
     - ``max_iter``: Jacobian evaluations at most; ``line_search``: Armijo backtracking on ‖F‖₂;
     - ``linear_solver``: how each step ``J Δ = −F`` is solved: ``"lu"`` (default; the native small LU or
       LAPACK's blocked LU by size, :mod:`hbjax._lu`) or ``"gmres"`` (restarted GMRES with the harmonic-block
-      preconditioner, :mod:`hbjax._krylov`; for a harmonic-balance problem's bordered system, whose function
+      preconditioner, :mod:`hbjax._krylov._gmres`; for a harmonic-balance problem's bordered system, whose function
       carries its ``harmonic_blocks``), to the relative tolerance ``gmres_rtol``, restarted every
       ``gmres_restart`` steps, at most ``gmres_max_steps`` steps (not converged: ``RESULTS.LINEAR_SOLVE_FAILED``).
       With ``"gmres"`` no LU factors of J exist: ``NewtonResult.lu``/``pivots`` are ``(1, 1)``/``(1,)`` zeros,

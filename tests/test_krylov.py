@@ -36,13 +36,13 @@ def test_gmres_newton_matches_direct(n, m):
     omega = 1.1 * w1
     lu = hb.solve(model, omega, 5, condense=False, solver=hb.Newton(linear_solver="lu"), throw=True)
     gm = hb.solve(model, omega, 5, condense=False, solver=hb.Newton(linear_solver="gmres"), throw=True)
-    X_lu, X_gm = np.asarray(lu.X), np.asarray(gm.X)
-    # the contacts slip: the inter-harmonic coupling GMRES has to resolve is there
-    assert np.max(np.abs(X_lu[2 * 5 - 1:, -m:])) > 1e-3 * np.max(np.abs(X_lu))
+    X_lu, X_gm = np.asarray(lu.X).reshape(11, n), np.asarray(gm.X).reshape(11, n)
+    # the contacts slip (harmonics 2..5 in their motion): the inter-harmonic coupling GMRES has to resolve is there
+    assert np.max(np.abs(X_lu[3:, -m:])) > 1e-3 * np.max(np.abs(X_lu))
     assert np.max(np.abs(X_gm - X_lu)) <= 1e-10 * np.max(np.abs(X_lu))
     basis = make_basis(model, 5)
     r = hb_residual(model, basis, jnp.asarray(X_gm).reshape(-1), omega)
-    assert float(jnp.max(jnp.abs(r))) <= 1e-9 * float(np.max(np.abs(model.f)))
+    assert float(jnp.max(jnp.abs(r))) <= 1e-9          # the tip force is 1
 
 
 def test_gmres_failure_is_a_status_not_nan():

@@ -37,7 +37,7 @@ import jax.numpy as jnp
 import lineax as lx
 import numpy as np
 
-from .fourier import HarmonicBasis
+from ..fourier import HarmonicBasis
 
 __all__ = ["harmonic_blocks", "block_factor", "block_solve", "gmres_solve", "lineax_gmres_solve"]
 
