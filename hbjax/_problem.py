@@ -31,7 +31,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._pytree import Pytree
-from ._krylov import harmonic_blocks
+from ._krylov import blocks_of
 from ._residual import hb_residual, phase_condition
 from .fourier import HarmonicBasis
 from .model import Model
@@ -78,7 +78,7 @@ class AbstractProblem(Pytree):
                 return jnp.concatenate([r, jnp.dot(c, v - target)[None]]), J
 
             F.value_and_jac = value_and_jac
-        F.harmonic_blocks = harmonic_blocks(self.basis, self.n_unknowns + 1)   # Newton(linear_solver="gmres")
+        F.harmonic_blocks = blocks_of(getattr(self, "basis", None), self.n_unknowns + 1)   # linear_solver="gmres"
         return F
 
     def X_of(self, y):

@@ -40,7 +40,7 @@ import numpy as np
 
 from . import _validate
 from ._jit import jit
-from ._krylov import harmonic_blocks
+from ._krylov import blocks_of
 from ._newton import Newton, NewtonResult, implicit_root, newton
 from ._problem import AbstractProblem, Autonomous, ForcedFRF
 from ._pytree import Pytree, is_concrete
@@ -177,7 +177,7 @@ def correct(problem: AbstractProblem, z0, lam, ref=None, solver: Newton = Newton
     def F(z):
         return problem.residual(z, lam_c, ref)
 
-    F.harmonic_blocks = harmonic_blocks(problem.basis, problem.n_unknowns)   # Newton(linear_solver="gmres")
+    F.harmonic_blocks = blocks_of(getattr(problem, "basis", None), problem.n_unknowns)   # linear_solver="gmres"
     res = newton(F, z0, solver, value_and_jac=None if vj is None else (lambda z: vj(z, lam_c, ref)[:2]))
     z = implicit_root(_problem_residual, res.y, (problem, lam, ref))
     return res.replace(y=z)

@@ -30,8 +30,6 @@ When it pays: ``benchmarks/bench_krylov.py`` (measured, not assumed).
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import jax
 import jax.numpy as jnp
 import lineax as lx
@@ -39,10 +37,19 @@ import numpy as np
 
 from ..fourier import HarmonicBasis
 
-__all__ = ["harmonic_blocks", "block_factor", "block_solve", "gmres_solve", "lineax_gmres_solve"]
+__all__ = ["blocks_of", "harmonic_blocks", "block_factor", "block_solve", "gmres_solve", "lineax_gmres_solve"]
 
 
-@lru_cache(maxsize=64)
+def blocks_of(basis, n_total: int):
+    """A zero-argument function giving :func:`harmonic_blocks` of a system of ``n_total`` unknowns whose first
+    ``basis.n_coef`` are HB coefficients (what Newton reads as ``fun.harmonic_blocks`` for ``linear_solver="gmres"``,
+    only then), or None when ``basis`` is not a :class:`hbjax.fourier.HarmonicBasis` of at most n_total
+    coefficients."""
+    if not isinstance(basis, HarmonicBasis) or basis.n_coef > n_total:
+        return None
+    return lambda: harmonic_blocks(basis, n_total)
+
+
 def harmonic_blocks(basis: HarmonicBasis, n_total: int):
     """``(idx, mask)``, ``(nh, 2·n_dof)`` NumPy arrays: per harmonic the unknowns of its cosine and sine rows
     (the mean's block padded: ``mask`` False there, ``idx`` repeating its rows). ``n_total`` (≥ ``n_coef``): the
