@@ -169,10 +169,11 @@ def _step_solver(fun, solver: Newton, n: int):
     if solver.linear_solver == "lu":
         return (lambda J, r: (*factor_solve(J, r), jnp.asarray(False))), n
     blocks = getattr(fun, "harmonic_blocks", None)
+    blocks = None if blocks is None else blocks()
     if blocks is None:
         raise ValueError("linear_solver: 'gmres' needs a harmonic-balance problem's bordered system (a function "
                          "with harmonic_blocks, AbstractProblem.bordered); use 'lu' for this function")
-    idx, mask = blocks()
+    idx, mask = blocks
 
     def solve(J, r):
         x, ok, _ = gmres_solve(J, r, idx, mask, solver.gmres_rtol, solver.gmres_restart, solver.gmres_max_steps)

@@ -78,7 +78,7 @@ class AbstractProblem(Pytree):
                 return jnp.concatenate([r, jnp.dot(c, v - target)[None]]), J
 
             F.value_and_jac = value_and_jac
-        F.harmonic_blocks = blocks_of(getattr(self, "basis", None), self.n_unknowns + 1)   # linear_solver="gmres"
+        F.harmonic_blocks = blocks_of(self, 1)        # Newton(linear_solver="gmres") calls it, only then
         return F
 
     def X_of(self, y):

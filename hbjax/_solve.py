@@ -177,7 +177,7 @@ def correct(problem: AbstractProblem, z0, lam, ref=None, solver: Newton = Newton
     def F(z):
         return problem.residual(z, lam_c, ref)
 
-    F.harmonic_blocks = blocks_of(getattr(problem, "basis", None), problem.n_unknowns)   # linear_solver="gmres"
+    F.harmonic_blocks = blocks_of(problem, 0)     # Newton(linear_solver="gmres") calls it, only then
     res = newton(F, z0, solver, value_and_jac=None if vj is None else (lambda z: vj(z, lam_c, ref)[:2]))
     z = implicit_root(_problem_residual, res.y, (problem, lam, ref))
     return res.replace(y=z)

@@ -40,14 +40,18 @@ from ..fourier import HarmonicBasis
 __all__ = ["blocks_of", "harmonic_blocks", "block_factor", "block_solve", "gmres_solve", "lineax_gmres_solve"]
 
 
-def blocks_of(basis, n_total: int):
-    """A zero-argument function giving :func:`harmonic_blocks` of a system of ``n_total`` unknowns whose first
-    ``basis.n_coef`` are HB coefficients (what Newton reads as ``fun.harmonic_blocks`` for ``linear_solver="gmres"``,
-    only then), or None when ``basis`` is not a :class:`hbjax.fourier.HarmonicBasis` of at most n_total
-    coefficients."""
-    if not isinstance(basis, HarmonicBasis) or basis.n_coef > n_total:
-        return None
-    return lambda: harmonic_blocks(basis, n_total)
+def blocks_of(problem, n_extra: int):
+    """A zero-argument function (what Newton reads as ``fun.harmonic_blocks`` for ``linear_solver="gmres"``, and
+    calls only then) giving :func:`harmonic_blocks` of ``problem``'s system of ``problem.n_unknowns + n_extra``
+    unknowns whose first ``basis.n_coef`` are HB coefficients, or None when the problem has no
+    :class:`hbjax.fourier.HarmonicBasis` of at most that many coefficients."""
+    def blocks():
+        basis = getattr(problem, "basis", None)
+        if not isinstance(basis, HarmonicBasis):
+            return None
+        n_total = problem.n_unknowns + n_extra
+        return harmonic_blocks(basis, n_total) if basis.n_coef <= n_total else None
+    return blocks
 
 
 def harmonic_blocks(basis: HarmonicBasis, n_total: int):
