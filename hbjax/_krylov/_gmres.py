@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
-import lineax as lx
 import numpy as np
 
 from ..fourier import HarmonicBasis
@@ -162,6 +161,8 @@ def gmres_solve(J, b, idx, mask, rtol: float, restart: int, max_steps: int):
 def lineax_gmres_solve(J, b, idx, mask, rtol: float, restart: int, max_steps: int):
     """The same solve by ``lineax.GMRES`` (left preconditioner P; kept for the benchmark's comparison: on the
     2-core CPU it took ~0.4 s per step at 3 000 unknowns, ~80× the step of :func:`gmres_solve`)."""
+    import lineax as lx   # here, not at import: `hbjax frf` loads nothing it does not use (tests/test_cli_startup.py)
+
     factors = block_factor(J, idx, mask)
     structure = jax.ShapeDtypeStruct(b.shape, b.dtype)
     pre = lx.FunctionLinearOperator(lambda v: block_solve(factors, idx, mask, v), structure)
