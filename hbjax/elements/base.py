@@ -123,3 +123,39 @@ class FunctionElement(RelativeElement):
 def custom(w, fn, params=(), degree: int | None = None) -> FunctionElement:
     """``hb.elements.custom(w, lambda u, v, p: p * v * abs(v), params=0.1, degree=None)``: a new element in one line."""
     return FunctionElement(w, fn, params, degree)
+
+
+class ContactElement(Element):
+    """What the friction contacts with a normal load from the gap share (:func:`hbjax.elements.contact`,
+    :func:`hbjax.elements.contact3d`): ``w_t`` one contact's tangential rows (rank ``tangent_rank``: a vector for
+    one direction, a (2, n) array for two) or m of them stacked; ``w_n``, ``kt``, ``kn``, ``mu``, ``n0`` one per
+    contact."""
+
+    #: the rank of one contact's ``w_t`` (1: a vector, 2: two tangential rows)
+    tangent_rank: int = 1
+
+    @property
+    def n_contacts(self) -> int:
+        return 1 if jnp.ndim(self.w_t) == self.tangent_rank else int(self.w_t.shape[0])
+
+    def contact_arrays(self):
+        """``(Wt (m, [2,] n), Wn (m, n), kt, kn, mu, n0 (m,))``: every field with the contact axis first."""
+        if jnp.ndim(self.w_t) == self.tangent_rank:
+            return tuple(a[None] for a in (self.w_t, self.w_n, self.kt, self.kn, self.mu, self.n0))
+        return self.w_t, self.w_n, self.kt, self.kn, self.mu, self.n0
+
+    def _single(self, a):
+        return a[0] if jnp.ndim(self.w_t) == self.tangent_rank else a
+
+    def _grid(self, P: int) -> int:
+        return int(self.n_grid or max(64, 16 * P))
+
+    def stuck_tangent(self, n: int):
+        """Closed at rest (n0 > 0): ``Σ kt W_tᵀW_t + kn w_n w_nᵀ``; open (n0 < 0): zero; touching (n0 = 0): the
+        normal spring's describing-function value kn/2 and no tangential stiffness (the slip limit vanishes with
+        the amplitude)."""
+        Wt, Wn, kt, kn, _, n0 = self.contact_arrays()
+        closed = jnp.where(n0 > 0, 1.0, 0.0)
+        kn_eff = kn * jnp.where(n0 > 0, 1.0, jnp.where(n0 < 0, 0.0, 0.5))
+        Wt = Wt.reshape(Wt.shape[0], -1, Wt.shape[-1])                       # (m, rows, n)
+        return jnp.einsum("mkn,m,mkp->np", Wt, kt * closed, Wt) + (Wn.T * kn_eff) @ Wn, jnp.zeros((n, n))

@@ -79,13 +79,13 @@ from .._pytree import is_concrete
 from ..fourier import HarmonicBasis
 from ._intervals import live_angles, positive_length, positive_part, sign_changes
 from .jenkins import ProductIntegrals, embed_matrix, full_layout, phi, trig_eval
-from .base import Element, direction_rows, per_contact
+from .base import ContactElement, direction_rows, per_contact
 from .jenkins import aft_hysteresis, contact_exact_available, contact_matrices
 
 __all__ = ["Contact2D", "contact"]
 
 
-class Contact2D(Element):
+class Contact2D(ContactElement):
     """Friction contact(s) with normal load from the gap; build with :func:`contact`.
 
     Fields: ``w_t``, ``w_n`` (n,) or (m, n); ``kt``, ``kn`` (force/length), ``mu`` (–), ``n0`` (force), scalars or
@@ -107,33 +107,8 @@ class Contact2D(Element):
         self._set(w_t=w_t, w_n=w_n, kt=pc(kt, "kt"), kn=pc(kn, "kn"), mu=pc(mu, "mu"), n0=pc(n0, "n0"),
                   n_samples=int(n_samples), n_grid=n_grid, method=method)
 
-    @property
-    def n_contacts(self) -> int:
-        return 1 if jnp.ndim(self.w_t) == 1 else int(self.w_t.shape[0])
-
-    def contact_arrays(self):
-        """``(Wt (m, n), Wn (m, n), kt, kn, mu, n0 (m,))``."""
-        if jnp.ndim(self.w_t) == 1:
-            return tuple(a[None] for a in (self.w_t, self.w_n, self.kt, self.kn, self.mu, self.n0))
-        return self.w_t, self.w_n, self.kt, self.kn, self.mu, self.n0
-
-    def _single(self, a):
-        return a[0] if jnp.ndim(self.w_t) == 1 else a
-
     def half_wave_odd(self) -> bool:
         return False
-
-    def stuck_tangent(self, n: int):
-        """Closed at rest (n0 > 0): ``Σ kt w_t w_tᵀ + kn w_n w_nᵀ``; open (n0 < 0): zero; touching (n0 = 0): the
-        normal spring's describing-function value kn/2 and no tangential stiffness (the slip limit vanishes with
-        the amplitude)."""
-        Wt, Wn, kt, kn, _, n0 = self.contact_arrays()
-        closed = jnp.where(n0 > 0, 1.0, 0.0)
-        kn_eff = kn * jnp.where(n0 > 0, 1.0, jnp.where(n0 < 0, 0.0, 0.5))
-        return (Wt.T * (kt * closed)) @ Wt + (Wn.T * kn_eff) @ Wn, jnp.zeros((n, n))
-
-    def _grid(self, P: int) -> int:
-        return int(self.n_grid or max(64, 16 * P))
 
     def polynomials(self, basis: HarmonicBasis, X):
         """Full-layout coefficients (m, 2P+1) of u_t and of v = n0 + kn·u_n (N = max(v, 0)); P = H_max."""

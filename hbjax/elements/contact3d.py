@@ -51,7 +51,7 @@ from .. import _validate
 from .._pytree import is_concrete
 from ..fourier import HarmonicBasis
 from ._intervals import live_angles, positive_length, positive_part, sign_changes
-from .base import Element, per_contact
+from .base import ContactElement, per_contact
 from .jenkins import ProductIntegrals, embed_matrix, full_layout, phi, trig_eval
 
 __all__ = ["Contact3D", "contact3d"]
@@ -112,7 +112,7 @@ def _steady_start(u, r, max_periods: int):
     return start(u, r)
 
 
-class Contact3D(Element):
+class Contact3D(ContactElement):
     """Friction contact(s) with two tangential directions; build with :func:`contact3d`.
 
     Fields: ``w_t`` (2, n) or (m, 2, n); ``w_n`` (n,) or (m, n); ``kt``, ``kn`` (force/length), ``mu`` (–), ``n0``
@@ -121,6 +121,7 @@ class Contact3D(Element):
 
     _data = ("w_t", "w_n", "kt", "kn", "mu", "n0")
     _static = ("n_samples", "n_grid", "max_periods")
+    tangent_rank = 2
     degree = None
     hysteretic = True
 
@@ -131,29 +132,6 @@ class Contact3D(Element):
         pc = lambda v, name: per_contact(v, m, name)
         self._set(w_t=w_t, w_n=w_n, kt=pc(kt, "kt"), kn=pc(kn, "kn"), mu=pc(mu, "mu"), n0=pc(n0, "n0"),
                   n_samples=int(n_samples), n_grid=n_grid, max_periods=int(max_periods))
-
-    @property
-    def n_contacts(self) -> int:
-        return 1 if jnp.ndim(self.w_t) == 2 else int(self.w_t.shape[0])
-
-    def contact_arrays(self):
-        """``(Wt (m, 2, n), Wn (m, n), kt, kn, mu, n0 (m,))``."""
-        if jnp.ndim(self.w_t) == 2:
-            return tuple(a[None] for a in (self.w_t, self.w_n, self.kt, self.kn, self.mu, self.n0))
-        return self.w_t, self.w_n, self.kt, self.kn, self.mu, self.n0
-
-    def _single(self, a):
-        return a[0] if jnp.ndim(self.w_t) == 2 else a
-
-    def stuck_tangent(self, n: int):
-        """Closed at rest (n0 > 0): ``Σ kt W_tᵀ W_t + kn w_n w_nᵀ``; open (n0 < 0): zero; touching: kn/2 normal."""
-        Wt, Wn, kt, kn, _, n0 = self.contact_arrays()
-        closed = jnp.where(n0 > 0, 1.0, 0.0)
-        kn_eff = kn * jnp.where(n0 > 0, 1.0, jnp.where(n0 < 0, 0.0, 0.5))
-        return jnp.einsum("mkn,m,mkp->np", Wt, kt * closed, Wt) + (Wn.T * kn_eff) @ Wn, jnp.zeros((n, n))
-
-    def _grid(self, P: int) -> int:
-        return int(self.n_grid or max(64, 16 * P))
 
     def polynomials(self, basis: HarmonicBasis, X):
         """Full-layout coefficients: u_t (m, 2, 2P+1), v = n0 + kn·u_n (m, 2P+1), and P = H_max."""
